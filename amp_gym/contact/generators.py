@@ -1,0 +1,80 @@
+"""Friction-cone generators and the active set an ss-mode fixes (AMP §6.2–6.3).
+
+A contact's polyhedral friction cone is spanned by ``f_m = n + μ d_m``, ``d_m`` the 2k
+sector bisectors (:func:`~amp_gym.contact.frames.generator_directions`), applied at the
+contact point as wrenches ``[f, p × f]``. Every generator has unit normal component, so
+the normal force of a contact is the sum of its generator weights.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from amp_gym.contact.frames import dividing_directions, generator_directions
+from amp_gym.contact.rows import wrench_rows
+from amp_gym.scene import Contact
+from amp_gym.types import FloatArray
+
+__all__ = ["friction_generators", "active_generators", "generator_sign_table"]
+
+
+def friction_generators(contact: Contact, k: int, length_scale: float = 1.0) -> FloatArray:
+    """Wrenches of the 2k friction generators of one contact.
+
+    Args:
+        contact: The contact (normal into the object).
+        k: Number of dividing planes (planar: 1, giving ``n - μ t`` and ``n + μ t``).
+        length_scale: Positions are divided by it, so the moment rows match
+            :func:`~amp_gym.contact.rows.scene_rows` (1 gives physical N·m moments).
+
+    Returns:
+        Shape (2k, d): row m is ``[f_m, (p/L) × f_m]``, ``f_m = n + μ d_m``.
+    """
+    dirs = generator_directions(contact.normal, contact.tangent, k)
+    forces = contact.normal[None, :] + contact.mu * dirs
+    points = np.repeat((contact.point / length_scale)[None, :], 2 * k, axis=0)
+    return wrench_rows(points, forces)
+
+
+def generator_sign_table(k: int) -> FloatArray:
+    """Signs of ``u_j · d_m`` for every generator m and dividing direction j.
+
+    They do not depend on the contact's frame: both ``u_j`` and ``d_m`` are fixed angles
+    from ``t_x``.
+
+    Args:
+        k: Number of dividing planes.
+
+    Returns:
+        Shape (2k, k), entries ±1 (never 0: bisectors avoid the dividing lines).
+    """
+    dim = 2 if k == 1 else 3
+    n = np.eye(dim)[-1]
+    t = np.eye(dim)[0]
+    u = dividing_directions(n, t, k)
+    dvec = generator_directions(n, t, k)
+    return np.sign(dvec @ u.T)
+
+
+def active_generators(ss: str, k: int) -> FloatArray:
+    """Which of one contact's 2k generators an ss-mode leaves active (AMP §6.3).
+
+    Friction opposes sliding: generator m is active iff its direction lies in the closed
+    sector opposite the sliding velocity, i.e. ``sign(u_j · d_m) = -s_j`` for every row j
+    whose sign ``s_j`` is not 0. Hence sticking (all ``'0'``) keeps all 2k; sliding in an
+    open sector keeps the one generator of the opposite sector; sliding along a dividing
+    line keeps the two generators beside the opposite ray.
+
+    Args:
+        ss: The contact's k ss-mode characters (``'0'``, ``'+'``, ``'-'``).
+        k: Number of dividing planes.
+
+    Returns:
+        Boolean mask, shape (2k,).
+    """
+    if len(ss) != k or any(ch not in "0+-" for ch in ss):
+        raise ValueError(f"ss: expected {k} characters from '0+-', got {ss!r}")
+    s = np.array([{"0": 0, "+": 1, "-": -1}[ch] for ch in ss])
+    table = generator_sign_table(k)
+    nonzero = s != 0
+    return np.all(table[:, nonzero] == -s[None, nonzero], axis=1)

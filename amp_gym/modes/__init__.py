@@ -1,0 +1,45 @@
+"""Contact-mode enumeration: cs-modes (Alg. 1), ss-modes (Alg. 3, Alg. 2), brute force.
+
+Conventions are DESIGN.md's: a cs-mode has one ``'0'``/``'+'`` per contact; an ss-mode
+has k ``'0'``/``'+'``/``'-'`` per contacting contact; elements of every lattice are sorted
+by sign string.
+"""
+
+from __future__ import annotations
+
+from amp_gym.modes.brute import enumerate_cs_brute, enumerate_ss_brute
+from amp_gym.modes.enumerate import (
+    CS_METHODS,
+    SS_METHODS,
+    ContactModes,
+    enumerate_cs_modes,
+    enumerate_modes,
+    enumerate_ss_modes,
+)
+from amp_gym.modes.lattice import Lattice, covers_from_signs
+from amp_gym.modes.preprocess import ReducedRows, lift_affine, null_space, preprocess_rows, row_space
+from amp_gym.modes.signs import sign_leq, sign_vector
+
+__all__ = [
+    # entry points
+    "enumerate_modes",
+    "enumerate_cs_modes",
+    "enumerate_ss_modes",
+    "ContactModes",
+    "CS_METHODS",
+    "SS_METHODS",
+    # oracle
+    "enumerate_cs_brute",
+    "enumerate_ss_brute",
+    # lattice and signs
+    "Lattice",
+    "covers_from_signs",
+    "sign_vector",
+    "sign_leq",
+    # preprocessing (Alg. 6)
+    "preprocess_rows",
+    "ReducedRows",
+    "row_space",
+    "null_space",
+    "lift_affine",
+]

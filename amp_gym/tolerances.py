@@ -1,0 +1,45 @@
+"""Numerical tolerances of the math packages, each named for the decision it makes.
+
+No other threshold literal appears in ``amp_gym.contact``, ``amp_gym.modes`` or
+``amp_gym.amp`` (``tests/test_tolerances.py`` greps for them). Every tolerance is
+*relative* to a named scale, stated beside it:
+
+- row scale: the Euclidean norm of a constraint row (``N_i``, ``T_ij``) after the scene's
+  positions are divided by its length scale ``L`` (largest ``‖p‖``, or 1 when smaller);
+- velocity scale: the Euclidean norm of the twist being classified;
+- force scale: ``mass * ‖g‖`` (or 1 when there is no gravity) for Problem 7.1.
+
+The snapping tolerances (``RANK_TOL``, ``PARALLEL_TOL``) decide the project's answer for
+near-degenerate input: rows that are within ``1e-6`` (relative) of a degenerate
+configuration -- coplanar contacts, parallel normals, repeated contacts -- are enumerated
+as that degenerate configuration, so noise below that level neither loses nor invents modes.
+"""
+
+from __future__ import annotations
+
+#: ``|row · v| <= SIGN_TOL * ‖row‖ * ‖v‖``  ⇒  the sign is ``'0'``.
+SIGN_TOL = 1e-6
+
+#: Singular values ``<= RANK_TOL * σ_max`` count as zero (numerical rank, null spaces,
+#: column-space projection of Alg. 6). Relative to the largest singular value.
+RANK_TOL = 1e-6
+
+#: Two unit rows ``a, b`` are parallel when ``‖a - b‖ <= PARALLEL_TOL`` (anti-parallel
+#: when ``‖a + b‖ <= PARALLEL_TOL``); rows are normalized first, so this is relative.
+PARALLEL_TOL = 1e-6
+
+#: A row is a zero row when its norm is ``<= ZERO_ROW_TOL`` times the largest row norm.
+ZERO_ROW_TOL = 1e-9
+
+#: A face exists (an LP oracle accepts a sign vector) when the largest margin ``t`` with
+#: ``row · v >= t ‖row‖`` on its strict rows, ``‖v‖_∞ <= 1``, exceeds this. Absolute,
+#: because ``t`` is already relative to row norms and ``v`` is bounded by 1.
+INTERIOR_MARGIN = 1e-5
+
+#: Equality residual and bound violation accepted on a claimed solution of Problem 7.1,
+#: relative to the force scale ``mass * ‖g‖``.
+LP_FEAS_TOL = 1e-7
+
+#: A unit vector has zero length when its input norm is ``<= ZERO_VECTOR_TOL`` (absolute,
+#: in the input's units: scene files give normals in arbitrary positive scale).
+ZERO_VECTOR_TOL = 1e-12
