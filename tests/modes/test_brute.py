@@ -1,0 +1,48 @@
+"""The brute-force oracle itself: the reference cases and hand-checkable counts."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from amp_gym.contact import scene_rows
+from amp_gym.modes import enumerate_cs_brute, enumerate_modes, enumerate_ss_brute, sign_vector
+from amp_gym.scene import scene_from_dict
+
+
+def test_reproduces_the_reference_cases(shared_case):
+    scene, expected = shared_case
+    modes = enumerate_modes(scene, cs_method="brute", ss_method="brute")
+    assert modes.n_cs == expected["n_cs"]
+    assert modes.n_ss_total == expected["n_ss_total"]
+    assert list(modes.cs.signs) == sorted(expected["cs_modes"])
+    for cs, ss in expected["ss_modes"].items():
+        assert list(modes.ss[cs].signs) == sorted(ss)
+
+
+def test_single_contact_k2_counts():
+    s = scene_from_dict({"dim": 3, "contacts": [{"point": [0, 0, 0], "normal": [0, 0, 1]}]})
+    modes = enumerate_modes(s, "brute", "brute")
+    assert modes.n_cs == 2 and modes.n_ss_total == 10 and len(modes.ss["0"]) == 9
+
+
+def test_interior_points_realize_their_signs_and_ranks_are_dimensions(shared_case):
+    scene, _ = shared_case
+    rows = scene_rows(scene)
+    cs = enumerate_cs_brute(rows.N)
+    for sign, v, r in zip(cs.signs, cs.interior_points, cs.ranks):
+        assert sign_vector(rows.N, v) == sign
+        zero = rows.N[[i for i, c in enumerate(sign) if c == "0"]]
+        assert r == rows.d - (np.linalg.matrix_rank(zero) if len(zero) else 0)
+    for m in cs.signs:
+        ss = enumerate_ss_brute(rows.N, rows.T, m, rows.k)
+        c = [i for i, ch in enumerate(m) if ch == "0"]
+        Tc = rows.T[[i * rows.k + j for i in c for j in range(rows.k)]].reshape(-1, rows.d)
+        for sign, v in zip(ss.signs, ss.interior_points):
+            assert sign_vector(Tc, v) == sign
+            assert sign_vector(rows.N, v) == m
+
+
+def test_no_contacts_gives_one_mode():
+    s = scene_from_dict({"dim": 3, "contacts": []})
+    modes = enumerate_modes(s, "brute", "brute")
+    assert modes.cs.signs == ("",) and modes.n_ss_total == 1

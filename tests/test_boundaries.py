@@ -1,0 +1,28 @@
+"""Module boundaries: the math never imports the simulator, Gymnasium or torch."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1] / "amp_gym"
+
+
+def test_math_imports_leave_simulator_and_rl_out_of_sys_modules():
+    code = (
+        "import sys, amp_gym, amp_gym.contact, amp_gym.modes, amp_gym.amp, amp_gym.scene\n"
+        "bad = [m for m in ('pybullet', 'gymnasium', 'torch', 'stable_baselines3', 'sb3_contrib') "
+        "if m in sys.modules]\n"
+        "print(','.join(bad))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "", f"math packages imported {out.stdout.strip()}"
+
+
+def test_math_sources_do_not_name_the_simulator():
+    for pkg in ("contact", "modes", "amp"):
+        for path in (PACKAGE / pkg).glob("*.py"):
+            text = path.read_text()
+            assert not re.search(r"^\s*(import|from)\s+(pybullet|gymnasium|torch)", text, re.M), path
