@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from amp_gym.highs import INF, check_status, new_highs
+from amp_gym.highs import INF, dense_lp, solve_dense
 from amp_gym.tolerances import INTERIOR_MARGIN
 from amp_gym.types import FloatArray
 
@@ -28,31 +28,8 @@ def _solve(
     what: str,
 ) -> FloatArray | None:
     """Maximize ``cost · x`` s.t. bounds; return x, or None when infeasible."""
-    import highspy
-
-    h = new_highs()
-    lp = highspy.HighsLp()
-    n_col = cost.shape[0]
-    n_row = rows.shape[0]
-    lp.num_col_ = n_col
-    lp.num_row_ = n_row
-    lp.col_cost_ = -np.asarray(cost, dtype=np.float64)  # HiGHS minimizes
-    lp.col_lower_ = np.asarray(col_lower, dtype=np.float64)
-    lp.col_upper_ = np.asarray(col_upper, dtype=np.float64)
-    lp.row_lower_ = np.asarray(row_lower, dtype=np.float64)
-    lp.row_upper_ = np.asarray(row_upper, dtype=np.float64)
-    dense = np.asarray(rows, dtype=np.float64)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
-    lp.a_matrix_.num_col_ = n_col
-    lp.a_matrix_.num_row_ = n_row
-    lp.a_matrix_.start_ = np.arange(0, n_row * n_col + 1, n_col, dtype=np.int32)
-    lp.a_matrix_.index_ = np.tile(np.arange(n_col, dtype=np.int32), n_row)
-    lp.a_matrix_.value_ = dense.reshape(-1)
-    h.passModel(lp)
-    h.run()
-    if not check_status(h, what):
-        return None
-    return np.asarray(h.getSolution().col_value, dtype=np.float64)
+    lp = dense_lp(-np.asarray(cost), col_lower, col_upper, rows, row_lower, row_upper)  # HiGHS minimizes
+    return solve_dense(lp, what)
 
 
 def relative_interior_point(

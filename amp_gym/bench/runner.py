@@ -1,0 +1,218 @@
+"""The benchmark of AMP §8.1–8.2: enumeration and autogeneration times per scene.
+
+For every scene it measures, side by side in one run (methods interleaved per repeat so
+they share the machine's noise): cs-modes by hull (Alg. 1) and brute force; ss-modes by
+partial arrangement (Alg. 3), zonotope (Alg. 2) and brute force; the primitive library by
+AMP (Alg. 5) and full-mode (Alg. 4), with cached and uncached LPs. Brute force and the
+zonotope are skipped past a size limit (they are exponential), with a note in the row.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from amp_gym.bench.timing import interleaved_medians_ms, machine_info
+from amp_gym.contact import scene_rows
+from amp_gym.modes import ContactModes, enumerate_cs_modes, enumerate_modes, enumerate_ss_modes
+from amp_gym.scene import Scene
+
+__all__ = ["BenchRow", "BenchConfig", "bench_scene", "run_benchmark", "write_results", "format_table"]
+
+
+@dataclass(frozen=True)
+class BenchConfig:
+    """What to run and how often.
+
+    Attributes:
+        repeats: Timed rounds per scene (medians are reported).
+        brute_max_contacts: Brute force runs only on scenes with at most this many contacts.
+        zonotope_max_contacts: The zonotope runs only up to this many contacts.
+        amp: Whether to benchmark the primitive library (AMP vs full-mode).
+    """
+
+    repeats: int = 5
+    brute_max_contacts: int = 8
+    zonotope_max_contacts: int = 16
+    amp: bool = True
+
+
+@dataclass
+class BenchRow:
+    """One scene's measurements; times are medians in milliseconds, None when skipped."""
+
+    scene: str
+    n_contacts: int
+    dim: int
+    n_cs: int
+    n_ss_total: int
+    cs_hull_ms: float
+    cs_brute_ms: float | None
+    ss_arrangement_ms: float
+    ss_zonotope_ms: float | None
+    ss_brute_ms: float | None
+    methods_agree: bool
+    amp: dict[str, Any] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    def flat(self) -> dict[str, Any]:
+        """A flat mapping for CSV (AMP columns prefixed ``amp_``)."""
+        out = {k: v for k, v in asdict(self).items() if k not in ("amp", "notes")}
+        out.update({f"amp_{k}": v for k, v in self.amp.items()})
+        out["notes"] = "; ".join(self.notes)
+        return out
+
+
+def _mode_sets(modes: ContactModes) -> dict[str, tuple[str, ...]]:
+    return {cs: modes.ss[cs].signs for cs in modes.cs.signs}
+
+
+def bench_scene(
+    name: str,
+    scene: Scene,
+    config: BenchConfig,
+    amp_columns: Callable[[Scene, ContactModes, int], dict[str, Any]] | None = None,
+) -> BenchRow:
+    """Benchmark one scene.
+
+    Args:
+        name: Scene name for the table.
+        scene: The scene (its hand contacts are used for the AMP columns).
+        config: What to run.
+        amp_columns: Measures the primitive library given the enumerated modes; None
+            skips the AMP columns.
+
+    Returns:
+        The row.
+    """
+    rows = scene_rows(scene)
+    notes: list[str] = []
+    n = scene.n_contacts
+    run_brute = n <= config.brute_max_contacts
+    run_zono = n <= config.zonotope_max_contacts
+    if not run_brute:
+        notes.append(f"brute skipped (> {config.brute_max_contacts} contacts)")
+    if not run_zono:
+        notes.append(f"zonotope skipped (> {config.zonotope_max_contacts} contacts)")
+
+    reference = enumerate_modes(scene, "hull", "arrangement")
+    cs_modes = reference.cs.signs
+
+    def ss_all(method: str) -> Callable[[], None]:
+        return lambda: [enumerate_ss_modes(rows.N, rows.T, m, rows.k, method) for m in cs_modes]
+
+    cs_fns: dict[str, Callable[[], Any]] = {"hull": lambda: enumerate_cs_modes(rows.N, "hull")}
+    ss_fns: dict[str, Callable[[], Any]] = {"arrangement": ss_all("arrangement")}
+    if run_brute:
+        cs_fns["brute"] = lambda: enumerate_cs_modes(rows.N, "brute")
+        ss_fns["brute"] = ss_all("brute")
+    if run_zono:
+        ss_fns["zonotope"] = ss_all("zonotope")
+    # Correctness first: every method run must give the reference's modes.
+    agree = True
+    for cs_method in cs_fns:
+        for ss_method in ss_fns:
+            if (cs_method, ss_method) == ("hull", "arrangement"):
+                continue
+            if cs_method == "brute" and ss_method != "brute":
+                continue
+            other = enumerate_modes(scene, cs_method, ss_method)
+            if _mode_sets(other) != _mode_sets(reference):
+                agree = False
+                notes.append(f"{cs_method}/{ss_method} disagrees with hull/arrangement")
+    cs_t = interleaved_medians_ms(cs_fns, config.repeats)
+    ss_t = interleaved_medians_ms(ss_fns, config.repeats)
+    amp = amp_columns(scene, reference, config.repeats) if (config.amp and amp_columns) else {}
+    return BenchRow(
+        scene=name,
+        n_contacts=n,
+        dim=scene.dim,
+        n_cs=reference.n_cs,
+        n_ss_total=reference.n_ss_total,
+        cs_hull_ms=cs_t["hull"],
+        cs_brute_ms=cs_t.get("brute"),
+        ss_arrangement_ms=ss_t["arrangement"],
+        ss_zonotope_ms=ss_t.get("zonotope"),
+        ss_brute_ms=ss_t.get("brute"),
+        methods_agree=agree,
+        amp=amp,
+        notes=notes,
+    )
+
+
+def run_benchmark(
+    scenes: Sequence[tuple[str, Scene]],
+    config: BenchConfig,
+    amp_columns: Callable[[Scene, ContactModes, int], dict[str, Any]] | None = None,
+    progress: bool = True,
+) -> list[BenchRow]:
+    """Benchmark every scene, with a progress bar.
+
+    Args:
+        scenes: (name, scene) pairs.
+        config: What to run.
+        amp_columns: See :func:`bench_scene`.
+        progress: Show a tqdm progress bar on stderr.
+
+    Returns:
+        One row per scene, in input order.
+    """
+    from tqdm.auto import tqdm
+
+    out = []
+    bar = tqdm(scenes, desc="bench", unit="scene", disable=not progress)
+    for name, scene in bar:
+        bar.set_postfix_str(name)
+        out.append(bench_scene(name, scene, config, amp_columns))
+    return out
+
+
+def _fmt(x: Any) -> str:
+    if x is None:
+        return "–"
+    if isinstance(x, float):
+        return f"{x:.3g}" if x < 100 else f"{x:.0f}"
+    return str(x)
+
+
+def format_table(rows: Sequence[BenchRow], columns: Sequence[tuple[str, Callable[[BenchRow], Any]]]) -> str:
+    """A Markdown table of the rows.
+
+    Args:
+        rows: Benchmark rows.
+        columns: (header, getter) pairs.
+
+    Returns:
+        The table text.
+    """
+    head = "| " + " | ".join(h for h, _ in columns) + " |"
+    rule = "|" + "|".join("---" for _ in columns) + "|"
+    body = ["| " + " | ".join(_fmt(get(r)) for _, get in columns) + " |" for r in rows]
+    return "\n".join([head, rule, *body])
+
+
+def write_results(rows: Sequence[BenchRow], out_dir: str | Path, extra: dict[str, Any] | None = None) -> None:
+    """Write ``bench.json`` (machine header + rows) and ``bench.csv`` into a directory.
+
+    Args:
+        rows: Benchmark rows.
+        out_dir: Directory (created if missing).
+        extra: More header fields (e.g. the command line).
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    header = {"machine": machine_info(), **(extra or {})}
+    payload = {**header, "rows": [asdict(r) for r in rows]}
+    (out / "bench.json").write_text(json.dumps(payload, indent=1) + "\n")
+    flat = [r.flat() for r in rows]
+    keys: list[str] = []
+    for f in flat:
+        keys.extend(k for k in f if k not in keys)
+    with open(out / "bench.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(flat)

@@ -1,0 +1,120 @@
+"""Direct single shooting inside one contact mode (AMP §7; Cheng et al. 2021).
+
+A primitive is executed by holding one body twist for a horizon: the object pose is
+integrated in closed form (``T(t) = T_0 exp(t ξ)``, the twist in the object frame), the
+quasi-static feasibility of the mode is checked at every knot (gravity turns in the object
+frame as the object turns), and the plan stops at the first infeasible knot. Sticking
+fingertips move with their contact points, which gives their waypoints.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+
+from amp_gym.errors import DegenerateGeometryError
+from amp_gym.types import FloatArray, Twist
+
+__all__ = ["ShootingPlan", "se3_exp", "single_shoot"]
+
+
+def se3_exp(twist: Twist, t: float) -> FloatArray:
+    """The rigid motion of holding a body twist for t seconds.
+
+    Args:
+        twist: ``[v, w]``, shape (6,), object frame (m/s, rad/s): the velocity of the point
+            at the object origin and the angular velocity.
+        t: Duration (s).
+
+    Returns:
+        Homogeneous transform, shape (4, 4): the new object frame in the old one.
+    """
+    v, w = np.asarray(twist[:3], dtype=np.float64), np.asarray(twist[3:], dtype=np.float64)
+    xi = np.zeros((4, 4))
+    xi[:3, :3] = [[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]
+    xi[:3, 3] = v
+    return expm(xi * t)
+
+
+@dataclass(frozen=True, eq=False)
+class ShootingPlan:
+    """One single-shooting roll-out of a primitive.
+
+    Attributes:
+        twist: The held body twist, shape (6,), object frame (m/s, rad/s).
+        times: Knot times, shape (n_knots + 1,), s, starting at 0.
+        poses: World-from-object transforms at the knots, shape (n_knots + 1, 4, 4).
+        finger_points: World positions of the hand contact points at the knots,
+            shape (n_knots + 1, n_hand, 3) (m): the sticking fingertips' waypoints.
+        n_feasible: Number of leading knots at which the mode is quasi-statically feasible.
+    """
+
+    twist: Twist
+    times: FloatArray
+    poses: FloatArray
+    finger_points: FloatArray
+    n_feasible: int
+
+    @property
+    def feasible(self) -> bool:
+        """Whether the mode stayed feasible at every knot."""
+        return self.n_feasible == self.times.shape[0]
+
+    def truncated(self) -> ShootingPlan:
+        """The plan up to its last feasible knot (at least the start)."""
+        n = max(self.n_feasible, 1)
+        return ShootingPlan(self.twist, self.times[:n], self.poses[:n], self.finger_points[:n], n)
+
+
+def single_shoot(
+    pose: FloatArray,
+    twist: Twist,
+    horizon: float,
+    n_knots: int,
+    hand_points: FloatArray,
+    feasible_at: Callable[[FloatArray], bool] | None = None,
+) -> ShootingPlan:
+    """Integrate a held twist and check the mode at every knot.
+
+    Args:
+        pose: World-from-object transform at the start, shape (4, 4).
+        twist: Body twist, shape (6,), object frame (m/s, rad/s).
+        horizon: Duration (s), > 0.
+        n_knots: Number of intervals, >= 1.
+        hand_points: Hand contact points, shape (n_hand, 3), object frame (m).
+        feasible_at: Called with the world-from-object rotation (3, 3) at each knot; returns
+            whether the mode is quasi-statically feasible there. None skips the check.
+
+    Returns:
+        The :class:`ShootingPlan`.
+
+    Raises:
+        DegenerateGeometryError: Bad shapes, a non-positive horizon or NaN input.
+    """
+    pose = np.asarray(pose, dtype=np.float64)
+    twist = np.asarray(twist, dtype=np.float64)
+    hand_points = np.asarray(hand_points, dtype=np.float64).reshape(-1, 3)
+    if pose.shape != (4, 4) or twist.shape != (6,):
+        raise DegenerateGeometryError(f"pose, twist: expected shapes (4, 4) and (6,), got {pose.shape}, {twist.shape}")
+    if not (horizon > 0 and n_knots >= 1):
+        raise DegenerateGeometryError(f"horizon, n_knots: expected > 0 and >= 1, got {horizon}, {n_knots}")
+    if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(twist)) and np.all(np.isfinite(hand_points))):
+        raise DegenerateGeometryError("pose, twist, hand_points: contain NaN or inf")
+    times = np.linspace(0.0, horizon, n_knots + 1)
+    step = se3_exp(twist, horizon / n_knots)
+    poses = np.empty((n_knots + 1, 4, 4))
+    poses[0] = pose
+    for i in range(n_knots):
+        poses[i + 1] = poses[i] @ step
+    homogeneous = np.hstack([hand_points, np.ones((hand_points.shape[0], 1))])
+    fingers = np.einsum("kij,nj->kni", poses, homogeneous)[..., :3]
+    n_feasible = n_knots + 1
+    if feasible_at is not None:
+        for i in range(n_knots + 1):
+            if not feasible_at(poses[i, :3, :3]):
+                n_feasible = i
+                break
+    return ShootingPlan(twist, times, poses, fingers, n_feasible)
