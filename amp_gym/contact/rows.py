@@ -47,10 +47,10 @@ def wrench_rows(points: FloatArray, directions: FloatArray) -> FloatArray:
             f"points, directions: expected equal shapes (n, 2) or (n, 3), "
             f"got {points.shape} and {directions.shape}"
         )
-    moment = np.cross(points, directions)
     if points.shape[1] == 2:
+        moment = points[:, 0] * directions[:, 1] - points[:, 1] * directions[:, 0]
         return np.column_stack([directions, moment])
-    return np.hstack([directions, moment])
+    return np.hstack([directions, np.cross(points, directions)])
 
 
 def normal_rows(contacts: Sequence[Contact]) -> FloatArray:

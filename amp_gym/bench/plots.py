@@ -1,0 +1,134 @@
+"""Plots of the benchmark: AMP Figs. 13, 14 and 15, and the scaling study (PNG files)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from amp_gym.bench.runner import BenchRow
+
+__all__ = ["plot_enumeration_times", "plot_mode_counts", "plot_autogeneration_times", "plot_scaling"]
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")  # headless: no display on the benchmark machines
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _scatter(ax: Any, rows: Sequence[BenchRow], key: str, label: str, marker: str) -> None:
+    pts = [(r.n_contacts, getattr(r, key) if hasattr(r, key) else r.amp.get(key)) for r in rows]
+    pts = [(n, t) for n, t in pts if t is not None]
+    if pts:
+        ax.scatter([p[0] for p in pts], [p[1] for p in pts], label=label, marker=marker, alpha=0.8)
+
+
+def plot_enumeration_times(rows: Sequence[BenchRow], path: str | Path) -> Path:
+    """Fig. 13: enumeration runtime vs number of contacts (log y).
+
+    Args:
+        rows: Benchmark rows.
+        path: PNG file to write.
+
+    Returns:
+        The path written.
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    _scatter(ax, rows, "cs_hull_ms", "cs: convex hull (Alg. 1)", "o")
+    _scatter(ax, rows, "ss_arrangement_ms", "ss: partial arrangement (Alg. 3)", "s")
+    _scatter(ax, rows, "ss_zonotope_ms", "ss: zonotope (Alg. 2)", "^")
+    ax.set_yscale("log")
+    ax.set_xlabel("# contacts")
+    ax.set_ylabel("runtime per scene (ms, median)")
+    ax.set_title("Contact-mode enumeration (cf. AMP Fig. 13)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def plot_mode_counts(rows: Sequence[BenchRow], path: str | Path) -> Path:
+    """Fig. 14: number of cs-modes and of all ss-modes vs number of contacts.
+
+    Args:
+        rows: Benchmark rows.
+        path: PNG file to write.
+
+    Returns:
+        The path written.
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    _scatter(ax, rows, "n_cs", "cs-modes", "o")
+    _scatter(ax, rows, "n_ss_total", "ss-modes (all cs-modes)", "s")
+    ax.set_yscale("log")
+    ax.set_xlabel("# contacts")
+    ax.set_ylabel("# modes")
+    ax.set_title("Contact-mode counts (cf. AMP Fig. 14)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def plot_autogeneration_times(rows: Sequence[BenchRow], path: str | Path) -> Path:
+    """Fig. 15: primitive-library time vs contacts: full-mode uncached / cached, AMP.
+
+    Args:
+        rows: Benchmark rows with AMP columns.
+        path: PNG file to write.
+
+    Returns:
+        The path written.
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    _scatter(ax, rows, "full_uncached_ms", "full mode, no cache (Alg. 4)", "^")
+    _scatter(ax, rows, "full_cached_ms", "full mode, cached (Alg. 4)", "s")
+    _scatter(ax, rows, "amp_cached_ms", "AMP, cached (Alg. 5)", "o")
+    ax.set_yscale("log")
+    ax.set_xlabel("# contacts")
+    ax.set_ylabel("feasibility time per scene (ms, median)")
+    ax.set_title("Autogeneration of primitives (cf. AMP Fig. 15)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def plot_scaling(results: dict[str, list[tuple[int, float | None]]], path: str | Path) -> Path:
+    """Scaling study: runtime vs contacts per method on generated scenes.
+
+    Args:
+        results: Method name -> (n_contacts, median ms or None when it gave up).
+        path: PNG file to write.
+
+    Returns:
+        The path written.
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name, pts in results.items():
+        pts = [(n, t) for n, t in pts if t is not None]
+        if pts:
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=name)
+    ax.set_yscale("log")
+    ax.set_xlabel("# contacts")
+    ax.set_ylabel("runtime (ms, median)")
+    ax.set_title("Scaling on generated scenes")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def _save(fig: Any, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path

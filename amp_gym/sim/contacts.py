@@ -1,0 +1,330 @@
+"""From PyBullet's contact manifold to AMP contacts: object-frame contact polygons and scenes.
+
+Bullet keeps at most four manifold points per body pair, and which four changes from step
+to step (for a cylinder or a mesh they wander around the patch one point per step). The
+manifold is therefore used only as evidence of *which* pair touches and *along which
+normal*; the contacts themselves come from the known convex geometry of both bodies:
+
+1. the mean manifold normal ``n`` (into the object) picks the object's support feature
+   in direction ``-n`` and the environment body's support feature in direction ``+n``
+   (a point, an edge, or a face, within :data:`SUPPORT_TOL`);
+2. if the object's feature is a face, the contact plane is that face (normal = minus its
+   outward normal, exact in the object frame); else, if the environment's feature is a
+   face, the plane is the environment's face;
+3. the contact patch is the overlap of the two features in that plane (convex polygon
+   clipping), and the contacts are its corners (so a box face resting on a table gives
+   the face's four corners, and a book overhanging the table edge gives the corners of
+   the part still over the table);
+4. edge-on-edge contacts (no face on either side), or a failed overlap, fall back to the
+   manifold points merged within :data:`MERGE_DISTANCE`.
+
+Every contact is in the OBJECT frame (origin at the object's centroid) with its normal
+pointing from the environment into the object (DESIGN.md). The friction coefficient of a
+contact is Bullet's combined friction: the product of the two bodies' lateral friction
+coefficients (clamped to Bullet's ``MAX_FRICTION`` of 10).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from amp_gym.scene import HandContact, Scene, default_tangent, scene_from_dict
+from amp_gym.sim.geometry import Feature, Geometry
+from amp_gym.types import FloatArray
+
+__all__ = [
+    "TOUCH_DISTANCE",
+    "SUPPORT_TOL",
+    "MERGE_DISTANCE",
+    "EnvironmentContact",
+    "combined_friction",
+    "contact_patch",
+    "merge_points",
+    "hand_contact",
+    "build_scene",
+]
+
+#: A manifold point with signed distance <= TOUCH_DISTANCE (m) counts as touching;
+#: Bullet also reports points up to its contact breaking threshold (2 cm) apart.
+TOUCH_DISTANCE = 1e-3
+#: A vertex is part of a support feature when it is within SUPPORT_TOL (m) of the extreme
+#: vertex along the contact normal: a box tilted so that one bottom edge has risen by
+#: less than 1 mm still rests on its face (about 1 degree for a 5 cm face).
+SUPPORT_TOL = 1e-3
+#: Contact points closer than MERGE_DISTANCE (m) are one contact; a polygon corner closer
+#: than this to the line through its neighbours is dropped (it adds no new support).
+MERGE_DISTANCE = 1e-3
+#: Bullet clamps the product of two lateral frictions to this (btManifoldResult).
+_BULLET_MAX_FRICTION = 10.0
+#: Points within _CLIP_TOL (m) outside a clipping edge are kept (absolute; the bodies
+#: are centimetres large, so this only absorbs rounding).
+_CLIP_TOL = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class EnvironmentContact:
+    """One contact between the object and a fixed body, in the object frame.
+
+    Attributes:
+        body: Name of the environment body (``"table"`` or a :class:`BoxSpec` name).
+        point: Contact point, shape (3,), object frame (m).
+        normal: Unit normal, shape (3,), object frame, from the environment into the object.
+        mu: Combined friction coefficient of the pair (Bullet: product of the two).
+    """
+
+    body: str
+    point: FloatArray
+    normal: FloatArray
+    mu: float
+
+
+def combined_friction(mu_a: float, mu_b: float) -> float:
+    """Bullet's combined friction of two bodies: ``clip(mu_a * mu_b, 0, 10)``."""
+    return float(min(max(mu_a * mu_b, 0.0), _BULLET_MAX_FRICTION))
+
+
+def contact_patch(
+    object_geometry: Geometry,
+    env_geometry: Geometry,
+    env_rotation: FloatArray,
+    env_position: FloatArray,
+    points: FloatArray,
+    normals: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """Contact polygon between the object and one environment body, in the object frame.
+
+    Args:
+        object_geometry: The object's geometry (object frame).
+        env_geometry: The environment body's geometry (its own body frame).
+        env_rotation: Rotation of the environment body frame in the object frame, shape
+            (3, 3): ``x_object = env_rotation @ x_env + env_position``.
+        env_position: Shape (3,), object frame (m).
+        points: Manifold points on the object, shape (m, 3), object frame (m), m >= 1.
+        normals: Manifold normals, shape (m, 3), object frame, into the object.
+
+    Returns:
+        ``(contact_points, normal)``: corners of the patch, shape (n, 3), object frame (m),
+        counter-clockwise about the normal starting nearest the default tangent axis
+        (DESIGN.md), and the unit normal into the object, shape (3,).
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    mean_normal = _unit(np.asarray(normals, dtype=np.float64).reshape(-1, 3).sum(axis=0))
+    f_obj = object_geometry.support(-mean_normal, SUPPORT_TOL)
+    f_env_local = env_geometry.support(env_rotation.T @ mean_normal, SUPPORT_TOL)
+    f_env = Feature(
+        f_env_local.kind,
+        f_env_local.points @ env_rotation.T + env_position,
+        None if f_env_local.normal is None else env_rotation @ f_env_local.normal,
+    )
+    patch = np.zeros((0, 3))
+    normal = mean_normal
+    if f_obj.kind == "face":
+        assert f_obj.normal is not None
+        normal = -f_obj.normal  # exact in the object frame: the face's inward normal
+        if f_env.kind == "face":
+            patch = _clip(f_obj.points, f_env.points, normal)
+        else:
+            patch = _clip(f_env.points, f_obj.points, normal)
+            on_face = (patch - f_obj.points[0]) @ normal
+            patch = patch - np.outer(on_face, normal)  # onto the object's face plane
+    elif f_env.kind == "face":
+        assert f_env.normal is not None
+        normal = _unit(f_env.normal)  # outward from the environment = into the object
+        patch = _clip(f_obj.points, f_env.points, normal)  # points stay on the object
+    if len(patch) == 0:
+        patch, normal = points, mean_normal
+    normal = normal + 0.0  # turn -0.0 components into 0.0 (cosmetic, stable output)
+    return _order(_tidy(patch), normal), normal
+
+
+def merge_points(points: FloatArray, distance: float = MERGE_DISTANCE) -> FloatArray:
+    """Merge points closer than ``distance`` (greedy, in order; a cluster keeps its mean).
+
+    Args:
+        points: Shape (m, 3) (m).
+        distance: Merge radius (m, absolute).
+
+    Returns:
+        Shape (n, 3), n <= m, in order of each cluster's first point.
+    """
+    clusters: list[list[FloatArray]] = []
+    for p in np.asarray(points, dtype=np.float64).reshape(-1, 3):
+        for cluster in clusters:
+            if np.linalg.norm(cluster[0] - p) < distance:
+                cluster.append(p)
+                break
+        else:
+            clusters.append([p])
+    return np.array([np.mean(c, axis=0) for c in clusters]).reshape(-1, 3)
+
+
+def hand_contact(
+    points: FloatArray, normals: FloatArray, mu: float, max_normal_force: float | None
+) -> HandContact:
+    """One fingertip contact from its manifold points (a sphere touches at one point).
+
+    Args:
+        points: Manifold points on the object, shape (m, 3), object frame (m), m >= 1.
+        normals: Manifold normals, shape (m, 3), object frame, from the fingertip into
+            the object.
+        mu: Combined friction coefficient of fingertip and object.
+        max_normal_force: Bound on the normal force (N), or None.
+
+    Returns:
+        The hand contact at the mean point with the mean normal.
+    """
+    entry: dict[str, object] = {
+        "point": np.mean(np.reshape(points, (-1, 3)), axis=0).tolist(),
+        "normal": np.sum(np.reshape(normals, (-1, 3)), axis=0).tolist(),
+        "mu": float(mu),
+    }
+    if max_normal_force is not None:
+        entry["max_normal_force"] = float(max_normal_force)
+    scene = scene_from_dict({"dim": 3, "contacts": [], "hand_contacts": [entry]})
+    return scene.hand_contacts[0]
+
+
+def build_scene(
+    contacts: Sequence[EnvironmentContact],
+    hand_contacts: Sequence[HandContact],
+    mass: float,
+    com: FloatArray,
+    gravity: FloatArray,
+    name: str = "pybullet",
+    k: int = 2,
+) -> Scene:
+    """Assemble and validate (through :func:`amp_gym.scene.scene_from_dict`) a 3D scene.
+
+    Args:
+        contacts: Environment contacts, object frame; the scene keeps their order.
+        hand_contacts: Fingertip contacts, object frame.
+        mass: Object mass (kg).
+        com: Centre of mass, shape (3,), object frame (m).
+        gravity: Gravity acceleration, shape (3,), object frame (m/s^2).
+        name: Scene name.
+        k: Tangent dividing planes per contact.
+
+    Returns:
+        The scene; tangents are DESIGN.md's defaults derived from the normals.
+
+    Raises:
+        SceneError: A value is not valid (e.g. NaN from a diverged simulation).
+    """
+    hands = []
+    for h in hand_contacts:
+        entry: dict[str, object] = {
+            "point": h.point.tolist(),
+            "normal": h.normal.tolist(),
+            "tangent": h.tangent.tolist(),
+            "mu": h.mu,
+        }
+        if h.max_normal_force is not None:
+            entry["max_normal_force"] = h.max_normal_force
+        hands.append(entry)
+    return scene_from_dict(
+        {
+            "name": name,
+            "dim": 3,
+            "k": k,
+            "contacts": [
+                {"point": c.point.tolist(), "normal": c.normal.tolist(), "mu": c.mu}
+                for c in contacts
+            ],
+            "hand_contacts": hands,
+            "mass": float(mass),
+            "com": np.asarray(com, dtype=np.float64).tolist(),
+            "gravity": np.asarray(gravity, dtype=np.float64).tolist(),
+        }
+    )
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _unit(v: FloatArray) -> FloatArray:
+    return v / np.linalg.norm(v)
+
+
+def _plane_basis(normal: FloatArray) -> FloatArray:
+    """Rows ``t_x, t_y`` spanning the plane orthogonal to ``normal``, shape (2, 3)."""
+    t = default_tangent(normal)
+    return np.array([t, np.cross(normal, t)])
+
+
+def _clip(subject: FloatArray, clip: FloatArray, normal: FloatArray) -> FloatArray:
+    """Sutherland-Hodgman: the part of ``subject`` inside the convex polygon ``clip``.
+
+    Both are projected onto the plane orthogonal to ``normal``; output points are
+    interpolated on ``subject`` in 3D, so they stay on the subject's feature.
+
+    Args:
+        subject: A point, segment or convex polygon, shape (m, 3).
+        clip: A convex polygon, shape (k, 3), k >= 3.
+        normal: Unit plane normal, shape (3,).
+
+    Returns:
+        Shape (n, 3), possibly with repeated points; empty if there is no overlap.
+    """
+    basis = _plane_basis(normal)
+    c2 = clip @ basis.T
+    area2 = float(np.sum(c2[:, 0] * np.roll(c2[:, 1], -1) - np.roll(c2[:, 0], -1) * c2[:, 1]))
+    if abs(area2) <= 0.0:
+        return np.zeros((0, 3))
+    if area2 < 0.0:
+        c2 = c2[::-1]
+    out3 = [p for p in subject]
+    for a, b in zip(c2, np.roll(c2, -1, axis=0), strict=True):
+        if not out3:
+            break
+        e = b - a
+        slack = _CLIP_TOL * float(np.linalg.norm(e))
+        pts2 = np.array(out3) @ basis.T
+        side = e[0] * (pts2[:, 1] - a[1]) - e[1] * (pts2[:, 0] - a[0])  # > 0: inside (left)
+        kept: list[FloatArray] = []
+        for i in range(len(out3)):
+            j = i - 1  # previous vertex (wraps around)
+            inside_i, inside_j = side[i] >= -slack, side[j] >= -slack
+            if inside_i != inside_j:
+                t = side[j] / (side[j] - side[i])
+                kept.append(out3[j] + t * (out3[i] - out3[j]))
+            if inside_i:
+                kept.append(out3[i])
+        out3 = kept
+    return np.array(out3).reshape(-1, 3)
+
+
+def _tidy(points: FloatArray) -> FloatArray:
+    """Merge near-duplicates, then drop polygon corners lying on their neighbours' line."""
+    pts = merge_points(points)
+    changed = len(pts) >= 3
+    while changed and len(pts) >= 3:
+        changed = False
+        for i in range(len(pts)):
+            prev, nxt = pts[i - 1], pts[(i + 1) % len(pts)]
+            if _distance_to_line(pts[i], prev, nxt) < MERGE_DISTANCE:
+                pts = np.delete(pts, i, axis=0)
+                changed = True
+                break
+    return pts
+
+
+def _distance_to_line(p: FloatArray, a: FloatArray, b: FloatArray) -> float:
+    d = b - a
+    length = float(np.linalg.norm(d))
+    if length == 0.0:
+        return float(np.linalg.norm(p - a))
+    return float(np.linalg.norm(np.cross(p - a, d))) / length
+
+
+def _order(points: FloatArray, normal: FloatArray) -> FloatArray:
+    """Counter-clockwise about ``normal`` around the centroid, from the tangent axis."""
+    if len(points) <= 1:
+        return points
+    basis = _plane_basis(normal)
+    rel = (points - points.mean(axis=0)) @ basis.T
+    angles = np.mod(np.arctan2(rel[:, 1], rel[:, 0]), 2.0 * math.pi)
+    return points[np.argsort(angles, kind="stable")]

@@ -1,0 +1,930 @@
+"""The PyBullet world (dm_control's "Physics"): layout, stepping, contacts, fingertips.
+
+One :class:`World` owns one PyBullet client in ``p.DIRECT`` mode and passes its
+``physicsClientId`` on every call, so several worlds in one process do not interfere.
+Frames and units: world frame z up, the table's top face is z = 0; SI units throughout
+(m, s, kg, N, rad); quaternions are ``[x, y, z, w]``. The object frame is the object
+URDF's link frame (origin at the centroid); every contact read-out is in that frame with
+normals pointing into the object (DESIGN.md).
+
+PyBullet conventions converted here, once:
+
+- ``getContactPoints(bodyA, bodyB)``: ``contactNormalOnB`` points from B towards A. The
+  world always queries with A = object, so the normal points from the environment (or
+  the fingertip) *into the object* as it is -- no sign flip anywhere else.
+- ``getBasePositionAndOrientation`` reports the *inertial* frame of the base; the object
+  pose read-outs convert it to the link frame with the local inertial frame.
+- ``restoreState`` restores bodies but not constraint targets: the world keeps the
+  fingertip targets with each saved state and re-issues them on restore.
+
+Divergence: :meth:`World.step` raises :class:`~amp_gym.errors.SimulationError` when the
+object or a fingertip has a non-finite pose or velocity, a speed beyond a blow-up limit,
+or the object has fallen off the table or flown away; :meth:`World.divergence` gives the
+same verdict as a read-out without raising.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import tempfile
+import weakref
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pybullet as p
+
+from amp_gym.errors import InvalidOption, SimulationError
+from amp_gym.scene import HandContact, Scene
+from amp_gym.sim.contacts import (
+    TOUCH_DISTANCE,
+    EnvironmentContact,
+    build_scene,
+    combined_friction,
+    contact_patch,
+    hand_contact,
+)
+from amp_gym.sim.geometry import EnvironmentBox, Geometry, box_geometry
+from amp_gym.sim.placements import (
+    PLACEMENT_CLEARANCE,
+    Placement,
+    candidate_placements,
+    free_placements,
+)
+from amp_gym.sim.specs import Layout
+from amp_gym.sim.transforms import (
+    inverse_transform_points,
+    quaternion_conjugate,
+    quaternion_multiply,
+    rotation_matrix,
+    transform_points,
+    yaw_quaternion,
+)
+from amp_gym.sim.urdf import box_urdf, object_urdf, sphere_urdf
+from amp_gym.sim.validation import check_finite, check_friction, check_positive, check_vector
+from amp_gym.types import FloatArray
+
+__all__ = ["World", "DEFAULT_TIMESTEP", "STANDARD_GRAVITY"]
+
+#: Physics time step (s): PyBullet's default, 240 Hz.
+DEFAULT_TIMESTEP = 1.0 / 240.0
+#: Magnitude of gravity (m/s^2), along world -z.
+STANDARD_GRAVITY = 9.81
+_N_SOLVER_ITERATIONS = 50  # PyBullet's default; stated so a change is deliberate
+_LOAD_FLAGS = (
+    p.URDF_USE_INERTIA_FROM_FILE  # our URDFs carry the exact inertia of the geometry
+    | p.URDF_INITIALIZE_SAT_FEATURES  # face-based manifolds for the mesh (rhomboid)
+    | p.URDF_USE_IMPLICIT_CYLINDER  # a true cylinder, not a hull of sampled points
+)
+_PARK_HEIGHT = 1.0  # m above the table: parked fingertips are out of every task's reach
+_PARK_SPACING = 0.1  # m between parked fingertips (along world y)
+# Divergence limits: beyond any motion the tasks produce, well short of a blow-up.
+_FALL_DEPTH = 0.5  # m: object centre this far below the table top = fell off the table
+_MAX_DISTANCE = 3.0  # m: object centre this far from the table centre = flew away
+_MAX_SPEED = 20.0  # m/s
+_MAX_ANGULAR_SPEED = 200.0  # rad/s
+_CAMERA_TARGET = (0.0, 0.0, 0.05)  # m, world frame: the default look-at point
+
+
+@dataclass
+class _Fingertip:
+    body: int
+    constraint: int
+    radius: float
+    target: FloatArray  # world frame (m)
+    max_force: float  # N
+
+
+@dataclass(frozen=True)
+class _Snapshot:
+    targets: tuple[FloatArray, ...]
+    max_forces: tuple[float, ...]
+    time: float
+
+
+class World:
+    """A PyBullet world with a table, fixed boxes, one object and floating fingertips.
+
+    Args:
+        layout: What to build; the default is a box on the table and two fingertips.
+        timestep: Physics time step (s), fixed.
+        gravity: Magnitude of gravity (m/s^2), along world -z.
+
+    Raises:
+        InvalidOption: A non-positive timestep or a negative gravity.
+        SimulationError: PyBullet could not start or refused to load a body.
+
+    Example:
+        >>> with World(Layout(object=ObjectSpec("book"))) as world:  # doctest: +SKIP
+        ...     world.step(240)
+        ...     scene = world.scene()
+    """
+
+    def __init__(
+        self,
+        layout: Layout | None = None,
+        *,
+        timestep: float = DEFAULT_TIMESTEP,
+        gravity: float = STANDARD_GRAVITY,
+    ) -> None:
+        self._timestep = check_positive(timestep, "timestep", "s")
+        self._gravity = check_finite(gravity, "gravity")
+        if self._gravity < 0.0:
+            raise InvalidOption(f"gravity: expected a magnitude >= 0 (m/s^2), got {gravity!r}")
+        client = p.connect(p.DIRECT)
+        if client < 0:
+            raise SimulationError("pybullet: could not connect a DIRECT physics client")
+        self._client: int | None = client
+        self._finalizer = weakref.finalize(self, _disconnect, client)
+        self._states: dict[int, _Snapshot] = {}
+        self._tips: list[_Fingertip] = []
+        self._env: list[tuple[int, EnvironmentBox, Geometry]] = []
+        self._time = 0.0
+        self.load(Layout() if layout is None else layout)
+
+    # ----------------------------------------------------------------------- lifecycle
+
+    def load(self, layout: Layout) -> None:
+        """(Re)build the world from a layout: fingertips parked, object resting on the table.
+
+        Every saved state is dropped (it described other bodies); the state right after
+        loading is what :meth:`reset_context` returns to. Time restarts at 0.
+
+        Args:
+            layout: What to build.
+
+        Raises:
+            InvalidOption: ``layout`` is not a :class:`Layout`.
+            SimulationError: PyBullet refused a body.
+        """
+        if not isinstance(layout, Layout):
+            raise InvalidOption(f"layout: expected a Layout, got {type(layout).__name__}")
+        cid = self._cid
+        self._drop_states()
+        p.resetSimulation(physicsClientId=cid)
+        p.setTimeStep(self._timestep, physicsClientId=cid)
+        p.setGravity(0.0, 0.0, -self._gravity, physicsClientId=cid)
+        p.setPhysicsEngineParameter(
+            deterministicOverlappingPairs=1,
+            numSolverIterations=_N_SOLVER_ITERATIONS,
+            numSubSteps=0,
+            physicsClientId=cid,
+        )
+        self._layout = layout
+        self._time = 0.0
+        self._env = []
+        self._tips = []
+        self._names: dict[str, int] = {}
+        with tempfile.TemporaryDirectory(prefix="amp_gym_urdf_") as tmp:
+            directory = Path(tmp)
+            table = layout.table
+            size = np.array([*table.size, table.thickness])
+            table_box = EnvironmentBox(
+                "table", size / 2.0, np.array([0.0, 0.0, -table.thickness / 2.0]), yaw_quaternion(0)
+            )
+            self._add_fixed(directory, table_box, box_urdf("table", size, kind="table"))
+            self._set_friction("table", table.lateral_friction)
+            for spec in layout.boxes:
+                box = EnvironmentBox(
+                    spec.name,
+                    np.array(spec.size) / 2.0,
+                    np.array(spec.position),
+                    yaw_quaternion(spec.yaw),
+                )
+                self._add_fixed(directory, box, box_urdf(spec.name, spec.size))
+                self._set_friction(spec.name, spec.lateral_friction)
+            urdf, mesh = object_urdf(layout.object, mesh_filename="object.obj")
+            if mesh is not None:
+                (directory / "object.obj").write_text(mesh)
+            self._object = self._load_urdf(directory / "object.urdf", urdf, fixed=False)
+            self._names["object"] = self._object
+            self._object_geometry = layout.object.geometry()
+            self._set_friction("object", layout.object.lateral_friction)
+            for i, tip in enumerate(layout.fingertips):
+                body = self._load_urdf(
+                    directory / f"fingertip{i}.urdf",
+                    sphere_urdf(f"fingertip{i}", tip.radius, tip.mass),
+                    fixed=False,
+                )
+                self._names[f"fingertip{i}"] = body
+                self._set_friction(f"fingertip{i}", tip.lateral_friction)
+                park = self._park_position(i)
+                constraint = p.createConstraint(
+                    parentBodyUniqueId=body,
+                    parentLinkIndex=-1,
+                    childBodyUniqueId=-1,
+                    childLinkIndex=-1,
+                    jointType=p.JOINT_FIXED,
+                    jointAxis=[0.0, 0.0, 0.0],
+                    parentFramePosition=[0.0, 0.0, 0.0],
+                    childFramePosition=park.tolist(),
+                    physicsClientId=cid,
+                )
+                self._tips.append(_Fingertip(body, constraint, tip.radius, park, tip.max_force))
+        # Local inertial frame of the object's link (Bullet's base frame is the inertial one).
+        info = p.getDynamicsInfo(self._object, -1, physicsClientId=cid)
+        self._inertial_position = np.array(info[3], dtype=np.float64)
+        self._inertial_quaternion = np.array(info[4], dtype=np.float64)
+        self.park_fingertips()
+        position = np.array([*layout.object_xy, self._object_geometry.half_height])
+        self.set_object_pose(position, yaw_quaternion(layout.object_yaw))
+        self._initial_state = self.save_state()
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client. Idempotent; the world is unusable afterwards."""
+        if self._client is None:
+            return
+        self._states.clear()
+        self._client = None
+        self._finalizer()
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has been called."""
+        return self._client is None
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ----------------------------------------------------------------------- stepping
+
+    @property
+    def layout(self) -> Layout:
+        """The layout the world was built from (fingertip and friction changes not included)."""
+        return self._layout
+
+    @property
+    def timestep(self) -> float:
+        """Physics time step (s)."""
+        return self._timestep
+
+    @property
+    def time(self) -> float:
+        """Simulated time since :meth:`load` (s); restored with a saved state."""
+        return self._time
+
+    def step(self, n_substeps: int = 1) -> None:
+        """Advance the physics by ``n_substeps`` time steps, then check for divergence.
+
+        Args:
+            n_substeps: Number of physics steps (>= 1), each :attr:`timestep` long.
+
+        Raises:
+            InvalidOption: ``n_substeps`` is not a positive integer.
+            SimulationError: The simulation diverged (see :meth:`divergence`).
+        """
+        if isinstance(n_substeps, bool) or not isinstance(n_substeps, (int, np.integer)):
+            raise InvalidOption(f"n_substeps: expected a positive integer, got {n_substeps!r}")
+        if n_substeps < 1:
+            raise InvalidOption(f"n_substeps: expected a positive integer, got {n_substeps}")
+        cid = self._cid
+        for _ in range(int(n_substeps)):
+            p.stepSimulation(physicsClientId=cid)
+        self._time += n_substeps * self._timestep
+        self.check_divergence()
+
+    def divergence(self) -> str | None:
+        """Why the simulation counts as diverged, or None if it does not.
+
+        Diverged: a non-finite pose or velocity of the object or a fingertip; an object
+        speed above 20 m/s or 200 rad/s; the object's centre more than 0.5 m below the
+        table top (fell off) or more than 3 m from the table centre (flew away).
+        Fingertips are not speed-checked: a far target is legitimately covered fast.
+        """
+        cid = self._cid
+        bodies = [("object", self._object)] + [
+            (f"fingertip{i}", tip.body) for i, tip in enumerate(self._tips)
+        ]
+        for name, body in bodies:
+            position, quaternion = p.getBasePositionAndOrientation(body, physicsClientId=cid)
+            linear, angular = p.getBaseVelocity(body, physicsClientId=cid)
+            values = np.array([*position, *quaternion, *linear, *angular])
+            if not np.all(np.isfinite(values)):
+                return f"{name} pose or velocity: expected finite values, got {values.tolist()}"
+            speed, spin = float(np.linalg.norm(linear)), float(np.linalg.norm(angular))
+            if name == "object" and (speed > _MAX_SPEED or spin > _MAX_ANGULAR_SPEED):
+                return (
+                    f"{name} velocity: expected at most {_MAX_SPEED} m/s and "
+                    f"{_MAX_ANGULAR_SPEED} rad/s, got {speed:.3g} m/s and {spin:.3g} rad/s"
+                )
+        position = self.object_pose()[0]
+        if position[2] < -_FALL_DEPTH:
+            return (
+                f"object position: fell off the table (z = {position[2]:.3f} m, "
+                f"expected above {-_FALL_DEPTH} m)"
+            )
+        if float(np.linalg.norm(position)) > _MAX_DISTANCE:
+            return (
+                f"object position: flew away ({np.linalg.norm(position):.3f} m from the "
+                f"table centre, expected within {_MAX_DISTANCE} m)"
+            )
+        return None
+
+    def check_divergence(self) -> None:
+        """Raise if the simulation diverged.
+
+        Raises:
+            SimulationError: With :meth:`divergence`'s reason and the simulated time.
+        """
+        reason = self.divergence()
+        if reason is not None:
+            raise SimulationError(f"physics diverged at t = {self._time:.4f} s: {reason}")
+
+    # ----------------------------------------------------------------------- states
+
+    def save_state(self) -> int:
+        """Snapshot the simulation in memory (bodies, velocities, contacts, fingertip targets).
+
+        Returns:
+            A state id for :meth:`restore_state`; free it with :meth:`remove_state`.
+        """
+        state_id = int(p.saveState(physicsClientId=self._cid))
+        self._states[state_id] = _Snapshot(
+            targets=tuple(tip.target.copy() for tip in self._tips),
+            max_forces=tuple(tip.max_force for tip in self._tips),
+            time=self._time,
+        )
+        return state_id
+
+    def restore_state(self, state_id: int) -> None:
+        """Return to a saved state, re-issuing the fingertip targets saved with it.
+
+        Args:
+            state_id: From :meth:`save_state` (of this world, since the last :meth:`load`).
+
+        Raises:
+            InvalidOption: ``state_id`` is unknown or was removed.
+        """
+        snapshot = self._snapshot(state_id)
+        p.restoreState(stateId=state_id, physicsClientId=self._cid)
+        # restoreState does not restore constraint targets: re-issue them.
+        for tip, target, max_force in zip(
+            self._tips, snapshot.targets, snapshot.max_forces, strict=True
+        ):
+            tip.target, tip.max_force = target.copy(), max_force
+            self._issue_target(tip)
+        self._time = snapshot.time
+
+    def remove_state(self, state_id: int) -> None:
+        """Free a saved state (the state :meth:`reset_context` uses cannot be removed).
+
+        Raises:
+            InvalidOption: ``state_id`` is unknown, already removed, or the initial state.
+        """
+        self._snapshot(state_id)
+        if state_id == self._initial_state:
+            raise InvalidOption(
+                f"state_id: {state_id} is the world's initial state (used by reset_context)"
+            )
+        p.removeState(state_id, physicsClientId=self._cid)
+        del self._states[state_id]
+
+    @contextlib.contextmanager
+    def reset_context(self) -> Iterator[World]:
+        """Context manager: return to the state right after :meth:`load`.
+
+        Inside the block the caller places things (object pose, fingertips); on exit,
+        the fingertip targets are re-issued and divergence is checked.
+
+        Yields:
+            This world.
+
+        Raises:
+            SimulationError: The state set up in the block is diverged.
+        """
+        self.restore_state(self._initial_state)
+        yield self
+        for tip in self._tips:
+            self._issue_target(tip)
+        self.check_divergence()
+
+    # ----------------------------------------------------------------------- object
+
+    @property
+    def object_geometry(self) -> Geometry:
+        """The object's geometry, object frame."""
+        return self._object_geometry
+
+    def object_pose(self) -> tuple[FloatArray, FloatArray]:
+        """Pose of the object frame.
+
+        Returns:
+            ``(position, quaternion)``: origin, shape (3,), world frame (m), and
+            orientation, shape (4,), xyzw, world frame.
+        """
+        com, q_com = p.getBasePositionAndOrientation(self._object, physicsClientId=self._cid)
+        quaternion = quaternion_multiply(
+            np.array(q_com), quaternion_conjugate(self._inertial_quaternion)
+        )
+        position = np.array(com) - rotation_matrix(quaternion) @ self._inertial_position
+        return position, quaternion
+
+    def set_object_pose(self, position: FloatArray, quaternion: FloatArray) -> None:
+        """Place the object frame (teleport) and zero its velocity.
+
+        Args:
+            position: Origin, shape (3,), world frame (m).
+            quaternion: Orientation, shape (4,), xyzw, world frame (normalized here).
+
+        Raises:
+            InvalidOption: Wrong shape, non-finite values, or a zero quaternion.
+        """
+        position = check_vector(position, "position", 3, "m")
+        quaternion = check_vector(quaternion, "quaternion", 4, "xyzw")
+        norm = float(np.linalg.norm(quaternion))
+        if norm == 0.0:
+            raise InvalidOption("quaternion: expected a non-zero quaternion, got [0, 0, 0, 0]")
+        quaternion = quaternion / norm
+        q_com = quaternion_multiply(quaternion, self._inertial_quaternion)
+        com = position + rotation_matrix(quaternion) @ self._inertial_position
+        cid = self._cid
+        p.resetBasePositionAndOrientation(
+            self._object, com.tolist(), q_com.tolist(), physicsClientId=cid
+        )
+        p.resetBaseVelocity(self._object, [0.0] * 3, [0.0] * 3, physicsClientId=cid)
+
+    def object_velocity(self) -> tuple[FloatArray, FloatArray]:
+        """Velocity of the object.
+
+        Returns:
+            ``(linear, angular)``: velocity of the object frame's origin, shape (3,),
+            world frame (m/s), and angular velocity, shape (3,), world frame (rad/s).
+        """
+        linear, angular = p.getBaseVelocity(self._object, physicsClientId=self._cid)
+        w = np.array(angular)
+        position, quaternion = self.object_pose()
+        com = position + rotation_matrix(quaternion) @ self._inertial_position
+        return np.array(linear) + np.cross(w, position - com), w
+
+    def object_twist(self) -> FloatArray:
+        """The object's twist in the scene convention (DESIGN.md) of :meth:`scene`.
+
+        Returns:
+            Shape (6,), ``[v, w]``: velocity of the object-frame origin and angular
+            velocity, both in the object frame (m/s, rad/s).
+        """
+        linear, angular = self.object_velocity()
+        R = rotation_matrix(self.object_pose()[1])
+        return np.concatenate([R.T @ linear, R.T @ angular])
+
+    def object_mass(self) -> float:
+        """The object's mass (kg)."""
+        return float(p.getDynamicsInfo(self._object, -1, physicsClientId=self._cid)[0])
+
+    def set_object_mass(self, mass: float) -> None:
+        """Change the object's mass (kg, > 0), scaling its inertia with it.
+
+        Raises:
+            InvalidOption: ``mass`` is not a positive number.
+        """
+        mass = check_positive(mass, "mass", "kg")
+        info = p.getDynamicsInfo(self._object, -1, physicsClientId=self._cid)
+        inertia = np.array(info[2]) * (mass / info[0])
+        p.changeDynamics(
+            self._object,
+            -1,
+            mass=mass,
+            localInertiaDiagonal=inertia.tolist(),
+            physicsClientId=self._cid,
+        )
+
+    def to_world(self, points: FloatArray) -> FloatArray:
+        """Object-frame points, shape (n, 3) or (3,), to the world frame (m)."""
+        return transform_points(points, *self.object_pose())
+
+    def to_object(self, points: FloatArray) -> FloatArray:
+        """World-frame points, shape (n, 3) or (3,), to the object frame (m)."""
+        return inverse_transform_points(points, *self.object_pose())
+
+    # ----------------------------------------------------------------------- friction
+
+    @property
+    def body_names(self) -> tuple[str, ...]:
+        """Names of the bodies: ``table``, the boxes, ``object``, ``fingertip0``, ..."""
+        return tuple(self._names)
+
+    def lateral_friction(self, body: str) -> float:
+        """PyBullet lateral friction coefficient of a body (see :attr:`body_names`)."""
+        return float(p.getDynamicsInfo(self._body(body), -1, physicsClientId=self._cid)[1])
+
+    def set_lateral_friction(self, body: str, mu: float) -> None:
+        """Change a body's lateral friction (>= 0); contacts use the product of two bodies'.
+
+        Raises:
+            InvalidOption: Unknown body name or a negative / non-finite ``mu``.
+        """
+        self._set_friction(body, check_friction(mu, "mu"))
+
+    # ----------------------------------------------------------------------- fingertips
+
+    @property
+    def n_fingertips(self) -> int:
+        """Number of fingertips."""
+        return len(self._tips)
+
+    def fingertip_radius(self, i: int) -> float:
+        """Radius (m) of fingertip ``i``."""
+        return self._tip(i).radius
+
+    def fingertip_position(self, i: int) -> FloatArray:
+        """Centre of fingertip ``i``, shape (3,), world frame (m)."""
+        position, _ = p.getBasePositionAndOrientation(self._tip(i).body, physicsClientId=self._cid)
+        return np.array(position)
+
+    def fingertip_target(self, i: int) -> FloatArray:
+        """Where fingertip ``i`` is being driven, shape (3,), world frame (m)."""
+        return self._tip(i).target.copy()
+
+    def move_fingertip(self, i: int, position: FloatArray, max_force: float | None = None) -> None:
+        """Drive fingertip ``i`` towards ``position``; the motion happens as :meth:`step` runs.
+
+        The fingertip follows a fixed constraint whose world pivot is the target, with at
+        most ``max_force``: a large jump is covered at whatever speed that force allows
+        (metres per second for a few centimetres), so controllers should send nearby
+        waypoints every step and use :meth:`teleport_fingertip` for free-space moves.
+
+        Args:
+            i: Fingertip index.
+            position: Target centre, shape (3,), world frame (m).
+            max_force: New force limit (N), or None to keep the current one.
+
+        Raises:
+            InvalidOption: Bad index, non-finite position, non-positive force.
+        """
+        tip = self._tip(i)
+        tip.target = check_vector(position, "position", 3, "m")
+        if max_force is not None:
+            tip.max_force = check_positive(max_force, "max_force", "N")
+        self._issue_target(tip)
+
+    def teleport_fingertip(self, i: int, position: FloatArray) -> None:
+        """Put fingertip ``i`` at ``position`` at rest and make it its target (no motion).
+
+        Args:
+            i: Fingertip index.
+            position: Centre, shape (3,), world frame (m).
+
+        Raises:
+            InvalidOption: Bad index or non-finite position.
+        """
+        tip = self._tip(i)
+        tip.target = check_vector(position, "position", 3, "m")
+        cid = self._cid
+        p.resetBasePositionAndOrientation(
+            tip.body, tip.target.tolist(), [0.0, 0.0, 0.0, 1.0], physicsClientId=cid
+        )
+        p.resetBaseVelocity(tip.body, [0.0] * 3, [0.0] * 3, physicsClientId=cid)
+        self._issue_target(tip)
+
+    def park_fingertips(self) -> None:
+        """Teleport every fingertip to its parking spot, 1 m above the table."""
+        for i in range(len(self._tips)):
+            self.teleport_fingertip(i, self._park_position(i))
+
+    def fingertip_normal_force(self, i: int) -> float:
+        """Total normal force (N, >= 0) between fingertip ``i`` and the object, last step."""
+        points = p.getContactPoints(
+            bodyA=self._object, bodyB=self._tip(i).body, physicsClientId=self._cid
+        )
+        return float(sum(q[9] for q in points))
+
+    def fingertip_contact_force(self, i: int) -> FloatArray:
+        """Force fingertip ``i`` applied on the object during the last step.
+
+        Returns:
+            Shape (3,), world frame (N): normal plus friction force, summed over the
+            manifold points.
+        """
+        force = np.zeros(3)
+        for q in p.getContactPoints(
+            bodyA=self._object, bodyB=self._tip(i).body, physicsClientId=self._cid
+        ):
+            # Normal: +normalForce along contactNormalOnB (B -> A) acts on A, the object.
+            # Friction: PyBullet does not flip the friction directions when it swaps the
+            # pair to match the query; they act (+) on the pair's first body, the one
+            # created first -- the object, loaded before the fingertips in load(). Pinned
+            # by test_fingertip_friction_force_on_the_object_points_along_the_drag.
+            force += q[9] * np.array(q[7]) + q[10] * np.array(q[11]) + q[12] * np.array(q[13])
+        return force
+
+    # ----------------------------------------------------------------------- contacts
+
+    def environment_boxes(self) -> tuple[EnvironmentBox, ...]:
+        """The fixed bodies (table first, then the layout's boxes), world frame."""
+        return tuple(box for _, box, _ in self._env)
+
+    def environment_contacts(self) -> tuple[EnvironmentContact, ...]:
+        """Contacts between the object and the fixed bodies, from the last step.
+
+        Per touching body, the contact polygon of :func:`~amp_gym.sim.contacts.contact_patch`
+        (its corners, counter-clockwise about the normal); bodies in
+        :meth:`environment_boxes` order.
+
+        Returns:
+            Contacts in the object frame, normals into the object, ``mu`` = product of the
+            two lateral frictions.
+        """
+        cid = self._cid
+        position, quaternion = self.object_pose()
+        R_obj = rotation_matrix(quaternion)
+        mu_obj = self.lateral_friction("object")
+        out: list[EnvironmentContact] = []
+        for body, box, geometry in self._env:
+            # A = object, B = environment: contactNormalOnB points from B into A already.
+            manifold = [
+                q
+                for q in p.getContactPoints(bodyA=self._object, bodyB=body, physicsClientId=cid)
+                if q[8] <= TOUCH_DISTANCE
+            ]
+            if not manifold:
+                continue
+            points = inverse_transform_points(
+                np.array([q[5] for q in manifold]), position, quaternion
+            )
+            normals = np.array([q[7] for q in manifold]) @ R_obj
+            R_env = R_obj.T @ rotation_matrix(box.quaternion)
+            t_env = R_obj.T @ (box.position - position)
+            patch, normal = contact_patch(
+                self._object_geometry, geometry, R_env, t_env, points, normals
+            )
+            mu = combined_friction(mu_obj, self.lateral_friction(box.name))
+            out.extend(EnvironmentContact(box.name, x, normal.copy(), mu) for x in patch)
+        return tuple(out)
+
+    def fingertip_contact(self, i: int) -> HandContact | None:
+        """Fingertip ``i``'s contact with the object from the last step, or None.
+
+        Returns:
+            A hand contact in the object frame: normal from the fingertip into the object,
+            ``mu`` = product of the two lateral frictions, ``max_normal_force`` = the
+            fingertip's force limit.
+        """
+        tip = self._tip(i)
+        manifold = [
+            q
+            for q in p.getContactPoints(
+                bodyA=self._object, bodyB=tip.body, physicsClientId=self._cid
+            )
+            if q[8] <= TOUCH_DISTANCE
+        ]
+        if not manifold:
+            return None
+        position, quaternion = self.object_pose()
+        points = inverse_transform_points(np.array([q[5] for q in manifold]), position, quaternion)
+        normals = np.array([q[7] for q in manifold]) @ rotation_matrix(quaternion)
+        mu = combined_friction(
+            self.lateral_friction("object"), self.lateral_friction(f"fingertip{i}")
+        )
+        return hand_contact(points, normals, mu, tip.max_force)
+
+    def hand_contacts(self) -> tuple[HandContact, ...]:
+        """The contacts of the fingertips now touching the object, in fingertip order."""
+        contacts = (self.fingertip_contact(i) for i in range(len(self._tips)))
+        return tuple(c for c in contacts if c is not None)
+
+    def scene(
+        self,
+        hand_contacts: Sequence[HandContact] | None = None,
+        *,
+        name: str = "pybullet",
+        k: int = 2,
+    ) -> Scene:
+        """The current AMP scene in the object frame (DESIGN.md conventions).
+
+        Args:
+            hand_contacts: Fingertip contacts to include (object frame), e.g. from
+                :meth:`placement_hand_contacts`; None takes :meth:`hand_contacts`.
+            name: Scene name.
+            k: Tangent dividing planes per contact.
+
+        Returns:
+            A validated scene: :meth:`environment_contacts`, the object's mass and centre
+            of mass, and gravity rotated into the object frame.
+
+        Raises:
+            SceneError: The state cannot make a valid scene (e.g. a diverged simulation).
+        """
+        position, quaternion = self.object_pose()
+        gravity = rotation_matrix(quaternion).T @ np.array([0.0, 0.0, -self._gravity])
+        return build_scene(
+            self.environment_contacts(),
+            self.hand_contacts() if hand_contacts is None else hand_contacts,
+            mass=self.object_mass(),
+            com=self._inertial_position,
+            gravity=gravity,
+            name=name,
+            k=k,
+        )
+
+    # ----------------------------------------------------------------------- placements
+
+    def candidate_placements(self) -> tuple[Placement, ...]:
+        """The object's candidate placements, object frame (:mod:`~amp_gym.sim.placements`)."""
+        return candidate_placements(self._layout.object)
+
+    def free_placements(
+        self,
+        placements: Sequence[Placement] | None = None,
+        clearance: float = PLACEMENT_CLEARANCE,
+    ) -> tuple[Placement, ...]:
+        """The placements whose fingertips would start clear of the environment now.
+
+        Args:
+            placements: Candidates (object frame); None takes those of
+                :meth:`candidate_placements` that need no more fingertips than the world has.
+            clearance: Required gap (m) between each fingertip sphere and every fixed body.
+
+        Raises:
+            InvalidOption: A placement needs more fingertips than the world has.
+        """
+        if placements is None:
+            placements = tuple(
+                c for c in self.candidate_placements() if c.n_fingers <= len(self._tips)
+            )
+        for placement in placements:
+            if placement.n_fingers > len(self._tips):
+                raise InvalidOption(
+                    f"placement {placement.name!r}: needs {placement.n_fingers} fingertips, "
+                    f"the world has {len(self._tips)}"
+                )
+        position, quaternion = self.object_pose()
+        radii = [tip.radius for tip in self._tips]
+        return free_placements(
+            placements, position, quaternion, self.environment_boxes(), radii, clearance
+        )
+
+    def placement_hand_contacts(self, placement: Placement) -> tuple[HandContact, ...]:
+        """A placement as hand contacts with the fingertips' friction and force limits.
+
+        Finger j of the placement is fingertip j.
+        """
+        mu_obj = self.lateral_friction("object")
+        n = placement.n_fingers
+        mus = [combined_friction(mu_obj, self.lateral_friction(f"fingertip{j}")) for j in range(n)]
+        forces = [self._tip(j).max_force for j in range(n)]
+        return placement.hand_contacts(mus, forces)
+
+    def placement_targets(self, placement: Placement, standoff: float = 0.0) -> FloatArray:
+        """World positions of the fingertip centres for a placement at the current pose.
+
+        Args:
+            placement: The placement (object frame); finger j is fingertip j.
+            standoff: Extra distance (m) along each outward normal (pre-contact).
+
+        Returns:
+            Shape (n_fingers, 3), world frame (m).
+        """
+        radii = [self._tip(j).radius for j in range(placement.n_fingers)]
+        return self.to_world(placement.fingertip_centres(radii, standoff))
+
+    # ----------------------------------------------------------------------- rendering
+
+    def render(
+        self,
+        width: int = 320,
+        height: int = 240,
+        *,
+        distance: float = 0.6,
+        yaw: float = 45.0,
+        pitch: float = -30.0,
+        target: Sequence[float] = _CAMERA_TARGET,
+    ) -> np.ndarray:
+        """An RGB image from PyBullet's TinyRenderer (no display needed).
+
+        Args:
+            width: Image width (pixels).
+            height: Image height (pixels).
+            distance: Camera distance from ``target`` (m).
+            yaw: Camera yaw about world z (degrees, PyBullet's convention).
+            pitch: Camera pitch (degrees; negative looks down).
+            target: Look-at point, world frame (m).
+
+        Returns:
+            Shape (height, width, 3), uint8.
+        """
+        cid = self._cid
+        view = p.computeViewMatrixFromYawPitchRoll(
+            cameraTargetPosition=list(target),
+            distance=distance,
+            yaw=yaw,
+            pitch=pitch,
+            roll=0.0,
+            upAxisIndex=2,
+            physicsClientId=cid,
+        )
+        projection = p.computeProjectionMatrixFOV(
+            fov=60.0, aspect=width / height, nearVal=0.01, farVal=10.0, physicsClientId=cid
+        )
+        _, _, rgba, _, _ = p.getCameraImage(
+            width,
+            height,
+            viewMatrix=view,
+            projectionMatrix=projection,
+            renderer=p.ER_TINY_RENDERER,
+            physicsClientId=cid,
+        )
+        return np.reshape(np.asarray(rgba, dtype=np.uint8), (height, width, 4))[:, :, :3]
+
+    # ----------------------------------------------------------------------- helpers
+
+    @property
+    def _cid(self) -> int:
+        if self._client is None:
+            raise SimulationError("world: the PyBullet client is closed (World.close was called)")
+        return self._client
+
+    def _load_urdf(self, path: Path, text: str, *, fixed: bool, pose: Any = None) -> int:
+        path.write_text(text)
+        position, quaternion = pose if pose is not None else ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
+        try:
+            body = p.loadURDF(
+                str(path),
+                basePosition=list(position),
+                baseOrientation=list(quaternion),
+                useFixedBase=fixed,
+                flags=_LOAD_FLAGS,
+                physicsClientId=self._cid,
+            )
+        except p.error as exc:
+            raise SimulationError(f"pybullet: cannot load {path.name} ({exc})") from None
+        if not fixed:
+            p.changeDynamics(
+                body,
+                -1,
+                activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
+                physicsClientId=self._cid,
+            )
+        return body
+
+    def _add_fixed(self, directory: Path, box: EnvironmentBox, urdf: str) -> None:
+        body = self._load_urdf(
+            directory / f"env{len(self._env)}.urdf",
+            urdf,
+            fixed=True,
+            pose=(box.position.tolist(), box.quaternion.tolist()),
+        )
+        self._names[box.name] = body
+        self._env.append((body, box, box_geometry(2.0 * box.half_extents)))
+
+    def _set_friction(self, name: str, mu: float) -> None:
+        p.changeDynamics(
+            self._body(name),
+            -1,
+            lateralFriction=mu,
+            spinningFriction=0.0,
+            rollingFriction=0.0,
+            restitution=0.0,
+            physicsClientId=self._cid,
+        )
+
+    def _body(self, name: str) -> int:
+        if name not in self._names:
+            raise InvalidOption(f"body: expected one of {', '.join(self._names)}, got {name!r}")
+        return self._names[name]
+
+    def _tip(self, i: int) -> _Fingertip:
+        if (
+            isinstance(i, bool)
+            or not isinstance(i, (int, np.integer))
+            or not 0 <= i < len(self._tips)
+        ):
+            raise InvalidOption(
+                f"i: expected a fingertip index in 0..{len(self._tips) - 1}, got {i!r}"
+            )
+        return self._tips[int(i)]
+
+    def _park_position(self, i: int) -> FloatArray:
+        return np.array([0.0, _PARK_SPACING * i, _PARK_HEIGHT])
+
+    def _issue_target(self, tip: _Fingertip) -> None:
+        p.changeConstraint(
+            tip.constraint,
+            jointChildPivot=tip.target.tolist(),
+            jointChildFrameOrientation=[0.0, 0.0, 0.0, 1.0],
+            maxForce=tip.max_force,
+            physicsClientId=self._cid,
+        )
+
+    def _snapshot(self, state_id: int) -> _Snapshot:
+        if state_id not in self._states:
+            raise InvalidOption(
+                f"state_id: expected a state saved since the last load and not removed, "
+                f"got {state_id!r}"
+            )
+        return self._states[state_id]
+
+    def _drop_states(self) -> None:
+        for state_id in self._states:
+            p.removeState(state_id, physicsClientId=self._cid)
+        self._states.clear()
+
+
+def _disconnect(client: int) -> None:
+    """Disconnect a client (run once, by close() or when the World is garbage-collected)."""
+    if p.isConnected(physicsClientId=client):
+        p.disconnect(physicsClientId=client)
