@@ -21,7 +21,17 @@ from amp_gym.contact import scene_rows
 from amp_gym.modes import ContactModes, enumerate_cs_modes, enumerate_modes, enumerate_ss_modes
 from amp_gym.scene import Scene
 
-__all__ = ["BenchRow", "BenchConfig", "bench_scene", "run_benchmark", "write_results", "format_table"]
+__all__ = [
+    "BenchRow",
+    "BenchConfig",
+    "bench_scene",
+    "amp_columns",
+    "run_benchmark",
+    "write_results",
+    "format_table",
+    "TABLE_COLUMNS",
+    "summary",
+]
 
 
 @dataclass(frozen=True)
@@ -144,6 +154,52 @@ def bench_scene(
     )
 
 
+def amp_columns(scene: Scene, modes: ContactModes, repeats: int) -> dict[str, Any]:
+    """Measure the primitive library of a scene (its hand contacts) on enumerated modes.
+
+    Times AMP (Alg. 5) and full-mode (Alg. 4), each with cached (hot-started) and
+    uncached LPs, interleaved per repeat; counts LP solves; checks that all four give the
+    same feasible set; and times the whole library (enumeration + AMP, cached).
+
+    Args:
+        scene: The scene with its hand contacts.
+        modes: Its enumerated environment modes (reused by every variant).
+        repeats: Timed rounds.
+
+    Returns:
+        Columns ``amp_lp_solves``, ``full_lp_solves``, ``amp_cached_ms``,
+        ``amp_uncached_ms``, ``full_cached_ms``, ``full_uncached_ms``, ``library_ms``,
+        ``n_modes``, ``n_feasible``, ``feasible_agree``.
+    """
+    from amp_gym.amp import generate_primitives
+
+    variants = {
+        "amp_cached": ("amp", True),
+        "amp_uncached": ("amp", False),
+        "full_cached": ("full", True),
+        "full_uncached": ("full", False),
+    }
+    libs = {k: generate_primitives(scene, a, c, modes) for k, (a, c) in variants.items()}
+    feasible = {k: tuple(lib.feasible_modes()) for k, lib in libs.items()}
+    times = interleaved_medians_ms(
+        {k: (lambda a=a, c=c: generate_primitives(scene, a, c, modes)) for k, (a, c) in variants.items()},
+        repeats,
+    )
+    library = interleaved_medians_ms(
+        {"library": lambda: generate_primitives(scene, "amp", True, None, cs_method="hull", ss_method="arrangement")},
+        repeats,
+    )
+    return {
+        "n_modes": libs["full_cached"].n_modes,
+        "n_feasible": libs["full_cached"].n_feasible,
+        "amp_lp_solves": libs["amp_cached"].lp_solves,
+        "full_lp_solves": libs["full_cached"].lp_solves,
+        **{f"{k}_ms": v for k, v in times.items()},
+        "library_ms": library["library"],
+        "feasible_agree": len(set(feasible.values())) == 1,
+    }
+
+
 def run_benchmark(
     scenes: Sequence[tuple[str, Scene]],
     config: BenchConfig,
@@ -195,6 +251,69 @@ def format_table(rows: Sequence[BenchRow], columns: Sequence[tuple[str, Callable
     return "\n".join([head, rule, *body])
 
 
+def _ratio(a: float | None, b: float | None) -> float | None:
+    return None if a is None or b is None or b == 0 else a / b
+
+
+#: The printed table: (header, getter) pairs.
+TABLE_COLUMNS: list[tuple[str, Callable[[BenchRow], Any]]] = [
+    ("scene", lambda r: r.scene),
+    ("contacts", lambda r: r.n_contacts),
+    ("n_cs", lambda r: r.n_cs),
+    ("n_ss", lambda r: r.n_ss_total),
+    ("cs hull ms", lambda r: r.cs_hull_ms),
+    ("cs brute ms", lambda r: r.cs_brute_ms),
+    ("brute/hull", lambda r: _ratio(r.cs_brute_ms, r.cs_hull_ms)),
+    ("ss arr ms", lambda r: r.ss_arrangement_ms),
+    ("ss zono ms", lambda r: r.ss_zonotope_ms),
+    ("ss brute ms", lambda r: r.ss_brute_ms),
+    ("zono/arr", lambda r: _ratio(r.ss_zonotope_ms, r.ss_arrangement_ms)),
+    ("LPs full", lambda r: r.amp.get("full_lp_solves")),
+    ("LPs AMP", lambda r: r.amp.get("amp_lp_solves")),
+    ("full/AMP LPs", lambda r: _ratio(r.amp.get("full_lp_solves"), r.amp.get("amp_lp_solves"))),
+    ("full uncached ms", lambda r: r.amp.get("full_uncached_ms")),
+    ("full cached ms", lambda r: r.amp.get("full_cached_ms")),
+    ("uncached/cached", lambda r: _ratio(r.amp.get("full_uncached_ms"), r.amp.get("full_cached_ms"))),
+    ("AMP ms", lambda r: r.amp.get("amp_cached_ms")),
+    ("library ms", lambda r: r.amp.get("library_ms")),
+    ("agree", lambda r: r.methods_agree and r.amp.get("feasible_agree", True)),
+]
+
+
+def summary(rows: Sequence[BenchRow]) -> dict[str, float | None]:
+    """Medians across scenes of the quantities the paper's claims are about.
+
+    Args:
+        rows: Benchmark rows.
+
+    Returns:
+        ``cs_hull_ms``, ``ss_arrangement_ms`` (median and max), the ratios
+        zonotope/arrangement, full/AMP LP solves, uncached/cached, and ``library_ms``.
+    """
+    import statistics
+
+    def med(values: list[float | None]) -> float | None:
+        vals = [v for v in values if v is not None]
+        return statistics.median(vals) if vals else None
+
+    return {
+        "cs_hull_ms_median": med([r.cs_hull_ms for r in rows]),
+        "cs_brute_over_hull_median_8plus": med(
+            [_ratio(r.cs_brute_ms, r.cs_hull_ms) for r in rows if r.n_contacts >= 8]
+        ),
+        "ss_arrangement_ms_median": med([r.ss_arrangement_ms for r in rows]),
+        "ss_arrangement_ms_max": max((r.ss_arrangement_ms for r in rows), default=None),
+        "zonotope_over_arrangement_median": med([_ratio(r.ss_zonotope_ms, r.ss_arrangement_ms) for r in rows]),
+        "full_over_amp_lp_solves_median": med(
+            [_ratio(r.amp.get("full_lp_solves"), r.amp.get("amp_lp_solves")) for r in rows]
+        ),
+        "uncached_over_cached_median": med(
+            [_ratio(r.amp.get("full_uncached_ms"), r.amp.get("full_cached_ms")) for r in rows]
+        ),
+        "library_ms_median": med([r.amp.get("library_ms") for r in rows]),
+    }
+
+
 def write_results(rows: Sequence[BenchRow], out_dir: str | Path, extra: dict[str, Any] | None = None) -> None:
     """Write ``bench.json`` (machine header + rows) and ``bench.csv`` into a directory.
 
@@ -206,7 +325,7 @@ def write_results(rows: Sequence[BenchRow], out_dir: str | Path, extra: dict[str
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     header = {"machine": machine_info(), **(extra or {})}
-    payload = {**header, "rows": [asdict(r) for r in rows]}
+    payload = {**header, "summary": summary(rows), "rows": [asdict(r) for r in rows]}
     (out / "bench.json").write_text(json.dumps(payload, indent=1) + "\n")
     flat = [r.flat() for r in rows]
     keys: list[str] = []
