@@ -1,0 +1,273 @@
+"""Hypothesis strategies for random scenes, and the reference cases of ../shared/cases.
+
+Other test modules import these (``from tests.modes.conftest import scenes``):
+
+- :func:`random_scene_dicts` draws scene mappings in DESIGN.md's file format, 2-D and 3-D,
+  1–8 contacts, ``k`` in {1, 2, 3} for 3-D, of four kinds: fully random, box/table-like
+  (contacts on the faces of a box: coplanar, parallel and opposite normals), parallel
+  normals at scattered points, and repeated (duplicate) contacts; any of them may get a
+  rigid motion and a shuffled contact order.
+- :func:`scenes` is the same, validated into :class:`~amp_gym.scene.Scene` objects.
+- :func:`rigid_motions` / :func:`move_scene` apply a rotation and translation to a scene
+  mapping (the mode sets must not change).
+- :func:`box_in_corner` builds the box in a three-wall corner (DESIGN.md: 136 cs-modes).
+- :func:`shared_cases` lists ``../shared/cases/*.json`` (beside the repo) with their
+  expected answers; :func:`shared_case_params` wraps them for ``parametrize`` and skips
+  when ``../shared`` is absent.
+
+Coordinates come from coarse grids (or floats rounded to 3 decimals), so degenerate
+configurations are exact and near-degenerate ones stay far from the tolerances.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+import pytest
+from hypothesis import strategies as st
+
+from amp_gym.scene import Scene, load_scene, scene_from_dict
+
+REPO = Path(__file__).resolve().parents[2]
+SHARED = REPO.parent / "shared"
+SHARED_CASES = SHARED / "cases"
+
+#: The kinds of random scene :func:`random_scene_dicts` draws.
+SCENE_KINDS = ("random", "faces", "parallel", "duplicates")
+
+_GRID = st.integers(-4, 4).map(lambda i: i / 4)  # points on a 0.25 m grid in [-1, 1]
+_ROUNDED = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False).map(lambda x: round(x, 3))
+
+
+# --------------------------------------------------------------------------- reference cases
+
+
+class SharedCase(NamedTuple):
+    """A reference scene of ``../shared/cases`` and its independently computed answer."""
+
+    name: str
+    path: Path
+    expected: dict[str, Any]
+
+    def scene(self) -> Scene:
+        """The validated scene."""
+        return load_scene(self.path)
+
+
+def shared_cases() -> list[SharedCase]:
+    """The reference scenes with their expected ``*.modes.json`` (empty when absent)."""
+    out = []
+    for path in sorted(SHARED_CASES.glob("*.json")):
+        expected = SHARED_CASES / "expected" / f"{path.stem}.modes.json"
+        out.append(SharedCase(path.stem, path, json.loads(expected.read_text())))
+    return out
+
+
+def shared_case_params() -> list[Any]:
+    """``shared_cases()`` as ``pytest.param``s with ids; one skipped param when absent."""
+    cases = shared_cases()
+    if not cases:
+        return [pytest.param(None, marks=pytest.mark.skip(reason=f"no {SHARED_CASES}"))]
+    return [pytest.param(c, id=c.name) for c in cases]
+
+
+# --------------------------------------------------------------------------- fixed scenes
+
+
+def box_in_corner(per_wall: int = 4, half: float = 0.5) -> dict[str, Any]:
+    """A cube of half-size ``half`` in a three-wall corner (floor and two walls).
+
+    Args:
+        per_wall: Contacts per wall, 1–4 (the face's corners, in a fixed order).
+        half: Half edge length (m).
+
+    Returns:
+        A scene mapping with ``3 * per_wall`` contacts; with 4 per wall it has
+        136 cs-modes (DESIGN.md).
+    """
+    contacts = []
+    for axis in range(3):
+        others = [a for a in range(3) if a != axis]
+        corners = list(itertools.product((-half, half), repeat=2))[:per_wall]
+        for s1, s2 in corners:
+            p = [0.0, 0.0, 0.0]
+            p[axis], p[others[0]], p[others[1]] = -half, s1, s2
+            n = [0.0, 0.0, 0.0]
+            n[axis] = 1.0
+            contacts.append({"point": p, "normal": n})
+    return {"name": f"box-in-corner-{per_wall}", "dim": 3, "contacts": contacts}
+
+
+# --------------------------------------------------------------------------- rigid motions
+
+
+def rotation_matrix(dim: int, params: tuple[float, ...]) -> np.ndarray:
+    """Rotation of the plane (``params = (angle,)``) or of space (a quaternion, any scale)."""
+    if dim == 2:
+        c, s = np.cos(params[0]), np.sin(params[0])
+        return np.array([[c, -s], [s, c]])
+    w, x, y, z = np.asarray(params, dtype=float) / np.linalg.norm(params)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+@st.composite
+def rigid_motions(draw: st.DrawFn, dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """A rotation matrix, shape (dim, dim), and a translation, shape (dim,), in [-1, 1] m."""
+    if dim == 2:
+        R = rotation_matrix(2, (draw(st.floats(-np.pi, np.pi)),))
+    else:
+        q = draw(st.tuples(_ROUNDED, _ROUNDED, _ROUNDED, _ROUNDED).filter(_long_enough))
+        R = rotation_matrix(3, q)
+    t = np.array(draw(st.lists(_ROUNDED, min_size=dim, max_size=dim)))
+    return R, t
+
+
+def move_scene(scene: dict[str, Any], R: np.ndarray, t: np.ndarray) -> dict[str, Any]:
+    """The scene mapping moved rigidly: ``p -> R p + t``, ``n -> R n`` (tangents too)."""
+    out = dict(scene)
+    moved = []
+    for c in scene["contacts"]:
+        c2 = dict(c)
+        c2["point"] = (R @ np.asarray(c["point"], dtype=float) + t).tolist()
+        c2["normal"] = (R @ np.asarray(c["normal"], dtype=float)).tolist()
+        if "tangent" in c:
+            c2["tangent"] = (R @ np.asarray(c["tangent"], dtype=float)).tolist()
+        moved.append(c2)
+    out["contacts"] = moved
+    return out
+
+
+# --------------------------------------------------------------------------- random scenes
+
+
+@st.composite
+def random_scene_dicts(
+    draw: st.DrawFn,
+    dims: tuple[int, ...] = (2, 3),
+    min_contacts: int = 1,
+    max_contacts: int = 8,
+    ks: tuple[int, ...] = (1, 2, 3),
+    kinds: tuple[str, ...] = SCENE_KINDS,
+    move: bool = True,
+    shuffle: bool = True,
+) -> dict[str, Any]:
+    """A random scene mapping in DESIGN.md's format.
+
+    Args:
+        draw: Hypothesis' draw function (supplied by ``@st.composite``).
+        dims: Allowed scene dimensions (2 planar, 3 spatial).
+        min_contacts: Fewest environment contacts.
+        max_contacts: Most environment contacts.
+        ks: Allowed tangent dividing planes for 3-D scenes (planar scenes have k = 1).
+        kinds: Allowed kinds, from :data:`SCENE_KINDS`.
+        move: Whether a random rigid motion may be applied.
+        shuffle: Whether the contact order may be shuffled.
+
+    Returns:
+        A mapping for :func:`~amp_gym.scene.scene_from_dict`.
+    """
+    dim = draw(st.sampled_from(dims))
+    kind = draw(st.sampled_from(kinds))
+    n = draw(st.sampled_from(range(min_contacts, max_contacts + 1)))
+    contacts = _BUILDERS[kind](draw, dim, n)
+    if n >= 2 and kind != "duplicates" and draw(st.integers(0, 3)) == 0:
+        # replace a few contacts by copies of others (repeated contacts in any kind)
+        n_copies = draw(st.integers(1, max(1, n // 3)))
+        for _ in range(n_copies):
+            src = draw(st.integers(0, n - 1))
+            dst = draw(st.integers(0, n - 1))
+            contacts[dst] = dict(contacts[src])
+    if shuffle:
+        contacts = [contacts[i] for i in draw(st.permutations(range(n)))]
+    for c in contacts:
+        if draw(st.booleans()):
+            c["mu"] = draw(st.sampled_from([0.1, 0.5, 1.0]))
+    scene: dict[str, Any] = {"name": f"random-{kind}", "dim": dim, "contacts": contacts}
+    if dim == 3:
+        scene["k"] = draw(st.sampled_from(ks))
+    if move and draw(st.booleans()):
+        scene = move_scene(scene, *draw(rigid_motions(dim)))
+    return scene
+
+
+def scenes(**kwargs: Any) -> st.SearchStrategy[Scene]:
+    """Validated random scenes; keyword arguments as for :func:`random_scene_dicts`."""
+    return random_scene_dicts(**kwargs).map(scene_from_dict)
+
+
+def _long_enough(v: tuple[float, ...]) -> bool:
+    return float(np.linalg.norm(v)) >= 0.1
+
+
+def _grid_normal(draw: st.DrawFn, dim: int) -> list[float]:
+    ints = st.lists(st.integers(-2, 2), min_size=dim, max_size=dim).filter(any)
+    return [float(x) for x in draw(ints)]
+
+
+def _random_contacts(draw: st.DrawFn, dim: int, n: int) -> list[dict[str, Any]]:
+    """Fully random: points and normals from rounded floats."""
+    vec = st.lists(_ROUNDED, min_size=dim, max_size=dim)
+    return [{"point": draw(vec), "normal": draw(vec.filter(_long_enough))} for _ in range(n)]
+
+
+def _face_contacts(draw: st.DrawFn, dim: int, n: int) -> list[dict[str, Any]]:
+    """Box/table-like: contacts on faces of an axis-aligned box, normals into the box.
+
+    Corners, edge midpoints and face centres, so contacts on one face are coplanar, faces
+    on one axis have (anti-)parallel normals, and opposite faces can pin the box.
+    """
+    half = draw(st.lists(st.sampled_from([0.25, 0.5, 1.0]), min_size=dim, max_size=dim))
+    faces = list(itertools.product(range(dim), (-1, 1)))
+    n_faces = draw(st.sampled_from(range(1, min(len(faces), n) + 1)))
+    chosen = draw(st.permutations(faces))[:n_faces]
+    if n_faces >= 2 and draw(st.booleans()):  # a pair of opposite walls first: pinned
+        axis = chosen[0][0]
+        chosen = [(axis, -1), (axis, 1)] + [f for f in chosen if f[0] != axis][: n_faces - 2]
+        n_faces = len(chosen)
+    contacts = []
+    for i in range(n):
+        axis, side = chosen[i % n_faces]
+        p = [draw(st.sampled_from([-1.0, -0.5, 0.0, 0.5, 1.0])) * h for h in half]
+        p[axis] = side * half[axis]
+        normal = [0.0] * dim
+        normal[axis] = -float(side)
+        contacts.append({"point": p, "normal": normal})
+    return contacts
+
+
+def _parallel_contacts(draw: st.DrawFn, dim: int, n: int) -> list[dict[str, Any]]:
+    """One or two normal directions shared by all contacts, at scattered grid points."""
+    normals = [_grid_normal(draw, dim) for _ in range(draw(st.integers(1, 2)))]
+    vec = st.lists(_GRID, min_size=dim, max_size=dim)
+    return [
+        {"point": draw(vec), "normal": list(normals[draw(st.integers(0, len(normals) - 1))])}
+        for _ in range(n)
+    ]
+
+
+def _duplicate_contacts(draw: st.DrawFn, dim: int, n: int) -> list[dict[str, Any]]:
+    """A few grid contacts, repeated until there are n."""
+    vec = st.lists(_GRID, min_size=dim, max_size=dim)
+    base = [
+        {"point": draw(vec), "normal": _grid_normal(draw, dim)}
+        for _ in range(draw(st.integers(1, max(1, (n + 1) // 2))))
+    ]
+    return [dict(base[draw(st.integers(0, len(base) - 1))]) for _ in range(n)]
+
+
+_BUILDERS = {
+    "random": _random_contacts,
+    "faces": _face_contacts,
+    "parallel": _parallel_contacts,
+    "duplicates": _duplicate_contacts,
+}
