@@ -8,6 +8,7 @@ by sign string.
 from __future__ import annotations
 
 from amp_gym.modes.brute import enumerate_cs_brute, enumerate_ss_brute
+from amp_gym.modes.cs_hull import enumerate_cs_hull
 from amp_gym.modes.enumerate import (
     CS_METHODS,
     SS_METHODS,
@@ -19,6 +20,7 @@ from amp_gym.modes.enumerate import (
 from amp_gym.modes.lattice import Lattice, covers_from_signs
 from amp_gym.modes.preprocess import ReducedRows, lift_affine, null_space, preprocess_rows, row_space
 from amp_gym.modes.signs import sign_leq, sign_vector
+from amp_gym.modes.ss_arrangement import enumerate_ss_arrangement
 
 __all__ = [
     # entry points
@@ -28,6 +30,9 @@ __all__ = [
     "ContactModes",
     "CS_METHODS",
     "SS_METHODS",
+    # algorithms
+    "enumerate_cs_hull",
+    "enumerate_ss_arrangement",
     # oracle
     "enumerate_cs_brute",
     "enumerate_ss_brute",

@@ -156,32 +156,42 @@ def preprocess_rows(
     scale = float(norms.max()) if m else 0.0
     row_map = -np.ones(m, dtype=np.int64)
     row_sign = np.zeros(m, dtype=np.int64)
+    nonzero = (norms > ZERO_ROW_TOL * scale) if scale > 0.0 else np.zeros(m, dtype=bool)
+    U = np.zeros_like(P)
+    U[nonzero] = P[nonzero] / norms[nonzero, None]
+    # ‖u - w‖ <= tol  ⟺  u · w >= 1 - tol²/2 for unit rows: one Gram matrix for all pairs.
+    G = U @ U.T
+    close = 1.0 - 0.5 * parallel_tol**2
     kept: list[np.ndarray] = []
+    kept_rows: list[int] = []
     kept_sided: list[bool] = []
-    for i in range(m):
-        if scale == 0.0 or norms[i] <= ZERO_ROW_TOL * scale:
-            continue
-        u = P[i] / norms[i]
-        for j, w in enumerate(kept):
-            if np.linalg.norm(u - w) <= parallel_tol:
-                row_map[i], row_sign[i] = j, 1
+    kept_flip: list[float] = []  # -1 once a kept row was flipped onto a halfspace
+    for i in np.flatnonzero(nonzero):
+        g = G[i, kept_rows] * np.asarray(kept_flip)
+        match = -1
+        for j, dot in enumerate(g):
+            if dot >= close:
+                match, sign = j, 1
                 break
-            if (not sided[i] or not kept_sided[j]) and np.linalg.norm(u + w) <= parallel_tol:
-                row_map[i], row_sign[i] = j, -1
+            if dot <= -close and (not sided[i] or not kept_sided[j]):
+                match, sign = j, -1
                 break
-        else:
+        if match < 0:
             row_map[i], row_sign[i] = len(kept), 1
-            kept.append(u)
+            kept.append(U[i].copy())
+            kept_rows.append(int(i))
             kept_sided.append(bool(sided[i]))
+            kept_flip.append(1.0)
             continue
-        if sided[i] and not kept_sided[row_map[i]]:
+        row_map[i], row_sign[i] = match, sign
+        if sided[i] and not kept_sided[match]:
             # A halfspace merged into a two-sided row: the row becomes that halfspace,
             # flipped first if the halfspace is its negative side.
-            j = int(row_map[i])
-            if row_sign[i] < 0:
-                kept[j] = -kept[j]
-                row_sign[row_map == j] *= -1
-            kept_sided[j] = True
+            if sign < 0:
+                kept[match] = -kept[match]
+                kept_flip[match] = -kept_flip[match]
+                row_sign[row_map == match] *= -1
+            kept_sided[match] = True
     rows = np.array(kept).reshape(len(kept), basis.shape[1])
     return ReducedRows(rows, np.array(kept_sided, dtype=bool), basis, row_map, row_sign)
 

@@ -64,3 +64,11 @@ def test_lift_affine():
     assert lifted @ np.append(x, 1.0) == pytest.approx(A @ x - 3.0)
     with pytest.raises(ValueError, match="z: shape"):
         lift_affine(A, np.zeros(2))
+
+
+def test_rows_after_a_flip_compare_against_the_flipped_direction():
+    A = np.array([[1.0, 0], [-1.0, 0], [-2.0, 0], [3.0, 0]])
+    red = preprocess_rows(A, one_sided=np.array([False, True, False, False]))
+    assert red.rows.shape[0] == 1 and red.one_sided[0]
+    np.testing.assert_allclose(red.lift(red.rows[0]), [-1.0, 0])
+    assert list(red.row_sign) == [-1, 1, 1, -1]
