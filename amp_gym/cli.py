@@ -29,7 +29,9 @@ def _add_modes(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("modes", help="enumerate the contact modes of a scene file")
     p.add_argument("scene", help="scene file (JSON, DESIGN.md format)")
     p.add_argument("--cs-method", default="hull", choices=["hull", "brute"])
-    p.add_argument("--ss-method", default="arrangement", choices=["arrangement", "zonotope", "brute"])
+    p.add_argument(
+        "--ss-method", default="arrangement", choices=["arrangement", "zonotope", "brute"]
+    )
     p.set_defaults(run=_run_modes)
 
 
@@ -41,7 +43,165 @@ def _run_modes(args: argparse.Namespace) -> dict[str, Any]:
     return enumerate_modes(scene, cs_method=args.cs_method, ss_method=args.ss_method).to_dict()
 
 
-_COMMANDS = [_add_modes]
+def _add_primitives(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("primitives", help="the feasible manipulation primitives of a scene file")
+    p.add_argument("scene", help="scene file (JSON, DESIGN.md format), with its hand contacts")
+    p.add_argument("--algorithm", default="amp", choices=["amp", "full"])
+    p.add_argument("--no-cache", action="store_true", help="build a fresh LP model per mode")
+    p.add_argument("--cs-method", default="hull", choices=["hull", "brute"])
+    p.add_argument(
+        "--ss-method", default="arrangement", choices=["arrangement", "zonotope", "brute"]
+    )
+    p.set_defaults(run=_run_primitives)
+
+
+def _run_primitives(args: argparse.Namespace) -> dict[str, Any]:
+    from amp_gym.amp import generate_primitives
+    from amp_gym.scene import load_scene
+
+    scene = load_scene(args.scene)
+    library = generate_primitives(
+        scene,
+        algorithm=args.algorithm,
+        cache=not args.no_cache,
+        cs_method=args.cs_method,
+        ss_method=args.ss_method,
+    )
+    return library.to_dict()
+
+
+def _add_bench(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bench", help="benchmark enumeration and AMP on the benchmark scenes")
+    p.add_argument("--scenes", nargs="+", metavar="NAME", help="subset of benchmark scene names")
+    p.add_argument(
+        "--repeats", type=_positive_int, default=5, help="timed rounds per scene (medians)"
+    )
+    p.add_argument(
+        "--quick", action="store_true", help="a few scenes, one repeat, no plots or scaling"
+    )
+    p.add_argument(
+        "--out", default="runs/bench", help="output folder for bench.json, bench.csv, PNGs"
+    )
+    p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
+    p.add_argument("--no-amp", action="store_true", help="skip the primitive-library columns")
+    p.add_argument(
+        "--scaling", action="store_true", help="also run the scaling study on generated scenes"
+    )
+    p.add_argument("--brute-max-contacts", type=_positive_int, default=8)
+    p.set_defaults(run=_run_bench)
+
+
+_QUICK_SCENES = ("sphere_on_table", "box_on_table", "cup_on_table_6", "parallelogram_wall_2d")
+
+
+def _run_bench(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from amp_gym.bench import BENCHMARK_SCENES, benchmark_scene
+    from amp_gym.bench.runner import (
+        TABLE_COLUMNS,
+        BenchConfig,
+        amp_columns,
+        format_table,
+        run_benchmark,
+        summary,
+        write_results,
+    )
+
+    names = list(args.scenes or (_QUICK_SCENES if args.quick else BENCHMARK_SCENES))
+    scenes = [(name, benchmark_scene(name)) for name in names]  # raises InvalidOption on a typo
+    config = BenchConfig(
+        repeats=1 if args.quick else args.repeats,
+        brute_max_contacts=args.brute_max_contacts,
+        amp=not args.no_amp,
+    )
+    rows = run_benchmark(scenes, config, amp_columns)
+    out = Path(args.out)
+    write_results(
+        rows, out, {"command": "amp-gym " + " ".join(sys.argv[1:]), "repeats": config.repeats}
+    )
+    print(format_table(rows, TABLE_COLUMNS))
+    print()
+    for key, value in summary(rows).items():
+        print(f"{key}: {'–' if value is None else f'{value:.3g}'}")
+    if not (args.quick or args.no_plots):
+        from amp_gym.bench import plots
+
+        plots.plot_enumeration_times(rows, out / "fig13_enumeration.png")
+        plots.plot_mode_counts(rows, out / "fig14_mode_counts.png")
+        if config.amp:
+            plots.plot_autogeneration_times(rows, out / "fig15_autogeneration.png")
+    if args.scaling and not args.quick:
+        import json
+
+        from amp_gym.bench import plots
+        from amp_gym.bench.scaling import run_scaling
+
+        for kind in ("corner", "ellipsoid"):
+            result = run_scaling([2, 4, 6, 8, 10, 12, 16, 20, 24], kind=kind)
+            (out / f"scaling_{kind}.json").write_text(json.dumps(result, indent=1) + "\n")
+            plots.plot_scaling(result, out / f"scaling_{kind}.png")
+    print(
+        f"\nwrote {out}/bench.json, {out}/bench.csv"
+        + ("" if args.quick or args.no_plots else " and PNGs")
+    )
+    return 0
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _add_rollout(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "rollout",
+        help="evaluate an agent on an env: success rate (95% CI), return, steps, primitives used",
+        description="JSON on stdout (and in --json PATH); a markdown table on stderr.",
+    )
+    p.add_argument("--env", required=True, help="env id, e.g. amp_gym/PushBox-v0")
+    p.add_argument("--agent", default="greedy", help="random | greedy | search | PATH.zip")
+    p.add_argument("--episodes", type=_positive_int, default=10, help="episodes (seeds S, S+1…)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    p.add_argument("--gif", metavar="PATH", help="write the first episode as a GIF")
+    p.add_argument("--json", metavar="PATH", help="also write the JSON report to PATH")
+    p.add_argument("--env-kwargs", nargs="+", default=[], metavar="KEY:VALUE", help="env keywords")
+    p.add_argument("--quiet", action="store_true", help="no table or progress bar on stderr")
+    p.set_defaults(run=_run_rollout)
+
+
+def _run_rollout(args: argparse.Namespace) -> dict[str, Any]:
+    from pathlib import Path
+
+    from amp_gym.errors import InvalidOption
+    from amp_gym.rollout import parse_env_kwargs, run_rollouts
+
+    if args.agent.endswith(".zip") and not Path(args.agent).is_file():
+        raise InvalidOption(f"--agent: model file {args.agent!r} does not exist")
+    report = run_rollouts(
+        args.env,
+        args.agent,
+        n_episodes=args.episodes,
+        seed=args.seed,
+        env_kwargs=parse_env_kwargs(args.env_kwargs),
+        gif_path=args.gif,
+        progress=not args.quiet and sys.stderr.isatty(),
+    )
+    result = report.to_dict()
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
+    if not args.quiet:
+        sys.stderr.write(report.to_markdown() + "\n")
+    return result
+
+
+_COMMANDS = [_add_modes, _add_bench, _add_primitives, _add_rollout]
 
 
 def build_parser() -> argparse.ArgumentParser:

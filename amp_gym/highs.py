@@ -113,7 +113,9 @@ def dense_lp(
     lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
     lp.a_matrix_.num_col_ = n_col
     lp.a_matrix_.num_row_ = n_row
-    lp.a_matrix_.start_ = np.arange(0, n_row * n_col + 1, max(n_col, 1), dtype=np.int32)[: n_row + 1]
+    lp.a_matrix_.start_ = np.arange(0, n_row * n_col + 1, max(n_col, 1), dtype=np.int32)[
+        : n_row + 1
+    ]
     lp.a_matrix_.index_ = np.tile(np.arange(n_col, dtype=np.int32), n_row)
     lp.a_matrix_.value_ = A.reshape(-1)
     return lp

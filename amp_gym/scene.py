@@ -276,7 +276,9 @@ def dump_scene(scene: Scene, path: str | Path) -> None:
 
 def _contact(data: Any, where: str, dim: int, *, hand: bool) -> Contact:
     if not isinstance(data, Mapping):
-        raise SceneError(f"{where}: expected an object with point and normal, got {_describe(data)}")
+        raise SceneError(
+            f"{where}: expected an object with point and normal, got {_describe(data)}"
+        )
     _check_keys(data, _HAND_KEYS if hand else _CONTACT_KEYS, where)
     for key in ("point", "normal"):
         if key not in data:
@@ -313,7 +315,9 @@ def _contact(data: Any, where: str, dim: int, *, hand: bool) -> Contact:
             raise SceneError(
                 f"{where}.max_normal_force: expected a positive force (N), got {max_force!r}"
             )
-    return HandContact(point=point, normal=normal, tangent=tangent, mu=mu, max_normal_force=max_force)
+    return HandContact(
+        point=point, normal=normal, tangent=tangent, mu=mu, max_normal_force=max_force
+    )
 
 
 def default_tangent(normal: FloatArray) -> FloatArray:
@@ -339,7 +343,9 @@ def _check_keys(data: Mapping[str, Any], allowed: Sequence[str], where: str) -> 
     for key in data:
         if key not in allowed:
             hint = difflib.get_close_matches(str(key), allowed, n=1)
-            suggestion = f'; did you mean "{hint[0]}"?' if hint else f" (allowed: {', '.join(allowed)})"
+            suggestion = (
+                f'; did you mean "{hint[0]}"?' if hint else f" (allowed: {', '.join(allowed)})"
+            )
             raise SceneError(f'{where}: unknown key "{key}"{suggestion}')
 
 

@@ -21,7 +21,9 @@ def load_expected(name: str) -> dict:
     return json.loads((SHARED_CASES / "expected" / f"{name}.modes.json").read_text())
 
 
-@pytest.fixture(params=shared_case_names() or [pytest.param(None, marks=pytest.mark.skip("no ../shared/cases"))])
+@pytest.fixture(
+    params=shared_case_names() or [pytest.param(None, marks=pytest.mark.skip("no ../shared/cases"))]
+)
 def shared_case(request):
     """(scene, expected) for each reference scene."""
     from amp_gym.scene import load_scene

@@ -25,4 +25,6 @@ def test_math_sources_do_not_name_the_simulator():
     for pkg in ("contact", "modes", "amp"):
         for path in (PACKAGE / pkg).glob("*.py"):
             text = path.read_text()
-            assert not re.search(r"^\s*(import|from)\s+(pybullet|gymnasium|torch)", text, re.M), path
+            assert not re.search(r"^\s*(import|from)\s+(pybullet|gymnasium|torch)", text, re.M), (
+                path
+            )

@@ -9,7 +9,6 @@ import sys
 import pytest
 
 from amp_gym.cli import main
-
 from tests.conftest import SHARED_CASES, shared_case_names
 
 
@@ -19,8 +18,14 @@ def run_cli(*args: str) -> subprocess.CompletedProcess:
 
 @pytest.mark.skipif(not shared_case_names(), reason="no ../shared/cases")
 def test_modes_json_is_clean_stdout_in_a_subprocess():
-    out = run_cli("modes", str(SHARED_CASES / "single_contact_tilted.json"), "--cs-method", "brute",
-                  "--ss-method", "brute")
+    out = run_cli(
+        "modes",
+        str(SHARED_CASES / "single_contact_tilted.json"),
+        "--cs-method",
+        "brute",
+        "--ss-method",
+        "brute",
+    )
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)  # no solver banner or other noise on stdout
     assert data["n_cs"] == 2 and data["n_ss_total"] == 10
@@ -31,7 +36,10 @@ def test_modes_json_is_clean_stdout_in_a_subprocess():
     ("content", "message"),
     [
         ("{", "not valid JSON"),
-        ('{"dim": 3, "contacts": [{"point": [0,0,0], "normal": [0,0,0]}]}', "contacts[0].normal: expected a non-zero"),
+        (
+            '{"dim": 3, "contacts": [{"point": [0,0,0], "normal": [0,0,0]}]}',
+            "contacts[0].normal: expected a non-zero",
+        ),
         ('{"dim": 3, "contacts": [], "mass": -1}', "mass: expected a positive number"),
     ],
 )

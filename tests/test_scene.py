@@ -26,9 +26,7 @@ BOX = {
     "name": "box-on-table",
     "dim": 3,
     "k": 2,
-    "contacts": [
-        {"point": [0.5, 0.5, -0.5], "normal": [0, 0, 1], "tangent": [1, 0, 0], "mu": 0.5}
-    ],
+    "contacts": [{"point": [0.5, 0.5, -0.5], "normal": [0, 0, 1], "tangent": [1, 0, 0], "mu": 0.5}],
     "hand_contacts": [
         {"point": [0, 0, 0.5], "normal": [0, 0, -1], "mu": 0.8, "max_normal_force": 50.0}
     ],
@@ -56,12 +54,16 @@ def assert_same_scene(a: dict, b: dict) -> None:
     for key in a:
         if key in ("contacts", "hand_contacts"):
             assert len(a[key]) == len(b[key])
-            for ca, cb in zip(a[key], b[key]):
+            for ca, cb in zip(a[key], b[key], strict=True):
                 assert ca.keys() == cb.keys()
                 for f in ca:
                     np.testing.assert_allclose(ca[f], cb[f], rtol=1e-14, atol=1e-14)
         else:
-            assert a[key] == pytest.approx(b[key], rel=1e-14, abs=1e-14) if key != "name" else a[key] == b[key]
+            assert (
+                a[key] == pytest.approx(b[key], rel=1e-14, abs=1e-14)
+                if key != "name"
+                else a[key] == b[key]
+            )
 
 
 def test_design_example_loads_with_its_values():
@@ -100,19 +102,47 @@ def test_tangent_is_projected_and_normalized():
 @pytest.mark.parametrize(
     ("path", "value", "message"),
     [
-        (["contacts", 0, "normal"], [0, 0, 0], "contacts[0].normal: expected a non-zero 3-vector, got [0, 0, 0]"),
-        (["contacts", 0, "nromal"], [0, 0, 1], 'contacts[0]: unknown key "nromal"; did you mean "normal"?'),
-        (["contacts", 0, "point"], [0, 0], "contacts[0].point: expected a list of 3 numbers, got length 2"),
-        (["contacts", 0, "point"], [0, float("nan"), 0], "contacts[0].point[1]: expected a finite number, got nan"),
-        (["contacts", 0, "mu"], -0.1, "contacts[0].mu: expected a friction coefficient >= 0, got -0.1"),
-        (["contacts", 0, "tangent"], [0, 0, 3], "contacts[0].tangent: expected a vector not parallel to the normal"),
+        (
+            ["contacts", 0, "normal"],
+            [0, 0, 0],
+            "contacts[0].normal: expected a non-zero 3-vector, got [0, 0, 0]",
+        ),
+        (
+            ["contacts", 0, "nromal"],
+            [0, 0, 1],
+            'contacts[0]: unknown key "nromal"; did you mean "normal"?',
+        ),
+        (
+            ["contacts", 0, "point"],
+            [0, 0],
+            "contacts[0].point: expected a list of 3 numbers, got length 2",
+        ),
+        (
+            ["contacts", 0, "point"],
+            [0, float("nan"), 0],
+            "contacts[0].point[1]: expected a finite number, got nan",
+        ),
+        (
+            ["contacts", 0, "mu"],
+            -0.1,
+            "contacts[0].mu: expected a friction coefficient >= 0, got -0.1",
+        ),
+        (
+            ["contacts", 0, "tangent"],
+            [0, 0, 3],
+            "contacts[0].tangent: expected a vector not parallel to the normal",
+        ),
         (["contacts", 0, "point"], KeyError, 'contacts[0]: missing key "point"'),
         (["mass"], 0, "mass: expected a positive number (kg), got 0.0"),
         (["mass"], "heavy", "mass: expected a number, got str 'heavy'"),
         (["dim"], 4, "dim: expected 2 or 3, got 4"),
         (["k"], 0, "k: expected a positive integer, got 0"),
         (["gravity"], [0, 0, float("inf")], "gravity[2]: expected a finite number, got inf"),
-        (["hand_contacts", 0, "max_normal_force"], -1, "hand_contacts[0].max_normal_force: expected a positive force"),
+        (
+            ["hand_contacts", 0, "max_normal_force"],
+            -1,
+            "hand_contacts[0].max_normal_force: expected a positive force",
+        ),
         (["contacts"], KeyError, 'scene: missing key "contacts"'),
         (["colour"], "red", 'scene: unknown key "colour"'),
     ],
@@ -159,9 +189,16 @@ def scene_dicts(draw):
     n = draw(st.integers(0, 5))
     contacts = []
     for _ in range(n):
-        normal = draw(st.lists(finite, min_size=dim, max_size=dim).filter(lambda v: np.linalg.norm(v) > 1e-3))
-        contacts.append({"point": draw(st.lists(finite, min_size=dim, max_size=dim)), "normal": normal,
-                         "mu": draw(st.floats(0, 2))})
+        normal = draw(
+            st.lists(finite, min_size=dim, max_size=dim).filter(lambda v: np.linalg.norm(v) > 1e-3)
+        )
+        contacts.append(
+            {
+                "point": draw(st.lists(finite, min_size=dim, max_size=dim)),
+                "normal": normal,
+                "mu": draw(st.floats(0, 2)),
+            }
+        )
     return {"dim": dim, "contacts": contacts, "mass": draw(st.floats(0.01, 10))}
 
 
@@ -182,9 +219,22 @@ _BAD_VALUES = st.sampled_from([None, "x", float("nan"), float("inf"), [], [1], {
 
 @settings(max_examples=150, deadline=None, derandomize=True)
 @given(
-    st.sampled_from([["mass"], ["com"], ["gravity"], ["dim"], ["k"], ["contacts", 0, "point"],
-                     ["contacts", 0, "normal"], ["contacts", 0, "mu"], ["contacts", 0, "tangent"],
-                     ["hand_contacts", 0, "max_normal_force"], ["contacts"], ["hand_contacts"]]),
+    st.sampled_from(
+        [
+            ["mass"],
+            ["com"],
+            ["gravity"],
+            ["dim"],
+            ["k"],
+            ["contacts", 0, "point"],
+            ["contacts", 0, "normal"],
+            ["contacts", 0, "mu"],
+            ["contacts", 0, "tangent"],
+            ["hand_contacts", 0, "max_normal_force"],
+            ["contacts"],
+            ["hand_contacts"],
+        ]
+    ),
     _BAD_VALUES,
 )
 def test_corrupted_fields_raise_scene_error_naming_the_field(path, value):

@@ -18,7 +18,9 @@ def test_no_threshold_literals_outside_tolerances_py():
                 code = line.split("#", 1)[0]
                 if TOLERANCE_LITERAL.search(code) and '"""' not in code:
                     offenders.append(f"{path.relative_to(PACKAGE)}:{lineno}: {line.strip()}")
-    assert not offenders, "threshold literals (move them to amp_gym/tolerances.py):\n" + "\n".join(offenders)
+    assert not offenders, "threshold literals (move them to amp_gym/tolerances.py):\n" + "\n".join(
+        offenders
+    )
 
 
 def test_every_tolerance_is_documented():

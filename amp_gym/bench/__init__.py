@@ -2,8 +2,20 @@
 
 from __future__ import annotations
 
-from amp_gym.bench.runner import BenchConfig, BenchRow, bench_scene, format_table, run_benchmark, write_results
-from amp_gym.bench.scenes import BENCHMARK_SCENES, benchmark_scene, scaling_scene, write_benchmark_scenes
+from amp_gym.bench.runner import (
+    BenchConfig,
+    BenchRow,
+    bench_scene,
+    format_table,
+    run_benchmark,
+    write_results,
+)
+from amp_gym.bench.scenes import (
+    BENCHMARK_SCENES,
+    benchmark_scene,
+    scaling_scene,
+    write_benchmark_scenes,
+)
 
 __all__ = [
     "BENCHMARK_SCENES",

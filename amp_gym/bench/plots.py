@@ -8,7 +8,12 @@ from typing import Any
 
 from amp_gym.bench.runner import BenchRow
 
-__all__ = ["plot_enumeration_times", "plot_mode_counts", "plot_autogeneration_times", "plot_scaling"]
+__all__ = [
+    "plot_enumeration_times",
+    "plot_mode_counts",
+    "plot_autogeneration_times",
+    "plot_scaling",
+]
 
 
 def _pyplot() -> Any:

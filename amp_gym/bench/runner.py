@@ -182,11 +182,18 @@ def amp_columns(scene: Scene, modes: ContactModes, repeats: int) -> dict[str, An
     libs = {k: generate_primitives(scene, a, c, modes) for k, (a, c) in variants.items()}
     feasible = {k: tuple(lib.feasible_modes()) for k, lib in libs.items()}
     times = interleaved_medians_ms(
-        {k: (lambda a=a, c=c: generate_primitives(scene, a, c, modes)) for k, (a, c) in variants.items()},
+        {
+            k: (lambda a=a, c=c: generate_primitives(scene, a, c, modes))
+            for k, (a, c) in variants.items()
+        },
         repeats,
     )
     library = interleaved_medians_ms(
-        {"library": lambda: generate_primitives(scene, "amp", True, None, cs_method="hull", ss_method="arrangement")},
+        {
+            "library": lambda: generate_primitives(
+                scene, "amp", True, None, cs_method="hull", ss_method="arrangement"
+            )
+        },
         repeats,
     )
     return {
@@ -235,7 +242,9 @@ def _fmt(x: Any) -> str:
     return str(x)
 
 
-def format_table(rows: Sequence[BenchRow], columns: Sequence[tuple[str, Callable[[BenchRow], Any]]]) -> str:
+def format_table(
+    rows: Sequence[BenchRow], columns: Sequence[tuple[str, Callable[[BenchRow], Any]]]
+) -> str:
     """A Markdown table of the rows.
 
     Args:
@@ -273,7 +282,10 @@ TABLE_COLUMNS: list[tuple[str, Callable[[BenchRow], Any]]] = [
     ("full/AMP LPs", lambda r: _ratio(r.amp.get("full_lp_solves"), r.amp.get("amp_lp_solves"))),
     ("full uncached ms", lambda r: r.amp.get("full_uncached_ms")),
     ("full cached ms", lambda r: r.amp.get("full_cached_ms")),
-    ("uncached/cached", lambda r: _ratio(r.amp.get("full_uncached_ms"), r.amp.get("full_cached_ms"))),
+    (
+        "uncached/cached",
+        lambda r: _ratio(r.amp.get("full_uncached_ms"), r.amp.get("full_cached_ms")),
+    ),
     ("AMP ms", lambda r: r.amp.get("amp_cached_ms")),
     ("library ms", lambda r: r.amp.get("library_ms")),
     ("agree", lambda r: r.methods_agree and r.amp.get("feasible_agree", True)),
@@ -303,7 +315,9 @@ def summary(rows: Sequence[BenchRow]) -> dict[str, float | None]:
         ),
         "ss_arrangement_ms_median": med([r.ss_arrangement_ms for r in rows]),
         "ss_arrangement_ms_max": max((r.ss_arrangement_ms for r in rows), default=None),
-        "zonotope_over_arrangement_median": med([_ratio(r.ss_zonotope_ms, r.ss_arrangement_ms) for r in rows]),
+        "zonotope_over_arrangement_median": med(
+            [_ratio(r.ss_zonotope_ms, r.ss_arrangement_ms) for r in rows]
+        ),
         "full_over_amp_lp_solves_median": med(
             [_ratio(r.amp.get("full_lp_solves"), r.amp.get("amp_lp_solves")) for r in rows]
         ),
@@ -314,7 +328,9 @@ def summary(rows: Sequence[BenchRow]) -> dict[str, float | None]:
     }
 
 
-def write_results(rows: Sequence[BenchRow], out_dir: str | Path, extra: dict[str, Any] | None = None) -> None:
+def write_results(
+    rows: Sequence[BenchRow], out_dir: str | Path, extra: dict[str, Any] | None = None
+) -> None:
     """Write ``bench.json`` (machine header + rows) and ``bench.csv`` into a directory.
 
     Args:

@@ -60,17 +60,14 @@ def run_scaling(
                 out[label].append((n, None))
                 continue
 
-            def run(stage: str = stage, method: str = method) -> None:
+            times = []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
                 if stage == "cs":
                     enumerate_cs_modes(rows.N, method)
                 else:
                     for m in cs_modes:
                         enumerate_ss_modes(rows.N, rows.T, m, rows.k, method)
-
-            times = []
-            for _ in range(repeats):
-                t0 = time.perf_counter()
-                run()
                 times.append(time.perf_counter() - t0)
                 if times[-1] > budget_s:
                     gave_up.add(label)

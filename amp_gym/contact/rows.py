@@ -64,7 +64,9 @@ def normal_rows(contacts: Sequence[Contact]) -> FloatArray:
     """
     if not contacts:
         return np.zeros((0, 0))
-    return wrench_rows(np.array([c.point for c in contacts]), np.array([c.normal for c in contacts]))
+    return wrench_rows(
+        np.array([c.point for c in contacts]), np.array([c.normal for c in contacts])
+    )
 
 
 def tangent_rows(contacts: Sequence[Contact], k: int) -> FloatArray:
@@ -161,6 +163,7 @@ def scene_rows(scene: Scene) -> ContactRows:
     if not scene.contacts:
         return ContactRows(np.zeros((0, d)), np.zeros((0, d)), scene.k, L, scene.dim)
     scaled = [
-        Contact(point=c.point / L, normal=c.normal, tangent=c.tangent, mu=c.mu) for c in scene.contacts
+        Contact(point=c.point / L, normal=c.normal, tangent=c.tangent, mu=c.mu)
+        for c in scene.contacts
     ]
     return ContactRows(normal_rows(scaled), tangent_rows(scaled, scene.k), scene.k, L, scene.dim)

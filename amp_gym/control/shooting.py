@@ -98,10 +98,18 @@ def single_shoot(
     twist = np.asarray(twist, dtype=np.float64)
     hand_points = np.asarray(hand_points, dtype=np.float64).reshape(-1, 3)
     if pose.shape != (4, 4) or twist.shape != (6,):
-        raise DegenerateGeometryError(f"pose, twist: expected shapes (4, 4) and (6,), got {pose.shape}, {twist.shape}")
+        raise DegenerateGeometryError(
+            f"pose, twist: expected shapes (4, 4) and (6,), got {pose.shape}, {twist.shape}"
+        )
     if not (horizon > 0 and n_knots >= 1):
-        raise DegenerateGeometryError(f"horizon, n_knots: expected > 0 and >= 1, got {horizon}, {n_knots}")
-    if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(twist)) and np.all(np.isfinite(hand_points))):
+        raise DegenerateGeometryError(
+            f"horizon, n_knots: expected > 0 and >= 1, got {horizon}, {n_knots}"
+        )
+    if not (
+        np.all(np.isfinite(pose))
+        and np.all(np.isfinite(twist))
+        and np.all(np.isfinite(hand_points))
+    ):
         raise DegenerateGeometryError("pose, twist, hand_points: contain NaN or inf")
     times = np.linspace(0.0, horizon, n_knots + 1)
     step = se3_exp(twist, horizon / n_knots)

@@ -18,7 +18,13 @@ from amp_gym.modes.enumerate import (
     enumerate_ss_modes,
 )
 from amp_gym.modes.lattice import Lattice, covers_from_signs
-from amp_gym.modes.preprocess import ReducedRows, lift_affine, null_space, preprocess_rows, row_space
+from amp_gym.modes.preprocess import (
+    ReducedRows,
+    lift_affine,
+    null_space,
+    preprocess_rows,
+    row_space,
+)
 from amp_gym.modes.signs import sign_leq, sign_vector
 from amp_gym.modes.ss_arrangement import enumerate_ss_arrangement
 

@@ -49,7 +49,9 @@ def _resolve(table: dict[str, str], method: str, what: str) -> Callable[..., Lat
     if method not in table:
         hint = difflib.get_close_matches(method, table, n=1)
         more = f"; did you mean {hint[0]!r}?" if hint else ""
-        raise InvalidOption(f"{what}: unknown method {method!r} (choose from {', '.join(table)}){more}")
+        raise InvalidOption(
+            f"{what}: unknown method {method!r} (choose from {', '.join(table)}){more}"
+        )
     module, name = table[method].split(":")
     return getattr(importlib.import_module(module), name)
 

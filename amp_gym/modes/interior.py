@@ -28,7 +28,9 @@ def _solve(
     what: str,
 ) -> FloatArray | None:
     """Maximize ``cost · x`` s.t. bounds; return x, or None when infeasible."""
-    lp = dense_lp(-np.asarray(cost), col_lower, col_upper, rows, row_lower, row_upper)  # HiGHS minimizes
+    lp = dense_lp(
+        -np.asarray(cost), col_lower, col_upper, rows, row_lower, row_upper
+    )  # HiGHS minimizes
     return solve_dense(lp, what)
 
 

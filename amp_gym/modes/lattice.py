@@ -171,7 +171,7 @@ class Lattice:
     def f_vector(self) -> dict[int, int]:
         """Number of elements of each rank, ``{rank: count}``."""
         values, counts = np.unique(self._ranks, return_counts=True)
-        return {int(v): int(c) for v, c in zip(values, counts)}
+        return {int(v): int(c) for v, c in zip(values, counts, strict=True)}
 
     def euler_characteristic(self) -> int:
         """``Σ_i (-1)^rank(i)`` over the elements."""
@@ -190,7 +190,9 @@ class Lattice:
         return sorted(seen)
 
 
-def covers_from_signs(signs: Sequence[ModeString], ranks: Sequence[int] | np.ndarray) -> list[list[int]]:
+def covers_from_signs(
+    signs: Sequence[ModeString], ranks: Sequence[int] | np.ndarray
+) -> list[list[int]]:
     """Covering relations of a graded set of sign vectors (vectorized over ranks).
 
     Element j covers element i when ``signs[i] <= signs[j]`` and ``rank j = rank i + 1``.
@@ -219,6 +221,6 @@ def covers_from_signs(signs: Sequence[ModeString], ranks: Sequence[int] | np.nda
         a = codes[lower][:, None, :]
         b = codes[upper][None, :, :]
         ok = np.all((a == 0) | (a == b), axis=2)
-        for li, ui in zip(*np.nonzero(ok)):
+        for li, ui in zip(*np.nonzero(ok), strict=True):
             up[int(lower[li])].append(int(upper[ui]))
     return up

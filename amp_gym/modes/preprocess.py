@@ -114,7 +114,7 @@ class ReducedRows:
             Sign string of length m (zero rows read ``'0'``, negated rows flip).
         """
         out = []
-        for target, sgn in zip(self.row_map, self.row_sign):
+        for target, sgn in zip(self.row_map, self.row_sign, strict=True):
             if target < 0:
                 out.append("0")
                 continue
@@ -194,4 +194,3 @@ def preprocess_rows(
             kept_sided[match] = True
     rows = np.array(kept).reshape(len(kept), basis.shape[1])
     return ReducedRows(rows, np.array(kept_sided, dtype=bool), basis, row_map, row_sign)
-

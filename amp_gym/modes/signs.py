@@ -68,4 +68,4 @@ def sign_leq(a: str, b: str) -> bool:
     """
     if len(a) != len(b):
         raise ValueError(f"sign vectors of different lengths: {a!r} and {b!r}")
-    return all(x == "0" or x == y for x, y in zip(a, b))
+    return all(x == "0" or x == y for x, y in zip(a, b, strict=True))

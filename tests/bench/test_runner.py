@@ -32,7 +32,11 @@ def test_second_run_gives_the_same_counts(tmp_path):
     a = run_benchmark(scenes, config, amp_columns, progress=False)[0]
     b = run_benchmark(scenes, config, amp_columns, progress=False)[0]
     assert (a.n_cs, a.n_ss_total, a.amp["n_feasible"], a.amp["amp_lp_solves"]) == (
-        b.n_cs, b.n_ss_total, b.amp["n_feasible"], b.amp["amp_lp_solves"])
+        b.n_cs,
+        b.n_ss_total,
+        b.amp["n_feasible"],
+        b.amp["amp_lp_solves"],
+    )
 
 
 def test_unknown_scene_exits_2(capsys):
@@ -42,8 +46,11 @@ def test_unknown_scene_exits_2(capsys):
 
 
 def test_plots_write_pngs(tmp_path):
-    rows = run_benchmark([("sphere_on_table", benchmark_scene("sphere_on_table"))],
-                         BenchConfig(repeats=1, amp=False), progress=False)
+    rows = run_benchmark(
+        [("sphere_on_table", benchmark_scene("sphere_on_table"))],
+        BenchConfig(repeats=1, amp=False),
+        progress=False,
+    )
     for fn, name in ((plot_enumeration_times, "a.png"), (plot_mode_counts, "b.png")):
         path = fn(rows, tmp_path / name)
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

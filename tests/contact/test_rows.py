@@ -26,8 +26,9 @@ unit3 = st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda v: np.l
 
 
 def contact3(point, normal, **kw):
-    return scene_from_dict({"dim": 3, "k": kw.pop("k", 2),
-                            "contacts": [{"point": point, "normal": normal, **kw}]})
+    return scene_from_dict(
+        {"dim": 3, "k": kw.pop("k", 2), "contacts": [{"point": point, "normal": normal, **kw}]}
+    )
 
 
 def test_normal_row_is_n_and_p_cross_n():
@@ -115,8 +116,15 @@ def test_generator_wrenches(p, n, mu, k):
 
 
 def test_scene_rows_are_length_scaled_and_to_physical_inverts():
-    s = scene_from_dict({"dim": 3, "contacts": [
-        {"point": [2.0, 0, -1.0], "normal": [0, 0, 1]}, {"point": [-2.0, 1, -1], "normal": [0, 1, 1]}]})
+    s = scene_from_dict(
+        {
+            "dim": 3,
+            "contacts": [
+                {"point": [2.0, 0, -1.0], "normal": [0, 0, 1]},
+                {"point": [-2.0, 1, -1], "normal": [0, 1, 1]},
+            ],
+        }
+    )
     rows = scene_rows(s)
     L = s.length_scale
     assert L == pytest.approx(np.sqrt(6))
@@ -131,7 +139,9 @@ def test_jacobian_rows_match_rigid_rows():
     s = contact3([0.3, -0.2, 0.1], [0.2, 0.1, 1.0])
     c = s.contacts[0]
     # contact twist Jacobian of a rigid body: point velocity = v + w × p = [I, -[p]x] q
-    px = np.array([[0, -c.point[2], c.point[1]], [c.point[2], 0, -c.point[0]], [-c.point[1], c.point[0], 0]])
+    px = np.array(
+        [[0, -c.point[2], c.point[1]], [c.point[2], 0, -c.point[0]], [-c.point[1], c.point[0], 0]]
+    )
     J = np.hstack([np.eye(3), -px])[None]
     np.testing.assert_allclose(jacobian_rows(c.normal[None], J), normal_rows(s.contacts))
     with pytest.raises(DegenerateGeometryError, match="jacobians: shape"):

@@ -11,10 +11,16 @@ from amp_gym.errors import DegenerateGeometryError
 from amp_gym.modes import enumerate_modes, sign_vector
 from amp_gym.scene import scene_from_dict
 
-BOX = scene_from_dict({
-    "dim": 3,
-    "contacts": [{"point": [x, y, -0.05], "normal": [0, 0, 1]} for x in (0.05, -0.05) for y in (0.05, -0.05)],
-})
+BOX = scene_from_dict(
+    {
+        "dim": 3,
+        "contacts": [
+            {"point": [x, y, -0.05], "normal": [0, 0, 1]}
+            for x in (0.05, -0.05)
+            for y in (0.05, -0.05)
+        ],
+    }
+)
 
 
 def test_mode_cone_rows_contain_the_certificate():
@@ -22,7 +28,7 @@ def test_mode_cone_rows_contain_the_certificate():
     modes = enumerate_modes(BOX, "brute", "brute")
     for cs in modes.cs.signs:
         lat = modes.ss[cs]
-        for ss, v in zip(lat.signs, lat.interior_points):
+        for ss, v in zip(lat.signs, lat.interior_points, strict=True):
             A_eq, A_ge = mode_cone(rows, cs, ss)
             v_s = v.copy()
             v_s[3:] *= rows.length_scale
@@ -65,14 +71,24 @@ def test_single_shoot_fingers_move_with_the_object_and_stop_at_infeasible_knot()
     assert plan.feasible and plan.poses.shape == (11, 4, 4)
     np.testing.assert_allclose(plan.finger_points[-1, 0], [0.05, 0, 0], atol=1e-12)
     calls = []
-    plan2 = single_shoot(np.eye(4), twist, 1.0, 10, np.zeros((1, 3)),
-                         feasible_at=lambda R: calls.append(R) or len(calls) <= 4)
+    plan2 = single_shoot(
+        np.eye(4),
+        twist,
+        1.0,
+        10,
+        np.zeros((1, 3)),
+        feasible_at=lambda R: calls.append(R) or len(calls) <= 4,
+    )
     assert plan2.n_feasible == 4 and not plan2.feasible and plan2.truncated().times.shape == (4,)
 
 
-@pytest.mark.parametrize("bad", [dict(horizon=0.0), dict(n_knots=0), dict(twist=np.full(6, np.nan))])
+@pytest.mark.parametrize(
+    "bad", [dict(horizon=0.0), dict(n_knots=0), dict(twist=np.full(6, np.nan))]
+)
 def test_single_shoot_rejects_bad_input(bad):
-    args = dict(pose=np.eye(4), twist=np.zeros(6), horizon=1.0, n_knots=2, hand_points=np.zeros((1, 3)))
+    args = dict(
+        pose=np.eye(4), twist=np.zeros(6), horizon=1.0, n_knots=2, hand_points=np.zeros((1, 3))
+    )
     args.update(bad)
     with pytest.raises(DegenerateGeometryError):
         single_shoot(**args)

@@ -29,7 +29,7 @@ def test_interior_points_realize_their_signs_and_ranks_are_dimensions(shared_cas
     scene, _ = shared_case
     rows = scene_rows(scene)
     cs = enumerate_cs_brute(rows.N)
-    for sign, v, r in zip(cs.signs, cs.interior_points, cs.ranks):
+    for sign, v, r in zip(cs.signs, cs.interior_points, cs.ranks, strict=True):
         assert sign_vector(rows.N, v) == sign
         zero = rows.N[[i for i, c in enumerate(sign) if c == "0"]]
         assert r == rows.d - (np.linalg.matrix_rank(zero) if len(zero) else 0)
@@ -37,7 +37,7 @@ def test_interior_points_realize_their_signs_and_ranks_are_dimensions(shared_cas
         ss = enumerate_ss_brute(rows.N, rows.T, m, rows.k)
         c = [i for i, ch in enumerate(m) if ch == "0"]
         Tc = rows.T[[i * rows.k + j for i in c for j in range(rows.k)]].reshape(-1, rows.d)
-        for sign, v in zip(ss.signs, ss.interior_points):
+        for sign, v in zip(ss.signs, ss.interior_points, strict=True):
             assert sign_vector(Tc, v) == sign
             assert sign_vector(rows.N, v) == m
 

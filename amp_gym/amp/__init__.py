@@ -1,0 +1,68 @@
+"""Quasi-static feasibility (Problem 7.1), AMP (Alg. 5), full mode (Alg. 4), primitive library.
+
+Entry point: :func:`generate_primitives` (one scene, its hand contacts) and
+:func:`generate_libraries` (several candidate hand-contact sets, modes enumerated once).
+Hand contacts are sticking (AMP §7); forces are in newtons, wrenches length-scaled as in
+:mod:`amp_gym.amp.dynamics`.
+"""
+
+from __future__ import annotations
+
+from amp_gym.amp.amp import amp, amp_ss
+from amp_gym.amp.dynamics import ContactDynamics, contact_dynamics, gravity_wrench, split_mode
+from amp_gym.amp.feasibility import ModeFeasibility
+from amp_gym.amp.full_mode import full_mode
+from amp_gym.amp.library import (
+    ALGORITHMS,
+    PrimitiveLibrary,
+    generate_libraries,
+    generate_primitives,
+    rank_by_sign_distance,
+    rank_by_velocity,
+    sign_distance,
+    velocity_score,
+)
+from amp_gym.amp.lp import (
+    SOLVER_CACHE,
+    CachedFeasibilitySolver,
+    FeasibilityResult,
+    FeasibilitySolver,
+    SolverCache,
+    UncachedFeasibilitySolver,
+    make_solver,
+    solve_feasibility,
+)
+from amp_gym.amp.primitive import Primitive, describe_mode
+
+__all__ = [
+    # library (entry points)
+    "generate_primitives",
+    "generate_libraries",
+    "PrimitiveLibrary",
+    "Primitive",
+    "ALGORITHMS",
+    "describe_mode",
+    # ranking (AMP §7)
+    "rank_by_velocity",
+    "rank_by_sign_distance",
+    "velocity_score",
+    "sign_distance",
+    # lattice walks
+    "amp",
+    "amp_ss",
+    "full_mode",
+    "ModeFeasibility",
+    # Problem 7.1
+    "ContactDynamics",
+    "contact_dynamics",
+    "gravity_wrench",
+    "split_mode",
+    "FeasibilityResult",
+    "FeasibilitySolver",
+    "CachedFeasibilitySolver",
+    "UncachedFeasibilitySolver",
+    "make_solver",
+    "solve_feasibility",
+    "SolverCache",
+    "SOLVER_CACHE",
+]

@@ -1,0 +1,284 @@
+"""Quasi-static contact dynamics of one mode: generator matrix ``B`` and external wrench.
+
+The columns of Problem 7.1 (AMP §6.3–6.4, eq. 43) are the friction-cone generators
+``f_m = n + μ d_m`` of every contact (DESIGN.md: ``d_m`` the 2k sector bisectors), applied
+at the contact point. Environment contacts come first, in scene order, 2k generators each
+(``m = 0 … 2k-1``, the order of :func:`~amp_gym.contact.friction_generators`), then the
+hand contacts, 2k each. A contact mode only decides which columns are *active*
+(:func:`~amp_gym.contact.active_generators`): separating contacts none, the ss-mode's set
+for contacting ones; hand contacts are sticking (AMP §7: all 2k active).
+
+Units and scaling (the one place they are fixed for ``amp_gym.amp``):
+
+- Every generator has unit normal component, so a weight ``λ_m`` is a normal force and
+  the normal force of a contact is the sum of its weights. ``max_normal_force`` of a hand
+  contact is therefore the linear bound ``Σ_m λ_m <= F_max``.
+- Wrench rows are ``[f, (p/L) × f]`` with ``L`` the scene's length scale, the scaling of
+  :func:`~amp_gym.contact.scene_rows`: every entry of a wrench is in newtons (a moment in
+  N·m divided by ``L``). The scaled wrench pairs with the scaled twist ``[v, L w]``.
+- Forces are divided by the force scale ``F = mass · ‖g‖`` (1 when there is no gravity),
+  so the LP is O(1) and :data:`~amp_gym.tolerances.LP_FEAS_TOL` (relative to ``F``) is an
+  absolute tolerance on it. Forces handed back to callers are physical (N).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from amp_gym.contact import active_generators, friction_generators
+from amp_gym.errors import DegenerateGeometryError
+from amp_gym.highs import INF
+from amp_gym.scene import Scene
+from amp_gym.types import FloatArray, ModeString
+
+__all__ = ["ContactDynamics", "contact_dynamics", "split_mode", "gravity_wrench"]
+
+_CS_CHARS = frozenset("0+")
+_SS_CHARS = frozenset("0+-")
+
+
+@dataclass(frozen=True, eq=False)
+class ContactDynamics:
+    """Generators and external wrench of a scene with its hand contacts (Problem 7.1).
+
+    Attributes:
+        B: Generator wrenches, shape (n_gen, d); row m is ``[f_m, (p/L) × f_m]`` (N per
+            unit weight), environment contacts first (contact-major), then hand contacts.
+        w_ext: External wrench on the object divided by ``force_scale``, shape (d,), in
+            the same scaled coordinates as ``B`` (gravity at the centre of mass plus the
+            optional extra wrench).
+        hand_limits: ``max_normal_force / force_scale`` of each hand contact, shape
+            (n_hand,), ``INF`` where there is none.
+        n_contacts: Number of environment contacts.
+        n_hand: Number of hand contacts.
+        k: Tangent dividing planes per contact (2k generators each).
+        dim: 2 or 3.
+        length_scale: ``L`` (m).
+        force_scale: ``F`` (N).
+    """
+
+    B: FloatArray
+    w_ext: FloatArray
+    hand_limits: FloatArray
+    n_contacts: int
+    n_hand: int
+    k: int
+    dim: int
+    length_scale: float
+    force_scale: float
+
+    @property
+    def d(self) -> int:
+        """Twist / wrench dimension (3 or 6)."""
+        return self.B.shape[1]
+
+    @property
+    def n_per_contact(self) -> int:
+        """Generators per contact, 2k."""
+        return 2 * self.k
+
+    @property
+    def n_gen(self) -> int:
+        """Number of generator columns, ``(n_contacts + n_hand) · 2k``."""
+        return self.B.shape[0]
+
+    def contact_columns(self, i: int) -> slice:
+        """Columns of environment contact i."""
+        g = self.n_per_contact
+        return slice(i * g, (i + 1) * g)
+
+    def hand_columns(self, h: int) -> slice:
+        """Columns of hand contact h."""
+        g = self.n_per_contact
+        start = (self.n_contacts + h) * g
+        return slice(start, start + g)
+
+    def active_mask(self, cs_mode: ModeString, ss_mode: ModeString) -> np.ndarray:
+        """Which generators a contact mode leaves active (AMP §6.3; hands sticking).
+
+        Args:
+            cs_mode: One ``'0'``/``'+'`` per environment contact.
+            ss_mode: k characters per contacting contact, in scene order.
+
+        Returns:
+            Boolean mask, shape (n_gen,).
+
+        Raises:
+            DegenerateGeometryError: The mode strings do not fit the scene.
+        """
+        _check_mode(cs_mode, ss_mode, self.n_contacts, self.k)
+        table = self._contact_masks
+        blocks = []
+        pos = 0
+        for c in cs_mode:
+            if c == "0":
+                blocks.append(table[ss_mode[pos : pos + self.k]])
+                pos += self.k
+            else:
+                blocks.append(table[""])
+        blocks.append(table["hand"])
+        return np.concatenate(blocks)
+
+    def column_upper(self, cs_mode: ModeString, ss_mode: ModeString) -> FloatArray:
+        """Column upper bounds of the mode: ``INF`` for active generators, 0 otherwise.
+
+        Args:
+            cs_mode: The cs-mode string.
+            ss_mode: The ss-mode string.
+
+        Returns:
+            Shape (n_gen,).
+        """
+        return np.where(self.active_mask(cs_mode, ss_mode), INF, 0.0)
+
+    @cached_property
+    def _contact_masks(self) -> dict[str, np.ndarray]:
+        """Active generators of one contact for each of its ss strings, plus the hands."""
+        table = dict(_ss_mask_table(self.k))
+        table[""] = np.zeros(self.n_per_contact, dtype=bool)  # separating: none
+        table["hand"] = np.ones(self.n_hand * self.n_per_contact, dtype=bool)  # sticking
+        return table
+
+    @cached_property
+    def hand_rows(self) -> tuple[FloatArray, FloatArray]:
+        """The ``max_normal_force`` rows ``Σ_{m ∈ h} λ_m <= F_max / F``.
+
+        Returns:
+            ``(S, upper)``: S of shape (n_limited, n_gen) with ones on the limited hand
+            contacts' columns, upper of shape (n_limited,) (scaled by ``force_scale``).
+        """
+        limited = [h for h in range(self.n_hand) if np.isfinite(self.hand_limits[h])]
+        S = np.zeros((len(limited), self.n_gen))
+        for r, h in enumerate(limited):
+            S[r, self.hand_columns(h)] = 1.0
+        return S, self.hand_limits[limited].astype(np.float64)
+
+    def violation(self, lam: FloatArray, upper: FloatArray | None = None) -> float:
+        """Largest violation of Problem 7.1 by scaled weights (relative to ``force_scale``).
+
+        Args:
+            lam: Scaled generator weights ``λ / F``, shape (n_gen,).
+            upper: Column upper bounds of the mode, shape (n_gen,); None to skip the
+                bound checks (weights already clipped to their bounds).
+
+        Returns:
+            ``max(‖B^T λ + w_ext‖_∞, max(-λ), max(λ - upper), hand-row excess)``.
+        """
+        violation = float(np.abs(self.B.T @ lam + self.w_ext).max(initial=0.0))
+        if upper is not None:
+            violation = max(violation, float((-lam).max(initial=0.0)))
+            violation = max(violation, float((lam - upper).max(initial=0.0)))
+        S, limit = self.hand_rows
+        if limit.size:
+            violation = max(violation, float((S @ lam - limit).max(initial=0.0)))
+        return violation
+
+
+def contact_dynamics(scene: Scene, extra_wrench: FloatArray | None = None) -> ContactDynamics:
+    """Build the generator matrix and external wrench of a scene and its hand contacts.
+
+    Args:
+        scene: The scene; its hand contacts are the sticking fingertips.
+        extra_wrench: Optional additional wrench on the object, shape (d,): force (N) and
+            moment about the scene origin (N·m), scene frame (planar: ``[fx, fy, τ]``).
+
+    Returns:
+        The :class:`ContactDynamics`.
+
+    Raises:
+        DegenerateGeometryError: ``extra_wrench`` has the wrong shape or is not finite.
+    """
+    L = scene.length_scale
+    k = scene.k
+    d = scene.d
+    g_norm = float(np.linalg.norm(scene.gravity))
+    F = scene.mass * g_norm if g_norm > 0.0 else 1.0
+    blocks = [friction_generators(c, k, L) for c in (*scene.contacts, *scene.hand_contacts)]
+    B = np.vstack(blocks) if blocks else np.zeros((0, d))
+    w = gravity_wrench(scene)
+    if extra_wrench is not None:
+        extra = np.asarray(extra_wrench, dtype=np.float64)
+        if extra.shape != (d,) or not np.all(np.isfinite(extra)):
+            raise DegenerateGeometryError(
+                f"extra_wrench: expected {d} finite numbers [force (N), moment (N·m)], "
+                f"got shape {extra.shape}"
+            )
+        extra = extra.copy()
+        extra[scene.dim :] /= L
+        w = w + extra
+    limits = np.array(
+        [
+            INF if h.max_normal_force is None else h.max_normal_force / F
+            for h in scene.hand_contacts
+        ],
+        dtype=np.float64,
+    )
+    B.setflags(write=False)
+    return ContactDynamics(
+        B=B,
+        w_ext=w / F,
+        hand_limits=limits,
+        n_contacts=scene.n_contacts,
+        n_hand=len(scene.hand_contacts),
+        k=k,
+        dim=scene.dim,
+        length_scale=L,
+        force_scale=F,
+    )
+
+
+def gravity_wrench(scene: Scene) -> FloatArray:
+    """Gravity on the object as a length-scaled wrench ``[m g, (com/L) × m g]`` (N).
+
+    Args:
+        scene: The scene.
+
+    Returns:
+        Shape (d,), scene frame.
+    """
+    f = scene.mass * np.asarray(scene.gravity, dtype=np.float64)
+    r = np.asarray(scene.com, dtype=np.float64) / scene.length_scale
+    if scene.dim == 2:
+        return np.array([f[0], f[1], r[0] * f[1] - r[1] * f[0]])
+    return np.concatenate([f, np.cross(r, f)])
+
+
+def split_mode(mode: ModeString) -> tuple[ModeString, ModeString]:
+    """Split a full mode ``"<cs>|<ss>"`` into its cs and ss strings.
+
+    Raises:
+        DegenerateGeometryError: No single ``'|'`` in the string.
+    """
+    parts = mode.split("|")
+    if len(parts) != 2:
+        raise DegenerateGeometryError(f"mode: expected '<cs>|<ss>', got {mode!r}")
+    return parts[0], parts[1]
+
+
+@functools.cache
+def _ss_mask_table(k: int) -> dict[str, np.ndarray]:
+    """``active_generators`` of all 3^k ss strings of one contacting contact (read-only)."""
+    chunks = [""]
+    for _ in range(k):
+        chunks = [c + s for c in chunks for s in "0+-"]
+    table = {c: active_generators(c, k) for c in chunks}
+    for mask in table.values():
+        mask.setflags(write=False)
+    return table
+
+
+def _check_mode(cs_mode: str, ss_mode: str, n_contacts: int, k: int) -> None:
+    if len(cs_mode) != n_contacts or not set(cs_mode) <= _CS_CHARS:
+        raise DegenerateGeometryError(
+            f"cs_mode: expected {n_contacts} characters from '0+', got {cs_mode!r}"
+        )
+    n_ss = cs_mode.count("0") * k
+    if len(ss_mode) != n_ss or not set(ss_mode) <= _SS_CHARS:
+        raise DegenerateGeometryError(
+            f"ss_mode: expected {n_ss} characters from '0+-' for cs-mode {cs_mode!r}, "
+            f"got {ss_mode!r}"
+        )

@@ -1,0 +1,429 @@
+"""The primitive library of a scene: its feasible contact modes, and how to rank them (AMP §7).
+
+:func:`generate_primitives` enumerates the environment contact modes (or reuses given
+ones), builds Problem 7.1 for the scene's sticking hand contacts, walks the lattices with
+AMP (Alg. 5) or the full-mode baseline (Alg. 4), and returns the feasible modes as
+:class:`~amp_gym.amp.Primitive` objects. The environment modes do not depend on the hand
+contacts (AMP §7: hand contacts are sticking and do not constrain the object's twist), so
+:func:`generate_libraries` enumerates them once for several candidate hand-contact sets.
+
+Ranking (AMP §7): by the dot product of a primitive's certificate twist with a desired
+object twist, and by the Manhattan distance between the desired twist's sign vector and
+the primitive's mode. Both compare twists in the length-scaled coordinates ``[v, L w]``
+of :func:`~amp_gym.contact.scene_rows` (m/s for every component), so that linear and
+angular parts weigh alike whatever the scene's units.
+"""
+
+from __future__ import annotations
+
+import difflib
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from amp_gym.amp.amp import amp
+from amp_gym.amp.dynamics import contact_dynamics, split_mode
+from amp_gym.amp.feasibility import ModeFeasibility
+from amp_gym.amp.full_mode import full_mode
+from amp_gym.amp.lp import SOLVER_CACHE, FeasibilitySolver, make_solver
+from amp_gym.amp.primitive import Primitive, describe_mode
+from amp_gym.contact import scene_rows
+from amp_gym.errors import DegenerateGeometryError, InvalidOption
+from amp_gym.modes import ContactModes, enumerate_modes, sign_vector
+from amp_gym.scene import HandContact, Scene, scene_from_dict, scene_to_dict
+from amp_gym.types import FloatArray, ModeString, Twist
+
+__all__ = [
+    "ALGORITHMS",
+    "PrimitiveLibrary",
+    "generate_primitives",
+    "generate_libraries",
+    "rank_by_velocity",
+    "rank_by_sign_distance",
+    "velocity_score",
+    "sign_distance",
+]
+
+#: Lattice walks: name -> function(modes, solver) -> ModeFeasibility.
+ALGORITHMS = {"amp": amp, "full": full_mode}
+
+_SIGN_CODE = {"0": 0, "+": 1, "-": -1}
+
+
+@dataclass(frozen=True, eq=False)
+class PrimitiveLibrary:
+    """The feasible manipulation primitives of one scene with one set of hand contacts.
+
+    Attributes:
+        scene: The scene (its ``hand_contacts`` are the sticking fingertips used).
+        modes: The environment contact modes walked.
+        feasibility: The flags of every mode (and ``λ`` of the feasible ones).
+        primitives: The feasible primitives, sorted by mode string.
+        algorithm: ``"amp"`` or ``"full"``.
+        cached: Whether the LPs were hot-started from one cached model.
+        timing_ms: Wall time (ms) of ``"enumeration"`` (0 when the modes were given),
+            ``"feasibility"`` (building Problem 7.1 and the lattice walk), ``"lp"`` (inside
+            the LP solver, part of ``"feasibility"``) and ``"total"``.
+    """
+
+    scene: Scene
+    modes: ContactModes
+    feasibility: ModeFeasibility
+    primitives: tuple[Primitive, ...]
+    algorithm: str
+    cached: bool
+    timing_ms: dict[str, float] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.primitives)
+
+    def __iter__(self) -> Iterator[Primitive]:
+        return iter(self.primitives)
+
+    def __repr__(self) -> str:
+        return (
+            f"PrimitiveLibrary({self.scene.name!r}, n_modes={self.n_modes}, "
+            f"n_feasible={self.n_feasible}, algorithm={self.algorithm!r})"
+        )
+
+    @property
+    def n_modes(self) -> int:
+        """Number of environment contact modes (``n_ss_total``)."""
+        return self.modes.n_ss_total
+
+    @property
+    def n_feasible(self) -> int:
+        """Number of feasible primitives."""
+        return len(self.primitives)
+
+    @property
+    def lp_solves(self) -> int:
+        """Number of Problem 7.1 solves the walk needed."""
+        return self.feasibility.lp_solves
+
+    def feasible_modes(self) -> list[ModeString]:
+        """The feasible full modes ``"cs|ss"``, sorted."""
+        return [p.mode for p in self.primitives]
+
+    def primitive(self, mode: ModeString) -> Primitive:
+        """The primitive of any contact mode of the scene (feasible or not).
+
+        Raises:
+            KeyError: No such contact mode.
+        """
+        return _primitive(self.scene, self.modes, self.feasibility, mode)
+
+    def rank_by_velocity(self, desired: Twist) -> list[Primitive]:
+        """The feasible primitives, best first, by :func:`velocity_score`."""
+        return rank_by_velocity(self.primitives, desired, self.scene)
+
+    def rank_by_sign_distance(self, desired: Twist) -> list[Primitive]:
+        """The feasible primitives, nearest first, by :func:`sign_distance`."""
+        return rank_by_sign_distance(self.primitives, desired, self.scene)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON of ``amp-gym primitives`` (DESIGN.md)."""
+        return {
+            "n_modes": self.n_modes,
+            "n_feasible": self.n_feasible,
+            "feasible": self.feasible_modes(),
+            "lp_solves": self.lp_solves,
+            "timing_ms": dict(self.timing_ms),
+        }
+
+
+def generate_primitives(
+    scene: Scene,
+    algorithm: str = "amp",
+    cache: bool = True,
+    modes: ContactModes | None = None,
+    *,
+    cs_method: str | None = None,
+    ss_method: str | None = None,
+    extra_wrench: FloatArray | None = None,
+) -> PrimitiveLibrary:
+    """Generate the primitive library of a scene with its hand contacts.
+
+    Args:
+        scene: The scene; its hand contacts are sticking (AMP §7).
+        algorithm: ``"amp"`` (Alg. 5) or ``"full"`` (Alg. 4).
+        cache: Hot-start one cached LP model (True) or build one per mode (False). The
+            cached model of this (scene, hand contacts) is kept in
+            :data:`~amp_gym.amp.SOLVER_CACHE` and reused by the next call.
+        modes: Environment contact modes of the scene (e.g. enumerated once for several
+            hand-contact sets); None to enumerate them here.
+        cs_method: cs enumeration method when ``modes`` is None (default: that of
+            :func:`~amp_gym.modes.enumerate_modes`).
+        ss_method: ss enumeration method when ``modes`` is None (same default rule).
+        extra_wrench: Optional extra wrench on the object, shape (d,): force (N), moment
+            about the scene origin (N·m), scene frame.
+
+    Returns:
+        The :class:`PrimitiveLibrary`.
+
+    Raises:
+        InvalidOption: Unknown algorithm or enumeration method, or ``modes`` that do not
+            belong to the scene's contacts.
+        SolverError: HiGHS failed on a mode.
+    """
+    walk = _algorithm(algorithm)
+    t0 = time.perf_counter()
+    if modes is None:
+        modes = _enumerate(scene, cs_method, ss_method)
+        enumeration_ms = 1e3 * (time.perf_counter() - t0)
+    else:
+        _check_modes(modes, scene)
+        enumeration_ms = 0.0
+    t1 = time.perf_counter()
+    if cache:
+        solver: FeasibilitySolver = SOLVER_CACHE.get(scene, extra_wrench)
+    else:
+        solver = make_solver(contact_dynamics(scene, extra_wrench), cache=False)
+    feasibility = walk(modes, solver)
+    primitives = tuple(
+        _primitive(scene, modes, feasibility, m) for m in feasibility.feasible_modes()
+    )
+    t2 = time.perf_counter()
+    return PrimitiveLibrary(
+        scene=scene,
+        modes=modes,
+        feasibility=feasibility,
+        primitives=primitives,
+        algorithm=algorithm,
+        cached=cache,
+        timing_ms={
+            "enumeration": enumeration_ms,
+            "feasibility": 1e3 * (t2 - t1),
+            "lp": feasibility.lp_time_ms,
+            "total": enumeration_ms + 1e3 * (t2 - t1),
+        },
+    )
+
+
+def generate_libraries(
+    scene: Scene,
+    hand_contact_sets: Sequence[Sequence[HandContact | Mapping[str, Any]]],
+    algorithm: str = "amp",
+    cache: bool = True,
+    modes: ContactModes | None = None,
+    *,
+    cs_method: str | None = None,
+    ss_method: str | None = None,
+    extra_wrench: FloatArray | None = None,
+) -> list[PrimitiveLibrary]:
+    """One library per candidate hand-contact set, enumerating the environment modes once.
+
+    Args:
+        scene: The scene (its own hand contacts are ignored).
+        hand_contact_sets: Candidate sets of sticking fingertips, as
+            :class:`~amp_gym.scene.HandContact` objects or as scene-file mappings
+            (``{"point", "normal", "mu", "max_normal_force", ...}``, validated).
+        algorithm: ``"amp"`` or ``"full"``.
+        cache: Hot-start the LPs (one cached model per hand-contact set).
+        modes: Environment modes to reuse; None to enumerate them (once) here.
+        cs_method: cs enumeration method when ``modes`` is None.
+        ss_method: ss enumeration method when ``modes`` is None.
+        extra_wrench: Optional extra wrench on the object, shape (d,).
+
+    Returns:
+        The libraries, in the order of ``hand_contact_sets``; the enumeration time is
+        reported by the first one only.
+
+    Raises:
+        SceneError: A hand contact given as a mapping is not valid.
+    """
+    _algorithm(algorithm)
+    t0 = time.perf_counter()
+    given = modes is not None
+    if modes is None:
+        modes = _enumerate(scene, cs_method, ss_method)
+    enumeration_ms = 0.0 if given else 1e3 * (time.perf_counter() - t0)
+    libraries = []
+    for i, hands in enumerate(hand_contact_sets):
+        lib = generate_primitives(
+            _with_hands(scene, hands),
+            algorithm,
+            cache,
+            modes,
+            extra_wrench=extra_wrench,
+        )
+        if i == 0 and enumeration_ms:
+            lib.timing_ms["enumeration"] = enumeration_ms
+            lib.timing_ms["total"] += enumeration_ms
+        libraries.append(lib)
+    return libraries
+
+
+# --------------------------------------------------------------------------- ranking
+
+
+def velocity_score(primitive: Primitive, desired: Twist, scene: Scene) -> float:
+    """Dot product of the unit certificate with a desired twist (AMP §7).
+
+    Both twists are compared in the scaled coordinates ``[v, L w]``; the certificate is
+    normalized (its magnitude is arbitrary), the desired twist is not, so the score is the
+    component of the desired twist along the primitive's motion (m/s). A certificate of
+    zero (a mode with no motion, e.g. all sticking) scores 0.
+
+    Args:
+        primitive: The primitive.
+        desired: Desired object twist, shape (d,), scene frame (m/s, rad/s).
+        scene: The scene (for its length scale and dimension).
+
+    Returns:
+        The score; larger is better.
+    """
+    c = _scaled(primitive.certificate, scene)
+    v = _scaled(_check_twist(desired, scene), scene)
+    norm = float(np.linalg.norm(c))
+    return float(c @ v) / norm if norm > 0.0 else 0.0
+
+
+def sign_distance(primitive: Primitive, desired: Twist, scene: Scene) -> int:
+    """Manhattan distance between a desired twist's sign vector and a mode (AMP §7).
+
+    The desired twist's sign vector is ``sign(N v)`` over the environment contacts and
+    ``sign(T_c v)`` over the tangent rows of the primitive's contacting contacts (signs as
+    -1, 0, +1, classified by :func:`~amp_gym.modes.sign_vector`); the distance is
+    ``Σ |mode_i - sign_i|`` over those rows (a penetrating ``sign(N_i v) = -1`` is 1 from
+    contacting, 2 from separating).
+
+    Args:
+        primitive: The primitive.
+        desired: Desired object twist, shape (d,), scene frame (m/s, rad/s).
+        scene: The scene (its environment contacts, in mode order).
+
+    Returns:
+        The distance (0 when the desired twist realizes the mode).
+    """
+    rows = scene_rows(scene)
+    v = _scaled(_check_twist(desired, scene), scene)
+    normal = sign_vector(rows.N, v)
+    tangent = sign_vector(rows.T, v)
+    k = scene.k
+    distance = 0
+    pos = 0
+    for i, c in enumerate(primitive.cs_mode):
+        distance += abs(_SIGN_CODE[c] - _SIGN_CODE[normal[i]])
+        if c == "0":
+            for j in range(k):
+                distance += abs(
+                    _SIGN_CODE[primitive.ss_mode[pos + j]] - _SIGN_CODE[tangent[i * k + j]]
+                )
+            pos += k
+    return distance
+
+
+def rank_by_velocity(
+    primitives: Sequence[Primitive], desired: Twist, scene: Scene
+) -> list[Primitive]:
+    """Primitives sorted by :func:`velocity_score`, best first (ties by mode string).
+
+    Args:
+        primitives: The primitives (e.g. a library's feasible ones).
+        desired: Desired object twist, shape (d,), scene frame (m/s, rad/s).
+        scene: Their scene.
+    """
+    scores = {id(p): velocity_score(p, desired, scene) for p in primitives}
+    return sorted(primitives, key=lambda p: (-scores[id(p)], p.mode))
+
+
+def rank_by_sign_distance(
+    primitives: Sequence[Primitive], desired: Twist, scene: Scene
+) -> list[Primitive]:
+    """Primitives sorted by :func:`sign_distance`, nearest first.
+
+    Ties are broken by :func:`velocity_score` (larger first), then by mode string.
+
+    Args:
+        primitives: The primitives.
+        desired: Desired object twist, shape (d,), scene frame (m/s, rad/s).
+        scene: Their scene.
+    """
+    keys = {
+        id(p): (sign_distance(p, desired, scene), -velocity_score(p, desired, scene), p.mode)
+        for p in primitives
+    }
+    return sorted(primitives, key=lambda p: keys[id(p)])
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _primitive(
+    scene: Scene, modes: ContactModes, feasibility: ModeFeasibility, mode: ModeString
+) -> Primitive:
+    cs, ss = split_mode(mode)
+    if cs not in modes.ss or ss not in modes.ss[cs]:
+        raise KeyError(f"no contact mode {mode!r} in scene {scene.name!r}")
+    lattice = modes.ss[cs]
+    i = lattice.index(ss)
+    return Primitive(
+        cs_mode=cs,
+        ss_mode=ss,
+        hand_contacts=tuple(scene.hand_contacts),
+        certificate=np.array(lattice.interior_points[i]),
+        rank=lattice.rank(i),
+        feasible=feasibility.is_feasible(mode),
+        description=describe_mode(cs, ss, scene.k, len(scene.hand_contacts)),
+        forces=feasibility.forces.get(mode),
+    )
+
+
+def _algorithm(name: str) -> Callable[..., ModeFeasibility]:
+    if name not in ALGORITHMS:
+        hint = difflib.get_close_matches(name, ALGORITHMS, n=1)
+        more = f"; did you mean {hint[0]!r}?" if hint else ""
+        raise InvalidOption(
+            f"algorithm: unknown algorithm {name!r} (choose from {', '.join(ALGORITHMS)}){more}"
+        )
+    return ALGORITHMS[name]
+
+
+def _enumerate(scene: Scene, cs_method: str | None, ss_method: str | None) -> ContactModes:
+    kwargs = {}
+    if cs_method is not None:
+        kwargs["cs_method"] = cs_method
+    if ss_method is not None:
+        kwargs["ss_method"] = ss_method
+    return enumerate_modes(scene, **kwargs)
+
+
+def _check_modes(modes: ContactModes, scene: Scene) -> None:
+    if modes.n_contacts != scene.n_contacts or modes.k != scene.k:
+        raise InvalidOption(
+            f"modes: enumerated for {modes.n_contacts} contacts with k = {modes.k}, but scene "
+            f"{scene.name!r} has {scene.n_contacts} contacts with k = {scene.k}"
+        )
+
+
+def _with_hands(scene: Scene, hands: Sequence[HandContact | Mapping[str, Any]]) -> Scene:
+    if all(isinstance(h, HandContact) for h in hands):
+        return scene.with_hand_contacts(hands)  # type: ignore[arg-type]
+    data = scene_to_dict(scene)
+    data["hand_contacts"] = [
+        h
+        if isinstance(h, Mapping)
+        else scene_to_dict(scene.with_hand_contacts([h]))["hand_contacts"][0]
+        for h in hands
+    ]
+    return scene_from_dict(data)
+
+
+def _check_twist(v: Any, scene: Scene) -> FloatArray:
+    v = np.asarray(v, dtype=np.float64)
+    if v.shape != (scene.d,) or not np.all(np.isfinite(v)):
+        raise DegenerateGeometryError(
+            f"desired: expected a finite twist of shape ({scene.d},), got shape {v.shape}"
+        )
+    return v
+
+
+def _scaled(v: FloatArray, scene: Scene) -> FloatArray:
+    """Physical twist ``[v, w]`` -> scaled ``[v, L w]`` (the coordinates of the rows)."""
+    out = np.array(v, dtype=np.float64, copy=True)
+    out[scene.dim :] *= scene.length_scale
+    return out

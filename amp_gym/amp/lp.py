@@ -1,0 +1,492 @@
+"""Quasi-static feasibility of a contact mode by linear programming (AMP Problem 7.1).
+
+Problem 7.1, with the scaling of :mod:`amp_gym.amp.dynamics`::
+
+    find λ   s.t.   B^T λ + w_ext = 0,   0 <= λ <= u(mode),   Σ_{m ∈ h} λ_m <= F_max(h)
+
+where ``u_m = INF`` for the generators the mode leaves active and ``u_m = 0`` for the
+inactive ones (eq. 55 as column *upper bounds*), so that between two modes only column
+bounds change. That is what the cached solver exploits: it keeps one HiGHS model per
+(scene, hand contacts), changes the bounds with ``changeColsBounds`` and re-solves from
+the previous basis (hot start); :class:`SolverCache` keeps such solvers across calls.
+The uncached solver builds a fresh model per mode.
+
+HiGHS issue #3294 reports hot starts after ``changeColsBounds`` that sometimes return a
+wrong answer where a cold start is right. So no answer is trusted unchecked: a claimed
+feasible ``λ`` must satisfy the equality and the bounds within
+:data:`~amp_gym.tolerances.LP_FEAS_TOL` (relative to the force scale), and a claimed
+infeasibility must come with a Farkas certificate (HiGHS' dual ray) that separates the
+constraint sets by more than that tolerance. An answer failing its check, or a status
+that is neither (HiGHS says ``Unknown`` on nearly singular bases), is re-solved: cold in
+the same model (cached), then in a fresh model with presolve on, then as the elastic
+LP ``min ‖B^T λ + w_ext‖_∞`` (always feasible; its optimum decides, and its duals are the
+Farkas certificate to check); each re-solve counts in ``n_cold_fallbacks``. Only when all
+of them fail does :class:`~amp_gym.errors.SolverError` reach the caller.
+
+Scenes are treated as immutable (they are frozen value objects): mutating a scene's
+arrays in place after a solver was built for it leaves that solver stale.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Any
+
+import highspy
+import numpy as np
+
+from amp_gym.amp.dynamics import ContactDynamics, contact_dynamics
+from amp_gym.errors import SolverError
+from amp_gym.highs import INF, new_highs
+from amp_gym.scene import Scene
+from amp_gym.tolerances import LP_FEAS_TOL
+from amp_gym.types import FloatArray, ModeString
+
+__all__ = [
+    "FeasibilityResult",
+    "FeasibilitySolver",
+    "CachedFeasibilitySolver",
+    "UncachedFeasibilitySolver",
+    "make_solver",
+    "solve_feasibility",
+    "SolverCache",
+    "SOLVER_CACHE",
+]
+
+_OPTIMAL = highspy.HighsModelStatus.kOptimal
+_INFEASIBLE = highspy.HighsModelStatus.kInfeasible
+
+
+@dataclass(frozen=True, eq=False)
+class FeasibilityResult:
+    """The verified answer of Problem 7.1 for one contact mode.
+
+    Attributes:
+        feasible: Whether the mode is quasi-statically feasible.
+        forces: Generator weights ``λ`` (N), shape (n_gen,), column order of
+            :class:`~amp_gym.amp.ContactDynamics`; None when infeasible.
+        violation: Largest violation of Problem 7.1 by ``forces``, relative to the force
+            scale (0 when infeasible).
+        cold_fallback: True when the first answer failed its check and this one comes
+            from a re-solve.
+    """
+
+    feasible: bool
+    forces: FloatArray | None
+    violation: float = 0.0
+    cold_fallback: bool = False
+
+
+class FeasibilitySolver:
+    """Solves Problem 7.1 for the modes of one (scene, hand contacts); counts LP solves.
+
+    This base class is the uncached solver: a fresh HiGHS model per mode.
+
+    Args:
+        dynamics: Generators and external wrench (:func:`~amp_gym.amp.contact_dynamics`).
+
+    Attributes:
+        dynamics: The dynamics solved for.
+        n_solves: Number of :meth:`solve` calls (one per mode tested: the paper's
+            Solve-Feasibility count).
+        n_cold_fallbacks: Re-solves after an answer failed its check.
+        time_s: Wall time spent in :meth:`solve` (s).
+    """
+
+    cached = False
+
+    def __init__(self, dynamics: ContactDynamics) -> None:
+        self.dynamics = dynamics
+        self.n_solves = 0
+        self.n_cold_fallbacks = 0
+        self.time_s = 0.0
+        S, limit = dynamics.hand_rows
+        # rows: B^T λ = -w_ext (d equalities), then S λ <= limit (max normal force)
+        self._A = np.vstack([dynamics.B.T, S])  # shape (d + n_limited, n_gen)
+        self._A_T = np.ascontiguousarray(self._A.T)  # shape (n_gen, d + n_limited)
+        self._A_values = self._A_T.reshape(-1)  # column-wise values for HiGHS
+        self._row_lower = np.concatenate([-dynamics.w_ext, np.full(limit.shape, -INF)])
+        self._row_upper = np.concatenate([-dynamics.w_ext, limit])
+        # (z = ±Aᵀy, tol) of the last verified Farkas ray: see _certifies_infeasible
+        self._ray: tuple[FloatArray, float] | None = None
+
+    def solve(self, cs_mode: ModeString, ss_mode: ModeString) -> FeasibilityResult:
+        """Decide the quasi-static feasibility of one contact mode.
+
+        Args:
+            cs_mode: One ``'0'``/``'+'`` per environment contact.
+            ss_mode: k characters per contacting contact.
+
+        Returns:
+            The verified :class:`FeasibilityResult`.
+
+        Raises:
+            SolverError: No HiGHS set-up gave an answer that passes verification.
+            DegenerateGeometryError: The mode strings do not fit the scene.
+        """
+        upper = self.dynamics.column_upper(cs_mode, ss_mode)
+        t0 = time.perf_counter()
+        try:
+            if self.dynamics.n_gen == 0:  # no contact at all: feasible iff w_ext = 0
+                violation = float(np.abs(self.dynamics.w_ext).max(initial=0.0))
+                if violation <= LP_FEAS_TOL:
+                    return FeasibilityResult(True, np.zeros(0), violation)
+                return FeasibilityResult(False, None)
+            return self._solve(upper, f"{cs_mode}|{ss_mode}")
+        finally:
+            self.n_solves += 1
+            self.time_s += time.perf_counter() - t0
+
+    # ------------------------------------------------------------------ internals
+    def _solve(self, upper: FloatArray, what: str) -> FeasibilityResult:
+        h = self._fresh_model(upper)
+        h.run()
+        result = self._verified(h, upper)
+        if result is not None:
+            return result
+        return self._fallback(upper, what, h)
+
+    def _fallback(self, upper: FloatArray, what: str, h: highspy.Highs) -> FeasibilityResult:
+        """Re-solve in fresh models until an answer verifies (after a failed check).
+
+        First with presolve on (it removes duplicate and dominated columns, which is what
+        makes nearly parallel generators hard for the simplex), then as the elastic LP
+        ``min t`` s.t. ``‖B^T λ + w_ext‖_∞ <= t``, ``S λ <= F_max + t``: always feasible
+        and bounded, so HiGHS returns an optimal basis. Its optimum ``t*`` is the smallest
+        violation any admissible ``λ`` achieves: ``t* <= LP_FEAS_TOL`` gives a ``λ`` that
+        passes the feasible check, and otherwise its row duals (``‖y‖₁ = 1``,
+        ``yᵀb = t*``) are a Farkas certificate with margin ``t*`` -- so the two checks
+        leave no gap but float round-off at ``t* ≈ LP_FEAS_TOL``.
+        """
+        statuses = [h.modelStatusToString(h.getModelStatus())]
+        self.n_cold_fallbacks += 1
+        h = self._fresh_model(upper, {"presolve": "on"})
+        h.run()
+        statuses.append(h.modelStatusToString(h.getModelStatus()))
+        result = self._verified(h, upper)
+        if result is None:
+            self.n_cold_fallbacks += 1
+            h = self._elastic_model(upper)
+            h.run()
+            statuses.append(h.modelStatusToString(h.getModelStatus()) + " (elastic)")
+            result = self._verified_elastic(h, upper)
+        if result is None:
+            raise SolverError(
+                f"Problem 7.1 for mode {what}: no HiGHS set-up gave a verified answer "
+                f"(model statuses {', '.join(repr(s) for s in statuses)}; an 'Optimal' or "
+                f"'Infeasible' here failed its check)"
+            )
+        return FeasibilityResult(result.feasible, result.forces, result.violation, True)
+
+    def _elastic_model(self, upper: FloatArray) -> highspy.Highs:
+        d = self.dynamics.d
+        n_gen = self.dynamics.n_gen
+        n_hand = self._A.shape[0] - d
+        B_T, S = self._A[:d], self._A[d:]
+        ones = np.ones((d, 1))
+        # columns [λ, t]; rows  B^T λ - t <= -w,  B^T λ + t >= -w,  S λ - t <= F_max
+        A = np.vstack(
+            [np.hstack([B_T, -ones]), np.hstack([B_T, ones]), np.hstack([S, -np.ones((n_hand, 1))])]
+        )
+        n_row, n_col = A.shape
+        b = self._row_upper[:d]
+        lp = highspy.HighsLp()
+        lp.num_col_ = n_col
+        lp.num_row_ = n_row
+        lp.col_cost_ = np.concatenate([np.zeros(n_gen), [1.0]])
+        lp.col_lower_ = np.zeros(n_col)
+        lp.col_upper_ = np.concatenate([upper, [INF]])
+        lp.row_lower_ = np.concatenate([np.full(d, -INF), b, np.full(n_hand, -INF)])
+        lp.row_upper_ = np.concatenate([b, np.full(d, INF), self._row_upper[d:]])
+        lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+        lp.a_matrix_.num_col_ = n_col
+        lp.a_matrix_.num_row_ = n_row
+        lp.a_matrix_.start_ = np.arange(0, n_col * n_row + 1, max(n_row, 1), dtype=np.int32)
+        lp.a_matrix_.index_ = np.tile(np.arange(n_row, dtype=np.int32), n_col)
+        lp.a_matrix_.value_ = np.ascontiguousarray(A.T).reshape(-1)
+        h = new_highs()
+        h.passModel(lp)
+        return h
+
+    def _verified_elastic(self, h: highspy.Highs, upper: FloatArray) -> FeasibilityResult | None:
+        if h.getModelStatus() != _OPTIMAL:
+            return None
+        solution = h.getSolution()
+        n_gen = self.dynamics.n_gen
+        lam = np.clip(np.asarray(solution.col_value, dtype=np.float64)[:n_gen], 0.0, upper)
+        violation = self.dynamics.violation(lam)
+        if violation <= LP_FEAS_TOL:
+            return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
+        dual = np.asarray(solution.row_dual, dtype=np.float64)
+        d = self.dynamics.d
+        y = np.concatenate([dual[:d] + dual[d : 2 * d], dual[2 * d :]])  # original rows
+        if self._certifies_infeasible(y, upper):
+            return FeasibilityResult(False, None)
+        return None
+
+    def _fresh_model(
+        self, upper: FloatArray, options: dict[str, str] | None = None
+    ) -> highspy.Highs:
+        n_gen = self.dynamics.n_gen
+        n_row = self._A.shape[0]
+        lp = highspy.HighsLp()
+        lp.num_col_ = n_gen
+        lp.num_row_ = n_row
+        lp.col_cost_ = np.zeros(n_gen)
+        lp.col_lower_ = np.zeros(n_gen)
+        lp.col_upper_ = np.asarray(upper, dtype=np.float64)
+        lp.row_lower_ = self._row_lower
+        lp.row_upper_ = self._row_upper
+        lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+        lp.a_matrix_.num_col_ = n_gen
+        lp.a_matrix_.num_row_ = n_row
+        lp.a_matrix_.start_ = np.arange(0, n_gen * n_row + 1, max(n_row, 1), dtype=np.int32)
+        lp.a_matrix_.index_ = np.tile(np.arange(n_row, dtype=np.int32), n_gen)
+        lp.a_matrix_.value_ = self._A_values
+        h = new_highs()
+        for key, value in (options or {}).items():
+            h.setOptionValue(key, value)
+        h.passModel(lp)
+        return h
+
+    def _verified(self, h: highspy.Highs, upper: FloatArray) -> FeasibilityResult | None:
+        """The answer of a solved model if it passes its check, else None."""
+        status = h.getModelStatus()
+        if status == _OPTIMAL:
+            lam = np.clip(np.asarray(h.getSolution().col_value, dtype=np.float64), 0.0, upper)
+            violation = self.dynamics.violation(lam)  # bounds hold exactly after clipping
+            if violation <= LP_FEAS_TOL:
+                return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
+            return None
+        if status == _INFEASIBLE:
+            _, has_ray, ray = h.getDualRay()
+            ray = np.asarray(ray, dtype=np.float64)
+            if has_ray and self._certifies_infeasible(ray, upper):
+                return FeasibilityResult(False, None)
+        return None
+
+    def _certifies_infeasible(self, y: FloatArray, upper: FloatArray) -> bool:
+        """Whether ``y`` (or ``-y``) is a Farkas certificate with margin ``LP_FEAS_TOL``.
+
+        The rows are ``B^T λ = -w_ext`` (d equalities) and ``S λ <= F_max`` (hand rows);
+        a column is either free above (``upper = INF``) or fixed at 0. With ``z = Aᵀy``,
+        ``y`` certifies infeasibility when ``z <= 0`` on the free columns, ``y <= 0`` on the
+        hand rows and ``min_r yᵀr = -yᵀw_ext + Σ_h y_h F_max(h) > LP_FEAS_TOL · ‖y‖₁``:
+        then ``yᵀ(Aλ - r) < -LP_FEAS_TOL · ‖y‖₁`` for every admissible ``λ`` and row value
+        ``r``, so every ``λ`` misses the rows by more than ``LP_FEAS_TOL`` in the ∞-norm --
+        infeasible within the tolerance a feasible answer is held to. Entries on the wrong
+        side by no more than the ray's round-off (``LP_FEAS_TOL · ‖y‖₁``) count as zero.
+        On success the certificate is kept (see :meth:`_ray_still_certifies`).
+        """
+        certificate = self._ray_certificate(y)
+        if certificate is None or not self._ray_covers(certificate, upper):
+            return False
+        self._ray = certificate
+        return True
+
+    def _ray_certificate(self, y: FloatArray) -> tuple[FloatArray, float] | None:
+        """The mode-independent part of the check: ``(z, tol)`` of the valid orientation."""
+        if y.shape[0] != self._A.shape[0]:
+            return None
+        y_norm = float(np.abs(y).sum())
+        if not np.isfinite(y_norm) or y_norm == 0.0:
+            return None
+        tol = LP_FEAS_TOL * y_norm
+        d = self.dynamics.d
+        eq = float(y[:d] @ self._row_upper[:d])
+        hand = y[d:]
+        limit = self._row_upper[d:]
+        if float(hand.max(initial=-INF)) <= tol:  # y itself
+            if eq + float(np.minimum(hand, 0.0) @ limit) > tol:
+                return self._A_T @ y, tol
+        if float(hand.min(initial=INF)) >= -tol:  # -y
+            if -eq - float(np.maximum(hand, 0.0) @ limit) > tol:
+                return -(self._A_T @ y), tol
+        return None
+
+    @staticmethod
+    def _ray_covers(certificate: tuple[FloatArray, float], upper: FloatArray) -> bool:
+        """Whether the certificate's ``z`` is <= its tolerance on every free column."""
+        z, tol = certificate
+        return float(z.max(where=upper == INF, initial=-INF)) <= tol
+
+    def _ray_still_certifies(self, upper: FloatArray) -> bool:
+        """Whether the last kept Farkas certificate also proves this mode infeasible."""
+        return self._ray is not None and self._ray_covers(self._ray, upper)
+
+
+class UncachedFeasibilitySolver(FeasibilitySolver):
+    """Builds and solves a fresh HiGHS model for every mode (the paper's "no cache")."""
+
+
+class CachedFeasibilitySolver(FeasibilitySolver):
+    """Keeps one HiGHS model and re-solves it from the previous basis (hot start).
+
+    Between modes only the column upper bounds change (``changeColsBounds``, on the
+    columns whose bound differs). Every answer is verified; one that fails is re-solved
+    cold (``clearSolver``) in the same model, then as the uncached solver would.
+
+    With ``reuse_certificates`` the solver also keeps the last verified certificates -- the
+    last feasible ``λ`` and the last Farkas ray -- and checks them against the new mode's
+    bounds before running HiGHS: a ``λ`` that is zero on every generator the new mode
+    makes inactive solves it (the equality rows do not change between modes), and a ray
+    that still certifies infeasibility under the new bounds (the same check as for a
+    HiGHS answer) proves it infeasible. Such answers count as solves, and in
+    ``n_reused``; they are as verified as any other.
+
+    Args:
+        dynamics: The dynamics.
+        reuse_certificates: Check the last certificates before each hot start.
+    """
+
+    cached = True
+
+    def __init__(self, dynamics: ContactDynamics, reuse_certificates: bool = True) -> None:
+        super().__init__(dynamics)
+        self.reuse_certificates = reuse_certificates
+        self.n_reused = 0
+        self._h: highspy.Highs | None = None
+        self._upper = np.zeros(dynamics.n_gen)
+        self._lower = np.zeros(dynamics.n_gen)
+        self._lam: FloatArray | None = None  # scaled λ of the last feasible answer
+
+    def _solve(self, upper: FloatArray, what: str) -> FeasibilityResult:
+        if self.reuse_certificates:
+            reused = self._reuse(upper)
+            if reused is not None:
+                self.n_reused += 1
+                return reused
+        if self._h is None:
+            self._h = self._fresh_model(upper)
+            self._upper = upper
+        else:
+            changed = np.flatnonzero(self._upper != upper).astype(np.int32)
+            if changed.size:
+                self._h.changeColsBounds(
+                    changed.size, changed, self._lower[changed], upper[changed]
+                )
+                self._upper = upper
+        h = self._h
+        h.run()
+        result = self._verified(h, upper)
+        if result is None:
+            # failed its check (HiGHS #3294, or a status such as 'Unknown'): cold re-solve
+            self.n_cold_fallbacks += 1
+            h.clearSolver()
+            h.run()
+            result = self._verified(h, upper)
+            if result is None:
+                result = self._fallback(upper, what, h)
+            else:
+                result = FeasibilityResult(result.feasible, result.forces, result.violation, True)
+        if result.feasible and result.forces is not None:
+            self._lam = result.forces / self.dynamics.force_scale
+        return result
+
+    def _reuse(self, upper: FloatArray) -> FeasibilityResult | None:
+        lam = self._lam
+        if lam is not None and not np.any(lam[upper == 0.0] > 0.0):
+            scale = self.dynamics.force_scale
+            return FeasibilityResult(True, lam * scale, self.dynamics.violation(lam))
+        if self._ray_still_certifies(upper):
+            return FeasibilityResult(False, None)
+        return None
+
+
+def make_solver(
+    dynamics: ContactDynamics, cache: bool = True, reuse_certificates: bool = True
+) -> FeasibilitySolver:
+    """A cached (hot-starting) or uncached solver for one (scene, hand contacts).
+
+    Args:
+        dynamics: The dynamics.
+        cache: Keep one model and hot-start (True) or build a model per mode (False).
+        reuse_certificates: Cached only: check the last ``λ`` / Farkas ray first.
+    """
+    if cache:
+        return CachedFeasibilitySolver(dynamics, reuse_certificates)
+    return UncachedFeasibilitySolver(dynamics)
+
+
+class SolverCache:
+    """Cached solvers kept across calls: one HiGHS model per (scene, hand contacts).
+
+    A solver found here keeps its model, basis and last certificates from the previous
+    walk over the same scene with the same hand contacts, so re-generating a library
+    hot-starts even its first LP. The key is the identity of the scene's contact and hand
+    contact objects plus its mass, centre of mass, gravity and the extra wrench (the
+    entry holds the objects, so their identities stay unique); the least recently used
+    entry is dropped beyond ``max_size``.
+
+    Args:
+        max_size: Number of (scene, hand contacts) models kept.
+    """
+
+    def __init__(self, max_size: int = 32) -> None:
+        self.max_size = max_size
+        self._entries: OrderedDict[tuple[Any, ...], tuple[Scene, CachedFeasibilitySolver]] = (
+            OrderedDict()
+        )
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def clear(self) -> None:
+        """Drop every cached model."""
+        self._entries.clear()
+
+    def get(
+        self,
+        scene: Scene,
+        extra_wrench: FloatArray | None = None,
+        reuse_certificates: bool = True,
+    ) -> CachedFeasibilitySolver:
+        """The cached solver of a scene with its hand contacts (built on first use).
+
+        Args:
+            scene: The scene.
+            extra_wrench: Optional extra wrench, shape (d,) (part of the key).
+            reuse_certificates: For a solver built here (see :class:`CachedFeasibilitySolver`).
+        """
+        extra = None if extra_wrench is None else np.asarray(extra_wrench, dtype=np.float64)
+        key = (
+            tuple(id(c) for c in scene.contacts),
+            tuple(id(h) for h in scene.hand_contacts),
+            scene.k,
+            scene.mass,
+            np.asarray(scene.com, dtype=np.float64).tobytes(),
+            np.asarray(scene.gravity, dtype=np.float64).tobytes(),
+            None if extra is None else extra.tobytes(),
+            reuse_certificates,
+        )
+        entry = self._entries.get(key)
+        if entry is not None:
+            self._entries.move_to_end(key)
+            return entry[1]
+        solver = CachedFeasibilitySolver(contact_dynamics(scene, extra), reuse_certificates)
+        self._entries[key] = (scene, solver)
+        while len(self._entries) > self.max_size:
+            self._entries.popitem(last=False)
+        return solver
+
+
+#: The cache :func:`~amp_gym.amp.generate_primitives` uses when ``cache=True``.
+SOLVER_CACHE = SolverCache()
+
+
+def solve_feasibility(
+    dynamics: ContactDynamics, cs_mode: ModeString, ss_mode: ModeString
+) -> FeasibilityResult:
+    """Solve Problem 7.1 for one mode with a fresh model (uncached, no state kept).
+
+    Args:
+        dynamics: The dynamics.
+        cs_mode: The cs-mode string.
+        ss_mode: The ss-mode string.
+
+    Returns:
+        The verified :class:`FeasibilityResult`.
+    """
+    return UncachedFeasibilitySolver(dynamics).solve(cs_mode, ss_mode)

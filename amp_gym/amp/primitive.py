@@ -1,0 +1,93 @@
+"""The manipulation primitive: one contact mode with its certificate (AMP §7).
+
+A primitive is a contact mode of the object against its environment, with the hand
+contacts sticking (AMP §7), labelled by its mode string ``"cs|ss"`` (DESIGN.md), and
+carrying the mode's interior point (a twist that realizes it: its certificate and ranking
+key), the lattice rank (its degrees of freedom) and whether it is quasi-statically
+feasible (Problem 7.1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from amp_gym.scene import HandContact
+from amp_gym.types import FloatArray, ModeString, Twist
+
+__all__ = ["Primitive", "describe_mode"]
+
+
+@dataclass(frozen=True, eq=False)
+class Primitive:
+    """One contact mode as a manipulation primitive.
+
+    Attributes:
+        cs_mode: One ``'0'`` (contacting) / ``'+'`` (separating) per environment contact.
+        ss_mode: k characters ``'0'``/``'+'``/``'-'`` per contacting contact.
+        hand_contacts: The sticking fingertips the primitive uses.
+        certificate: Interior point of the ss lattice element, shape (d,): a physical
+            twist ``[v, w]`` in the scene frame (m/s, rad/s) that realizes the mode.
+        rank: Dimension of the mode's face in twist space (degrees of freedom).
+        feasible: Whether Problem 7.1 has a solution for this mode.
+        description: What each contact does, e.g. ``"c0 stick, c1 slide +x, c2 separate,
+            h0 stick"`` (see :func:`describe_mode`).
+        forces: Generator weights ``λ`` (N), shape (n_gen,), solving Problem 7.1 (column
+            order of :class:`~amp_gym.amp.ContactDynamics`); None when infeasible.
+    """
+
+    cs_mode: ModeString
+    ss_mode: ModeString
+    hand_contacts: tuple[HandContact, ...]
+    certificate: Twist
+    rank: int
+    feasible: bool
+    description: str
+    forces: FloatArray | None = None
+
+    @property
+    def mode(self) -> ModeString:
+        """The full mode string ``"cs|ss"``."""
+        return f"{self.cs_mode}|{self.ss_mode}"
+
+    def __repr__(self) -> str:
+        state = "feasible" if self.feasible else "infeasible"
+        return f"Primitive({self.mode!r}, rank={self.rank}, {state}: {self.description})"
+
+
+def describe_mode(cs_mode: ModeString, ss_mode: ModeString, k: int, n_hand: int = 0) -> str:
+    """A short human-readable account of what each contact does in a mode.
+
+    Environment contacts are ``c0, c1, …`` in scene order, hand contacts ``h0, h1, …``
+    (always sticking). A sliding direction names the signs of the contact's tangent rows:
+    for k = 2 the axes ``t_x`` and ``t_y`` of its frame (``"slide +x"``, ``"slide -x+y"``),
+    for planar contacts (k = 1) the tangent ``t`` (``"slide +t"``), otherwise the k signs on
+    ``u_0 … u_{k-1}`` (``"slide (+0-)"``).
+
+    Args:
+        cs_mode: The cs-mode string.
+        ss_mode: The ss-mode string.
+        k: Tangent rows per contact.
+        n_hand: Number of hand contacts.
+
+    Returns:
+        E.g. ``"c0 stick, c1 slide +x, c2 separate, h0 stick"``.
+    """
+    parts: list[str] = []
+    pos = 0
+    for i, c in enumerate(cs_mode):
+        if c == "+":
+            parts.append(f"c{i} separate")
+            continue
+        signs = ss_mode[pos : pos + k]
+        pos += k
+        if set(signs) <= {"0"}:
+            parts.append(f"c{i} stick")
+        elif k == 1:
+            parts.append(f"c{i} slide {signs}t")
+        elif k == 2:
+            axes = "".join(f"{s}{a}" for s, a in zip(signs, "xy", strict=True) if s != "0")
+            parts.append(f"c{i} slide {axes}")
+        else:
+            parts.append(f"c{i} slide ({signs})")
+    parts.extend(f"h{h} stick" for h in range(n_hand))
+    return ", ".join(parts)
