@@ -25,82 +25,80 @@ def _pyplot() -> Any:
     return plt
 
 
-def _scatter(ax: Any, rows: Sequence[BenchRow], key: str, label: str, marker: str) -> None:
-    pts = [(r.n_contacts, getattr(r, key) if hasattr(r, key) else r.amp.get(key)) for r in rows]
-    pts = [(n, t) for n, t in pts if t is not None]
-    if pts:
-        ax.scatter([p[0] for p in pts], [p[1] for p in pts], label=label, marker=marker, alpha=0.8)
+def _value(row: BenchRow, key: str) -> Any:
+    return getattr(row, key) if hasattr(row, key) else row.amp.get(key)
+
+
+def _scatter_figure(
+    rows: Sequence[BenchRow],
+    series: Sequence[tuple[str, str, str]],
+    ylabel: str,
+    title: str,
+    path: str | Path,
+) -> Path:
+    """One log-y scatter of row quantities against the number of contacts.
+
+    Args:
+        rows: Benchmark rows.
+        series: (row key, legend label, marker) per series; missing values are skipped.
+        ylabel: Y axis label.
+        title: Figure title.
+        path: PNG file to write.
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for key, label, marker in series:
+        pts = [(r.n_contacts, _value(r, key)) for r in rows]
+        pts = [(n, t) for n, t in pts if t is not None]
+        if pts:
+            ax.scatter(
+                [p[0] for p in pts], [p[1] for p in pts], label=label, marker=marker, alpha=0.8
+            )
+    ax.set_yscale("log")
+    ax.set_xlabel("# contacts")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
 
 
 def plot_enumeration_times(rows: Sequence[BenchRow], path: str | Path) -> Path:
-    """Fig. 13: enumeration runtime vs number of contacts (log y).
-
-    Args:
-        rows: Benchmark rows.
-        path: PNG file to write.
-
-    Returns:
-        The path written.
-    """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    _scatter(ax, rows, "cs_hull_ms", "cs: convex hull (Alg. 1)", "o")
-    _scatter(ax, rows, "ss_arrangement_ms", "ss: partial arrangement (Alg. 3)", "s")
-    _scatter(ax, rows, "ss_zonotope_ms", "ss: zonotope (Alg. 2)", "^")
-    ax.set_yscale("log")
-    ax.set_xlabel("# contacts")
-    ax.set_ylabel("runtime per scene (ms, median)")
-    ax.set_title("Contact-mode enumeration (cf. AMP Fig. 13)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    return _save(fig, path)
+    """Fig. 13: enumeration runtime vs number of contacts (log y); returns the path."""
+    series = [
+        ("cs_hull_ms", "cs: convex hull (Alg. 1)", "o"),
+        ("ss_arrangement_ms", "ss: partial arrangement (Alg. 3)", "s"),
+        ("ss_zonotope_ms", "ss: zonotope (Alg. 2)", "^"),
+    ]
+    return _scatter_figure(
+        rows,
+        series,
+        "runtime per scene (ms, median)",
+        "Contact-mode enumeration (cf. AMP Fig. 13)",
+        path,
+    )
 
 
 def plot_mode_counts(rows: Sequence[BenchRow], path: str | Path) -> Path:
-    """Fig. 14: number of cs-modes and of all ss-modes vs number of contacts.
-
-    Args:
-        rows: Benchmark rows.
-        path: PNG file to write.
-
-    Returns:
-        The path written.
-    """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    _scatter(ax, rows, "n_cs", "cs-modes", "o")
-    _scatter(ax, rows, "n_ss_total", "ss-modes (all cs-modes)", "s")
-    ax.set_yscale("log")
-    ax.set_xlabel("# contacts")
-    ax.set_ylabel("# modes")
-    ax.set_title("Contact-mode counts (cf. AMP Fig. 14)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    return _save(fig, path)
+    """Fig. 14: numbers of cs-modes and of all ss-modes vs contacts; returns the path."""
+    series = [("n_cs", "cs-modes", "o"), ("n_ss_total", "ss-modes (all cs-modes)", "s")]
+    return _scatter_figure(rows, series, "# modes", "Contact-mode counts (cf. AMP Fig. 14)", path)
 
 
 def plot_autogeneration_times(rows: Sequence[BenchRow], path: str | Path) -> Path:
-    """Fig. 15: primitive-library time vs contacts: full-mode uncached / cached, AMP.
-
-    Args:
-        rows: Benchmark rows with AMP columns.
-        path: PNG file to write.
-
-    Returns:
-        The path written.
-    """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    _scatter(ax, rows, "full_uncached_ms", "full mode, no cache (Alg. 4)", "^")
-    _scatter(ax, rows, "full_cached_ms", "full mode, cached (Alg. 4)", "s")
-    _scatter(ax, rows, "amp_cached_ms", "AMP, cached (Alg. 5)", "o")
-    ax.set_yscale("log")
-    ax.set_xlabel("# contacts")
-    ax.set_ylabel("feasibility time per scene (ms, median)")
-    ax.set_title("Autogeneration of primitives (cf. AMP Fig. 15)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    return _save(fig, path)
+    """Fig. 15: feasibility time vs contacts, full-mode uncached / cached and AMP."""
+    series = [
+        ("full_uncached_ms", "full mode, no cache (Alg. 4)", "^"),
+        ("full_cached_ms", "full mode, cached (Alg. 4)", "s"),
+        ("amp_cached_ms", "AMP, cached (Alg. 5)", "o"),
+    ]
+    return _scatter_figure(
+        rows,
+        series,
+        "feasibility time per scene (ms, median)",
+        "Autogeneration of primitives (cf. AMP Fig. 15)",
+        path,
+    )
 
 
 def plot_scaling(results: dict[str, list[tuple[int, float | None]]], path: str | Path) -> Path:
