@@ -201,7 +201,28 @@ def _run_rollout(args: argparse.Namespace) -> dict[str, Any]:
     return result
 
 
-_COMMANDS = [_add_modes, _add_bench, _add_primitives, _add_rollout]
+def _add_bench_env(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bench-env", help="env steps per second and where the time goes")
+    p.add_argument("--env", default="amp_gym/PushBox-v0", help="registered env id")
+    p.add_argument("--steps", type=int, default=100, help="env steps to time")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--no-cache", action="store_true", help="run AMP afresh on every scene")
+    p.add_argument("--json", action="store_true", help="print JSON instead of the table")
+    p.set_defaults(run=_run_bench_env)
+
+
+def _run_bench_env(args: argparse.Namespace) -> dict[str, Any] | int:
+    from amp_gym.envs.bench_env import bench_env, format_table
+
+    options = {"amp_cache": False} if args.no_cache else {}
+    result = bench_env(args.env, args.steps, args.seed, **options)
+    if args.json:
+        return result
+    sys.stdout.write(format_table(result) + "\n")
+    return 0
+
+
+_COMMANDS = [_add_modes, _add_bench, _add_primitives, _add_rollout, _add_bench_env]
 
 
 def build_parser() -> argparse.ArgumentParser:

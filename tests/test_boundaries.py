@@ -11,9 +11,10 @@ PACKAGE = Path(__file__).resolve().parents[1] / "amp_gym"
 
 
 def test_math_imports_leave_simulator_and_rl_out_of_sys_modules():
+    # gymnasium itself may load: amp_gym/__init__ registers the env ids (STYLE.md §3)
     code = (
         "import sys, amp_gym, amp_gym.contact, amp_gym.modes, amp_gym.amp, amp_gym.scene\n"
-        "bad = [m for m in ('pybullet', 'gymnasium', 'torch', 'stable_baselines3', 'sb3_contrib') "
+        "bad = [m for m in ('pybullet', 'torch', 'stable_baselines3', 'sb3_contrib') "
         "if m in sys.modules]\n"
         "print(','.join(bad))\n"
     )
@@ -28,3 +29,20 @@ def test_math_sources_do_not_name_the_simulator():
             assert not re.search(r"^\s*(import|from)\s+(pybullet|gymnasium|torch)", text, re.M), (
                 path
             )
+
+
+def test_env_ids_are_registered_on_import_without_loading_pybullet():
+    code = (
+        "import sys, gymnasium as gym, amp_gym\n"
+        "ids = sorted(i for i in gym.registry if i.startswith('amp_gym/'))\n"
+        "print(','.join(ids), 'pybullet' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    ids, loaded = out.stdout.split()
+    assert ids.split(",") == [
+        "amp_gym/PickUpBook-v0",
+        "amp_gym/PivotBlock-v0",
+        "amp_gym/PushBox-v0",
+        "amp_gym/RetrieveBottle-v0",
+    ]
+    assert loaded == "False"

@@ -27,6 +27,7 @@ from amp_gym.modes.preprocess import (
 )
 from amp_gym.modes.signs import sign_leq, sign_vector
 from amp_gym.modes.ss_arrangement import enumerate_ss_arrangement
+from amp_gym.modes.ss_zonotope import enumerate_ss_zonotope
 
 __all__ = [
     # entry points
@@ -39,6 +40,7 @@ __all__ = [
     # algorithms
     "enumerate_cs_hull",
     "enumerate_ss_arrangement",
+    "enumerate_ss_zonotope",
     # oracle
     "enumerate_cs_brute",
     "enumerate_ss_brute",

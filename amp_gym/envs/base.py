@@ -1,0 +1,662 @@
+"""The Gymnasium env owning the loop: AMP every step, slots, execution, snapshots.
+
+:class:`PrimitiveEnv` pairs a :class:`~amp_gym.envs.task.Task` with a
+:class:`~amp_gym.sim.World` (STYLE.md §4): every step it reads the object-frame scene from
+the world, enumerates the environment contact modes once, runs AMP (Alg. 5) for every
+free placement the task uses, fills the action slots (:mod:`amp_gym.envs.slots`) and, on
+an action, executes the slot's primitive (:mod:`amp_gym.envs.executor`). It implements
+docs/env_contract.md: ``Discrete(n_slots)`` actions, ``action_masks()``, the documented
+info keys, and ``save_state`` / ``restore_state`` / ``remove_state`` snapshots.
+
+Options come as keyword arguments of ``gym.make`` (the table in :data:`COMMON_OPTIONS`
+and each task's own); an unknown option raises :class:`~amp_gym.errors.InvalidOption`
+naming it, with a suggestion.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+import time
+from collections.abc import Mapping
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from amp_gym.envs.executor import ExecutionSettings, execute_primitive, settle
+from amp_gym.envs.slots import AmpRunner, Slot, SlotFill, fill_slots, scaled_twist
+from amp_gym.envs.task import ObservationRow, Task, face_contact_flags, rotation_vector
+from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError
+from amp_gym.modes import CS_METHODS, SS_METHODS
+from amp_gym.sim import FingertipSpec, ObjectSpec, World
+from amp_gym.sim.transforms import rotation_matrix
+from amp_gym.types import FloatArray
+
+__all__ = ["PrimitiveEnv", "COMMON_OPTIONS", "COMMON_ROWS", "SLOT_ROWS", "REWARD"]
+
+#: Options every env accepts (``gym.make(id, **options)``), with their defaults. ``None``
+#: means "the task's (or the simulator's) value".
+COMMON_OPTIONS: dict[str, Any] = {
+    "object_shape": None,  # one of the task's shapes; None: the task's default
+    "object_size": None,  # (x, y, z) full extents (m); None: the task's default
+    "object_mass": None,  # kg; None: the task's default
+    "object_friction": 1.0,  # PyBullet lateral friction of the object
+    "table_friction": None,  # lateral friction of the table; None: the task's default
+    "fingertip_friction": 0.8,  # lateral friction of both fingertips
+    "fingertip_max_force": 20.0,  # N: force limit of each fingertip's constraint
+    "randomize": None,  # {"mass": r, "friction": r, "size": r}: uniform ×[1-r, 1+r] per reset
+    "model_mass": None,  # kg AMP assumes (None: the true mass) -- model-error studies (§8.4)
+    "model_fingertip_friction": None,  # fingertip friction AMP assumes (None: the true one)
+    "cs_method": "hull",  # cs-mode enumeration: "hull" (Alg. 1) or "brute"
+    "ss_method": "arrangement",  # ss-mode enumeration: "arrangement", "zonotope", "brute"
+    "amp_cache": True,  # reuse AMP results of identical snapped scenes (exact; slots.py)
+    "min_alignment": 0.3,  # a slot's primitive needs cos(certificate, motion) > this
+    "horizon": 0.25,  # s: duration of one primitive's held twist
+    "render_width": 320,  # pixels
+    "render_height": 240,  # pixels
+}
+_RANDOMIZE_KEYS = ("mass", "friction", "size")
+
+#: Reward terms (documented in every env's docstring).
+REWARD = {
+    "progress": 10.0,  # per metre of goal_distance reduction
+    "success": 10.0,  # once, on the step that reaches the goal
+    "step": 0.01,  # cost of every step
+    "invalid": 0.1,  # extra penalty of a masked or out-of-range action
+    "diverged": 1.0,  # penalty of a physics blow-up (the episode ends)
+}
+
+#: Observation rows shared by every task (then the task's extra rows, then the slots).
+COMMON_ROWS: tuple[ObservationRow, ...] = (
+    ObservationRow("goal position - object position, x", -1.0, 1.0, "world, m"),
+    ObservationRow("goal position - object position, y", -1.0, 1.0, "world, m"),
+    ObservationRow("goal position - object position, z", -1.0, 1.0, "world, m"),
+    ObservationRow("goal position - object position, x", -1.0, 1.0, "object, m"),
+    ObservationRow("goal position - object position, y", -1.0, 1.0, "object, m"),
+    ObservationRow("goal position - object position, z", -1.0, 1.0, "object, m"),
+    ObservationRow("rotation vector object -> goal, x", -math.pi, math.pi, "world, rad"),
+    ObservationRow("rotation vector object -> goal, y", -math.pi, math.pi, "world, rad"),
+    ObservationRow("rotation vector object -> goal, z", -math.pi, math.pi, "world, rad"),
+    ObservationRow("goal_distance", 0.0, 2.0, "m"),
+    ObservationRow("number of environment contacts", 0.0, 32.0, "count"),
+    ObservationRow("env contact on face +x", 0.0, 1.0, "object, flag"),
+    ObservationRow("env contact on face -x", 0.0, 1.0, "object, flag"),
+    ObservationRow("env contact on face +y", 0.0, 1.0, "object, flag"),
+    ObservationRow("env contact on face -y", 0.0, 1.0, "object, flag"),
+    ObservationRow("env contact on face +z", 0.0, 1.0, "object, flag"),
+    ObservationRow("env contact on face -z", 0.0, 1.0, "object, flag"),
+)
+
+#: Rows per slot, in order.
+SLOT_ROWS: tuple[ObservationRow, ...] = (
+    ObservationRow("mask bit (slot holds a feasible primitive)", 0.0, 1.0, "flag"),
+    ObservationRow("unit certificate, v_x", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("unit certificate, v_y", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("unit certificate, v_z", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("unit certificate, L w_x", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("unit certificate, L w_y", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("unit certificate, L w_z", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("progress: cos(certificate, goal twist); 0 if empty", -1.0, 1.0, "1"),
+)
+
+_RESET_SETTLE_SUBSTEPS = 30  # physics steps after placing the object at reset
+
+
+class PrimitiveEnv(gym.Env):
+    """A Gymnasium env whose actions are AMP primitives in fixed slots (base class).
+
+    Subclasses pass their :class:`~amp_gym.envs.task.Task` class; see the task envs
+    (:class:`~amp_gym.envs.push_box.PushBoxEnv`, ...) for the documented spaces.
+
+    Args:
+        task_cls: The task class.
+        render_mode: ``"rgb_array"`` (TinyRenderer frames) or ``"human"`` (a matplotlib
+            window), or None.
+        **options: :data:`COMMON_OPTIONS` and the task's ``options``.
+
+    Raises:
+        InvalidOption: An unknown option (named, with a did-you-mean) or a bad value.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
+
+    def __init__(
+        self, task_cls: type[Task], render_mode: str | None = None, **options: Any
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise InvalidOption(
+                f"render_mode: expected one of {self.metadata['render_modes']} or None, "
+                f"got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        self.settings = _resolve_options(task_cls, options)
+        self.task = task_cls(self.settings)
+        s = self.settings
+        self._base_object = self._object_spec(1.0, 1.0)
+        self._fingertips = tuple(
+            FingertipSpec(
+                lateral_friction=s["fingertip_friction"], max_force=s["fingertip_max_force"]
+            )
+            for _ in range(2)
+        )
+        self._layout = self.task.layout(self._base_object, s["table_friction"], self._fingertips)
+        self.world = World(self._layout)
+        self.execution = ExecutionSettings(horizon=float(s["horizon"]))
+        self.runner = AmpRunner(
+            cs_method=s["cs_method"],
+            ss_method=s["ss_method"],
+            cache=bool(s["amp_cache"]),
+            model_mass=s["model_mass"],
+            model_fingertip_friction=s["model_fingertip_friction"],
+        )
+        self.slots = tuple(
+            Slot(i, placement, motion)
+            for i, (placement, motion) in enumerate(self.task.slot_list())
+        )
+        self.slot_names = tuple(slot.name for slot in self.slots)
+        self.n_slots = len(self.slots)
+        known = {p.name for p in self.world.candidate_placements()}
+        missing = sorted({slot.placement for slot in self.slots} - known)
+        if missing:
+            raise InvalidOption(
+                f"placements: {missing} are not placements of a {self._base_object.shape}"
+            )
+        self._placement_names = tuple(dict.fromkeys(slot.placement for slot in self.slots))
+        rows = (*COMMON_ROWS, *self.task.extra_rows())
+        self.observation_rows = rows
+        low = [r.low for r in rows] + [r.low for r in SLOT_ROWS] * self.n_slots
+        high = [r.high for r in rows] + [r.high for r in SLOT_ROWS] * self.n_slots
+        self._obs_low = np.array(low, dtype=np.float32)
+        self._obs_high = np.array(high, dtype=np.float32)
+        self.observation_space = spaces.Box(self._obs_low, self._obs_high, dtype=np.float32)
+        self.action_space = spaces.Discrete(self.n_slots)
+        self._fills: list[SlotFill] | None = None
+        self._obs = np.zeros(self.observation_space.shape, dtype=np.float32)
+        self._info: dict[str, Any] = {}
+        self._distance = 0.0
+        self._n_steps = 0
+        self._holding: tuple[str, tuple[int, ...]] | None = None
+        self._snapshots: dict[int, dict[str, Any]] = {}
+        self._next_token = 0
+        self._figure: Any = None
+        self.timing_ms: dict[str, float] = {}
+
+    # ------------------------------------------------------------------ gym API
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode: domain randomisation, task initialisation, AMP.
+
+        Args:
+            seed: Seeds :attr:`np_random` (the only randomness source).
+            options: Not used; must be None or empty.
+
+        Returns:
+            ``(observation, info)``.
+
+        Raises:
+            InvalidOption: Non-empty ``options``.
+        """
+        super().reset(seed=seed)
+        if options:
+            raise InvalidOption(
+                f"reset options: this env takes none, got {sorted(options)}; "
+                "pass env options to gym.make instead"
+            )
+        self._drop_snapshots()
+        rng = self.np_random
+        mass_f, friction_f, size_f = self._randomization(rng)
+        layout = self.task.layout(
+            self._object_spec(mass_f, size_f),
+            float(self.settings["table_friction"]) * friction_f,
+            self._fingertips,
+        )
+        # A fresh simulation every episode: restoreState leaves Bullet's warm-start
+        # caches as they were, so a restored start is not bit-identical to a fresh one.
+        self._layout = layout
+        self.world.load(layout)
+        with self.world.reset_context():
+            self.task.initialize_episode(self.world, rng)
+        self.world.step(_RESET_SETTLE_SUBSTEPS)
+        settle(self.world, self.execution)
+        self._n_steps = 0
+        self._holding = None
+        self._refresh()
+        self._distance = float(self._info["goal_distance"])
+        if self.render_mode == "human":
+            self.render()
+        return self._obs.copy(), self._public_info()
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Execute the primitive in slot ``action`` (a no-op if masked or out of range).
+
+        Returns:
+            ``(observation, reward, terminated, truncated, info)``; ``truncated`` is
+            always False (the time limit is the ``TimeLimit`` wrapper of ``gym.make``).
+
+        Raises:
+            gymnasium.error.ResetNeeded: ``step`` before the first ``reset``.
+        """
+        if self._fills is None:
+            raise gym.error.ResetNeeded("Call reset before using step method.")
+        t0 = time.perf_counter()
+        self._n_steps += 1
+        index = _as_index(action, self.n_slots)
+        fill = self._fills[index] if index is not None else None
+        step_info: dict[str, Any] = {
+            "primitive": "",
+            "placement": "",
+            "certificate": np.zeros(6),
+            "primitive_feasible": bool(fill is not None and fill.filled),
+            "invalid_action": fill is None or not fill.filled,
+            "diverged": False,
+            "plan_knots": 0,
+            "execution_error": "",
+        }
+        reward = -REWARD["step"]
+        terminated = False
+        timing: dict[str, float] = {}
+        if step_info["invalid_action"]:
+            reward -= REWARD["invalid"]
+            self._info = {**self._info, **step_info}
+            self.timing_ms = {"total": 1e3 * (time.perf_counter() - t0)}
+            return self._obs.copy(), float(reward), False, False, self._public_info()
+        assert fill is not None and fill.primitive is not None and fill.placement is not None
+        assert fill.library is not None
+        step_info.update(
+            primitive=fill.primitive.mode,
+            placement=fill.placement.name,
+            certificate=np.array(fill.primitive.certificate, dtype=np.float64),
+        )
+        try:
+            displacement = fill.slot.motion.displacement(self.world.object_pose()[1])
+            fingers, in_contact, handover = self._finger_plan(fill.placement)
+            result = execute_primitive(
+                self.world,
+                fill.primitive,
+                fill.library.scene,
+                fill.placement,
+                displacement,
+                self.execution,
+                fingers=fingers,
+                in_contact=in_contact,
+                handover=handover,
+                release=self.task.release_after(fill.primitive.cs_mode),
+                accept_release=self._accept_release(),
+            )
+            if result.executed or not in_contact:
+                self._holding = None if result.released else (fill.placement.name, result.fingers)
+            step_info["plan_knots"] = int(result.n_knots_feasible)
+            timing.update(result.timing_ms)
+            self._refresh()
+        except (SimulationError, SceneError) as exc:
+            step_info["diverged"] = True
+            step_info["execution_error"] = str(exc).splitlines()[0]
+        except AmpGymError as exc:  # planning failed (solver, geometry): nothing moved
+            step_info["execution_error"] = str(exc).splitlines()[0]
+            try:
+                self._refresh()
+            except (SimulationError, SceneError) as inner:
+                step_info["diverged"] = True
+                step_info["execution_error"] = str(inner).splitlines()[0]
+        if step_info["diverged"]:
+            reward -= REWARD["diverged"]
+            terminated = True
+            self._info = {**self._info, **step_info, "is_success": False}
+        else:
+            distance = float(self._info["goal_distance"])
+            reward += REWARD["progress"] * (self._distance - distance)
+            self._distance = distance
+            success = bool(self._info["is_success"])
+            if success:
+                reward += REWARD["success"]
+            terminated = success or bool(self._info["failure"])
+            self._info = {**self._info, **step_info}
+        timing.update(self.runner.timing_ms)
+        timing["total"] = 1e3 * (time.perf_counter() - t0)
+        self.timing_ms = timing
+        if self.render_mode == "human":
+            self.render()
+        return self._obs.copy(), float(reward), terminated, False, self._public_info()
+
+    def render(self) -> np.ndarray | None:
+        """An RGB frame (``"rgb_array"``) or a window update (``"human"``); None otherwise.
+
+        Returns:
+            Shape (render_height, render_width, 3), uint8, for ``"rgb_array"``.
+        """
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode to gym.make")
+            return None
+        frame = self.world.render(
+            int(self.settings["render_width"]),
+            int(self.settings["render_height"]),
+            **self.task.camera(),
+        )
+        if self.render_mode == "rgb_array":
+            return frame
+        import matplotlib.pyplot as plt  # the "human" window; not used in tests
+
+        if self._figure is None:
+            self._figure = plt.figure(self.task.name)
+            self._image = plt.imshow(frame)
+            plt.axis("off")
+        else:
+            self._image.set_data(frame)
+        plt.pause(1.0 / self.metadata["render_fps"])
+        return None
+
+    def close(self) -> None:
+        """Free the PyBullet client (and the window). Idempotent."""
+        if self._figure is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._figure)
+            self._figure = None
+        if not self.world.closed:
+            self._snapshots.clear()
+            self.world.close()
+
+    # ------------------------------------------------------------------ contract
+
+    def action_masks(self) -> np.ndarray:
+        """Bool, shape (n_slots,): the slots holding a feasible primitive now."""
+        if self._fills is None:
+            return np.zeros(self.n_slots, dtype=bool)
+        return np.array([f.filled for f in self._fills], dtype=bool)
+
+    def save_state(self) -> int:
+        """Snapshot the whole env (physics, step count, goal, RNG, slots); returns a token.
+
+        Tokens are valid until :meth:`remove_state` or the next :meth:`reset`.
+        """
+        if self._fills is None:
+            raise gym.error.ResetNeeded("Call reset before save_state.")
+        token = self._next_token
+        self._next_token += 1
+        self._snapshots[token] = {
+            "world": self.world.save_state(),
+            "n_steps": self._n_steps,
+            "task": self.task.get_state(),
+            "rng": copy.deepcopy(self.np_random.bit_generator.state),
+            "fills": self._fills,
+            "obs": self._obs.copy(),
+            "info": dict(self._info),
+            "distance": self._distance,
+            "holding": self._holding,
+        }
+        return token
+
+    def restore_state(self, token: int) -> None:
+        """Return to a snapshot of :meth:`save_state` (the token stays valid).
+
+        Raises:
+            InvalidOption: Unknown or removed token.
+        """
+        snap = self._snapshot(token)
+        self.world.restore_state(snap["world"])
+        self._n_steps = snap["n_steps"]
+        self.task.set_state(snap["task"])
+        self.np_random.bit_generator.state = copy.deepcopy(snap["rng"])
+        self._fills = snap["fills"]
+        self._obs = snap["obs"].copy()
+        self._info = dict(snap["info"])
+        self._distance = snap["distance"]
+        self._holding = snap["holding"]
+
+    def remove_state(self, token: int) -> None:
+        """Free a snapshot.
+
+        Raises:
+            InvalidOption: Unknown or removed token.
+        """
+        snap = self._snapshot(token)
+        self.world.remove_state(snap["world"])
+        del self._snapshots[token]
+
+    @property
+    def fills(self) -> tuple[SlotFill, ...]:
+        """What each slot holds now (primitive, placement, library), slot order."""
+        return tuple(self._fills or ())
+
+    # ------------------------------------------------------------------ internals
+
+    def _accept_release(self) -> Any:
+        """A trial release that moved the object is kept if it ends closer to the goal."""
+        before = float(self.task.goal_distance(self.world))
+
+        def accept() -> bool:
+            task, world = self.task, self.world
+            return not task.is_failure(world) and task.goal_distance(world) < before - 1e-3
+
+        return accept
+
+    def _finger_plan(self, placement: Any) -> tuple[list[int], bool, tuple[int, ...]]:
+        """Which fingertips execute a placement: ``(fingers, in_contact, handover)``.
+
+        Continuing at the held placement keeps the fingers in contact; a one-finger
+        placement while one finger holds uses the other fingertip and hands over; any
+        other change parks the holding fingers first.
+        """
+        n = placement.n_fingers
+        if self._holding is None:
+            return list(range(n)), False, ()
+        name, held = self._holding
+        if name == placement.name and len(held) == n:
+            return list(held), True, ()
+        if n == 1 and len(held) == 1 and self.world.n_fingertips > 1:
+            return [1 - held[0]], False, held
+        return list(range(n)), False, ()
+
+    def _refresh(self) -> None:
+        """Read the scene, run AMP for the free placements, fill slots, build obs and info."""
+        world, task = self.world, self.task
+        t0 = time.perf_counter()
+        wanted = {
+            p.name: p for p in world.candidate_placements() if p.name in self._placement_names
+        }
+        free = [
+            p
+            for p in world.free_placements(tuple(wanted.values()))
+            if task.placement_allowed(world, p)
+        ]
+        t_free = time.perf_counter()
+        scene, _, libraries = self.runner.run(world, free)
+        t1 = time.perf_counter()
+        quaternion = world.object_pose()[1]
+        motion_twists = {m.name: m.displacement(quaternion) for m in task.motions}
+        goal_twist = task.desired_twist(world)
+        by_name = {p.name: p for p in free}
+        self._fills = fill_slots(
+            self.slots,
+            libraries,
+            by_name,
+            motion_twists,
+            goal_twist,
+            min_alignment=float(self.settings["min_alignment"]),
+        )
+        t2 = time.perf_counter()
+        self.runner.timing_ms["contacts"] += 1e3 * (t_free - t0)
+        self.runner.timing_ms["slots"] = 1e3 * (t2 - t1)
+        self._obs = self._observation(scene, goal_twist)
+        progress = np.array([f.progress for f in self._fills], dtype=np.float32)
+        self._info = {
+            "action_mask": self.action_masks(),
+            "slot_progress": progress,
+            "slot_names": self.slot_names,
+            "goal_distance": float(task.goal_distance(world)),
+            "is_success": bool(task.is_success(world)),
+            "failure": bool(task.is_failure(world)),
+            "library_size": int(sum(len(lib) for lib in libraries.values())),
+            "n_env_contacts": int(scene.n_contacts),
+        }
+
+    def _observation(self, scene: Any, goal_twist: FloatArray) -> np.ndarray:
+        world, task = self.world, self.task
+        position, quaternion = world.object_pose()
+        goal_position, goal_quaternion = task.goal_pose(world)
+        error = np.asarray(goal_position, dtype=np.float64) - position
+        R = rotation_matrix(quaternion)
+        normals = np.array([c.normal for c in scene.contacts]).reshape(-1, 3)
+        common = np.concatenate(
+            [
+                error,
+                R.T @ error,
+                rotation_vector(quaternion, goal_quaternion),
+                [task.goal_distance(world), scene.n_contacts],
+                face_contact_flags(normals),
+                task.extra_observation(world),
+            ]
+        )
+        L = scene.length_scale
+        goal_size = float(np.linalg.norm(scaled_twist(goal_twist, L)))
+        per_slot = []
+        for f in self._fills or ():
+            cosine = f.progress / goal_size if f.filled and goal_size > 0.0 else 0.0
+            per_slot.append([float(f.filled), *f.unit_certificate, cosine])
+        obs = np.concatenate([common, np.array(per_slot, dtype=np.float64).reshape(-1)])
+        obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
+        return np.clip(obs.astype(np.float32), self._obs_low, self._obs_high)
+
+    def _public_info(self) -> dict[str, Any]:
+        info = dict(self._info)
+        info["action_mask"] = np.array(info["action_mask"], dtype=bool, copy=True)
+        info["slot_progress"] = np.array(info["slot_progress"], dtype=np.float32, copy=True)
+        return info
+
+    def _object_spec(self, mass_factor: float, size_factor: float) -> ObjectSpec:
+        s, task = self.settings, self.task
+        shape = s["object_shape"] or task.shapes[0]
+        if shape not in task.shapes:
+            hint = difflib.get_close_matches(str(shape), task.shapes, n=1)
+            more = f'; did you mean "{hint[0]}"?' if hint else ""
+            raise InvalidOption(
+                f"object_shape: expected one of {', '.join(task.shapes)} for {task.name}, "
+                f"got {shape!r}{more}"
+            )
+        size = s["object_size"] or task.default_size(shape)
+        mass = s["object_mass"] or task.default_mass(shape)
+        size = tuple(float(x) * size_factor for x in size) if size is not None else None
+        mass = float(mass) * mass_factor if mass is not None else None
+        return ObjectSpec(
+            shape=shape, size=size, mass=mass, lateral_friction=float(s["object_friction"])
+        )
+
+    def _randomization(self, rng: np.random.Generator) -> tuple[float, float, float]:
+        spec = self.settings["randomize"] or {}
+        factors = []
+        for key in _RANDOMIZE_KEYS:
+            r = float(spec.get(key, 0.0))
+            factors.append(float(rng.uniform(1.0 - r, 1.0 + r)) if r > 0.0 else 1.0)
+        return factors[0], factors[1], factors[2]
+
+    def _snapshot(self, token: int) -> dict[str, Any]:
+        if token not in self._snapshots:
+            raise InvalidOption(
+                f"token: expected a token of save_state not removed since the last reset, "
+                f"got {token!r}"
+            )
+        return self._snapshots[token]
+
+    def _drop_snapshots(self) -> None:
+        for snap in self._snapshots.values():
+            try:
+                self.world.remove_state(snap["world"])
+            except InvalidOption:  # dropped by a world.load
+                pass
+        self._snapshots.clear()
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _as_index(action: Any, n: int) -> int | None:
+    """The slot index of an action, or None when it is not an integer in [0, n)."""
+    try:
+        arr = np.asarray(action)
+    except Exception:  # noqa: BLE001 -- anything unusable is an invalid action
+        return None
+    if arr.shape not in ((), (1,)) or not np.issubdtype(arr.dtype, np.integer):
+        if arr.shape in ((), (1,)) and np.issubdtype(arr.dtype, np.floating):
+            value = float(arr.reshape(()))
+            if value.is_integer() and 0 <= value < n:
+                return int(value)
+        return None
+    value = int(arr.reshape(()))
+    return value if 0 <= value < n else None
+
+
+def _resolve_options(task_cls: type[Task], options: Mapping[str, Any]) -> dict[str, Any]:
+    """Defaults, then the task's, then the given options; validates names and values."""
+    defaults = {**COMMON_OPTIONS, **task_cls.options}
+    unknown = [k for k in options if k not in defaults]
+    if unknown:
+        name = unknown[0]
+        hint = difflib.get_close_matches(name, list(defaults), n=1)
+        more = f'; did you mean "{hint[0]}"?' if hint else ""
+        raise InvalidOption(
+            f"{task_cls.name}: unknown option {name!r}{more} "
+            f"(options: {', '.join(sorted(defaults))})"
+        )
+    settings = {**defaults, **options}
+    if settings["table_friction"] is None:
+        settings["table_friction"] = task_cls.table_friction
+    for key in ("table_friction", "fingertip_friction", "object_friction"):
+        settings[key] = _number(settings[key], key, minimum=0.0)
+    settings["min_alignment"] = _number(settings["min_alignment"], "min_alignment", minimum=0.0)
+    if settings["min_alignment"] >= 1.0:
+        raise InvalidOption(
+            f"min_alignment: expected a cosine in [0, 1), got {settings['min_alignment']!r}"
+        )
+    for key in ("fingertip_max_force", "horizon"):
+        settings[key] = _number(settings[key], key, minimum=0.0, strict=True)
+    for key in ("object_mass", "model_mass"):
+        if settings[key] is not None:
+            settings[key] = _number(settings[key], key, minimum=0.0, strict=True)
+    if settings["model_fingertip_friction"] is not None:
+        settings["model_fingertip_friction"] = _number(
+            settings["model_fingertip_friction"], "model_fingertip_friction", minimum=0.0
+        )
+    for key, table in (("cs_method", CS_METHODS), ("ss_method", SS_METHODS)):
+        if settings[key] not in table:
+            hint = difflib.get_close_matches(str(settings[key]), list(table), n=1)
+            more = f'; did you mean "{hint[0]}"?' if hint else ""
+            raise InvalidOption(
+                f"{key}: expected one of {', '.join(table)}, got {settings[key]!r}{more}"
+            )
+    for key in ("render_width", "render_height"):
+        value = settings[key]
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise InvalidOption(f"{key}: expected a positive integer (pixels), got {value!r}")
+    spec = settings["randomize"]
+    if spec is not None:
+        if not isinstance(spec, Mapping):
+            raise InvalidOption(
+                f"randomize: expected a dict with keys from {_RANDOMIZE_KEYS}, got {spec!r}"
+            )
+        for key, value in spec.items():
+            if key not in _RANDOMIZE_KEYS:
+                hint = difflib.get_close_matches(str(key), _RANDOMIZE_KEYS, n=1)
+                more = f'; did you mean "{hint[0]}"?' if hint else ""
+                raise InvalidOption(
+                    f"randomize: unknown key {key!r}{more} (keys: {', '.join(_RANDOMIZE_KEYS)})"
+                )
+            r = _number(value, f"randomize[{key!r}]", minimum=0.0)
+            if r >= 1.0:
+                raise InvalidOption(f"randomize[{key!r}]: expected a spread in [0, 1), got {r}")
+    task_cls.check_options(settings)
+    return settings
+
+
+def _number(value: Any, where: str, minimum: float, strict: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidOption(f"{where}: expected a number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x) or x < minimum or (strict and x <= minimum):
+        bound = f"> {minimum}" if strict else f">= {minimum}"
+        raise InvalidOption(f"{where}: expected a finite number {bound}, got {value!r}")
+    return x

@@ -1,0 +1,382 @@
+"""Executing a primitive in PyBullet: closest twist, single shooting, fingertip tracking.
+
+For a chosen primitive (a contact mode with sticking fingertips at a placement) and a
+desired object displacement:
+
+1. the held body twist is the twist of the mode closest to the desired one
+   (:func:`~amp_gym.control.closest_twist_in_mode`, a HiGHS QP);
+2. single shooting integrates the object pose over the horizon and checks Problem 7.1
+   for the mode at every knot with gravity rotated into the object frame of that knot;
+   the plan stops at the first infeasible knot (:func:`~amp_gym.control.single_shoot`);
+3. the fingertips are teleported to pre-contact (``standoff`` outside the object along
+   each contact normal), moved into contact (``press_depth`` inside the surface, so the
+   force-limited constraints press), then driven along the waypoints -- sticking contact
+   points moving with the planned object -- one target per physics step;
+4. they back off along the normals and park -- on a trial: if the object then moves
+   (it would fall back from a partial pivot, or drop from a lift), the release is
+   undone and the fingers keep holding; the env continues from the held contact or
+   hands over to the other fingertip at the next primitive. Then the physics settles.
+
+What the object actually does is physics, not the plan: :class:`ExecutionResult` gives
+both poses.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from amp_gym.amp import Primitive, contact_dynamics, solve_feasibility
+from amp_gym.contact import scene_rows
+from amp_gym.control import ShootingPlan, closest_twist_in_mode, single_shoot
+from amp_gym.scene import Scene
+from amp_gym.sim import Placement, World
+from amp_gym.sim.transforms import rotation_matrix
+from amp_gym.types import FloatArray, Twist
+
+__all__ = ["ExecutionSettings", "ExecutionResult", "execute_primitive", "pose_matrix"]
+
+_SAME_GRAVITY = 1e-9  # knots whose object-frame gravity differs by less (relative) share a check
+_PARK_HEIGHT = 1.0  # m above the table: idle fingertips are out of every task's reach
+_PARK_SPACING = 0.1  # m between idle fingertips (world y)
+
+
+@dataclass(frozen=True)
+class ExecutionSettings:
+    """How a primitive is executed.
+
+    Attributes:
+        horizon: Duration (s) of the held twist for the full desired displacement.
+        n_knots: Shooting intervals (feasibility checked at each of the n_knots + 1 knots).
+        press_depth: How far (m) inside the surface the fingertip targets are: the
+            constraint presses with up to its force limit.
+        standoff: Pre-contact gap (m) along the outward contact normal.
+        approach_substeps: Physics steps from pre-contact into contact.
+        hold_substeps: Physics steps at the final targets before releasing.
+        release_substeps: Physics steps backing off along the normals.
+        settle_substeps: Physics steps after the primitive, at least.
+        max_settle_substeps: Physics steps after the primitive, at most (the object
+            settles when slower than ``settle_speed``).
+        settle_speed: Object speed (m/s, and rad/s times 0.05 m) counted as at rest.
+        release_check_substeps: Physics steps of a trial release.
+        substeps_per_target: Physics steps per fingertip target update while tracking.
+        release_motion: The object may move this far (m) in a trial release ...
+        release_turn: ... and turn this much (rad), and must end slower than twice
+            ``settle_speed``; otherwise the release is undone.
+    """
+
+    horizon: float = 0.25
+    n_knots: int = 5
+    press_depth: float = 0.002
+    standoff: float = 0.005
+    approach_substeps: int = 10
+    hold_substeps: int = 3
+    release_substeps: int = 3
+    settle_substeps: int = 6
+    max_settle_substeps: int = 120
+    settle_speed: float = 0.01
+    release_check_substeps: int = 20
+    substeps_per_target: int = 2
+    release_motion: float = 0.005
+    release_turn: float = 0.05
+
+
+@dataclass(frozen=True, eq=False)
+class ExecutionResult:
+    """What executing one primitive did.
+
+    Attributes:
+        twist: The held body twist, shape (6,), object frame (m/s, rad/s).
+        plan: The shooting plan up to its last feasible knot.
+        n_knots_feasible: Leading knots at which the mode was feasible (>= 1).
+        planned_pose: World-from-object transform at the end of the plan, shape (4, 4).
+        achieved_pose: World-from-object transform after the physics settled, (4, 4).
+        n_substeps: Physics steps taken.
+        released: Whether the fingertips let go (False: they still hold the object).
+        fingers: The fingertip of each placement finger.
+        executed: Whether any motion was tracked (False when the plan had no feasible
+            interval; the fingertips then never touched the object).
+        timing_ms: ``"shooting"`` (QP, integration and knot checks) and ``"physics"``.
+    """
+
+    twist: Twist
+    plan: ShootingPlan
+    n_knots_feasible: int
+    planned_pose: FloatArray
+    achieved_pose: FloatArray
+    n_substeps: int
+    released: bool
+    executed: bool
+    fingers: tuple[int, ...] = ()
+    timing_ms: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def position_error(self) -> float:
+        """Distance (m) between the planned and achieved object origins."""
+        return float(np.linalg.norm(self.planned_pose[:3, 3] - self.achieved_pose[:3, 3]))
+
+
+def pose_matrix(position: FloatArray, quaternion: FloatArray) -> FloatArray:
+    """World-from-object homogeneous transform, shape (4, 4), from a position and xyzw."""
+    T = np.eye(4)
+    T[:3, :3] = rotation_matrix(quaternion)
+    T[:3, 3] = position
+    return T
+
+
+def plan_primitive(
+    world: World,
+    primitive: Primitive,
+    scene: Scene,
+    placement: Placement,
+    displacement: Twist,
+    settings: ExecutionSettings,
+) -> tuple[Twist, ShootingPlan]:
+    """Closest twist in the mode and the single-shooting plan (no physics).
+
+    Args:
+        world: The world (object pose and gravity read-outs).
+        primitive: The primitive (its mode and certificate).
+        scene: The scene with the placement's hand contacts (object frame).
+        placement: The placement (object frame).
+        displacement: Desired displacement twist over the horizon, shape (6,), object
+            frame (m, rad).
+        settings: Execution settings.
+
+    Returns:
+        ``(twist, plan)``: the held body twist (m/s, rad/s) and the plan, truncated at
+        its last feasible knot.
+    """
+    desired = np.asarray(displacement, dtype=np.float64) / settings.horizon
+    rows = scene_rows(scene)
+    twist = closest_twist_in_mode(
+        rows, primitive.cs_mode, primitive.ss_mode, desired, primitive.certificate
+    )
+    g = float(np.linalg.norm(scene.gravity))
+    position, quaternion = world.object_pose()
+    R0 = rotation_matrix(quaternion)
+    down = np.array([0.0, 0.0, -g])
+    # Problem 7.1 at a knot depends on the pose only through gravity in the object frame:
+    # knots with the same object-frame gravity (e.g. any turn about the vertical) share
+    # one answer. The current knot is feasible (AMP said so).
+    checked: list[FloatArray] = [R0.T @ down]
+
+    def feasible_at(R: FloatArray) -> bool:
+        gravity = R.T @ down
+        if any(float(np.max(np.abs(gravity - h))) <= _SAME_GRAVITY * g for h in checked):
+            return True
+        dynamics = contact_dynamics(dataclasses.replace(scene, gravity=gravity))
+        ok = solve_feasibility(dynamics, primitive.cs_mode, primitive.ss_mode).feasible
+        if ok:
+            checked.append(gravity)
+        return ok
+
+    plan = single_shoot(
+        pose_matrix(position, quaternion),
+        twist,
+        settings.horizon,
+        settings.n_knots,
+        placement.points,
+        feasible_at,
+    )
+    return twist, plan.truncated()
+
+
+def execute_primitive(
+    world: World,
+    primitive: Primitive,
+    scene: Scene,
+    placement: Placement,
+    displacement: Twist,
+    settings: ExecutionSettings | None = None,
+    *,
+    fingers: Sequence[int] | None = None,
+    in_contact: bool = False,
+    handover: Sequence[int] = (),
+    release: bool | None = None,
+    accept_release: Callable[[], bool] | None = None,
+) -> ExecutionResult:
+    """Plan a primitive and execute it with the fingertips while stepping physics.
+
+    Args:
+        world: The world.
+        primitive: The primitive.
+        scene: The scene with the placement's hand contacts (the library's scene).
+        placement: The placement (object frame).
+        displacement: Desired displacement twist, shape (6,), object frame (m, rad).
+        settings: Execution settings (defaults when None).
+        fingers: Fingertip index for each finger of the placement (default 0, 1, ...).
+        in_contact: The fingers already press at this placement (a held object): no
+            teleport and approach.
+        handover: Fingertips that hold the object now and are parked only once the new
+            fingers touch it (a regrasp); every other unused fingertip is parked first.
+        release: True: back off and park at the end; False: keep holding; None: let go
+            only if the object then stays put (a trial release: the object may move
+            less than ``release_motion``), or if it comes to rest where
+            ``accept_release()`` is True (e.g. closer to the goal); else the state
+            before the release is restored.
+        accept_release: Judges a trial release whose object moved, once it rests.
+
+    Returns:
+        The :class:`ExecutionResult`.
+
+    Raises:
+        SimulationError: The physics diverged (from :meth:`World.step`).
+    """
+    settings = settings or ExecutionSettings()
+    t0 = time.perf_counter()
+    twist, plan = plan_primitive(world, primitive, scene, placement, displacement, settings)
+    t1 = time.perf_counter()
+    n_fingers = placement.n_fingers
+    tips = list(range(n_fingers)) if fingers is None else [int(j) for j in fingers]
+    radii = np.array([world.fingertip_radius(j) for j in tips])
+    # waypoints: contact points and inward normals in the world, shape (n_knots+1, n_fingers, 3)
+    points = plan.finger_points
+    normals = np.einsum("kij,nj->kni", plan.poses[:, :3, :3], placement.normals)
+    n_sub = int(round(float(plan.times[-1]) / world.timestep))
+    n_steps = 0
+    executed = n_sub > 0
+    released = False
+    if executed:
+        keep = set(tips) | ({int(j) for j in handover} if not in_contact else set())
+        for j in range(world.n_fingertips):
+            if j not in keep and not (in_contact and j in tips):
+                world.teleport_fingertip(j, _park_position(j))
+        if not in_contact:
+            pre = points[0] - (radii + settings.standoff)[:, None] * normals[0]
+            touch = points[0] - (radii - settings.press_depth)[:, None] * normals[0]
+            for j, tip in enumerate(tips):
+                world.teleport_fingertip(tip, pre[j])
+            for s in range(1, settings.approach_substeps + 1):
+                alpha = s / settings.approach_substeps
+                _drive(world, tips, pre + alpha * (touch - pre))
+                world.step(1)
+                n_steps += 1
+            for j in handover:
+                if j not in tips:
+                    world.teleport_fingertip(int(j), _park_position(int(j)))
+        knot_times = plan.times
+        every = max(1, int(settings.substeps_per_target))
+        for s in range(every, n_sub + every, every):
+            t = min(s * world.timestep, float(knot_times[-1]))
+            k = int(np.searchsorted(knot_times, t, side="right")) - 1
+            k = min(max(k, 0), len(knot_times) - 2)
+            a = (t - float(knot_times[k])) / float(knot_times[k + 1] - knot_times[k])
+            p = (1 - a) * points[k] + a * points[k + 1]
+            n = (1 - a) * normals[k] + a * normals[k + 1]
+            n /= np.linalg.norm(n, axis=1, keepdims=True)
+            _drive(world, tips, p - (radii - settings.press_depth)[:, None] * n)
+            world.step(every)
+            n_steps += every
+        if settings.hold_substeps:
+            world.step(settings.hold_substeps)
+            n_steps += settings.hold_substeps
+        if release is None or release:
+            n_release, released = _release(
+                world, tips, normals[-1], settings, release is None, accept_release
+            )
+            n_steps += n_release
+    else:
+        released = not in_contact
+    n_steps += _settle(world, settings)
+    t2 = time.perf_counter()
+    return ExecutionResult(
+        twist=twist,
+        plan=plan,
+        n_knots_feasible=plan.n_feasible,
+        planned_pose=plan.poses[-1].copy(),
+        achieved_pose=pose_matrix(*world.object_pose()),
+        n_substeps=n_steps,
+        released=released,
+        executed=executed,
+        fingers=tuple(tips),
+        timing_ms={"shooting": 1e3 * (t1 - t0), "physics": 1e3 * (t2 - t1)},
+    )
+
+
+def settle(world: World, settings: ExecutionSettings | None = None) -> int:
+    """Step until the object rests (or the settle budget is spent); returns the steps."""
+    return _settle(world, settings or ExecutionSettings())
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:
+    for tip, target in zip(tips, targets, strict=True):
+        world.move_fingertip(tip, target)
+
+
+def _park_position(j: int) -> FloatArray:
+    """Where an idle fingertip waits: 1 m above the table, 10 cm apart (world, m)."""
+    return np.array([0.0, _PARK_SPACING * j, _PARK_HEIGHT])
+
+
+def _release(
+    world: World,
+    tips: Sequence[int],
+    normals: FloatArray,
+    settings: ExecutionSettings,
+    trial: bool,
+    accept: Callable[[], bool] | None = None,
+) -> tuple[int, bool]:
+    """Back off along the normals and park; on a trial, undo it if the object moves.
+
+    Returns:
+        ``(physics steps taken, released)``.
+    """
+    state = world.save_state() if trial else None
+    before = pose_matrix(*world.object_pose())
+    end = np.array([world.fingertip_target(j) for j in tips])
+    n = 0
+    for s in range(1, settings.release_substeps + 1):
+        back = (settings.press_depth + settings.standoff) * s / settings.release_substeps
+        _drive(world, tips, end - back * normals)
+        world.step(1)
+        n += 1
+    for j in tips:
+        world.teleport_fingertip(j, _park_position(j))
+    if state is None:
+        return n, True
+    try:
+        world.step(settings.release_check_substeps)
+        n += settings.release_check_substeps
+        after = pose_matrix(*world.object_pose())
+        moved = float(np.linalg.norm(after[:3, 3] - before[:3, 3]))
+        turned = float(
+            np.arccos(np.clip((np.trace(before[:3, :3].T @ after[:3, :3]) - 1) / 2, -1, 1))
+        )
+        linear, angular = world.object_velocity()
+        speed = float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
+        still = speed <= 2.0 * settings.settle_speed
+        if still and moved <= settings.release_motion and turned <= settings.release_turn:
+            return n, True
+        if accept is not None:
+            n += _settle(world, settings)
+            linear, angular = world.object_velocity()
+            speed = float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
+            if speed <= 2.0 * settings.settle_speed and accept():
+                return n, True
+        world.restore_state(state)  # it would fall back or drop: keep holding
+        return n, False
+    finally:
+        world.remove_state(state)
+
+
+def _settle(world: World, settings: ExecutionSettings) -> int:
+    n = 0
+    if settings.settle_substeps:
+        world.step(settings.settle_substeps)
+        n += settings.settle_substeps
+    while n < settings.max_settle_substeps:
+        linear, angular = world.object_velocity()
+        speed = float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
+        if speed < settings.settle_speed:
+            break
+        world.step(4)
+        n += 4
+    return n

@@ -1,0 +1,200 @@
+"""PushBox: move a box on a table to a goal position and yaw with AMP primitives."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from amp_gym.envs.base import PrimitiveEnv
+from amp_gym.envs.task import Motion, ObservationRow, Task, wrap_angle, yaw_of
+from amp_gym.errors import InvalidOption
+from amp_gym.sim import Layout, ObjectSpec, TableSpec, World
+from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
+from amp_gym.types import FloatArray
+
+__all__ = ["PushBoxTask", "PushBoxEnv"]
+
+_SUCCESS_POSITION = 0.02  # m
+_SUCCESS_YAW = math.radians(10.0)  # rad
+_MIN_GOAL_DISTANCE = 0.04  # m: goals closer than this are not sampled
+
+
+class PushBoxTask(Task):
+    """Push, press-pull and turn a box on a table to a goal position and yaw."""
+
+    name = "PushBox"
+    shapes = ("box", "rhomboid")
+    placements = ("side+x", "side-x", "side+y", "side-y", "top", "top_edge+x", "top_edge-x")
+    table_friction = 0.4
+    options: Mapping[str, Any] = {
+        "goal_position_range": 0.15,  # m: goal offset radius (uniform in the ring 0.04..range)
+        "goal_yaw_range": math.pi / 4,  # rad: goal yaw uniform in [-range, range]
+        "translation_step": 0.025,  # m per step
+        "rotation_step": math.radians(15.0),  # rad per step
+    }
+
+    @classmethod
+    def check_options(cls, settings: Mapping[str, Any]) -> None:
+        """Goal ranges and step sizes must be positive numbers."""
+        for key in cls.options:
+            value = settings[key]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
+                raise InvalidOption(f"{key}: expected a positive number, got {value!r}")
+        if settings["goal_position_range"] <= _MIN_GOAL_DISTANCE:
+            raise InvalidOption(
+                f"goal_position_range: expected > {_MIN_GOAL_DISTANCE} m, "
+                f"got {settings['goal_position_range']!r}"
+            )
+
+    def make_motions(self) -> tuple[Motion, ...]:
+        """Translations along the object's ±x, ±y and turns about its z axis."""
+        d = float(self.settings["translation_step"])
+        a = float(self.settings["rotation_step"])
+        return (
+            Motion("+x", linear=(d, 0.0, 0.0)),
+            Motion("-x", linear=(-d, 0.0, 0.0)),
+            Motion("+y", linear=(0.0, d, 0.0)),
+            Motion("-y", linear=(0.0, -d, 0.0)),
+            Motion("yaw+", angular=(0.0, 0.0, a)),
+            Motion("yaw-", angular=(0.0, 0.0, -a)),
+        )
+
+    def default_size(self, shape: str) -> tuple[float, float, float] | None:
+        """A 10 x 10 x 6 cm box: low enough that a press-pull does not tip it."""
+        return (0.10, 0.10, 0.06) if shape == "box" else None
+
+    def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
+        """The box alone on the table."""
+        return Layout(
+            object=obj,
+            table=TableSpec(lateral_friction=table_friction),
+            fingertips=tuple(fingertips),
+        )
+
+    def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
+        """Box at the table centre, yaw 0; goal offset in a ring, yaw uniform."""
+        world.set_object_pose([0.0, 0.0, world.object_geometry.half_height], yaw_quaternion(0.0))
+        r_max = float(self.settings["goal_position_range"])
+        r = math.sqrt(rng.uniform(_MIN_GOAL_DISTANCE**2, r_max**2))
+        phi = rng.uniform(-math.pi, math.pi)
+        yaw = rng.uniform(-1.0, 1.0) * float(self.settings["goal_yaw_range"])
+        self.goal = {
+            "position": np.array(
+                [r * math.cos(phi), r * math.sin(phi), world.object_geometry.half_height]
+            ),
+            "quaternion": yaw_quaternion(yaw),
+            "yaw": np.array(yaw),
+        }
+
+    def _errors(self, world: World) -> tuple[FloatArray, float]:
+        position, quaternion = world.object_pose()
+        dxy = self.goal["position"][:2] - position[:2]
+        dyaw = wrap_angle(float(self.goal["yaw"]) - yaw_of(quaternion))
+        return dxy, dyaw
+
+    def goal_distance(self, world: World) -> float:
+        """``‖Δxy‖ + ℓ |Δyaw|`` (m), ℓ = half the box width (5 cm)."""
+        dxy, dyaw = self._errors(world)
+        return float(np.linalg.norm(dxy)) + self.length_scale * abs(dyaw)
+
+    def desired_twist(self, world: World) -> FloatArray:
+        """The planar displacement to the goal, object frame: ``[R^T Δp, R^T Δyaw e_z]``."""
+        dxy, dyaw = self._errors(world)
+        R = rotation_matrix(world.object_pose()[1])
+        v = R.T @ np.array([dxy[0], dxy[1], 0.0])
+        w = R.T @ np.array([0.0, 0.0, dyaw])
+        return np.concatenate([v, w])
+
+    def is_success(self, world: World) -> bool:
+        """Within 2 cm and 10 degrees of the goal."""
+        dxy, dyaw = self._errors(world)
+        return bool(np.linalg.norm(dxy) < _SUCCESS_POSITION and abs(dyaw) < _SUCCESS_YAW)
+
+    def extra_rows(self) -> tuple[ObservationRow, ...]:
+        """The yaw error."""
+        return (ObservationRow("goal yaw - object yaw", -math.pi, math.pi, "world z, rad"),)
+
+    def extra_observation(self, world: World) -> FloatArray:
+        """The yaw error (rad)."""
+        return np.array([self._errors(world)[1]])
+
+    def camera(self) -> dict[str, Any]:
+        """Looking down at the box and its goal area."""
+        return {"distance": 0.75, "yaw": 30.0, "pitch": -55.0, "target": (0.0, 0.0, 0.0)}
+
+
+class PushBoxEnv(PrimitiveEnv):
+    """Move a box on a table to a goal position and yaw by sequencing AMP primitives.
+
+    ## Description
+    A 10 x 10 x 6 cm box (0.5 kg) rests at the centre of a table (friction 0.4). Two
+    floating spherical fingertips (1 cm radius, friction 0.8, force limit 20 N) execute
+    the primitive the agent picks: every step, AMP (Alg. 5) runs on the contacts read from
+    PyBullet for each free fingertip placement, and each slot is filled with the
+    best-ranked feasible primitive for its *(placement, motion)*. Pushing from a side,
+    press-pulling from the top and turning with a finger near a top edge are all in the
+    library, as AMP finds them.
+
+    ## Action Space
+    ``Discrete(42)``: slot ``i = 6 p + m`` pairs placement ``p`` of (``side+x``,
+    ``side-x``, ``side+y``, ``side-y``, ``top``, ``top_edge+x``, ``top_edge-x``) with
+    motion ``m`` of (``+x``, ``-x``, ``+y``, ``-y`` by ``translation_step`` = 2.5 cm along
+    the box's own axes; ``yaw+``, ``yaw-`` by ``rotation_step`` = 15° about its z axis).
+    ``env.unwrapped.action_masks()`` / ``info["action_mask"]`` tell the filled slots; a
+    masked or out-of-range action is a no-op with ``info["invalid_action"] = True``.
+
+    ## Observation Space
+    ``Box(float32, (354,))``:
+
+    | Num | Observation | Min | Max | Frame, unit |
+    |-----|-------------|-----|-----|-------------|
+    | 0-2 | goal position - object position | -1 | 1 | world, m |
+    | 3-5 | the same | -1 | 1 | object, m |
+    | 6-8 | rotation vector from the object's orientation to the goal's | -π | π | world, rad |
+    | 9 | goal_distance | 0 | 2 | m |
+    | 10 | number of environment contacts (after merging) | 0 | 32 | count |
+    | 11-16 | environment contact on face +x, -x, +y, -y, +z, -z | 0 | 1 | object, flag |
+    | 17 | goal yaw - object yaw | -π | π | world z, rad |
+    | 18 + 8i | slot i: mask bit | 0 | 1 | flag |
+    | 19-24 + 8i | slot i: unit certificate twist ``[v, L w] / ‖·‖`` (0 if empty) | -1 | 1 | object |
+    | 25 + 8i | slot i: cos(certificate, twist to the goal) (0 if empty) | -1 | 1 | 1 |
+
+    ``L`` is the scene's length scale (largest contact distance from the centroid, m).
+
+    ## Rewards
+    ``10 × (goal_distance before - after)`` (per metre) ``+ 10`` on success ``- 0.01``
+    per step; ``- 0.1`` more for an invalid action, ``- 1`` for a physics blow-up.
+    ``goal_distance = ‖Δxy‖ + 0.05 m × |Δyaw|``.
+
+    ## Starting State
+    The box at the table centre, yaw 0, at rest. The goal is offset by a distance
+    uniform (in area) in [4 cm, ``goal_position_range`` = 15 cm] in a uniform direction,
+    with a yaw uniform in ±``goal_yaw_range`` (45°).
+
+    ## Episode End
+    Terminated: success (within 2 cm and 10° of the goal), the box fell off the table,
+    or the physics diverged (``info["diverged"]``). Truncated: after 30 steps (the
+    ``TimeLimit`` of ``gym.make``).
+
+    ## Arguments
+    ``gym.make("amp_gym/PushBox-v0", **options)`` with the options of
+    :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``object_shape`` ``"box"`` or
+    ``"rhomboid"``, ``object_mass``, ``table_friction``, ``fingertip_friction``,
+    ``randomize``, ``model_mass``, ``cs_method``, ``ss_method``, ``render_width``, ...) and
+    ``goal_position_range`` (m), ``goal_yaw_range`` (rad), ``translation_step`` (m),
+    ``rotation_step`` (rad). ``render_mode="rgb_array"`` renders with the TinyRenderer.
+
+    ## Info
+    docs/env_contract.md's keys, plus ``failure`` (the box fell), ``diverged``,
+    ``execution_error`` (message, or ``""``), ``plan_knots`` (feasible shooting knots of
+    the executed primitive), ``n_env_contacts``.
+
+    ## Version History
+    * v0: first version.
+    """
+
+    def __init__(self, render_mode: str | None = None, **options: Any) -> None:
+        super().__init__(PushBoxTask, render_mode=render_mode, **options)

@@ -1,0 +1,321 @@
+"""Action slots and how AMP fills them: the scene read from the World, libraries, ranking.
+
+A slot is a fixed pair *(fingertip placement, desired object motion)* (docs/env_contract.md).
+Every env step, :class:`AmpRunner` reads the object-frame scene from the World, enumerates
+the environment contact modes **once**, runs AMP (Alg. 5) for every free placement the
+task uses (each placement's sticking fingertips as hand contacts), and
+:func:`fill_slots` puts in each slot the best-ranked feasible primitive of its placement
+whose certificate has a positive dot product with the slot's motion (AMP §7 ranking:
+unit certificate · desired twist, in the length-scaled coordinates ``[v, L w]``).
+
+Scenes are snapped to a grid before AMP (points and normals to 1e-6, gravity to 1e-4 of
+its magnitude), so AMP's answer is a function of the snapped scene. That makes the
+optional memo cache (``amp_cache=True``: identical snapped scenes reuse their modes and
+libraries) exact: a cached answer is the answer AMP would compute again.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import OrderedDict
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from amp_gym.amp import Primitive, PrimitiveLibrary, generate_libraries
+from amp_gym.envs.task import Motion
+from amp_gym.errors import AmpGymError
+from amp_gym.modes import ContactModes, enumerate_modes
+from amp_gym.scene import HandContact, Scene, scene_from_dict, scene_to_dict
+from amp_gym.sim import Placement, World, combined_friction
+from amp_gym.types import FloatArray, Twist
+
+__all__ = ["Slot", "SlotFill", "AmpRunner", "fill_slots", "scaled_twist"]
+
+_POINT_DECIMALS = 6  # m: contact points and normals snapped to 1e-6
+_GRAVITY_DECIMALS = 4  # gravity direction snapped to 1e-4 (relative to ‖g‖)
+_SCORE_TOL = 1e-6  # aligned: cos(unit certificate, motion) > this (absorbs round-off)
+_CACHE_SIZE = 256  # snapped scenes kept by the memo cache
+
+
+@dataclass(frozen=True)
+class Slot:
+    """One action slot.
+
+    Attributes:
+        index: Action index.
+        placement: Placement name (object frame, fixed).
+        motion: The desired object motion.
+    """
+
+    index: int
+    placement: str
+    motion: Motion
+
+    @property
+    def name(self) -> str:
+        """``"<placement>/<motion>"``."""
+        return f"{self.placement}/{self.motion.name}"
+
+
+@dataclass(frozen=True, eq=False)
+class SlotFill:
+    """What a slot holds this step.
+
+    Attributes:
+        slot: The slot.
+        primitive: The best-ranked feasible primitive aligned with the motion, or None.
+        library: Its placement's library (the scene with the placement's hand contacts).
+        placement: The placement (object frame), or None when it is not free.
+        score: Unit certificate · the slot's motion twist (scaled, m), > 0 when filled.
+        progress: Unit certificate · the desired twist towards the goal (scaled, m);
+            ``-inf`` for an empty slot (the contract's ``slot_progress``).
+        unit_certificate: The primitive's certificate in ``[v, L w]`` coordinates,
+            normalized, shape (6,); zeros for an empty slot.
+    """
+
+    slot: Slot
+    primitive: Primitive | None = None
+    library: PrimitiveLibrary | None = None
+    placement: Placement | None = None
+    score: float = 0.0
+    progress: float = -np.inf
+    unit_certificate: FloatArray = field(default_factory=lambda: np.zeros(6))
+
+    @property
+    def filled(self) -> bool:
+        """Whether the slot holds a feasible primitive."""
+        return self.primitive is not None
+
+
+def scaled_twist(twist: Twist, length_scale: float) -> FloatArray:
+    """Physical twist ``[v, w]`` -> ``[v, L w]`` (m/s or m, the ranking's coordinates)."""
+    out = np.array(twist, dtype=np.float64, copy=True)
+    out[3:] *= length_scale
+    return out
+
+
+class AmpRunner:
+    """Scene reading and AMP for an env, with per-stage timing and an optional memo cache.
+
+    Args:
+        cs_method: cs-mode enumeration method (``"hull"`` or ``"brute"``).
+        ss_method: ss-mode enumeration method (``"arrangement"``, ``"zonotope"``, ``"brute"``).
+        cache: Reuse modes and libraries of identical snapped scenes (module docstring).
+        model_mass: Mass (kg) AMP assumes, or None for the simulator's.
+        model_fingertip_friction: Fingertip lateral friction AMP assumes, or None for the
+            simulator's (the contact's coefficient is its product with the object's).
+
+    Attributes:
+        timing_ms: Time of the last :meth:`run` per stage: ``"contacts"`` (reading the
+            scene), ``"enumeration"``, ``"amp"`` (Problem 7.1 and the lattice walks),
+            ``"slots"`` (ranking and filling).
+        n_cache_hits: Libraries served from the cache (cumulative).
+        n_fallbacks: Scenes on which the configured cs method raised an unexpected
+            exception and the brute-force oracle enumerated them instead (cumulative).
+    """
+
+    def __init__(
+        self,
+        cs_method: str = "hull",
+        ss_method: str = "arrangement",
+        cache: bool = False,
+        model_mass: float | None = None,
+        model_fingertip_friction: float | None = None,
+    ) -> None:
+        self.cs_method = cs_method
+        self.ss_method = ss_method
+        self.cache = cache
+        self.model_mass = model_mass
+        self.model_fingertip_friction = model_fingertip_friction
+        self.timing_ms: dict[str, float] = {}
+        self.n_cache_hits = 0
+        self.n_fallbacks = 0
+        self._modes: OrderedDict[bytes, ContactModes] = OrderedDict()
+        self._libraries: OrderedDict[bytes, PrimitiveLibrary] = OrderedDict()
+
+    # ------------------------------------------------------------------ scene
+
+    def read_scene(self, world: World) -> Scene:
+        """The snapped environment scene (no hand contacts), object frame.
+
+        Raises:
+            SceneError: The world's state makes no valid scene (e.g. NaN).
+        """
+        scene = world.scene(hand_contacts=())
+        data = scene_to_dict(scene)
+        for c in data["contacts"]:
+            c["point"] = _snap(c["point"], _POINT_DECIMALS)
+            c["normal"] = _snap(c["normal"], _POINT_DECIMALS)
+            c.pop("tangent", None)  # derived again from the snapped normal
+        g = np.asarray(data["gravity"], dtype=np.float64)
+        g_norm = float(np.linalg.norm(g))
+        if g_norm > 0.0:
+            data["gravity"] = (np.round(g / g_norm, _GRAVITY_DECIMALS) * g_norm).tolist()
+        data["com"] = _snap(data["com"], _POINT_DECIMALS)
+        if self.model_mass is not None:
+            data["mass"] = float(self.model_mass)
+        return scene_from_dict(data)
+
+    def hand_contacts(self, world: World, placement: Placement) -> tuple[HandContact, ...]:
+        """A placement's hand contacts with the model's friction and the force limits."""
+        hands = world.placement_hand_contacts(placement)
+        if self.model_fingertip_friction is None:
+            return hands
+        mu = combined_friction(world.lateral_friction("object"), self.model_fingertip_friction)
+        forces = [h.max_normal_force for h in hands]
+        return placement.hand_contacts([mu] * placement.n_fingers, forces)
+
+    # ------------------------------------------------------------------ AMP
+
+    def run(
+        self, world: World, placements: Sequence[Placement]
+    ) -> tuple[Scene, ContactModes, dict[str, PrimitiveLibrary]]:
+        """Read the scene and generate one library per placement (modes enumerated once).
+
+        Args:
+            world: The world.
+            placements: Free placements to run AMP for (object frame).
+
+        Returns:
+            ``(scene, modes, libraries)``: the environment scene, its contact modes, and
+            placement name -> library.
+        """
+        t0 = time.perf_counter()
+        scene = self.read_scene(world)
+        hands = [self.hand_contacts(world, p) for p in placements]
+        t1 = time.perf_counter()
+        modes = self._enumerate(scene)
+        t2 = time.perf_counter()
+        libraries: dict[str, PrimitiveLibrary] = {}
+        todo: list[int] = []
+        keys: list[bytes] = []
+        for i, (placement, hand) in enumerate(zip(placements, hands, strict=True)):
+            key = _library_key(scene, hand)
+            keys.append(key)
+            if self.cache and key in self._libraries:
+                self._libraries.move_to_end(key)
+                libraries[placement.name] = self._libraries[key]
+                self.n_cache_hits += 1
+            else:
+                todo.append(i)
+        if todo:
+            fresh = generate_libraries(scene, [hands[i] for i in todo], modes=modes)
+            for i, lib in zip(todo, fresh, strict=True):
+                libraries[placements[i].name] = lib
+                if self.cache:
+                    self._remember(self._libraries, keys[i], lib)
+        t3 = time.perf_counter()
+        self.timing_ms = {
+            "contacts": 1e3 * (t1 - t0),
+            "enumeration": 1e3 * (t2 - t1),
+            "amp": 1e3 * (t3 - t2),
+        }
+        return scene, modes, libraries
+
+    def _enumerate(self, scene: Scene) -> ContactModes:
+        key = _modes_key(scene)
+        if self.cache and key in self._modes:
+            self._modes.move_to_end(key)
+            return self._modes[key]
+        try:
+            modes = enumerate_modes(scene, cs_method=self.cs_method, ss_method=self.ss_method)
+        except AmpGymError:
+            raise
+        except Exception:  # noqa: BLE001 -- a bug in a fast method: fall back to the oracle
+            self.n_fallbacks += 1
+            modes = enumerate_modes(scene, cs_method="brute", ss_method=self.ss_method)
+        if self.cache:
+            self._remember(self._modes, key, modes)
+        return modes
+
+    @staticmethod
+    def _remember(store: OrderedDict[bytes, Any], key: bytes, value: Any) -> None:
+        store[key] = value
+        while len(store) > _CACHE_SIZE:
+            store.popitem(last=False)
+
+
+def fill_slots(
+    slots: Sequence[Slot],
+    libraries: Mapping[str, PrimitiveLibrary],
+    placements: Mapping[str, Placement],
+    motion_twists: Mapping[str, Twist],
+    goal_twist: Twist,
+    min_alignment: float = 0.0,
+) -> list[SlotFill]:
+    """Fill every slot with its best-ranked aligned feasible primitive (AMP §7 ranking).
+
+    Args:
+        slots: The env's slots.
+        libraries: Placement name -> library, for the free placements only.
+        placements: Placement name -> placement (object frame), the free ones.
+        motion_twists: Motion name -> displacement twist, shape (6,), object frame (m, rad).
+        goal_twist: Displacement twist towards the goal, shape (6,), object frame (m, rad).
+        min_alignment: A primitive fills a slot only if the cosine between its certificate
+            and the slot's motion exceeds this (0: the paper's positive dot product).
+
+    Returns:
+        One :class:`SlotFill` per slot, in slot order.
+    """
+    fills: list[SlotFill] = []
+    cache: dict[str, tuple[FloatArray, FloatArray, float]] = {}
+    for slot in slots:
+        lib = libraries.get(slot.placement)
+        if lib is None or len(lib) == 0:
+            fills.append(SlotFill(slot, placement=placements.get(slot.placement)))
+            continue
+        if slot.placement not in cache:
+            L = lib.scene.length_scale
+            C = np.array([scaled_twist(p.certificate, L) for p in lib.primitives])
+            norms = np.linalg.norm(C, axis=1)
+            unit = np.divide(C, norms[:, None], out=np.zeros_like(C), where=norms[:, None] > 0)
+            cache[slot.placement] = (unit, unit @ scaled_twist(goal_twist, L), L)
+        unit, progress, L = cache[slot.placement]
+        desired = scaled_twist(motion_twists[slot.motion.name], L)
+        size = float(np.linalg.norm(desired))
+        scores = unit @ desired
+        aligned = scores > (max(min_alignment, 0.0) + _SCORE_TOL) * size
+        if not np.any(aligned):
+            fills.append(SlotFill(slot, library=lib, placement=placements[slot.placement]))
+            continue
+        # best score first, ties by mode string (primitives are sorted by mode)
+        best = int(np.argmax(np.where(aligned, scores, -np.inf)))
+        fills.append(
+            SlotFill(
+                slot,
+                primitive=lib.primitives[best],
+                library=lib,
+                placement=placements[slot.placement],
+                score=float(scores[best]),
+                progress=float(progress[best]),
+                unit_certificate=unit[best].copy(),
+            )
+        )
+    return fills
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _snap(values: Any, decimals: int) -> list[float]:
+    arr = np.round(np.asarray(values, dtype=np.float64), decimals) + 0.0  # no -0.0
+    return arr.tolist()
+
+
+def _modes_key(scene: Scene) -> bytes:
+    parts = [np.array([scene.k, scene.n_contacts], dtype=np.float64)]
+    parts += [np.concatenate([c.point, c.normal]) for c in scene.contacts]
+    return np.concatenate(parts).tobytes()
+
+
+def _library_key(scene: Scene, hands: Sequence[HandContact]) -> bytes:
+    parts = [np.frombuffer(_modes_key(scene), dtype=np.float64)]
+    parts.append(np.array([c.mu for c in scene.contacts], dtype=np.float64))
+    parts.append(np.array([scene.mass, *scene.com, *scene.gravity], dtype=np.float64))
+    for h in hands:
+        limit = -1.0 if h.max_normal_force is None else h.max_normal_force
+        parts.append(np.array([*h.point, *h.normal, *h.tangent, h.mu, limit], dtype=np.float64))
+    return np.concatenate(parts).tobytes()

@@ -1,0 +1,281 @@
+"""The task side of an env (dm_control's ``Task``): motions, goals, observation extras, reward.
+
+A :class:`Task` defines *what* an env asks for; :class:`~amp_gym.envs.base.PrimitiveEnv`
+owns the loop. A task reads only :class:`~amp_gym.sim.World` read-outs (object pose,
+contacts, fingertip contacts) and never steps the physics except in
+:meth:`Task.initialize_episode`, where it places the object.
+
+Motions are the *desired object motions* of the action slots: a small rigid displacement
+per env step, held as a constant body twist for the primitive's horizon. Each is written
+in the object frame (or the world frame, converted at the current pose), optionally as a
+rotation about a pivot point fixed in the object frame (e.g. a bottom edge).
+
+Frames and units: world frame z up, the table top is z = 0; the object frame is the
+object URDF's link frame (origin at the centroid); m, rad, s. A *displacement twist* is
+``ξ = [v, w]`` (m, rad) in the object frame: holding ``ξ / horizon`` for ``horizon``
+seconds moves the object frame by ``exp(ξ)``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from amp_gym.sim import Layout, ObjectSpec, Placement, World
+from amp_gym.sim.transforms import quaternion_conjugate, quaternion_multiply, rotation_matrix
+from amp_gym.types import FloatArray
+
+__all__ = [
+    "Motion",
+    "Task",
+    "ObservationRow",
+    "rotation_vector",
+    "yaw_of",
+    "face_contact_flags",
+    "FACE_NAMES",
+]
+
+#: Object-frame faces of the per-face contact flags, in observation order.
+FACE_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
+_FACE_NORMALS = np.array(
+    [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.float64
+)
+#: A contact counts on a face when its outward direction ``-n`` is within ~45° of the
+#: face normal (cosine above this).
+_FACE_COSINE = 0.7
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A desired object motion for one env step (the second half of a slot).
+
+    Attributes:
+        name: Short name, e.g. ``"+x"``, ``"yaw+"``, ``"pivot+x"``, ``"lift"``.
+        linear: Displacement of the pivot point (or the object origin without pivot),
+            shape (3,), in ``frame`` (m).
+        angular: Rotation vector, shape (3,), in ``frame`` (rad).
+        frame: ``"object"`` or ``"world"``.
+        pivot: A point fixed in the object frame, shape (3,) (m), that moves by
+            ``linear``; None for the object origin.
+    """
+
+    name: str
+    linear: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    angular: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    frame: str = "object"
+    pivot: tuple[float, float, float] | None = None
+
+    def displacement(self, quaternion: FloatArray) -> FloatArray:
+        """The displacement twist of this motion at an object orientation.
+
+        Args:
+            quaternion: Object orientation, shape (4,), xyzw, world frame.
+
+        Returns:
+            ``ξ = [v, w]``, shape (6,), object frame (m, rad): ``v`` is the displacement
+            of the object origin, ``w`` the rotation vector.
+        """
+        v = np.asarray(self.linear, dtype=np.float64)
+        w = np.asarray(self.angular, dtype=np.float64)
+        if self.frame == "world":
+            R = rotation_matrix(quaternion)
+            v, w = R.T @ v, R.T @ w
+        if self.pivot is not None:
+            v = v - np.cross(w, np.asarray(self.pivot, dtype=np.float64))
+        return np.concatenate([v, w])
+
+
+@dataclass(frozen=True)
+class ObservationRow:
+    """One documented observation row (for the class docstring table and bounds).
+
+    Attributes:
+        name: What the row holds.
+        low: Lower bound.
+        high: Upper bound.
+        unit: Unit and frame.
+    """
+
+    name: str
+    low: float
+    high: float
+    unit: str
+
+
+class Task:
+    """Base task: the problem an env poses on a :class:`~amp_gym.sim.World`.
+
+    Subclasses set the class attributes and override the methods marked as such.
+
+    Attributes:
+        name: Task name (the env id is ``amp_gym/<name>-v0``).
+        shapes: Object shapes the task accepts; the first is the default.
+        placements: Names of the candidate placements the slots use (object frame,
+            :func:`~amp_gym.sim.candidate_placements`).
+        motions: The desired motions of the slots (built by :meth:`make_motions`).
+        table_friction: Default lateral friction of the table.
+        slot_pairs: ``(placement, motion name)`` pairs, or None for every combination.
+        options: Task-specific options and their defaults (overridable by ``gym.make``).
+        goal: The episode's goal, set by :meth:`initialize_episode`: a dict of arrays.
+        settings: The resolved env options (common and task-specific), read-only.
+
+    Args:
+        settings: The resolved env options.
+    """
+
+    name = "Task"
+    shapes: tuple[str, ...] = ("box",)
+    placements: tuple[str, ...] = ()
+    slot_pairs: tuple[tuple[str, str], ...] | None = None
+    options: Mapping[str, Any] = {}
+    table_friction: float = 0.5
+
+    def __init__(self, settings: Mapping[str, Any]) -> None:
+        self.settings = dict(settings)
+        self.goal: dict[str, FloatArray] = {}
+        self.motions: tuple[Motion, ...] = self.make_motions()
+
+    @classmethod
+    def check_options(cls, settings: Mapping[str, Any]) -> None:
+        """Validate the task's own options (override); raise InvalidOption naming one."""
+
+    def make_motions(self) -> tuple[Motion, ...]:
+        """The desired motions of the slots, from :attr:`settings` (override)."""
+        return ()
+
+    def default_size(self, shape: str) -> tuple[float, float, float] | None:
+        """Object size (m) when the ``object_size`` option is None (None: the shape's)."""
+        return None
+
+    def default_mass(self, shape: str) -> float | None:
+        """Object mass (kg) when the ``object_mass`` option is None (None: the shape's)."""
+        return None
+
+    def camera(self) -> dict[str, Any]:
+        """Keyword arguments of :meth:`World.render` (distance, yaw, pitch, target)."""
+        return {"distance": 0.6, "yaw": 45.0, "pitch": -35.0, "target": (0.0, 0.0, 0.03)}
+
+    def is_failure(self, world: World) -> bool:
+        """Whether the episode failed beyond repair (default: the object fell off the table)."""
+        return bool(world.object_pose()[0][2] < 0.0)
+
+    # ------------------------------------------------------------- to override
+
+    def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
+        """The world layout for an object (override).
+
+        Args:
+            obj: The object spec (shape, size, mass, friction already chosen).
+            table_friction: PyBullet lateral friction of the table.
+            fingertips: The fingertip specs.
+        """
+        raise NotImplementedError
+
+    def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
+        """Place the object and sample :attr:`goal` from ``rng`` (override)."""
+        raise NotImplementedError
+
+    def goal_pose(self, world: World) -> tuple[FloatArray, FloatArray]:
+        """Goal pose of the object frame: position (3,) world (m), quaternion (4,) xyzw."""
+        return self.goal["position"], self.goal["quaternion"]
+
+    def goal_distance(self, world: World) -> float:
+        """Weighted pose error to the goal (m; angles times the object's size) (override)."""
+        raise NotImplementedError
+
+    def desired_twist(self, world: World) -> FloatArray:
+        """Displacement twist towards the goal, shape (6,), object frame (m, rad) (override)."""
+        raise NotImplementedError
+
+    def is_success(self, world: World) -> bool:
+        """Whether the goal is reached (override)."""
+        raise NotImplementedError
+
+    def extra_rows(self) -> tuple[ObservationRow, ...]:
+        """Task-specific observation rows (override with :meth:`extra_observation`)."""
+        return ()
+
+    def extra_observation(self, world: World) -> FloatArray:
+        """Values of :meth:`extra_rows`, shape (n_extra,)."""
+        return np.zeros(0)
+
+    def placement_allowed(self, world: World, placement: Placement) -> bool:
+        """A task-level filter of free placements (e.g. a gripper aperture limit)."""
+        return True
+
+    def release_after(self, cs_mode: str) -> bool | None:
+        """Whether the fingertips let go after a primitive with this cs-mode.
+
+        None (the default): a trial release -- let go only if the object then stays put
+        (:func:`~amp_gym.envs.executor.execute_primitive`); True / False force it.
+        """
+        return None
+
+    # ------------------------------------------------------------- shared
+
+    def get_state(self) -> dict[str, Any]:
+        """The task's episode state (the goal), copied, for env snapshots."""
+        return {k: np.array(v, copy=True) for k, v in self.goal.items()}
+
+    def set_state(self, state: Mapping[str, Any]) -> None:
+        """Restore :meth:`get_state`'s result."""
+        self.goal = {k: np.array(v, copy=True) for k, v in state.items()}
+
+    def slot_list(self) -> list[tuple[str, Motion]]:
+        """The slots: ``(placement name, motion)`` in a fixed order."""
+        by_name = {m.name: m for m in self.motions}
+        if self.slot_pairs is None:
+            return [(p, m) for p in self.placements for m in self.motions]
+        return [(p, by_name[m]) for p, m in self.slot_pairs]
+
+    @property
+    def length_scale(self) -> float:
+        """The object's size ℓ (m) that converts angle errors into metres."""
+        return float(self.settings.get("length_scale", 0.05))
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def rotation_vector(q_from: FloatArray, q_to: FloatArray) -> FloatArray:
+    """Rotation vector of ``q_to ⊗ q_from⁻¹`` (world frame), shape (3,) (rad, norm <= π)."""
+    q = quaternion_multiply(np.asarray(q_to), quaternion_conjugate(np.asarray(q_from)))
+    if q[3] < 0.0:
+        q = -q
+    s = float(np.linalg.norm(q[:3]))
+    if s < 1e-12:
+        return np.zeros(3)
+    angle = 2.0 * math.atan2(s, float(q[3]))
+    return q[:3] / s * angle
+
+
+def yaw_of(quaternion: FloatArray) -> float:
+    """Yaw (rad, in (-π, π]) of an orientation: the heading of the object x axis."""
+    R = rotation_matrix(quaternion)
+    return math.atan2(R[1, 0], R[0, 0])
+
+
+def wrap_angle(angle: float) -> float:
+    """An angle wrapped into (-π, π] (rad)."""
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def face_contact_flags(normals: FloatArray) -> FloatArray:
+    """Which object faces touch the environment.
+
+    Args:
+        normals: Environment contact normals, shape (n_contacts, 3), object frame, into
+            the object.
+
+    Returns:
+        Shape (6,), 0 or 1 per face of :data:`FACE_NAMES` (outward normals ±x, ±y, ±z).
+    """
+    normals = np.reshape(np.asarray(normals, dtype=np.float64), (-1, 3))
+    if normals.shape[0] == 0:
+        return np.zeros(6)
+    cosines = (-normals) @ _FACE_NORMALS.T  # (n, 6)
+    return (cosines.max(axis=0) > _FACE_COSINE).astype(np.float64)

@@ -1,0 +1,153 @@
+"""Env logic without a simulator: slot filling, motions, options, action parsing (fakes)."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+from amp_gym.envs.base import _as_index, _resolve_options
+from amp_gym.envs.push_box import PushBoxTask
+from amp_gym.envs.slots import Slot, fill_slots, scaled_twist
+from amp_gym.envs.task import Motion, face_contact_flags, rotation_vector
+from amp_gym.errors import InvalidOption
+
+
+class FakePrimitive:
+    def __init__(self, mode, certificate):
+        self.mode = mode
+        self.cs_mode, self.ss_mode = mode.split("|")
+        self.certificate = np.asarray(certificate, dtype=float)
+
+
+class FakeScene:
+    length_scale = 0.1
+
+
+class FakeLibrary:
+    """A library-shaped fake (dm_control-style mock): sorted primitives and a scene."""
+
+    def __init__(self, primitives):
+        self.primitives = tuple(sorted(primitives, key=lambda p: p.mode))
+        self.scene = FakeScene()
+
+    def __len__(self):
+        return len(self.primitives)
+
+
+PLUS_X = Motion("+x", linear=(0.025, 0, 0))
+YAW = Motion("yaw+", angular=(0, 0, 0.26))
+
+
+def test_slot_takes_the_best_aligned_primitive_and_scores_progress_against_the_goal():
+    lib = FakeLibrary(
+        [
+            FakePrimitive("0000|a", [1, 0, 0, 0, 0, 0]),  # pure +x
+            FakePrimitive("0000|b", [1, 1, 0, 0, 0, 0]),  # +x and +y
+            FakePrimitive("0000|c", [0, 0, 0, 0, 0, 1]),  # turn
+        ]
+    )
+    slots = [Slot(0, "side-x", PLUS_X), Slot(1, "side-x", YAW), Slot(2, "top", PLUS_X)]
+    twists = {
+        "+x": PLUS_X.displacement(np.array([0, 0, 0, 1.0])),
+        "yaw+": YAW.displacement(np.array([0, 0, 0, 1.0])),
+    }
+    goal = np.array([0.0, 0.1, 0, 0, 0, 0])
+    fills = fill_slots(slots, {"side-x": lib}, {"side-x": object()}, twists, goal)
+    assert fills[0].primitive.mode == "0000|a" and fills[0].progress == pytest.approx(0.0)
+    assert fills[1].primitive.mode == "0000|c"
+    np.testing.assert_allclose(fills[1].unit_certificate, [0, 0, 0, 0, 0, 1])
+    assert not fills[2].filled and fills[2].progress == -math.inf  # placement not free
+    # only the +x/+y primitive makes progress towards a +y goal
+    only_b = fill_slots(
+        slots[:1], {"side-x": FakeLibrary([lib.primitives[1]])}, {"side-x": object()}, twists, goal
+    )
+    assert only_b[0].progress == pytest.approx(0.1 / math.sqrt(2))
+
+
+def test_a_primitive_pointing_away_from_the_motion_leaves_the_slot_empty():
+    lib = FakeLibrary(
+        [FakePrimitive("0000|a", [-1, 0, 0, 0, 0, 0]), FakePrimitive("0000|z", [0, 0, 0, 0, 0, 0])]
+    )
+    twists = {"+x": PLUS_X.displacement(np.array([0, 0, 0, 1.0]))}
+    (fill,) = fill_slots([Slot(0, "p", PLUS_X)], {"p": lib}, {"p": object()}, twists, np.zeros(6))
+    assert not fill.filled and fill.library is lib
+
+
+def test_min_alignment_drops_weakly_aligned_primitives():
+    lib = FakeLibrary([FakePrimitive("0000|a", [0.2, 1.0, 0, 0, 0, 0])])
+    twists = {"+x": PLUS_X.displacement(np.array([0, 0, 0, 1.0]))}
+    args = ([Slot(0, "p", PLUS_X)], {"p": lib}, {"p": object()}, twists, np.zeros(6))
+    assert fill_slots(*args)[0].filled
+    assert not fill_slots(*args, min_alignment=0.3)[0].filled
+
+
+def test_motion_about_a_pivot_keeps_the_pivot_still_and_world_motions_turn_with_the_object():
+    pivot = (0.025, 0.0, -0.05)
+    xi = Motion("pivot", angular=(0, 0.3, 0), pivot=pivot).displacement(np.array([0, 0, 0, 1.0]))
+    v, w = xi[:3], xi[3:]
+    np.testing.assert_allclose(v + np.cross(w, pivot), 0.0, atol=1e-15)
+    q = np.array([math.sin(math.pi / 4), 0, 0, math.cos(math.pi / 4)])  # 90° about x
+    lift = Motion("lift", linear=(0, 0, 0.03), frame="world").displacement(q)
+    np.testing.assert_allclose(lift[:3], [0, 0.03, 0], atol=1e-12)  # world up = object +y
+
+
+def test_helpers():
+    np.testing.assert_allclose(scaled_twist([1, 2, 3, 4, 5, 6], 0.1), [1, 2, 3, 0.4, 0.5, 0.6])
+    flags = face_contact_flags(np.array([[0, 0, 1.0], [-1.0, 0, 0]]))
+    np.testing.assert_array_equal(flags, [1, 0, 0, 0, 0, 1])  # +x face (wall) and -z (table)
+    q = np.array([0, 0, math.sin(0.2), math.cos(0.2)])
+    np.testing.assert_allclose(
+        rotation_vector(np.array([0, 0, 0, 1.0]), q), [0, 0, 0.4], atol=1e-12
+    )
+
+
+@pytest.mark.parametrize(
+    ("action", "expected"),
+    [
+        (3, 3),
+        (np.int64(2), 2),
+        (np.array([1]), 1),
+        (4.0, None),
+        (-1, None),
+        (42, None),
+        ("a", None),
+        (None, None),
+        (2.5, None),
+    ],
+)
+def test_actions_outside_the_space_are_not_indices(action, expected):
+    assert _as_index(action, 4) == expected
+
+
+def test_unknown_option_names_it_with_a_suggestion():
+    with pytest.raises(
+        InvalidOption,
+        match=re.escape("unknown option 'table_fricton'; did you mean \"table_friction\"?"),
+    ):
+        _resolve_options(PushBoxTask, {"table_fricton": 0.3})
+
+
+@pytest.mark.parametrize(
+    ("options", "field"),
+    [
+        ({"table_friction": -1.0}, "table_friction"),
+        ({"cs_method": "hul"}, 'did you mean "hull"'),
+        ({"randomize": {"mas": 0.1}}, 'did you mean "mass"'),
+        ({"randomize": {"mass": 1.5}}, "randomize['mass']"),
+        ({"render_width": 0}, "render_width"),
+        ({"goal_position_range": 0.01}, "goal_position_range"),
+        ({"object_mass": 0.0}, "object_mass"),
+    ],
+)
+def test_bad_option_values_raise_naming_the_option(options, field):
+    with pytest.raises(InvalidOption, match=re.escape(field)):
+        _resolve_options(PushBoxTask, options)
+
+
+def test_options_resolve_with_task_defaults():
+    s = _resolve_options(PushBoxTask, {"object_mass": 2})
+    assert s["table_friction"] == PushBoxTask.table_friction and s["object_mass"] == 2.0
+    assert s["translation_step"] == 0.025 and s["cs_method"] == "hull"

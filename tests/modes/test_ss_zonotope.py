@@ -1,0 +1,219 @@
+"""The zonotope / Minkowski-sum ss enumerator (Alg. 2) against the oracle and its own geometry."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.spatial import ConvexHull
+
+from amp_gym.contact import scene_rows
+from amp_gym.modes import (
+    covers_from_signs,
+    enumerate_cs_brute,
+    enumerate_modes,
+    enumerate_ss_brute,
+    enumerate_ss_modes,
+    sign_vector,
+)
+from amp_gym.modes.preprocess import null_space
+from amp_gym.modes.ss_zonotope import (
+    build_zonotope,
+    enumerate_ss_zonotope,
+    zonotope_face_lattice,
+)
+from amp_gym.scene import scene_from_dict
+from amp_gym.tolerances import SIGN_TOL
+from tests.modes.conftest import random_scene_dicts
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _partition(N, T, cs, k):
+    d = N.shape[1]
+    c = [i for i, ch in enumerate(cs) if ch == "0"]
+    s = [i for i, ch in enumerate(cs) if ch == "+"]
+    T_c = T[[i * k + j for i in c for j in range(k)]].reshape(-1, d)
+    return N[c].reshape(-1, d), N[s].reshape(-1, d), T_c
+
+
+def _modes(lattice):
+    return dict(zip(lattice.signs, (int(r) for r in lattice.ranks), strict=True))
+
+
+def check_lattice(N, T, cs, k, lattice):
+    """Interior points realize their modes (with margin), covers, grading, Euler char."""
+    N_c, N_s, T_c = _partition(N, T, cs, k)
+    d0 = null_space(N_c).shape[1]
+    for sign, v in zip(lattice.signs, lattice.interior_points, strict=True):
+        # 10x the sign tolerance: every non-zero sign holds with margin.
+        assert sign_vector(T_c, v, tol=10 * SIGN_TOL) == sign
+        assert sign_vector(N_s, v, tol=10 * SIGN_TOL) == "+" * N_s.shape[0]
+        assert sign_vector(N_c, v) == "0" * N_c.shape[0]
+        assert sign_vector(N, v) == cs
+    if not len(lattice):
+        return
+    # The covers the zonotope reports are exactly those of the sign-vector order.
+    derived = covers_from_signs(lattice.signs, lattice.ranks)
+    assert [sorted(u) for u in derived] == [list(u) for u in lattice.up]
+    # Graded: every cell has dimension d0 and every other face is covered.
+    for i in range(len(lattice)):
+        if lattice.rank(i) == d0:
+            assert not lattice.up[i]
+        else:
+            assert lattice.up[i]
+    # The faces partition the open cone N_s v > 0 of Null(N_c) (d0 dims): χ_c = (-1)^d0.
+    assert lattice.euler_characteristic() == (-1) ** d0
+
+
+# --------------------------------------------------------------------------- shared cases
+
+
+def test_shared_cases_match_expected_and_brute(shared_case):
+    scene, expected = shared_case
+    modes = enumerate_modes(scene, cs_method="brute", ss_method="zonotope")
+    assert modes.n_ss_total == expected["n_ss_total"]
+    assert modes.to_dict()["ss_modes"] == {
+        cs: sorted(ss) for cs, ss in expected["ss_modes"].items()
+    }
+    rows = scene_rows(scene)
+    for cs in expected["ss_modes"]:
+        zono = enumerate_ss_zonotope(rows.N, rows.T, cs, rows.k)
+        assert _modes(zono) == _modes(enumerate_ss_brute(rows.N, rows.T, cs, rows.k)), cs
+        check_lattice(rows.N, rows.T, cs, rows.k, zono)
+
+
+def test_dispatch_by_name(shared_case):
+    scene, expected = shared_case
+    rows = scene_rows(scene)
+    cs = max(expected["ss_modes"], key=lambda m: len(expected["ss_modes"][m]))
+    lat = enumerate_ss_modes(rows.N, rows.T, cs, rows.k, method="zonotope")
+    assert list(lat.signs) == sorted(expected["ss_modes"][cs])
+
+
+def test_single_contact_k2_has_nine_ss_modes():
+    s = scene_from_dict({"dim": 3, "contacts": [{"point": [0, 0, 0], "normal": [0, 0, 1]}]})
+    modes = enumerate_modes(s, cs_method="brute", ss_method="zonotope")
+    assert modes.n_cs == 2 and modes.n_ss_total == 10 and len(modes.ss["0"]) == 9
+    assert sorted(modes.ss["0"].f_vector().items()) == [(3, 1), (4, 4), (5, 4)]
+
+
+def test_no_contacting_contact_has_the_one_empty_mode():
+    s = scene_from_dict({"dim": 2, "contacts": [{"point": [0, -1], "normal": [0, 1]}]})
+    rows = scene_rows(s)
+    lat = enumerate_ss_zonotope(rows.N, rows.T, "+", rows.k)
+    assert lat.signs == ("",) and lat.rank(0) == 3
+    assert sign_vector(rows.N, lat.interior_points[0]) == "+"
+    empty = enumerate_ss_zonotope(np.zeros((0, 3)), np.zeros((0, 3)), "", 1)
+    assert empty.signs == ("",) and empty.rank(0) == 3
+
+
+def test_impossible_cs_mode_gives_no_modes():
+    # Two opposite walls: the object cannot leave both, so "++" has no ss-mode.
+    N = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+    T = np.array([[0.0, 1.0, 0.0], [0.0, 1.0, 0.0]])
+    assert len(enumerate_ss_zonotope(N, T, "++", 1)) == 0
+    assert len(enumerate_ss_brute(N, T, "++", 1)) == 0
+
+
+# --------------------------------------------------------------------------- the zonotope
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(
+    st.integers(1, 4).flatmap(
+        lambda r: st.lists(
+            st.lists(st.integers(-3, 3), min_size=r, max_size=r),
+            min_size=r,
+            max_size=8,
+        )
+    )
+)
+def test_minkowski_sum_vertices_are_the_hull_of_all_sign_sums(rows):
+    G = np.array(rows, dtype=np.float64)
+    G = G[np.linalg.norm(G, axis=1) > 0]
+    r = G.shape[1]
+    if G.shape[0] == 0 or np.linalg.matrix_rank(G) < r:
+        return
+    Z = build_zonotope(G)
+    # Independent answer: the vertices of the hull of all 2^m points Σ s_i g_i.
+    S = np.array(list(itertools.product((1, -1), repeat=G.shape[0])))
+    P = S @ G
+    hull_vertices = (
+        {int(np.argmax(P[:, 0])), int(np.argmin(P[:, 0]))}
+        if r == 1
+        else set(ConvexHull(P).vertices)
+    )
+    want = {tuple(S[i]) for i in hull_vertices}
+    assert {tuple(int(x) for x in s) for s in Z.vertex_signs} == want
+    np.testing.assert_allclose(Z.vertices, Z.vertex_signs @ G, atol=1e-9)
+    # Face lattice: Euler's relation Σ_j (-1)^j f_j = 1 (Z itself included), graded covers.
+    signs, dims, interior, covers = zonotope_face_lattice(Z)
+    # Kaibel–Pfetsch over the vertices (bottom-up) and over the facets (top-down) agree.
+    for ground in ("vertices", "facets"):
+        other = zonotope_face_lattice(Z, ground)
+        assert dict(zip(other[0], other[1].tolist(), strict=True)) == dict(
+            zip(signs, dims.tolist(), strict=True)
+        )
+        assert {(other[0][a], other[0][b]) for a, b in other[3]} == {
+            (signs[a], signs[b]) for a, b in covers
+        }
+    assert sum((-1) ** int(j) for j in dims) == 1
+    assert int(dims.max()) == r and list(dims).count(r) == 1
+    assert all(dims[hi] == dims[lo] + 1 for lo, hi in covers)
+    assert len(set(signs)) == len(signs)
+    # Ziegler 7.17: the zonotope face with sign vector s is the arrangement face s.
+    for s, c in zip(signs, interior, strict=True):
+        assert sign_vector(G, c) == s
+
+
+# --------------------------------------------------------------------------- random scenes
+# Scenes from the shared strategy: 1–6 contacts, 2D/3D, k = 1, 2, 3, of the kinds random,
+# box faces (coplanar, parallel, opposite), parallel normals and repeated contacts.
+
+
+@settings(
+    max_examples=200,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(random_scene_dicts(max_contacts=6), st.data())
+def test_random_scenes_zonotope_equals_brute(scene_dict, data):
+    rows = scene_rows(scene_from_dict(scene_dict))
+    cs = data.draw(st.sampled_from(enumerate_cs_brute(rows.N).signs), label="cs_mode")
+    zono = enumerate_ss_zonotope(rows.N, rows.T, cs, rows.k)
+    assert _modes(zono) == _modes(enumerate_ss_brute(rows.N, rows.T, cs, rows.k))
+    check_lattice(rows.N, rows.T, cs, rows.k, zono)
+
+
+@settings(
+    max_examples=60,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(random_scene_dicts(max_contacts=4))
+def test_random_scenes_lattice_properties_at_every_cs_mode(scene_dict):
+    rows = scene_rows(scene_from_dict(scene_dict))
+    for cs in enumerate_cs_brute(rows.N).signs:
+        check_lattice(rows.N, rows.T, cs, rows.k, enumerate_ss_zonotope(rows.N, rows.T, cs, rows.k))
+
+
+@pytest.mark.slow
+@settings(
+    max_examples=300,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(random_scene_dicts(max_contacts=6))
+def test_random_scenes_every_cs_mode_equals_brute_slow(scene_dict):
+    rows = scene_rows(scene_from_dict(scene_dict))
+    for cs in enumerate_cs_brute(rows.N).signs:
+        zono = enumerate_ss_zonotope(rows.N, rows.T, cs, rows.k)
+        assert _modes(zono) == _modes(enumerate_ss_brute(rows.N, rows.T, cs, rows.k)), cs
+        check_lattice(rows.N, rows.T, cs, rows.k, zono)
