@@ -13,16 +13,22 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
 
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.types import FloatArray, Twist
 
 __all__ = ["ShootingPlan", "se3_exp", "single_shoot"]
 
+#: Rotation angle (rad) below which se3_exp uses Taylor coefficients (no 0/0).
+_SMALL_ANGLE = 1e-6
+
 
 def se3_exp(twist: Twist, t: float) -> FloatArray:
-    """The rigid motion of holding a body twist for t seconds.
+    """The rigid motion of holding a body twist for t seconds (closed-form SE(3) exp).
+
+    With ``θ = ‖w‖ t`` and ``W = [w t]×``: ``R = I + (sin θ/θ) W + ((1 - cos θ)/θ²) W²``
+    (Rodrigues) and ``p = (I + ((1 - cos θ)/θ²) W + ((θ - sin θ)/θ³) W²) v t``; Taylor
+    coefficients below ``_SMALL_ANGLE``.
 
     Args:
         twist: ``[v, w]``, shape (6,), object frame (m/s, rad/s): the velocity of the point
@@ -32,11 +38,21 @@ def se3_exp(twist: Twist, t: float) -> FloatArray:
     Returns:
         Homogeneous transform, shape (4, 4): the new object frame in the old one.
     """
-    v, w = np.asarray(twist[:3], dtype=np.float64), np.asarray(twist[3:], dtype=np.float64)
-    xi = np.zeros((4, 4))
-    xi[:3, :3] = [[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]
-    xi[:3, 3] = v
-    return expm(xi * t)
+    v = np.asarray(twist[:3], dtype=np.float64) * t
+    w = np.asarray(twist[3:], dtype=np.float64) * t
+    theta = float(np.linalg.norm(w))
+    W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    W2 = W @ W
+    if theta < _SMALL_ANGLE:
+        a, b, c = 1.0 - theta**2 / 6.0, 0.5 - theta**2 / 24.0, 1.0 / 6.0 - theta**2 / 120.0
+    else:
+        a = np.sin(theta) / theta
+        b = (1.0 - np.cos(theta)) / theta**2
+        c = (theta - np.sin(theta)) / theta**3
+    out = np.eye(4)
+    out[:3, :3] += a * W + b * W2
+    out[:3, 3] = (np.eye(3) + b * W + c * W2) @ v
+    return out
 
 
 @dataclass(frozen=True, eq=False)

@@ -92,3 +92,17 @@ def test_single_shoot_rejects_bad_input(bad):
     args.update(bad)
     with pytest.raises(DegenerateGeometryError):
         single_shoot(**args)
+
+
+@pytest.mark.parametrize("scale", [0.0, 1e-9, 1e-4, 0.3, 2.5])
+def test_se3_exp_matches_the_matrix_exponential(scale):
+    from scipy.linalg import expm
+
+    rng = np.random.default_rng(3)
+    twist = rng.normal(size=6)
+    twist[3:] *= scale
+    xi = np.zeros((4, 4))
+    w = twist[3:]
+    xi[:3, :3] = [[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]
+    xi[:3, 3] = twist[:3]
+    np.testing.assert_allclose(se3_exp(twist, 0.7), expm(0.7 * xi), atol=1e-12)
