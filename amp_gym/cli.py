@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 from typing import Any, NoReturn
@@ -251,6 +252,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     if isinstance(result, int):
         return result
-    json.dump(result, sys.stdout, indent=1)
-    sys.stdout.write("\n")
+    try:
+        json.dump(result, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+        sys.stdout.flush()
+    except BrokenPipeError:  # e.g. `amp-gym modes … | head`: the reader left; not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     return 0

@@ -1,19 +1,17 @@
 """HiGHS construction shared by the math packages: quiet, single-threaded, simplex.
 
 HiGHS prints its banner to the C-level stdout the first time a ``Highs`` object is made;
-the command line prints JSON on stdout, so the first construction runs with file
-descriptor 1 pointed at ``/dev/null``.
+the command line prints JSON on stdout, so the first construction runs silenced
+(:mod:`amp_gym.quiet`).
 """
 
 from __future__ import annotations
-
-import os
-import sys
 
 import highspy
 import numpy as np
 
 from amp_gym.errors import SolverError
+from amp_gym.quiet import c_output_silenced
 from amp_gym.types import FloatArray
 
 __all__ = ["new_highs", "INF", "check_status", "dense_lp", "solve_dense"]
@@ -34,16 +32,8 @@ def new_highs(*, simplex: bool = True) -> highspy.Highs:
     """
     global _banner_done
     if not _banner_done:
-        sys.stdout.flush()
-        saved = os.dup(1)
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        try:
-            os.dup2(devnull, 1)
+        with c_output_silenced():
             h = highspy.Highs()
-        finally:
-            os.dup2(saved, 1)
-            os.close(saved)
-            os.close(devnull)
         _banner_done = True
     else:
         h = highspy.Highs()

@@ -29,7 +29,7 @@ from amp_gym.amp.dynamics import contact_dynamics, split_mode
 from amp_gym.amp.feasibility import ModeFeasibility
 from amp_gym.amp.full_mode import full_mode
 from amp_gym.amp.lp import SOLVER_CACHE, FeasibilitySolver, make_solver
-from amp_gym.amp.primitive import Primitive, describe_mode
+from amp_gym.amp.primitive import Primitive
 from amp_gym.contact import scene_rows
 from amp_gym.errors import DegenerateGeometryError, InvalidOption
 from amp_gym.modes import ContactModes, enumerate_modes, sign_vector
@@ -368,7 +368,7 @@ def _primitive(
         certificate=np.array(lattice.interior_points[i]),
         rank=lattice.rank(i),
         feasible=feasibility.is_feasible(mode),
-        description=describe_mode(cs, ss, scene.k, len(scene.hand_contacts)),
+        k=scene.k,
         forces=feasibility.forces.get(mode),
     )
 

@@ -29,8 +29,7 @@ class Primitive:
             twist ``[v, w]`` in the scene frame (m/s, rad/s) that realizes the mode.
         rank: Dimension of the mode's face in twist space (degrees of freedom).
         feasible: Whether Problem 7.1 has a solution for this mode.
-        description: What each contact does, e.g. ``"c0 stick, c1 slide +x, c2 separate,
-            h0 stick"`` (see :func:`describe_mode`).
+        k: Tangent rows per contact (to read ``ss_mode``).
         forces: Generator weights ``λ`` (N), shape (n_gen,), solving Problem 7.1 (column
             order of :class:`~amp_gym.amp.ContactDynamics`); None when infeasible.
     """
@@ -41,8 +40,17 @@ class Primitive:
     certificate: Twist
     rank: int
     feasible: bool
-    description: str
+    k: int
     forces: FloatArray | None = None
+
+    @property
+    def description(self) -> str:
+        """What each contact does, e.g. ``"c0 stick, c1 slide +x, c2 separate, h0 stick"``.
+
+        Built on demand (see :func:`describe_mode`): libraries hold many primitives and
+        most are never printed.
+        """
+        return describe_mode(self.cs_mode, self.ss_mode, self.k, len(self.hand_contacts))
 
     @property
     def mode(self) -> ModeString:

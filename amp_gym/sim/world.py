@@ -34,7 +34,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet as p
+
+from amp_gym.quiet import c_output_silenced
+
+with c_output_silenced(1, 2):  # PyBullet prints its build time on C's stderr
+    import pybullet as p
 
 from amp_gym.errors import InvalidOption, SimulationError
 from amp_gym.scene import HandContact, Scene
