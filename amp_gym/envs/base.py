@@ -19,7 +19,7 @@ import copy
 import difflib
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -57,6 +57,7 @@ COMMON_OPTIONS: dict[str, Any] = {
     "horizon": 0.25,  # s: duration of one primitive's held twist
     "render_width": 320,  # pixels
     "render_height": 240,  # pixels
+    "render_substeps": 10,  # physics steps between frames recorded during a step (0: none)
 }
 _RANDOMIZE_KEYS = ("mass", "friction", "size")
 
@@ -103,6 +104,11 @@ SLOT_ROWS: tuple[ObservationRow, ...] = (
 )
 
 _RESET_SETTLE_SUBSTEPS = 30  # physics steps after placing the object at reset
+# Render camera distance (m) = base + per_size x object size (the mean of its extents)
+# + per_offset x the goal's offset from the object.
+_CAMERA_BASE = 0.3
+_CAMERA_PER_SIZE = 1.8
+_CAMERA_PER_OFFSET = 1.2
 
 
 class PrimitiveEnv(gym.Env):
@@ -114,8 +120,18 @@ class PrimitiveEnv(gym.Env):
     Args:
         task_cls: The task class.
         render_mode: ``"rgb_array"`` (TinyRenderer frames) or ``"human"`` (a matplotlib
-            window), or None.
+            window), or None. When set, the goal pose is drawn as a translucent green
+            copy of the object; with ``"rgb_array"``, :meth:`step` also records a frame
+            every ``render_substeps`` physics steps while the primitive executes
+            (:meth:`take_frames`). With None, nothing is rendered.
         **options: :data:`COMMON_OPTIONS` and the task's ``options``.
+
+    Attributes:
+        render_camera: Overrides of the camera (keys of :meth:`World.render
+            <amp_gym.sim.World.render>`: ``distance``, ``yaw``, ``pitch``, ``target``); by
+            default each episode frames the object's start and its goal (the midpoint as
+            target, a distance from the object's size and the goal's offset) seen from the
+            task's ``camera()`` yaw and pitch.
 
     Raises:
         InvalidOption: An unknown option (named, with a did-you-mean) or a bad value.
@@ -183,6 +199,10 @@ class PrimitiveEnv(gym.Env):
         self._next_token = 0
         self._figure: Any = None
         self.timing_ms: dict[str, float] = {}
+        self.render_camera: dict[str, Any] = {}
+        self._camera: dict[str, Any] = dict(self.task.camera())
+        self._frames: list[np.ndarray] = []
+        self._frame_time = 0.0  # simulated time (s) of the last recorded frame
 
     # ------------------------------------------------------------------ gym API
 
@@ -227,8 +247,9 @@ class PrimitiveEnv(gym.Env):
         self._holding = None
         self._refresh()
         self._distance = float(self._info["goal_distance"])
-        if self.render_mode == "human":
-            self.render()
+        self._frames = []
+        if self.render_mode is not None:
+            self._start_rendering()
         return self._obs.copy(), self._public_info()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -245,6 +266,7 @@ class PrimitiveEnv(gym.Env):
             raise gym.error.ResetNeeded("Call reset before using step method.")
         t0 = time.perf_counter()
         self._n_steps += 1
+        self._frames = []
         index = _as_index(action, self.n_slots)
         fill = self._fills[index] if index is not None else None
         step_info: dict[str, Any] = {
@@ -264,6 +286,7 @@ class PrimitiveEnv(gym.Env):
             reward -= REWARD["invalid"]
             self._info = {**self._info, **step_info}
             self.timing_ms = {"total": 1e3 * (time.perf_counter() - t0)}
+            self._record_final_frame()
             return self._obs.copy(), float(reward), False, False, self._public_info()
         assert fill is not None and fill.primitive is not None and fill.placement is not None
         assert fill.library is not None
@@ -287,6 +310,7 @@ class PrimitiveEnv(gym.Env):
                 handover=handover,
                 release=self.task.release_after(fill.primitive.cs_mode),
                 accept_release=self._accept_release(),
+                on_substep=self._frame_hook(),
             )
             if result.executed or not in_contact:
                 self._holding = None if result.released else (fill.placement.name, result.fingers)
@@ -319,12 +343,15 @@ class PrimitiveEnv(gym.Env):
         timing.update(self.runner.timing_ms)
         timing["total"] = 1e3 * (time.perf_counter() - t0)
         self.timing_ms = timing
-        if self.render_mode == "human":
-            self.render()
+        if not step_info["diverged"]:
+            self._record_final_frame()
         return self._obs.copy(), float(reward), terminated, False, self._public_info()
 
     def render(self) -> np.ndarray | None:
         """An RGB frame (``"rgb_array"``) or a window update (``"human"``); None otherwise.
+
+        The frame shows the current state (the end of the last step), the goal marker
+        and the fingertips still holding the object, if any.
 
         Returns:
             Shape (render_height, render_width, 3), uint8, for ``"rgb_array"``.
@@ -332,11 +359,7 @@ class PrimitiveEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode to gym.make")
             return None
-        frame = self.world.render(
-            int(self.settings["render_width"]),
-            int(self.settings["render_height"]),
-            **self.task.camera(),
-        )
+        frame = self._render_frame()
         if self.render_mode == "rgb_array":
             return frame
         import matplotlib.pyplot as plt  # the "human" window; not used in tests
@@ -360,6 +383,31 @@ class PrimitiveEnv(gym.Env):
         if not self.world.closed:
             self._snapshots.clear()
             self.world.close()
+
+    @property
+    def camera(self) -> dict[str, Any]:
+        """The render camera now: the episode's framing with :attr:`render_camera` over it.
+
+        Keys of :meth:`World.render <amp_gym.sim.World.render>`: ``distance`` (m), ``yaw``
+        and ``pitch`` (degrees), ``target`` (world frame, m).
+        """
+        return {**self._camera, **self.render_camera}
+
+    def take_frames(self) -> list[np.ndarray]:
+        """The frames recorded by the last :meth:`reset` or :meth:`step`, then forgotten.
+
+        With ``render_mode="rgb_array"``: after :meth:`reset`, its one frame; after
+        :meth:`step`, a frame every ``render_substeps`` physics steps while the primitive
+        executed (fingertips approaching, moving the object, settling), then the final
+        state (what :meth:`render` returns), so at least one frame. Each call to
+        :meth:`reset` or :meth:`step` starts a new list, so frames not taken are dropped
+        (memory stays bounded). Empty for other render modes, or once taken.
+
+        Returns:
+            Frames of shape (render_height, render_width, 3), uint8, in time order.
+        """
+        frames, self._frames = self._frames, []
+        return frames
 
     # ------------------------------------------------------------------ contract
 
@@ -422,6 +470,65 @@ class PrimitiveEnv(gym.Env):
     def fills(self) -> tuple[SlotFill, ...]:
         """What each slot holds now (primitive, placement, library), slot order."""
         return tuple(self._fills or ())
+
+    # ------------------------------------------------------------------ rendering
+
+    def _start_rendering(self) -> None:
+        """At reset: goal marker, camera framing the object and its goal, first frame."""
+        world = self.world
+        goal_position, goal_quaternion = self.task.goal_pose(world)
+        goal_position = np.asarray(goal_position, dtype=np.float64)
+        world.set_goal_marker(goal_position, goal_quaternion)
+        position = world.object_pose()[0]
+        separation = float(np.linalg.norm(goal_position - position))
+        size = float(np.mean(world.object_geometry.extents))
+        view = self.task.camera()
+        self._camera = {
+            "distance": _CAMERA_BASE + _CAMERA_PER_SIZE * size + _CAMERA_PER_OFFSET * separation,
+            "yaw": float(view["yaw"]),
+            "pitch": float(view["pitch"]),
+            "target": tuple(float(x) for x in (position + goal_position) / 2.0),
+        }
+        self._frame_time = world.time
+        if self.render_mode == "rgb_array":
+            self._frames.append(self._render_frame())
+        else:
+            self.render()
+
+    def _render_frame(self) -> np.ndarray:
+        return self.world.render(
+            int(self.settings["render_width"]),
+            int(self.settings["render_height"]),
+            **self.camera,
+        )
+
+    def _frame_hook(self) -> Callable[[], None] | None:
+        """The executor's ``on_substep``: records frames while rendering, else None."""
+        every = int(self.settings["render_substeps"])
+        if self.render_mode != "rgb_array" or every == 0:
+            return None
+        interval = (every - 0.5) * self.world.timestep
+        self._frame_time = self.world.time
+
+        def record() -> None:
+            now = self.world.time
+            if now < self._frame_time:  # a trial release was undone: time went back
+                self._frame_time = now
+            if now - self._frame_time >= interval:
+                self._frames.append(self._render_frame())
+                self._frame_time = now
+
+        return record
+
+    def _record_final_frame(self) -> None:
+        """After a step: the final state as the last frame (or the window update)."""
+        if self.render_mode == "human":
+            self.render()
+        elif self.render_mode == "rgb_array":
+            if self._frames and self._frame_time == self.world.time:
+                return  # the last recorded frame is the final state already
+            self._frames.append(self._render_frame())
+            self._frame_time = self.world.time
 
     # ------------------------------------------------------------------ internals
 
@@ -632,6 +739,11 @@ def _resolve_options(task_cls: type[Task], options: Mapping[str, Any]) -> dict[s
         value = settings[key]
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise InvalidOption(f"{key}: expected a positive integer (pixels), got {value!r}")
+    value = settings["render_substeps"]
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise InvalidOption(
+            f"render_substeps: expected an integer >= 0 (physics steps), got {value!r}"
+        )
     spec = settings["randomize"]
     if spec is not None:
         if not isinstance(spec, Mapping):

@@ -199,6 +199,7 @@ def execute_primitive(
     handover: Sequence[int] = (),
     release: bool | None = None,
     accept_release: Callable[[], bool] | None = None,
+    on_substep: Callable[[], None] | None = None,
 ) -> ExecutionResult:
     """Plan a primitive and execute it with the fingertips while stepping physics.
 
@@ -220,6 +221,9 @@ def execute_primitive(
             ``accept_release()`` is True (e.g. closer to the goal); else the state
             before the release is restored.
         accept_release: Judges a trial release whose object moved, once it rests.
+        on_substep: Called after each physics advance of the approach, the tracking, the
+            hold and the final settling (e.g. to record video frames); not during the
+            release, whose trial may be undone. It must not change the simulation.
 
     Returns:
         The :class:`ExecutionResult`.
@@ -256,6 +260,8 @@ def execute_primitive(
                 _drive(world, tips, pre + alpha * (touch - pre))
                 world.step(1)
                 n_steps += 1
+                if on_substep is not None:
+                    on_substep()
             for j in handover:
                 if j not in tips:
                     world.teleport_fingertip(int(j), _park_position(int(j)))
@@ -272,9 +278,13 @@ def execute_primitive(
             _drive(world, tips, p - (radii - settings.press_depth)[:, None] * n)
             world.step(every)
             n_steps += every
+            if on_substep is not None:
+                on_substep()
         if settings.hold_substeps:
             world.step(settings.hold_substeps)
             n_steps += settings.hold_substeps
+            if on_substep is not None:
+                on_substep()
         if release is None or release:
             n_release, released = _release(
                 world, tips, normals[-1], settings, release is None, accept_release
@@ -282,7 +292,7 @@ def execute_primitive(
             n_steps += n_release
     else:
         released = not in_contact
-    n_steps += _settle(world, settings)
+    n_steps += _settle(world, settings, on_substep)
     t2 = time.perf_counter()
     return ExecutionResult(
         twist=twist,
@@ -367,11 +377,15 @@ def _release(
         world.remove_state(state)
 
 
-def _settle(world: World, settings: ExecutionSettings) -> int:
+def _settle(
+    world: World, settings: ExecutionSettings, on_substep: Callable[[], None] | None = None
+) -> int:
     n = 0
     if settings.settle_substeps:
         world.step(settings.settle_substeps)
         n += settings.settle_substeps
+        if on_substep is not None:
+            on_substep()
     while n < settings.max_settle_substeps:
         linear, angular = world.object_velocity()
         speed = float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
@@ -379,4 +393,6 @@ def _settle(world: World, settings: ExecutionSettings) -> int:
             break
         world.step(4)
         n += 4
+        if on_substep is not None:
+            on_substep()
     return n

@@ -1,59 +1,292 @@
 """Rollout GIFs of every task with the greedy policy: ``python -m amp_gym.envs.render_gifs``.
 
-Writes ``docs/images/<Task>.gif`` from ``render_mode="rgb_array"`` frames (TinyRenderer),
-one frame per env step, the greedy policy being the filled slot with the largest
-``info["slot_progress"]``.
+Writes ``docs/images/<Task>.gif`` from ``render_mode="rgb_array"`` frames (TinyRenderer):
+the greedy policy (the feasible slot with the largest ``info["slot_progress"]``) from
+``reset`` until the episode ends or ``max_steps``. Each step contributes the frames the
+env recorded while executing the primitive (:meth:`PrimitiveEnv.take_frames
+<amp_gym.envs.base.PrimitiveEnv.take_frames>`, one every ``render_substeps`` physics
+steps), captioned with the step number, the slot (placement / motion) and the executed
+contact mode ``cs|ss``. The goal is the translucent green copy of the object; the
+fingertips are magenta. The GIF plays at ``fps``, pauses on the first frame (start and
+goal) and on the last (badged "goal reached" or "not solved").
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-__all__ = ["render_gif", "main"]
+__all__ = ["GifReport", "render_gif", "caption", "save_gif", "VIEWS", "SEEDS", "main"]
+
+#: Camera per task for the GIFs, over the env's framing of the object and its goal: a
+#: 3/4 view of each task's interesting side. ``yaw`` and ``pitch`` (degrees) replace the
+#: task's; ``zoom`` scales the distance; ``raise`` (m) lifts the target (room for a
+#: lift); ``chase`` (degrees) sets the yaw to the direction from the object to its goal
+#: turned by that much, looking over the fingertips that push the object away.
+VIEWS: dict[str, dict[str, float]] = {
+    "PushBox": {"chase": 35.0, "pitch": -50.0, "zoom": 0.85},
+    "PivotBlock": {"yaw": 20.0, "pitch": -25.0, "zoom": 0.8},
+    "PickUpBook": {"yaw": 60.0, "pitch": -20.0, "zoom": 0.8},
+    "RetrieveBottle": {"yaw": -45.0, "pitch": -25.0, "zoom": 1.25, "raise": 0.05},
+}
+#: Reset seed per task when none is given: the first seed whose greedy episode succeeds
+#: (PickUpBook: none of the first eight; seed 0).
+SEEDS: dict[str, int] = {"PushBox": 0, "PivotBlock": 2, "PickUpBook": 0, "RetrieveBottle": 0}
+_FONT_SIZE = 12  # pixels
+_SUCCESS_RGB = (25, 150, 60)  # badge of the final frame: the goal was reached ...
+_FAILURE_RGB = (110, 110, 118)  # ... or not
+_BAND = (20, 20, 24)  # RGB of the caption band
+_BAND_ALPHA = 0.6
+_PALETTE_SAMPLES = 24  # frames sampled for the GIF's shared palette ...
+_BASE_COLOURS = 200  # ... of this many colours; the rest for the colours it misses:
+_MISS_ERROR = 40  # a pixel is missed when its palette colour is off by more (sum over RGB)
 
 
-def render_gif(env_id: str, path: Path, seed: int = 0, max_steps: int = 30, fps: int = 2) -> bool:
-    """Roll out the greedy policy and write a GIF; returns whether the episode succeeded."""
+@dataclass(frozen=True)
+class GifReport:
+    """What :func:`render_gif` wrote.
+
+    Attributes:
+        path: The GIF.
+        seed: The reset seed.
+        success: Whether the episode reached the goal.
+        n_steps: Env steps taken.
+        n_frames: Frames in the GIF (before merging identical ones).
+        n_bytes: File size (bytes).
+    """
+
+    path: Path
+    seed: int
+    success: bool
+    n_steps: int
+    n_frames: int
+    n_bytes: int
+
+
+def render_gif(
+    env_id: str,
+    path: Path,
+    seed: int | None = None,
+    max_steps: int = 30,
+    fps: float = 10.0,
+    width: int = 400,
+    height: int = 300,
+    render_substeps: int = 10,
+    start_pause: float = 1.0,
+    final_pause: float = 2.0,
+    camera: Mapping[str, float] | None = None,
+) -> GifReport:
+    """Roll out the greedy policy and write a captioned GIF of every primitive's execution.
+
+    Args:
+        env_id: A registered env id.
+        path: Where to write the GIF (parent directories are created).
+        seed: Reset seed; None: the task's in :data:`SEEDS` (else 0).
+        max_steps: At most this many env steps.
+        fps: Playback frames per second.
+        width: Frame width (pixels).
+        height: Frame height (pixels).
+        render_substeps: Physics steps (1/240 s) between recorded frames.
+        start_pause: Seconds the first frame (the start and the goal) stays on screen.
+        final_pause: Seconds the last frame stays on screen.
+        camera: A :data:`VIEWS`-style entry; None: the task's in :data:`VIEWS`.
+
+    Returns:
+        The :class:`GifReport`.
+    """
     import gymnasium as gym
-    import imageio.v2 as imageio
 
     import amp_gym  # noqa: F401  (registers the env ids)
-    env = gym.make(env_id, render_mode="rgb_array", render_width=320, render_height=240)
-    frames = []
+
+    name = env_id.split("/")[-1].split("-")[0]
+    seed = SEEDS.get(name, 0) if seed is None else seed
+    env = gym.make(
+        env_id,
+        render_mode="rgb_array",
+        render_width=width,
+        render_height=height,
+        render_substeps=render_substeps,
+    )
+    unwrapped: Any = env.unwrapped
+    view = dict(VIEWS.get(name, {}) if camera is None else camera)
+    frames: list[np.ndarray] = []
     success = False
+    n_steps = 0
     try:
-        obs, info = env.reset(seed=seed)
-        frames.append(env.render())
-        for _ in range(max_steps):
-            action = int(np.argmax(np.where(info["action_mask"], info["slot_progress"], -np.inf)))
-            obs, reward, terminated, truncated, info = env.step(action)
-            frames.append(env.render())
+        _, info = env.reset(seed=seed)
+        unwrapped.take_frames()
+        unwrapped.render_camera = _resolve_view(view, unwrapped)
+        frames.append(caption(env.render(), f"{name}  start", "green: goal"))
+        for step in range(1, max_steps + 1):
+            mask = np.asarray(info["action_mask"], dtype=bool)
+            if not mask.any():
+                break
+            action = int(np.argmax(np.where(mask, info["slot_progress"], -np.inf)))
+            _, _, terminated, truncated, info = env.step(action)
+            n_steps = step
+            slot = str(info["slot_names"][action]).replace("/", " / ")
+            mode = f"mode {info['primitive']}" if info["primitive"] else "no-op"
+            top = f"{name}  step {step}  {slot}"
+            shots = unwrapped.take_frames() or [env.render()]
+            frames += [caption(f, top, mode) for f in shots]
             if terminated or truncated:
                 success = bool(info["is_success"])
                 break
     finally:
         env.close()
-    frames += [frames[-1]] * 2  # linger on the last frame
+    badge = ("goal reached", _SUCCESS_RGB) if success else ("not solved", _FAILURE_RGB)
+    frames[-1] = caption(frames[-1], None, None, badge=badge)
+    durations = [1.0 / fps] * len(frames)
+    durations[0] = max(durations[0], start_pause)
+    durations[-1] = max(durations[-1], final_pause)
+    save_gif(path, frames, durations)
+    return GifReport(Path(path), seed, success, n_steps, len(frames), Path(path).stat().st_size)
+
+
+def _resolve_view(view: Mapping[str, float], env: Any) -> dict[str, Any]:
+    """The env's ``render_camera`` overrides for a :data:`VIEWS` entry at this episode."""
+    camera = env.camera
+    out: dict[str, Any] = {k: float(view[k]) for k in ("yaw", "pitch") if k in view}
+    if "zoom" in view:
+        out["distance"] = float(camera["distance"]) * float(view["zoom"])
+    if "raise" in view:
+        x, y, z = camera["target"]
+        out["target"] = (x, y, z + float(view["raise"]))
+    if "chase" in view:
+        position = env.world.object_pose()[0]
+        goal = np.asarray(env.task.goal_pose(env.world)[0], dtype=np.float64)
+        dx, dy = (goal - position)[:2]
+        # PyBullet's camera looks along (-sin yaw, cos yaw) in the world x-y plane.
+        out["yaw"] = math.degrees(math.atan2(-dx, dy)) + float(view["chase"])
+    return out
+
+
+def caption(
+    frame: np.ndarray,
+    top: str | None,
+    bottom: str | None,
+    badge: tuple[str, tuple[int, int, int]] | None = None,
+) -> np.ndarray:
+    """Draw small text on a frame: ``top`` and ``bottom`` lines on a dark translucent band.
+
+    Args:
+        frame: RGB image, shape (h, w, 3), uint8 (not modified).
+        top: Text of the top line (None: keep what is there).
+        bottom: Text of the bottom line, at the bottom edge (None: none).
+        badge: ``(text, RGB)``: text in a box of that colour at the top right (e.g.
+            ``("goal reached", (25, 150, 60))``).
+
+    Returns:
+        A new RGB image of the same shape.
+    """
+    from PIL import Image, ImageDraw, ImageFont
+
+    font = ImageFont.load_default(size=_FONT_SIZE)
+    image = Image.fromarray(np.asarray(frame, dtype=np.uint8))
+    h, w = image.height, image.width
+    pad = 3
+    line = _FONT_SIZE + 2 * pad
+    overlay = np.asarray(image, dtype=np.float64).copy()
+    bands = ([(0, line)] if top else []) + ([(h - line, h)] if bottom else [])
+    for y0, y1 in bands:
+        overlay[y0:y1] = (1 - _BAND_ALPHA) * overlay[y0:y1] + _BAND_ALPHA * np.array(_BAND)
+    image = Image.fromarray(np.round(overlay).astype(np.uint8))
+    draw = ImageDraw.Draw(image)
+    if top:
+        draw.text((pad + 1, pad), top, fill=(255, 255, 255), font=font)
+    if bottom:
+        draw.text((pad + 1, h - line + pad), bottom, fill=(235, 235, 235), font=font)
+    if badge:
+        text, colour = badge
+        x0, y0, x1, y1 = draw.textbbox((0, 0), text, font=font)
+        bw, bh = x1 - x0 + 2 * pad, y1 - y0 + 2 * pad
+        box = (w - bw - pad, line + pad, w - pad, line + pad + bh)
+        draw.rectangle(box, fill=tuple(colour))
+        draw.text((box[0] + pad - x0, box[1] + pad - y0), text, fill=(255, 255, 255), font=font)
+    return np.asarray(image)
+
+
+def save_gif(path: str | Path, frames: Sequence[np.ndarray], durations: Sequence[float]) -> None:
+    """Write frames as a looping GIF with one shared palette (no dithering: small files).
+
+    The palette is a median cut of sampled frames plus the colours it renders worst in
+    any frame (so a few pixels of a small fingertip keep their colour).
+
+    Args:
+        path: Output file (parent directories are created).
+        frames: RGB images, shape (h, w, 3), uint8, all the same size.
+        durations: Seconds each frame is shown.
+    """
+    from PIL import Image
+
+    if not frames:
+        raise ValueError("save_gif: no frames")
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    imageio.mimsave(path, frames, duration=1.0 / fps, loop=0)
-    return success
+    picks = np.linspace(0, len(frames) - 1, min(len(frames), _PALETTE_SAMPLES)).astype(int)
+    mosaic = Image.fromarray(np.concatenate([frames[i] for i in picks], axis=0))
+    base = mosaic.quantize(colors=_BASE_COLOURS, method=Image.Quantize.MEDIANCUT)
+    colours = np.array(base.getpalette()[: 3 * _BASE_COLOURS], dtype=np.uint8).reshape(-1, 3)
+    misses = []
+    for frame in frames:
+        mapped = np.asarray(Image.fromarray(frame).quantize(palette=base, dither=0).convert("RGB"))
+        error = np.abs(mapped.astype(np.int16) - frame.astype(np.int16)).sum(axis=2)
+        misses.append(frame[error > _MISS_ERROR])
+    missed = np.concatenate(misses)
+    if len(missed):
+        extra = Image.fromarray(missed[None, :, :]).quantize(
+            colors=min(255 - _BASE_COLOURS, len(missed)), method=Image.Quantize.MEDIANCUT
+        )
+        n_extra = min(255 - _BASE_COLOURS, len(missed))
+        more = np.array(extra.getpalette()[: 3 * n_extra], dtype=np.uint8).reshape(-1, 3)
+        colours = np.concatenate([colours, more])
+    palette = Image.new("P", (1, 1))
+    palette.putpalette(colours.reshape(-1).tolist())
+    images = [Image.fromarray(f).quantize(palette=palette, dither=0) for f in frames]
+    images[0].save(
+        path,
+        save_all=True,
+        append_images=images[1:],
+        duration=[round(1000 * d) for d in durations],
+        loop=0,
+        optimize=False,
+    )
 
 
-def main() -> None:
+def main(argv: Sequence[str] | None = None) -> None:
     """Write one GIF per registered task into ``--out`` (default docs/images)."""
     from amp_gym.envs import ENV_IDS
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="docs/images")
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
+    parser.add_argument("--seed", type=int, default=None, help="default: SEEDS per task")
+    parser.add_argument("--max-steps", type=int, default=30)
+    parser.add_argument("--fps", type=float, default=10.0)
+    parser.add_argument("--width", type=int, default=400)
+    parser.add_argument("--height", type=int, default=300)
+    args = parser.parse_args(argv)
     for env_id in ENV_IDS:
         name = env_id.split("/")[1].split("-")[0]
-        ok = render_gif(env_id, Path(args.out) / f"{name}.gif", seed=args.seed)
-        print(f"{name}: {'success' if ok else 'not solved'} -> {args.out}/{name}.gif")
+        report = render_gif(
+            env_id,
+            Path(args.out) / f"{name}.gif",
+            seed=args.seed,
+            max_steps=args.max_steps,
+            fps=args.fps,
+            width=args.width,
+            height=args.height,
+        )
+        verdict = "success" if report.success else "not solved"
+        print(
+            f"{name} (seed {report.seed}): {verdict} in {report.n_steps} steps, "
+            f"{report.n_frames} frames, {report.n_bytes / 1e6:.2f} MB -> {report.path}"
+        )
 
 
 if __name__ == "__main__":
