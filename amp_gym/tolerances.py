@@ -21,7 +21,11 @@ from __future__ import annotations
 SIGN_TOL = 1e-6
 
 #: Singular values ``<= RANK_TOL * σ_max`` count as zero (numerical rank, null spaces,
-#: column-space projection of Alg. 6). Relative to the largest singular value.
+#: column-space projection of Alg. 6). Relative to the largest singular value. A face's
+#: zero rows are scaled to unit length first (the scale is then 1, ``σ_max >= 1``) and
+#: ``σ <= RANK_TOL`` counts as zero: the face's rank (``modes.preprocess.face_dims``) and
+#: the null space its existence LP works in. A row whose restriction to a subspace (e.g.
+#: ``Null(N_c)``) has norm ``<= RANK_TOL`` times its own norm vanishes there.
 RANK_TOL = 1e-6
 
 #: Two unit rows ``a, b`` are parallel when ``‖a - b‖ <= PARALLEL_TOL`` (anti-parallel
@@ -31,8 +35,14 @@ PARALLEL_TOL = 1e-6
 #: A row is a zero row when its norm is ``<= ZERO_ROW_TOL`` times the largest row norm.
 ZERO_ROW_TOL = 1e-9
 
-#: A face exists (an LP oracle accepts a sign vector) when the largest margin ``t`` with
-#: ``row · v >= t ‖row‖`` on its strict rows, ``‖v‖_∞ <= 1``, exceeds this. Absolute,
+#: The existence rule, one for every enumerator (``modes.interior``): a sign vector is a
+#: face (a mode) iff the largest margin ``t`` with ``s_i row_i · v >= t ‖row_i‖`` on its
+#: non-zero rows, ``‖v‖_∞ <= 1``, v in the numerical null space of its zero rows (unit
+#: rows, ``RANK_TOL``; first those every face shares, e.g. ``N_c``), exceeds this, and the
+#: optimal twist reads the sign vector under ``SIGN_TOL``. Cheap check first: an
+#: algorithm's own interior point certifies its face when it reads the sign vector and its
+#: margin, lowered by its distance bound to that null space, exceeds this; only the other
+#: candidates get the LP (``certify_faces``; the oracle's ``realizing_point``). Absolute,
 #: because ``t`` is already relative to row norms and ``v`` is bounded by 1.
 INTERIOR_MARGIN = 1e-5
 

@@ -1,4 +1,4 @@
-"""Benchmark of ss-mode enumeration: partial hyperplane arrangement (AMP Alg. 3) vs brute force.
+"""Benchmark of ss-mode enumeration: partial hyperplane arrangement (AMP Alg. 3) vs the others.
 
 For each scene, the time to enumerate the ss-modes of *all* its cs-modes (the cs-modes are
 computed once beforehand and not timed), median over repeated rounds, per method side by
@@ -13,8 +13,8 @@ Then it checks the targets of issue 3 on the reference scenes: arrangement media
 10 ms per scene and every scene at most 63 ms (the paper's range, AMP §8.1).
 
 Methods are the entries of :data:`METHODS` (name -> ss enumerator with the signature of
-``enumerate_ss_modes``); the first is the reference column. To add one (e.g. the zonotope,
-Alg. 2), add an entry.
+``enumerate_ss_modes``); the first is the reference column: the arrangement, the zonotope
+(Alg. 2, the paper's baseline) and the brute force. To add one, add an entry.
 
 Usage::
 
@@ -36,6 +36,7 @@ from amp_gym.contact import scene_rows
 from amp_gym.modes.brute import enumerate_cs_brute, enumerate_ss_brute
 from amp_gym.modes.lattice import Lattice
 from amp_gym.modes.ss_arrangement import enumerate_ss_arrangement
+from amp_gym.modes.ss_zonotope import enumerate_ss_zonotope
 from amp_gym.scene import Scene, load_scene, scene_from_dict
 
 REPO = Path(__file__).resolve().parents[1]
@@ -50,10 +51,12 @@ SsMethod = Callable[[Any, Any, str, int], Lattice]
 #: name -> ss enumerator ``f(N, T, cs_mode, k) -> Lattice``; the first is the reference.
 METHODS: dict[str, SsMethod] = {
     "arrangement": enumerate_ss_arrangement,
+    "zonotope": enumerate_ss_zonotope,
     "brute": enumerate_ss_brute,
 }
-#: Methods that are exponential: fewer repeats, and skipped past ``--brute-max-contacts``.
-SLOW_METHODS = {"brute"}
+#: Methods that are slow (exponential, or the full arrangement built by Minkowski sums):
+#: fewer repeats, and skipped past ``--brute-max-contacts``.
+SLOW_METHODS = {"zonotope", "brute"}
 
 
 # --------------------------------------------------------------------------- scenes

@@ -3,10 +3,15 @@
 This is the exponential method of the paper's related work, kept as the *oracle* every
 enumerator is tested against and as the baseline of the benchmarks -- not as an algorithm
 to use. It tries every sign vector (``{0,+}`` per normal row for cs-modes, ``{+,0,-}`` per
-tangent row for ss-modes) and accepts one when the largest-margin LP of
-:func:`~amp_gym.modes.interior.max_margin` exceeds ``INTERIOR_MARGIN``. Sign vectors are
-tried depth-first, row by row, and a prefix whose LP is already infeasible prunes all its
-completions (they are infeasible too): same answer, far fewer LPs.
+tangent row for ss-modes) and accepts one by the project's existence rule,
+:func:`~amp_gym.modes.interior.realizing_point` (largest margin above ``INTERIOR_MARGIN``,
+zero rows eliminated exactly; :mod:`amp_gym.modes.interior`). Sign vectors are tried
+depth-first, row by row, and a prefix whose largest margin is already not above
+``INTERIOR_MARGIN`` prunes all its completions: same answer, far fewer LPs. The prefix LP
+is a relaxation of every completion's (its zero rows and the remaining halfspace rows
+within the sign tolerance, ``SIGN_TOL √d`` at ``‖v‖_∞ <= 1``, of 0 and of >= 0), so the
+pruning is sound even where the leaves' snapping is not monotone in the rows. Ranks are
+:func:`~amp_gym.modes.preprocess.face_dims` of the zero rows, as for every enumerator.
 """
 
 from __future__ import annotations
@@ -15,10 +20,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from amp_gym.modes.interior import max_margin
+from amp_gym.modes.interior import max_margin, realizing_point
 from amp_gym.modes.lattice import Lattice
-from amp_gym.modes.preprocess import row_space
-from amp_gym.tolerances import INTERIOR_MARGIN
+from amp_gym.modes.preprocess import face_dims, null_space, restrict_rows, split_rows
+from amp_gym.tolerances import INTERIOR_MARGIN, SIGN_TOL
 from amp_gym.types import FloatArray
 
 __all__ = ["enumerate_cs_brute", "enumerate_ss_brute", "brute_faces"]
@@ -45,38 +50,54 @@ def brute_faces(
 
     Returns:
         ``(signs, v, rank)`` per face, in depth-first order: the sign string over A, a
-        realizing point, shape (d,), and the face dimension ``d - rank(equalities)``.
+        realizing point, shape (d,), and the face dimension: ``dim Null(A_eq)`` minus the
+        rank of the face's zero rows of A on ``Null(A_eq)``
+        (:func:`~amp_gym.modes.preprocess.face_dims`; ``d - rank`` without ``A_eq``).
     """
     A = np.asarray(A, dtype=np.float64)
     m, d = A.shape
+    A_eq = np.asarray(A_eq, dtype=np.float64).reshape(-1, d)
+    A_pos = np.asarray(A_pos, dtype=np.float64).reshape(-1, d)
+    # First stage of the elimination: every face lies in Null(A_eq) (as for the
+    # enumerators, which work in Null(N_c)); the LPs eliminate a face's zero rows there.
+    space = null_space(A_eq) if np.any(A_eq) else None
+    slack = SIGN_TOL * np.sqrt(d)
     halfspace = np.array(["-" not in a for a in allowed], dtype=bool)
-    out: list[tuple[str, FloatArray, int]] = []
+    found: list[tuple[str, FloatArray]] = []
 
-    def feasible(prefix: str) -> tuple[bool, FloatArray]:
-        i = len(prefix)
-        eq = [A_eq] + [A[j : j + 1] for j, c in enumerate(prefix) if c == "0"]
+    def rows_of(prefix: str) -> tuple[FloatArray, FloatArray]:
+        eq = [np.zeros((0, d))] + [A[j : j + 1] for j, c in enumerate(prefix) if c == "0"]
         pos = [A_pos] + [_SIGN_VALUE[c] * A[j : j + 1] for j, c in enumerate(prefix) if c != "0"]
-        ge = A[i:][halfspace[i:]]
-        t, v = max_margin(np.vstack(eq), np.vstack(pos), ge)
-        return t > margin, v
+        return np.vstack(eq), np.vstack(pos)
+
+    def promising(prefix: str) -> bool:
+        # A relaxation of every completion's LP, so pruning is sound: an accepted face's
+        # twist (‖v‖_∞ <= 1) reads 0 on its zero rows, |a · v| <= SIGN_TOL ‖a‖ ‖v‖ <=
+        # SIGN_TOL √d ‖a‖, and >= 0 on the rest; the leaves eliminate their zero rows
+        # with snapping, which is not monotone in the rows, so the prefixes do not.
+        eq, pos = rows_of(prefix)
+        ge = np.vstack([eq, -eq, A[len(prefix) :][halfspace[len(prefix) :]]])
+        t, _ = max_margin(np.zeros((0, d)), pos, ge, space=space, ge_slack=slack)
+        return t > margin
 
     def visit(prefix: str) -> None:
-        i = len(prefix)
-        if i == m:
-            ok, v = feasible(prefix)
-            if ok:
-                eq = np.vstack([A_eq] + [A[j : j + 1] for j, c in enumerate(prefix) if c == "0"])
-                out.append((prefix, v, d - row_space(eq).shape[1]))
+        if len(prefix) == m:
+            v = realizing_point(*rows_of(prefix), margin=margin, space=space, A_fixed=A_eq)
+            if v is not None:
+                found.append((prefix, v))
             return
+        i = len(prefix)
         for c in allowed[i]:
-            if i + 1 < m:
-                ok, _ = feasible(prefix + c)
-                if not ok:
-                    continue
+            if i + 1 < m and not promising(prefix + c):
+                continue
             visit(prefix + c)
 
     visit("")
-    return out
+    zero = np.zeros((len(found), m), dtype=bool)
+    for f, (s, _) in enumerate(found):
+        zero[f] = [c == "0" for c in s]
+    dims = face_dims(restrict_rows(A, space), zero)  # dimension inside Null(A_eq)
+    return [(s, v, int(r)) for (s, v), r in zip(found, dims, strict=True)]
 
 
 def enumerate_cs_brute(N: FloatArray) -> Lattice:
@@ -110,12 +131,9 @@ def enumerate_ss_brute(N: FloatArray, T: FloatArray, cs_mode: str, k: int) -> La
     """
     N = np.asarray(N, dtype=np.float64)
     T = np.asarray(T, dtype=np.float64)
-    d = N.shape[1]
-    contacting = [i for i, c in enumerate(cs_mode) if c == "0"]
-    separating = [i for i, c in enumerate(cs_mode) if c == "+"]
-    T_c = T[[i * k + j for i in contacting for j in range(k)]].reshape(-1, d)
-    faces = brute_faces(T_c, ["+0-"] * T_c.shape[0], N[contacting].reshape(-1, d), N[separating])
-    return _lattice(faces, d)
+    N_c, N_s, T_c = split_rows(N, T, cs_mode, k)
+    faces = brute_faces(T_c, ["+0-"] * T_c.shape[0], N_c, N_s)
+    return _lattice(faces, N.shape[1])
 
 
 def _lattice(faces: list[tuple[str, FloatArray, int]], d: int) -> Lattice:

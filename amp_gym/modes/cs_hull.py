@@ -1,9 +1,10 @@
 """Contacting–separating modes by polar convex hull and face lattice (AMP Alg. 1).
 
 The cs-modes are the faces of the cone ``C = {v : N v >= 0}``. Alg. 1 finds a point ``r``
-in its relative interior by LP, splits the rows into the always-contacting ``N_c``
-(zero at ``r``: the cone's implicit equalities) and the rest, works in ``Null(N_c)``,
-removes the lineality space and merges parallel rows (Alg. 6), and takes the polar: with
+in its relative interior by LP (none when a least-squares point is already strictly
+inside), splits the rows into the always-contacting ``N_c`` (zero at ``r``: the cone's
+implicit equalities) and the rest, works in ``Null(N_c)``, removes the lineality space
+and merges parallel rows (Alg. 6), and takes the polar: with
 ``K = {y : U y >= 0}`` pointed and full-dimensional and ``z = U r > 0``, the points
 ``p_i = U_i / z_i`` lie on the hyperplane ``{y : r · y = 1}`` and span the polytope
 ``P* = conv(p_i)`` (a cross-section of the dual cone ``K* = cone(U_i)``). A face of
@@ -23,34 +24,42 @@ Departures from the paper's text, fixed by DESIGN.md's "Reading the paper right"
   non-vertex points (redundant contacts) are placed on exactly the faces they lie on,
   duplicate contacts share one reduced row and hence one sign, and '0' is decided by
   the same function and tolerance as everywhere else (:data:`SIGN_TOL`).
-- An element's interior point is the sum of the unit extreme rays of its face, lifted
-  back to the coordinates of ``N`` and scaled to ``‖v‖_∞ = 1``; the lineality space
-  (all rows contacting) gets the twist 0, as the oracle gives it. Each is checked with
-  the sign function. On input inside the band between the snapping tolerances and the
-  margins (relative noise between ``SIGN_TOL`` and ``INTERIOR_MARGIN`` on a degenerate
-  scene, where the project pins no answer) a sum of rays can miss its sign vector: it
-  is then repaired (projected onto the contacting rows' null space, else the face's
-  largest-margin LP), and if no twist realizes the face, the function warns
-  (``RuntimeWarning``) and returns the brute-force oracle's lattice: the result is
-  always self-consistent.
+- Existence and rank are decided as for every enumerator: a face of the hull is a mode
+  when :func:`~amp_gym.modes.interior.certify_faces` certifies it (its interior point, the
+  sum of the unit extreme rays of the face lifted back to the coordinates of ``N`` and
+  scaled to ``‖v‖_∞ = 1``, reads its sign vector with a margin above ``INTERIOR_MARGIN``;
+  otherwise the face's largest-margin LP must), and its rank is
+  :func:`~amp_gym.modes.preprocess.face_dims` of its contacting rows (the brute force's
+  rule), not the hull's level. On exact and snapped input the two agree and every face is
+  certified by its ray sum. Near a degenerate configuration (relative offsets of ten to a
+  hundred times ``INTERIOR_MARGIN``, e.g. a simulator's contact points on a box flush
+  against two walls) the twists that read a sign vector with margin do not make the face
+  lattice of one polytope: two extreme rays of the hull can be a few margins apart and
+  read different signs on rows that nearly vanish, and their join is a "face" whose
+  contacting rows have the rank of a ray. Such faces are dropped or get their numerical
+  rank, and the covers are then those of the sign-vector order among the kept faces
+  (:func:`~amp_gym.modes.lattice.covers_from_signs`), as the oracle's. The lineality
+  space (all rows contacting) gets the twist 0.
+- A row positive at the relative-interior point only through implicit equalities that
+  are themselves positive there, below the margin, vanishes on ``Null(N_c)``; it is then
+  an implicit equality too (and so is a row that the reduced cone cannot make strictly
+  positive), and the split is made again.
 """
 
 from __future__ import annotations
-
-import warnings
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from amp_gym.errors import DegenerateGeometryError
-from amp_gym.modes.brute import enumerate_cs_brute
-from amp_gym.modes.interior import max_margin, relative_interior_point
+from amp_gym.modes.face_lattice import bits_rows, face_lattice_closure, unbits
+from amp_gym.modes.interior import certify_faces, relative_interior_point
 from amp_gym.modes.lattice import Lattice
-from amp_gym.modes.preprocess import null_space, preprocess_rows, row_space
-from amp_gym.modes.signs import sign_array, sign_vector
+from amp_gym.modes.preprocess import face_dims, null_space, preprocess_rows
+from amp_gym.modes.signs import sign_array
 from amp_gym.types import FloatArray
 
-__all__ = ["enumerate_cs_hull", "polar_points", "face_lattice_closure"]
+__all__ = ["enumerate_cs_hull", "polar_points"]
 
 _ZERO, _PLUS = ord("0"), ord("+")
 
@@ -71,11 +80,6 @@ def enumerate_cs_hull(N: FloatArray) -> Lattice:
     Raises:
         DegenerateGeometryError: N is not a 2-D array, or the polar hull is numerically
             degenerate beyond what Alg. 6 snaps (Qhull refuses it).
-
-    Warns:
-        RuntimeWarning: N is within the tolerance band of a degenerate configuration and
-            some face of the hull has no realizing twist; the brute-force lattice is
-            returned instead.
     """
     N = np.asarray(N, dtype=np.float64)
     if N.ndim != 2:
@@ -84,37 +88,44 @@ def enumerate_cs_hull(N: FloatArray) -> Lattice:
 
     # 1. Relative-interior point; rows never positive are the implicit equalities N_c.
     r, positive = relative_interior_point(N)
-    if not np.any(positive):
-        return _all_contacting(N)
-    sep = np.flatnonzero(positive)
-    con = np.flatnonzero(~positive)
+    while True:
+        if not np.any(positive):
+            return _all_contacting(N)
+        sep = np.flatnonzero(positive)
+        con = np.flatnonzero(~positive)
 
-    # 2. Work in Null(N_c): x-coordinates with v = B x.
-    B = null_space(N[con]) if con.size else np.eye(d)  # (d, d1)
-    d1 = B.shape[1]
+        # 2. Work in Null(N_c): x-coordinates with v = B x.
+        B = null_space(N[con]) if con.size else np.eye(d)  # (d, d1)
 
-    # 3. Alg. 6 on the separable rows (all halfspaces): drops the lineality space
-    #    (column-space projection) and merges parallel (duplicate) rows.
-    reduced = preprocess_rows(N[sep] @ B, np.ones(sep.size, dtype=bool))
-    U = reduced.rows  # (m, d2), unit rows; y-coordinates with v = lift @ y
-    m, d2 = U.shape
-    if d2 == 0 or m == 0 or np.any(reduced.row_map < 0):
-        raise DegenerateGeometryError(
-            "N: rows positive at the interior point vanish on Null(N_c); the cone is "
-            "numerically degenerate"
+        # 3. Alg. 6 on the separable rows (all halfspaces): drops the lineality space
+        #    (column-space projection) and merges parallel (duplicate) rows.
+        reduced = preprocess_rows(
+            N[sep] @ B, np.ones(sep.size, dtype=bool), row_scale=np.linalg.norm(N[sep], axis=1)
         )
-    lift = B @ reduced.basis  # (d, d2), orthonormal columns
+        if np.any(reduced.row_map < 0):
+            # Positive at r only through implicit equalities that are positive below the
+            # margin there: such a row vanishes on Null(N_c), so it is one of them.
+            positive[sep[reduced.row_map < 0]] = False
+            continue
+        U = reduced.rows  # (m, d2), unit rows; y-coordinates with v = lift @ y
+        m, d2 = U.shape
+        if d2 == 0:
+            raise DegenerateGeometryError(
+                "N: rows positive at the interior point vanish on Null(N_c); the cone is "
+                "numerically degenerate"
+            )
+        lift = B @ reduced.basis  # (d, d2), orthonormal columns
+
+        # 4. Polar: the interior point in y-coordinates, offsets z = U r > 0.
+        r_y = lift.T @ r
+        if np.any(sign_array(U, r_y) <= 0):  # projection onto Null(N_c) lost strictness
+            r_y, strict = relative_interior_point(U)
+            if not np.all(strict):  # the same: implicit equalities of the reduced cone
+                positive[sep[~strict[reduced.row_map]]] = False
+                continue
+        break
     # One input row represents each reduced row: signs are decided on input rows.
     rep = sep[np.unique(reduced.row_map, return_index=True)[1]]  # (m,)
-
-    # 4. Polar: the interior point in y-coordinates, offsets z = U r > 0.
-    r_y = lift.T @ r
-    if np.any(sign_array(U, r_y) <= 0):  # projection onto Null(N_c) lost strictness
-        r_y, strict = relative_interior_point(U)
-        if not np.all(strict):
-            raise DegenerateGeometryError(
-                "N: no interior point of the reduced cone; the cone is numerically degenerate"
-            )
 
     # 5. Convex hull of the polar points -> extreme rays of K (one per facet of P*).
     rays_y = _extreme_rays(polar_points(U, r_y), r_y)  # (n_fac, d2)
@@ -122,42 +133,31 @@ def enumerate_cs_hull(N: FloatArray) -> Lattice:
     incidence, rays = _facet_incidence(N[rep], rays)  # (m, n_fac) bool
 
     # 6. Face lattice of P* by Kaibel–Pfetsch closure.
-    face_pts, face_fac, levels, covers = face_lattice_closure(incidence)
+    pts_bits, fac_bits, _, covers = face_lattice_closure(incidence)
+    face_pts = unbits(pts_bits, m)  # (k_faces, m)
+    face_fac = unbits(fac_bits, rays.shape[0])  # (k_faces, n_fac)
 
-    # 7. Map polar faces to cone faces: contacting rows, rank, interior point, covers.
+    # 7. Map polar faces to cone faces: contacting rows, interior point, existence, rank.
     k_faces = face_pts.shape[0]
     contacting = np.zeros((k_faces, n), dtype=bool)
     contacting[:, con] = True
     contacting[:, sep] = face_pts[:, reduced.row_map]
-    ranks = d1 - levels  # polar face of dim (level - 1) <-> cone face of dim d1 - level
     points = face_fac.astype(np.float64) @ rays  # (k_faces, d): sum of the face's rays
     scale = np.max(np.abs(points), axis=1)
     points[scale > 0] /= scale[scale > 0, None]
-    # Every interior point must realize its sign vector (the one sign function, called per
-    # row over all faces: its test is symmetric in row and point). It does unless N lies
-    # in the band between the snapping tolerances and the margins (relative noise between
-    # SIGN_TOL and INTERIOR_MARGIN on a degenerate scene); there, repair it or fall back.
-    realized = np.array([sign_array(points, row) for row in N]).reshape(n, k_faces).T
-    for i in np.flatnonzero(np.any(realized != np.where(contacting, 0, 1), axis=1)):
-        v = _repaired_point(N, contacting[i], points[i])
-        if v is None:
-            mode = _mode_strings(contacting[i : i + 1])[0]
-            warnings.warn(
-                f"enumerate_cs_hull: N is within the snapping tolerances of a degenerate "
-                f"configuration and no twist realizes the hull's face {mode!r} "
-                f"(interior point reads {sign_vector(N, points[i])!r}); falling back to "
-                f"the brute-force oracle",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-            return enumerate_cs_brute(N)
-        points[i] = v
-    signs = _mode_strings(contacting)
-    # Polar cover G ⊂ H (H one level up) is the cone cover H < G: up[H] ∋ G.
-    up: list[list[int]] = [[] for _ in range(k_faces)]
-    for low, high in covers:
-        up[high].append(low)
-    return Lattice(signs, ranks, points, up)
+    exists, points = certify_faces(N, np.where(contacting, 0, 1), points)
+    ranks = face_dims(N, contacting)
+    # Polar cover G ⊂ H (H one level up) is the cone cover H < G.
+    pairs = np.array(covers, dtype=np.int64).reshape(-1, 2)  # (low, high) polar
+    up: list[list[int]] | None = None  # None: the order's covers (near-degenerate input)
+    if np.all(exists) and np.all(ranks[pairs[:, 0]] == ranks[pairs[:, 1]] + 1):
+        up = [[] for _ in range(k_faces)]
+        for low, high in covers:
+            up[high].append(low)
+    keep = np.flatnonzero(exists)
+    if keep.size < k_faces:
+        contacting, ranks, points = contacting[keep], ranks[keep], points[keep]
+    return Lattice(_mode_strings(contacting), ranks, points, up)
 
 
 def polar_points(U: FloatArray, r: FloatArray) -> FloatArray:
@@ -177,102 +177,7 @@ def polar_points(U: FloatArray, r: FloatArray) -> FloatArray:
     return U / z[:, None]
 
 
-def face_lattice_closure(
-    incidence: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[int, int]]]:
-    """All faces of a polytope from its point–facet incidences (Kaibel–Pfetsch closure).
-
-    A face is a closed set ``cl(S) = ∩ {facets ⊇ S}`` of points (the whole point set when
-    no facet contains S). Faces are generated level by level from ``cl(∅)``: the covers
-    of a face H are the inclusion-minimal sets ``cl(H ∪ {v})``, v ∉ H, and
-    ``cl(H ∪ {v})`` is minimal exactly when every one of its points outside H generates
-    it (the counting test of Kaibel and Pfetsch, 2002). Points need not be vertices:
-    a non-vertex point lies on exactly the faces that contain it. Point and facet sets
-    are Python int bitsets.
-
-    Args:
-        incidence: Shape (n_points, n_facets), bool: point i lies on facet f.
-
-    Returns:
-        ``(points, facets, levels, covers)``: per face, its point set, shape
-        (n_faces, n_points) bool, the facets containing it, shape (n_faces, n_facets)
-        bool, and its level, shape (n_faces,) (0 for ``cl(∅)``, the empty face; a face of
-        dimension k has level k + 1); ``covers`` are the pairs ``(g, h)`` of face indices
-        with h covering g (level + 1).
-    """
-    M = np.asarray(incidence, dtype=bool)
-    n_pts, n_fac = M.shape
-    facets_of = _pack(M)  # per point: the facets containing it
-    points_of = _pack(M.T)  # per facet: the points on it
-    all_pts = (1 << n_pts) - 1
-
-    def closure(facets: int) -> int:
-        pts = all_pts
-        while facets:
-            low = facets & -facets
-            pts &= points_of[low.bit_length() - 1]
-            facets ^= low
-        return pts
-
-    all_fac = (1 << n_fac) - 1
-    face_pts, face_fac, levels = [closure(all_fac)], [all_fac], [0]
-    index = {face_pts[0]: 0}
-    covers: list[tuple[int, int]] = []
-    current = [0]
-    while current:
-        following = []
-        for h in current:
-            H, phi_H = face_pts[h], face_fac[h]
-            candidates: dict[int, list[int]] = {}  # cl(H ∪ {v}) -> [n generators, facets]
-            outside = all_pts & ~H
-            while outside:
-                low = outside & -outside
-                outside ^= low
-                phi = phi_H & facets_of[low.bit_length() - 1]
-                c = closure(phi)
-                entry = candidates.get(c)
-                if entry is None:
-                    candidates[c] = [1, phi]
-                else:
-                    entry[0] += 1
-            size_H = H.bit_count()
-            for c, (count, phi) in candidates.items():
-                if count != c.bit_count() - size_H:
-                    continue  # not minimal: some point of c \ H generates a smaller face
-                g = index.get(c)
-                if g is None:
-                    g = index[c] = len(face_pts)
-                    face_pts.append(c)
-                    face_fac.append(phi)
-                    levels.append(levels[h] + 1)
-                    following.append(g)
-                covers.append((h, g))
-        current = following
-    return (
-        _unpack(face_pts, n_pts),
-        _unpack(face_fac, n_fac),
-        np.array(levels, dtype=np.int64),
-        covers,
-    )
-
-
 # --------------------------------------------------------------------------- helpers
-
-
-def _pack(rows: np.ndarray) -> list[int]:
-    """Bool rows, shape (k, w), as int bitsets (bit j = column j)."""
-    packed = np.packbits(rows, axis=1, bitorder="little")
-    return [int.from_bytes(row.tobytes(), "little") for row in packed]
-
-
-def _unpack(masks: list[int], width: int) -> np.ndarray:
-    """Int bitsets as bool rows, shape (len(masks), width)."""
-    n_bytes = max(1, (width + 7) // 8)
-    buf = b"".join(m.to_bytes(n_bytes, "little") for m in masks)
-    bits = np.unpackbits(
-        np.frombuffer(buf, dtype=np.uint8).reshape(len(masks), n_bytes), axis=1, bitorder="little"
-    )
-    return bits[:, :width].astype(bool)
 
 
 def _mode_strings(contacting: np.ndarray) -> list[str]:
@@ -285,8 +190,7 @@ def _mode_strings(contacting: np.ndarray) -> list[str]:
 def _all_contacting(N: FloatArray) -> Lattice:
     """The cone is a linear subspace: one mode, every contact contacting."""
     n, d = N.shape
-    rank = row_space(N).shape[1] if n else 0
-    return Lattice(["0" * n], [d - rank], np.zeros((1, d)))
+    return Lattice(["0" * n], face_dims(N, np.ones((1, n), dtype=bool)), np.zeros((1, d)))
 
 
 def _extreme_rays(p: FloatArray, r: FloatArray) -> FloatArray:
@@ -330,35 +234,6 @@ def _extreme_rays(p: FloatArray, r: FloatArray) -> FloatArray:
     return rays / np.linalg.norm(rays, axis=1, keepdims=True)
 
 
-def _repaired_point(N: FloatArray, contacting: np.ndarray, v: FloatArray) -> FloatArray | None:
-    """A twist realizing a face's sign vector when the sum of its rays does not.
-
-    First v projected onto the null space of the contacting rows, then the face's
-    largest-margin LP; None when neither realizes it.
-
-    Args:
-        N: Rows, shape (n, d).
-        contacting: Shape (n,), the face's contacting rows.
-        v: The sum of the face's rays, shape (d,).
-
-    Returns:
-        A twist, shape (d,), with ``‖v‖_∞ = 1`` (or 0 when every row contacts), or None.
-    """
-    target = np.where(contacting, 0, 1)
-    Z, P = N[contacting], N[~contacting]
-    candidates = []
-    if Z.shape[0]:
-        W = null_space(Z)
-        candidates.append(W @ (W.T @ v))
-    candidates.append(max_margin(Z, P)[1])
-    for w in candidates:
-        scale = np.max(np.abs(w))
-        w = w / scale if scale > 0 else w
-        if np.array_equal(sign_array(N, w), target):
-            return w
-    return None
-
-
 def _orthogonal_complement(r: FloatArray) -> FloatArray:
     """Orthonormal basis of ``r^⊥``, shape (d2, d2 - 1), by one Householder reflection."""
     u = r / np.linalg.norm(r)
@@ -390,7 +265,7 @@ def _facet_incidence(A: FloatArray, rays: FloatArray) -> tuple[np.ndarray, Float
     assert np.all(signs >= 0), "cs_hull: an extreme ray violates N v >= 0"
     zero = signs == 0  # (m, n_cand)
     first: dict[int, int] = {}  # zero set (bitset over rows) -> first candidate with it
-    for f, key in enumerate(_pack(zero.T)):
+    for f, key in enumerate(bits_rows(zero.T)):
         first.setdefault(key, f)
     keep = [f for key, f in first.items() if not any(o != key and key & o == key for o in first)]
     return zero[:, keep], rays[keep]

@@ -5,6 +5,10 @@ normalizes, and merges parallel rows, keeping the map back to the original row i
 and signs. Near-degenerate input is *snapped* here: singular values below
 ``RANK_TOL * σ_max`` are dropped and rows within ``PARALLEL_TOL`` are merged, which is the
 project's answer for noisy degenerate scenes (see :mod:`amp_gym.tolerances`).
+
+Also here, shared by every enumerator: :func:`split_rows` (a cs-mode's ``N_c``, ``N_s``,
+``T_c``), :func:`project_rows` (the ss enumerators' rows ``[N_s; T_c]`` on ``Null(N_c)``)
+and :func:`face_dims` (the dimension of a face from its zero rows, the lattice rank).
 """
 
 from __future__ import annotations
@@ -16,7 +20,19 @@ import numpy as np
 from amp_gym.tolerances import PARALLEL_TOL, RANK_TOL, ZERO_ROW_TOL
 from amp_gym.types import FloatArray
 
-__all__ = ["ReducedRows", "preprocess_rows", "row_space", "null_space", "lift_affine"]
+__all__ = [
+    "ReducedRows",
+    "preprocess_rows",
+    "row_space",
+    "null_space",
+    "lift_affine",
+    "face_dims",
+    "restrict_rows",
+    "unit_rows",
+    "split_rows",
+    "ProjectedRows",
+    "project_rows",
+]
 
 
 def row_space(A: FloatArray, tol: float = RANK_TOL) -> FloatArray:
@@ -38,12 +54,14 @@ def row_space(A: FloatArray, tol: float = RANK_TOL) -> FloatArray:
     return vt[:r].T.copy()
 
 
-def null_space(A: FloatArray, tol: float = RANK_TOL) -> FloatArray:
+def null_space(A: FloatArray, tol: float = RANK_TOL, *, absolute: bool = False) -> FloatArray:
     """Orthonormal basis of the numerical null space of A.
 
     Args:
         A: Shape (m, d).
-        tol: Singular values ``<= tol * σ_max`` count as zero (relative).
+        tol: Singular values ``<= tol * σ_max`` count as zero (relative), or ``<= tol``
+            with ``absolute`` (for unit rows, as :func:`face_dims` decides).
+        absolute: Whether tol is absolute.
 
     Returns:
         Shape (d, d - r), orthonormal columns.
@@ -53,8 +71,130 @@ def null_space(A: FloatArray, tol: float = RANK_TOL) -> FloatArray:
     if A.shape[0] == 0 or not np.any(A):
         return np.eye(d)
     _, s, vt = np.linalg.svd(A, full_matrices=True)
-    r = int(np.sum(s > tol * s[0]))
+    r = int(np.sum(s > (tol if absolute else tol * s[0])))
     return vt[r:].T.copy()
+
+
+def restrict_rows(A: FloatArray, B: FloatArray | None, tol: float = RANK_TOL) -> FloatArray:
+    """Rows in coordinates of a subspace: ``A @ B``, with the rows that vanish there zeroed.
+
+    A row whose restriction has norm ``<= tol`` times its own norm lies in the span the
+    subspace leaves out (e.g. a tangent row of a wall equal to the floor's normal row, on
+    ``Null(N_c)``): it is zero on the subspace, as Alg. 6 decides with ``row_scale``.
+
+    Args:
+        A: Rows, shape (m, d).
+        B: Orthonormal basis of the subspace, shape (d, d0), or None for ``R^d``.
+        tol: Relative threshold.
+
+    Returns:
+        Shape (m, d0) (A itself when B is None).
+    """
+    A = np.asarray(A, dtype=np.float64)
+    if B is None:
+        return A
+    R = A @ B
+    R[np.linalg.norm(R, axis=1) <= tol * np.linalg.norm(A, axis=1)] = 0.0
+    return R
+
+
+def unit_rows(A: FloatArray) -> FloatArray:
+    """The rows of A scaled to unit length (zero rows stay zero), shape (m, d).
+
+    Which hyperplanes are independent does not depend on how their rows are scaled, so
+    rank decisions on a face's zero rows (:func:`face_dims`, the existence LP of
+    :func:`~amp_gym.modes.interior.max_margin`) are taken on unit rows, as Alg. 6 merges
+    parallel rows after normalizing them.
+    """
+    A = np.asarray(A, dtype=np.float64)
+    norms = np.linalg.norm(A, axis=1, keepdims=True)
+    return np.divide(A, norms, out=np.zeros_like(A), where=norms > 0.0)
+
+
+def face_dims(A: FloatArray, zero: np.ndarray, tol: float = RANK_TOL) -> np.ndarray:
+    """Dimension of each face from its zero rows: ``d - rank(A[zero])`` (the lattice rank).
+
+    The numerical rank counts singular values ``σ > tol`` of each face's zero rows
+    scaled to unit length (:func:`unit_rows`; ``σ_max >= 1`` for unit rows, so this is
+    ``RANK_TOL`` relative to a scale of 1, and unlike a test relative to ``σ_max`` it is
+    monotone: more zero rows never give a smaller rank, by interlacing). They are taken
+    as the square roots of the eigenvalues of the Gram matrices ``Âᵀ Â`` (one batched
+    call for all faces), so the test is ``λ > tol²``.
+
+    Args:
+        A: Rows, shape (m, d).
+        zero: Shape (n_faces, m), bool: the rows each face keeps at 0.
+        tol: Relative singular-value threshold.
+
+    Returns:
+        Shape (n_faces,), int64.
+    """
+    A = np.asarray(A, dtype=np.float64)
+    zero = np.asarray(zero, dtype=bool)
+    zero = zero.reshape(zero.shape[0] if zero.ndim else 0, A.shape[0])
+    d = A.shape[1]
+    if zero.shape[0] == 0 or zero.shape[1] == 0 or d == 0:
+        return np.full(zero.shape[0], d, dtype=np.int64)
+    Z = zero[:, :, None] * unit_rows(A)[None, :, :]  # (n_faces, m, d)
+    lam = np.linalg.eigvalsh(np.swapaxes(Z, 1, 2) @ Z)  # ascending, (n_faces, d)
+    rank = np.sum(lam > tol**2, axis=1)
+    return (d - rank).astype(np.int64)
+
+
+def split_rows(
+    N: FloatArray, T: FloatArray, cs_mode: str, k: int
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """A cs-mode's rows: contacting normals, separating normals, contacting tangents.
+
+    Args:
+        N: Normal rows, shape (n_contacts, d).
+        T: Tangent rows, shape (n_contacts * k, d), contact-major (row ``i * k + j``).
+        cs_mode: One character per contact, ``'0'`` contacting, ``'+'`` separating.
+        k: Tangent rows per contact.
+
+    Returns:
+        ``(N_c, N_s, T_c)``: shapes (n_c, d), (n_s, d) and (n_c * k, d), scene order
+        (T_c contact-major).
+    """
+    d = N.shape[1]
+    contacting = [i for i, c in enumerate(cs_mode) if c == "0"]
+    separating = [i for i, c in enumerate(cs_mode) if c == "+"]
+    T_c = T[[i * k + j for i in contacting for j in range(k)]].reshape(-1, d)
+    return N[contacting].reshape(-1, d), N[separating].reshape(-1, d), T_c
+
+
+@dataclass(frozen=True, eq=False)
+class ProjectedRows:
+    """The rows ``A = [N_s; T_c]`` of a cs-mode on ``Null(N_c)``, before Alg. 6.
+
+    Attributes:
+        A: The input rows ``[N_s; T_c]``, shape (n_s + n_t, d).
+        B: Orthonormal basis of ``Null(N_c)``, shape (d, d0) (``I`` without ``N_c``).
+        H: ``A @ B``, shape (n_s + n_t, d0): the rows in ``Null(N_c)`` coordinates.
+        norm_A: Norms of the input rows, shape (n_s + n_t,) (the row scale of Alg. 6).
+    """
+
+    A: FloatArray
+    B: FloatArray
+    H: FloatArray
+    norm_A: FloatArray
+
+
+def project_rows(N_c: FloatArray, N_s: FloatArray, T_c: FloatArray) -> ProjectedRows:
+    """Stack ``[N_s; T_c]`` and express it in coordinates of ``Null(N_c)`` (Alg. 3 line 3).
+
+    Args:
+        N_c: Contacting normal rows, shape (n_c, d).
+        N_s: Separating normal rows, shape (n_s, d).
+        T_c: Contacting tangent rows, shape (n_t, d).
+
+    Returns:
+        The :class:`ProjectedRows`.
+    """
+    d = N_s.shape[1]
+    B = null_space(N_c) if N_c.shape[0] else np.eye(d)
+    A = np.vstack([N_s, T_c]).reshape(-1, d)
+    return ProjectedRows(A, B, A @ B, np.linalg.norm(A, axis=1))
 
 
 def lift_affine(A: FloatArray, z: FloatArray) -> FloatArray:
@@ -104,6 +244,23 @@ class ReducedRows:
         """Map reduced points, shape (..., r), to input-space points, shape (..., d)."""
         return np.asarray(x) @ self.basis.T
 
+    def original_sign_matrix(self, S: np.ndarray) -> np.ndarray:
+        """Sign vectors over the input rows from sign vectors over the reduced rows.
+
+        The vectorized form of :meth:`original_signs` (zero rows read 0, rows merged with
+        sign -1 flip), for many faces at once.
+
+        Args:
+            S: Signs over the reduced rows, -1/0/+1, shape (n_faces, m_reduced).
+
+        Returns:
+            Signs over the input rows, -1/0/+1, shape (n_faces, m), int8.
+        """
+        S = np.asarray(S, dtype=np.int8)
+        # Column -1 of the padded matrix is a zero column: zero input rows read 0.
+        padded = np.hstack([S, np.zeros((S.shape[0], 1), dtype=np.int8)])
+        return padded[:, self.row_map] * self.row_sign[None, :].astype(np.int8)
+
     def original_signs(self, reduced: str) -> str:
         """Sign vector over the input rows from one over the reduced rows.
 
@@ -129,6 +286,7 @@ def preprocess_rows(
     *,
     rank_tol: float = RANK_TOL,
     parallel_tol: float = PARALLEL_TOL,
+    row_scale: FloatArray | None = None,
 ) -> ReducedRows:
     """Alg. 6: column-space projection, zero-row removal, normalization, parallel merge.
 
@@ -143,6 +301,12 @@ def preprocess_rows(
         one_sided: Shape (m,), which rows are halfspaces; default all two-sided.
         rank_tol: Relative singular-value threshold for the column space.
         parallel_tol: Distance between unit rows below which they are parallel.
+        row_scale: Shape (m,), the norm of each row before the caller projected it (e.g.
+            onto ``Null(N_c)``), or None. With it, a row whose projected norm is
+            ``<= rank_tol`` times its ``row_scale`` is a zero row: it lies in the span the
+            caller projected out. Without it, zero rows are decided relative to the
+            largest row (``ZERO_ROW_TOL``), which fails when *every* row was projected to
+            noise (then the largest row is noise too).
 
     Returns:
         The :class:`ReducedRows`.
@@ -150,6 +314,10 @@ def preprocess_rows(
     A = np.asarray(A, dtype=np.float64)
     m, d = A.shape
     sided = np.zeros(m, dtype=bool) if one_sided is None else np.asarray(one_sided, dtype=bool)
+    if row_scale is not None:
+        scale_in = np.asarray(row_scale, dtype=np.float64).reshape(m)
+        # Zeroed before the column space is taken: noise rows must not span anything.
+        A = np.where((np.linalg.norm(A, axis=1) <= rank_tol * scale_in)[:, None], 0.0, A)
     basis = row_space(A, rank_tol)
     P = A @ basis
     norms = np.linalg.norm(P, axis=1)

@@ -29,16 +29,21 @@ and 2-faces in the role of edges:
   rows), interior points (the sum of the unit extreme rays, lifted back to twists) and
   covers.
 
-Numerics. The colouring tolerance of a reduced row is ``SIGN_TOL`` relative to the *input*
-row it came from (a row that ``Null(N_c)`` shortens gets a proportionally larger one), so
-the arrangement and :func:`~amp_gym.modes.signs.sign_vector` on the input rows agree.
-Near-degenerate input snaps in Alg. 6 (rank, parallel rows) and in the colouring (a ray
-within the tolerance of ``h`` lies on it). Sign vectors are tracked combinatorially (a new
-face inherits its parent's signs), never re-derived numerically, so every face's sign
-vector is consistent with the incidences. A face is reported when its interior point
-reads exactly its sign vector and has the oracle's margin (``INTERIOR_MARGIN``, as
-:mod:`~amp_gym.modes.brute` decides existence); the rare face whose ray sum does not (a
-sliver) gets one largest-margin LP, and is dropped when it is thinner than that margin.
+Numerics. Rays are coloured against the unit reduced rows with ``SIGN_TOL`` relative to
+*them* (a ray within that of ``h`` lies on it), so the arrangement cuts by every hyperplane
+of the reduced geometry: the hyperplanes are the ones whose independence the existence rule
+decides on unit rows too (:func:`~amp_gym.modes.preprocess.face_dims`). (Measuring the
+tolerance against the *input* row instead, ``SIGN_TOL ‖a‖ / ‖h‖``, would agree with
+:func:`~amp_gym.modes.signs.sign_vector` on the input rows, but a row that ``Null(N_c)``
+shortens to a few ``INTERIOR_MARGIN`` of its length then gets a tolerance of some per cent,
+its hyperplane no longer cuts, and the faces on it are lost: a box flush against two
+walls.) Near-degenerate input snaps in Alg. 6 (rank, parallel rows) and in the colouring.
+Sign vectors are tracked combinatorially (a new face inherits its parent's signs), never
+re-derived numerically, so every face's sign vector is consistent with the incidences.
+Which faces are modes is the project's one existence rule,
+:func:`~amp_gym.modes.interior.certify_faces` (the brute force's): the face's ray sum must
+read exactly its sign vector on the input rows with a margin above ``INTERIOR_MARGIN``, or
+the face's largest-margin LP must (the rare sliver); a face thinner than that is dropped.
 
 Ray sets and sign vectors are Python ``int`` bitsets; ray coordinates live in one numpy array.
 """
@@ -49,16 +54,15 @@ import warnings
 
 import numpy as np
 
-from amp_gym.modes.interior import max_margin
+from amp_gym.modes.interior import certify_faces
 from amp_gym.modes.lattice import Lattice
-from amp_gym.modes.preprocess import ReducedRows, null_space, preprocess_rows
-from amp_gym.modes.signs import SIGN_CHARS, sign_array
-from amp_gym.tolerances import INTERIOR_MARGIN, RANK_TOL, SIGN_TOL
+from amp_gym.modes.preprocess import ReducedRows, preprocess_rows, project_rows, split_rows
+from amp_gym.modes.signs import sign_array, sign_strings
+from amp_gym.tolerances import RANK_TOL, SIGN_TOL
 from amp_gym.types import FloatArray
 
 __all__ = ["enumerate_ss_arrangement", "PartialArrangement"]
 
-_SIGN_BYTES = np.frombuffer(SIGN_CHARS.encode("ascii"), dtype=np.uint8)  # index sign + 1
 _RED = 2  # colour of a face cut by the inserted hyperplane (the others are -1, 0, +1)
 
 
@@ -72,9 +76,8 @@ def enumerate_ss_arrangement(
         T: Tangent rows, shape (n_contacts * k, d), contact-major (row ``i * k + j``).
         cs_mode: One character per contact, ``'0'`` contacting, ``'+'`` separating.
         k: Tangent rows per contact.
-        tol: Relative sign tolerance, as for :func:`~amp_gym.modes.signs.sign_vector` on the
-            input rows: a twist v is on the hyperplane of row a when
-            ``|a · v| <= tol ‖a‖ ‖v‖``.
+        tol: Relative tolerance of the colouring (module docstring): a reduced point x is
+            on the hyperplane of the unit reduced row h when ``|h · x| <= tol ‖x‖``.
 
     Returns:
         The ss lattice of ``cs_mode``: sign vectors over the tangent rows of its contacting
@@ -86,30 +89,19 @@ def enumerate_ss_arrangement(
     N = np.asarray(N, dtype=np.float64)
     T = np.asarray(T, dtype=np.float64)
     d = N.shape[1]
-    contacting = [i for i, c in enumerate(cs_mode) if c == "0"]
-    separating = [i for i, c in enumerate(cs_mode) if c == "+"]
-    N_c = N[contacting].reshape(-1, d)
-    N_s = N[separating].reshape(-1, d)
-    T_c = T[[i * k + j for i in contacting for j in range(k)]].reshape(-1, d)
-    n_s, m = N_s.shape[0], T_c.shape[0]
+    N_c, N_s, T_c = split_rows(N, T, cs_mode, k)
+    n_s = N_s.shape[0]
 
-    # Alg. 3 line 3: coordinates of Null(N_c); B has shape (d, d0).
-    B = null_space(N_c) if N_c.shape[0] else np.eye(d)
-    A = np.vstack([N_s, T_c])  # (n_s + m, d)
-    H = A @ B  # (n_s + m, d0)
-    norm_A = np.linalg.norm(A, axis=1)
-    norm_H = np.linalg.norm(H, axis=1)
-    # A row in the span of N_c (relative to its own norm) vanishes on Null(N_c).
-    H[norm_H <= RANK_TOL * norm_A] = 0.0
-    # Alg. 3 line 4: Alg. 6, halfspaces (N_s) first so that T_c rows merge into them.
-    one_sided = np.arange(n_s + m) < n_s
-    R = preprocess_rows(H, one_sided)
+    # Alg. 3 line 3: coordinates of Null(N_c) (B, shape (d, d0)); H = [N_s; T_c] B.
+    proj = project_rows(N_c, N_s, T_c)
+    # Alg. 3 line 4: Alg. 6, halfspaces (N_s) first so that T_c rows merge into them; a
+    # row in the span of N_c (relative to its own norm) vanishes on Null(N_c).
+    one_sided = np.arange(proj.A.shape[0]) < n_s
+    R = preprocess_rows(proj.H, one_sided, row_scale=proj.norm_A)
     if np.any(R.row_map[:n_s] < 0):
         # A separating row vanishes on Null(N_c): N_s v > 0 is impossible.
         return _empty(d)
-    arrangement = PartialArrangement(
-        R.rows, R.one_sided, tol=_reduced_tolerances(R, norm_A, norm_H, tol)
-    )
+    arrangement = PartialArrangement(R.rows, R.one_sided, tol=tol)
     if arrangement.n_inconsistent:
         warnings.warn(
             f"ss arrangement of cs-mode {cs_mode!r}: {arrangement.n_inconsistent} row "
@@ -117,35 +109,7 @@ def enumerate_ss_arrangement(
             "tolerance of a degeneracy); the ss lattice may miss or merge faces",
             stacklevel=2,
         )
-    return arrangement.ss_lattice(R, B, A, N_c, n_s)
-
-
-def _reduced_tolerances(
-    R: ReducedRows, norm_A: FloatArray, norm_H: FloatArray, tol: float
-) -> FloatArray:
-    """Per reduced row, the tolerance that matches ``tol`` relative to the input rows.
-
-    For an input row ``a`` with projection ``h = B^T a`` onto ``Null(N_c)`` and a twist
-    ``v = B R.basis x`` (orthonormal bases, so ``‖v‖ = ‖x‖``), ``a · v = ‖h‖ ĥ · x``. So
-    :func:`~amp_gym.modes.signs.sign_vector`'s test ``|a · v| <= tol ‖a‖ ‖v‖`` on the input
-    row is ``|ĥ · x| <= tol (‖a‖ / ‖h‖) ‖x‖`` on the unit reduced row ``ĥ``: rows that
-    Null(N_c) shortens get a proportionally larger tolerance (the largest ratio over the
-    input rows merged into one reduced row).
-
-    Args:
-        R: The preprocessing of the projected rows.
-        norm_A: Input row norms, shape (m,).
-        norm_H: Projected row norms, shape (m,).
-        tol: Relative tolerance on the input rows.
-
-    Returns:
-        Shape (m_reduced,).
-    """
-    out = np.full(R.rows.shape[0], tol)
-    kept = R.row_map >= 0
-    ratio = norm_A[kept] / norm_H[kept]
-    np.maximum.at(out, R.row_map[kept], tol * ratio)
-    return out
+    return arrangement.ss_lattice(R, proj.B, proj.A, N_c, n_s)
 
 
 class PartialArrangement:
@@ -212,6 +176,12 @@ class PartialArrangement:
         self.n_rays += 1
         return self.n_rays - 1
 
+    def _face_lists(
+        self,
+    ) -> tuple[list[int], list[int], list[int], list[int], list[list[int]]]:
+        """The per-face lists: ray bitsets, dimensions, '+' rows, '-' rows, facets."""
+        return self.face_rays, self.face_dim, self.face_pos, self.face_neg, self.face_down
+
     def _new_face(self, rays: int, dim: int, pos: int, neg: int, down: list[int]) -> int:
         self.face_rays.append(rays)
         self.face_dim.append(dim)
@@ -243,13 +213,7 @@ class PartialArrangement:
         for i in range(r - 2, -1, -1):
             stride[i] = stride[i + 1] * radix[i + 1]
         total = stride[0] * radix[0] if r else 1
-        rays, dim, pos, neg, down = (
-            self.face_rays,
-            self.face_dim,
-            self.face_pos,
-            self.face_neg,
-            self.face_down,
-        )
+        rays, dim, pos, neg, down = self._face_lists()
         assert not rays, "the orthants initialise an empty arrangement"
         self._new_face(0, 0, 0, 0, [])
         for index in range(1, total):
@@ -284,13 +248,7 @@ class PartialArrangement:
         P = _mask(s > 0)
         M = _mask(s < 0)
         bit = 1 << j
-        rays, dim, pos, neg, down = (
-            self.face_rays,
-            self.face_dim,
-            self.face_pos,
-            self.face_neg,
-            self.face_down,
-        )
+        rays, dim, pos, neg, down = self._face_lists()
         col = [0] * len(rays)
         red: list[int] = []
         keep: list[int] = []
@@ -399,16 +357,15 @@ class PartialArrangement:
     ) -> Lattice:
         """The faces with every halfspace row ``+``, as an ss lattice in twist space.
 
-        A face is reported when it is realized with margin, by the oracle's criterion
-        (:data:`~amp_gym.tolerances.INTERIOR_MARGIN`, :func:`~amp_gym.modes.interior.max_margin`):
-        some twist in it has ``s_i a_i · v >= t ‖a_i‖`` on its non-zero rows with
-        ``t > INTERIOR_MARGIN ‖v‖_∞``, and reads exactly its sign vector by
-        :func:`~amp_gym.modes.signs.sign_array`. The sum of the face's unit rays is tried
-        first (it suffices for all but slivers); a face it does not certify gets one LP,
-        the largest-margin point with the face's *reduced* zero rows as equalities, and is
-        dropped when that margin is not above ``INTERIOR_MARGIN`` either: such a face is
-        thinner than the tolerances (noise around a degenerate configuration, or a sliver
-        of a generic one) and is not a mode (see :mod:`amp_gym.tolerances`).
+        A face is reported when it exists by the project's one rule,
+        :func:`~amp_gym.modes.interior.certify_faces` (``INTERIOR_MARGIN``; the brute
+        force's rule): its interior point, the sum of its unit rays, certifies it when it
+        reads exactly its sign vector on ``[N_c; A]`` with margin; the rare face it does
+        not (a sliver) gets the largest-margin LP and is dropped when that margin is not
+        above ``INTERIOR_MARGIN`` either: such a face is thinner than the tolerances
+        (noise around a degenerate configuration, or a sliver of a generic one) and is not
+        a mode (see :mod:`amp_gym.tolerances`). When a face is dropped, the covers are
+        those of the sign-vector order among the kept faces.
 
         Args:
             R: The preprocessing these rows came from (for the map to the input rows).
@@ -427,130 +384,24 @@ class PartialArrangement:
         if not faces:
             return _empty(d)
         S = self.sign_matrix(faces)  # (n_faces, m_reduced)
-        signs = _original_signs(R, S)  # (n_faces, n_s + m)
+        signs = R.original_sign_matrix(S)  # (n_faces, n_s + m)
         lift = R.basis.T @ B.T  # (r, d): reduced point -> twist
         points = self.interior_points(faces) @ lift  # (n_faces, d)
-        ok = _realizes(points, signs, A, N_c) & (_margins(points, signs, A) > INTERIOR_MARGIN)
-        for i in np.flatnonzero(~ok):
-            v = _max_margin_point(signs[i], A, N_c, self.rows[S[i] == 0] @ lift)
-            if v is not None:
-                points[i] = v
-                ok[i] = True
-        if not np.all(ok):
-            faces = [f for f, keep in zip(faces, ok, strict=True) if keep]
-            signs, points = signs[ok], points[ok]
-        index = {f: i for i, f in enumerate(faces)}
+        ok, points = certify_faces(A, signs, points, A_zero=N_c, space=B)
         lineality = d0 - self.dim_space
         ranks = [self.face_dim[f] + lineality for f in faces]
-        up: list[list[int]] = [[] for _ in faces]
-        for i, f in enumerate(faces):
-            for F in self.face_down[f]:
-                if F in index:
-                    up[index[F]].append(i)
-        return Lattice(_sign_strings(signs[:, n_s:]), ranks, points, up)
-
-
-def _original_signs(R: ReducedRows, S: np.ndarray) -> np.ndarray:
-    """Sign vectors over the input rows from sign vectors over the reduced rows.
-
-    The vectorized form of :meth:`ReducedRows.original_signs` (zero rows read ``0``,
-    rows merged with sign -1 flip), for many faces at once.
-
-    Args:
-        R: The preprocessing.
-        S: Signs over the reduced rows, -1/0/+1, shape (n_faces, m_reduced).
-
-    Returns:
-        Signs over the input rows, -1/0/+1, shape (n_faces, m), int8.
-    """
-    # Column -1 of the padded matrix is a zero column: zero input rows read 0.
-    padded = np.hstack([S.astype(np.int8), np.zeros((S.shape[0], 1), dtype=np.int8)])
-    return padded[:, R.row_map] * R.row_sign[None, :].astype(np.int8)
-
-
-def _sign_strings(S: np.ndarray) -> list[str]:
-    """Mode strings of integer sign vectors, shape (n, m) -> n strings of length m."""
-    n, width = S.shape
-    if width == 0:
-        return [""] * n
-    chars = _SIGN_BYTES[S + 1].tobytes().decode("ascii")
-    return [chars[i * width : (i + 1) * width] for i in range(n)]
-
-
-def _realizes(points: FloatArray, signs: np.ndarray, A: FloatArray, N_c: FloatArray) -> np.ndarray:
-    """Which points have exactly their signs on A and are 0 on N_c (the one sign function).
-
-    ``sign_array(points, a)`` classifies every point against row ``a`` with the same
-    relative test ``|a · v| <= tol ‖a‖ ‖v‖`` as ``sign_array(a, v)``. Only the rows where
-    some face has sign 0 (and the rows of N_c) are classified: a non-zero sign is implied
-    by the margin test the caller also applies, because ``t > INTERIOR_MARGIN`` gives
-    ``|a · v| >= t ‖a‖ ‖v‖_∞ >= (t / √d) ‖a‖ ‖v‖ > SIGN_TOL ‖a‖ ‖v‖`` whenever
-    ``INTERIOR_MARGIN > √d SIGN_TOL`` (d < 100 with the project's values; all rows are
-    classified otherwise).
-
-    Args:
-        points: Shape (n_faces, d).
-        signs: Expected signs over A, shape (n_faces, m).
-        A: Rows, shape (m, d).
-        N_c: Rows that must read 0, shape (n_c, d).
-
-    Returns:
-        Boolean mask, shape (n_faces,).
-    """
-    ok = np.ones(points.shape[0], dtype=bool)
-    implied = INTERIOR_MARGIN > np.sqrt(points.shape[1]) * SIGN_TOL
-    for i in range(A.shape[0]):
-        if implied and np.all(signs[:, i] != 0):
-            continue
-        ok &= sign_array(points, A[i]) == signs[:, i]
-    for a in N_c:
-        ok &= sign_array(points, a) == 0
-    return ok
-
-
-def _margins(points: FloatArray, signs: np.ndarray, A: FloatArray) -> FloatArray:
-    """The oracle's margin of each point: ``min_i s_i a_i · v / (‖a_i‖ ‖v‖_∞)``, non-zero i.
-
-    Args:
-        points: Shape (n_faces, d).
-        signs: Signs over A, shape (n_faces, m).
-        A: Rows, shape (m, d).
-
-    Returns:
-        Shape (n_faces,); ``inf`` for a face with no non-zero row (nothing to separate).
-    """
-    if A.shape[0] == 0:
-        return np.full(points.shape[0], np.inf)
-    scaled = (points @ A.T) / np.linalg.norm(A, axis=1)[None, :]  # (n_faces, m)
-    signed = np.where(signs != 0, signs * scaled, np.inf)
-    size = np.max(np.abs(points), axis=1)
-    size[size == 0.0] = 1.0
-    return np.min(signed, axis=1) / size
-
-
-def _max_margin_point(
-    signs: np.ndarray, A: FloatArray, N_c: FloatArray, zero_rows: FloatArray
-) -> FloatArray | None:
-    """The largest-margin twist of one face, or None when the face is thinner than that.
-
-    Args:
-        signs: The face's signs over A, shape (m,).
-        A: Rows, shape (m, d).
-        N_c: Rows that vanish, shape (n_c, d).
-        zero_rows: The face's zero rows after preprocessing, lifted to twists, shape
-            (n_zero, d) (merged near-parallel rows count once).
-
-    Returns:
-        A twist, shape (d,), with margin above ``INTERIOR_MARGIN`` that reads exactly
-        ``signs`` on A and 0 on N_c; None when there is none.
-    """
-    nonzero = signs != 0
-    t, v = max_margin(np.vstack([N_c, zero_rows]), signs[nonzero, None] * A[nonzero])
-    if t <= INTERIOR_MARGIN:
-        return None
-    if np.any(sign_array(A, v) != signs) or np.any(sign_array(N_c, v) != 0):
-        return None
-    return v
+        up: list[list[int]] | None = None  # None: the order's covers (faces were dropped)
+        if np.all(ok):
+            index = {f: i for i, f in enumerate(faces)}
+            up = [[] for _ in faces]
+            for i, f in enumerate(faces):
+                for F in self.face_down[f]:
+                    if F in index:
+                        up[index[F]].append(i)
+        else:
+            keep = np.flatnonzero(ok)
+            signs, points, ranks = signs[keep], points[keep], [ranks[i] for i in keep]
+        return Lattice(sign_strings(signs[:, n_s:]), ranks, points, up)
 
 
 def _empty(d: int) -> Lattice:

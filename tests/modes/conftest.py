@@ -11,6 +11,11 @@ Other test modules import these (``from tests.modes.conftest import scenes``):
 - :func:`rigid_motions` / :func:`move_scene` apply a rotation and translation to a scene
   mapping (the mode sets must not change).
 - :func:`box_in_corner` builds the box in a three-wall corner (DESIGN.md: 136 cs-modes).
+- :func:`retrieve_bottle_scene` is the scene PyBullet reported for ``RetrieveBottle-v0``
+  with the carton flush against the wall and the obstacle (the scene Alg. 1 crashed on);
+  :func:`flush_box` builds such boxes exactly (``box_against_planes``), optionally with
+  relative noise; :func:`box_like_scene_dicts` draws boxes touching planes on a random
+  subset of their faces, 1–4 contacts per face.
 - :func:`shared_cases` lists ``../shared/cases/*.json`` (beside the repo) with their
   expected answers; :func:`shared_case_params` wraps them for ``parametrize`` and skips
   when ``../shared`` is absent.
@@ -30,7 +35,8 @@ import numpy as np
 import pytest
 from hypothesis import strategies as st
 
-from amp_gym.scene import Scene, load_scene, scene_from_dict
+from amp_gym.bench.scenes import box_against_planes
+from amp_gym.scene import Scene, load_scene, scene_from_dict, scene_to_dict
 
 REPO = Path(__file__).resolve().parents[2]
 SHARED = REPO.parent / "shared"
@@ -100,6 +106,109 @@ def box_in_corner(per_wall: int = 4, half: float = 0.5) -> dict[str, Any]:
             n[axis] = 1.0
             contacts.append({"point": p, "normal": n})
     return {"name": f"box-in-corner-{per_wall}", "dim": 3, "contacts": contacts}
+
+
+#: PyBullet's contacts for ``amp_gym/RetrieveBottle-v0`` with no gap between the 6 x 6 x
+#: 15 cm carton and the wall (+x) and the obstacle (+y): table, wall and obstacle, four
+#: contact points each, object frame (m), snapped to 1e-6 m as the env snaps them. The
+#: shared bottom edges are 1–2e-5 m apart (penetration), which puts the scene ten to a
+#: hundred margins away from the exact box in a corner (136 cs-modes): 183 cs-modes and
+#: 411 contact modes by the brute force.
+RETRIEVE_BOTTLE_CONTACTS = (
+    ((-0.03, 0.03, -0.075), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), 0.8),
+    ((-0.03, -0.03, -0.075), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), 0.8),
+    ((0.03, -0.03, -0.075), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), 0.8),
+    ((0.03, 0.03, -0.075), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), 0.8),
+    ((0.03, -0.03, -0.074978), (-1.0, 0.0, 0.0), (0.0, 0.0, -1.0), 0.3),
+    ((0.03, -0.03, 0.075), (-1.0, 0.0, 0.0), (0.0, 0.0, -1.0), 0.3),
+    ((0.03, 0.03, 0.075), (-1.0, 0.0, 0.0), (0.0, 0.0, -1.0), 0.3),
+    ((0.03, 0.03, -0.074981), (-1.0, 0.0, 0.0), (0.0, 0.0, -1.0), 0.3),
+    ((-0.03, 0.03, 0.045014), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0), 0.3),
+    ((-0.03, 0.03, -0.074986), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0), 0.3),
+    ((0.029997, 0.03, -0.074981), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0), 0.3),
+    ((0.029987, 0.03, 0.045019), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0), 0.3),
+)
+
+
+def retrieve_bottle_scene() -> dict[str, Any]:
+    """The RetrieveBottle scene of :data:`RETRIEVE_BOTTLE_CONTACTS` as a scene mapping."""
+    contacts = [
+        {"point": list(p), "normal": list(n), "tangent": list(t), "mu": mu}
+        for p, n, t, mu in RETRIEVE_BOTTLE_CONTACTS
+    ]
+    return {"name": "retrieve-bottle-flush", "dim": 3, "contacts": contacts, "mass": 0.3}
+
+
+def flush_box(faces: tuple[str, ...], eps: float = 0.0, seed: int = 0) -> Scene:
+    """The RetrieveBottle carton flush against planes, optionally perturbed.
+
+    Args:
+        faces: The flush faces for :func:`~amp_gym.bench.scenes.box_against_planes`, e.g.
+            ``("-z", "+x", "+y")`` (table, wall, obstacle), corners only.
+        eps: Gaussian noise on the contact points, relative to the scene's length scale.
+        seed: Seed of the noise.
+
+    Returns:
+        The validated scene.
+    """
+    scene = box_against_planes((0.06, 0.06, 0.15), faces)
+    if eps == 0.0:
+        return scene
+    data = scene_to_dict(scene)
+    rng = np.random.default_rng(seed)
+    for c in data["contacts"]:
+        c["point"] = (
+            np.asarray(c["point"]) + eps * scene.length_scale * rng.normal(size=3)
+        ).tolist()
+    return scene_from_dict(data)
+
+
+@st.composite
+def box_like_scene_dicts(
+    draw: st.DrawFn, max_contacts: int = 12, offsets: tuple[float, ...] = (0.0,)
+) -> dict[str, Any]:
+    """A box touching planes on a random subset of its 6 faces, 1–4 contacts per face.
+
+    Each contact is a distinct corner of its face (so flush faces share edge points, as a
+    box in a corner does), normals into the box; a random rigid motion may follow.
+
+    Args:
+        draw: Hypothesis' draw function (supplied by ``@st.composite``).
+        max_contacts: Contacts beyond this many are left out (the brute force is
+            exponential).
+        offsets: Relative sizes of a per-contact offset of the points (times the largest
+            half extent), as a simulator's penetration and contact-point jitter make
+            them; 0 is the exact box.
+
+    Returns:
+        A mapping for :func:`~amp_gym.scene.scene_from_dict`.
+    """
+    half = draw(st.lists(st.sampled_from([0.03, 0.05, 0.075, 0.1]), min_size=3, max_size=3))
+    faces = list(itertools.product(range(3), (-1, 1)))
+    chosen = draw(st.permutations(faces))[: draw(st.integers(1, 6))]
+    offset = draw(st.sampled_from(offsets)) * max(half)
+    corners = list(itertools.product((-1.0, 1.0), repeat=2))
+    contacts = []
+    for axis, side in chosen:
+        others = [a for a in range(3) if a != axis]
+        picked = draw(st.permutations(range(4)))[: draw(st.integers(1, 4))]
+        for c in picked:
+            p = [0.0, 0.0, 0.0]
+            p[axis] = side * half[axis]
+            p[others[0]], p[others[1]] = (
+                corners[c][0] * half[others[0]],
+                corners[c][1] * half[others[1]],
+            )
+            if offset:
+                jitter = draw(st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3))
+                p = [x + offset * j for x, j in zip(p, jitter, strict=True)]
+            normal = [0.0, 0.0, 0.0]
+            normal[axis] = -float(side)
+            contacts.append({"point": p, "normal": normal})
+    scene: dict[str, Any] = {"name": "box-like", "dim": 3, "contacts": contacts[:max_contacts]}
+    if draw(st.booleans()):
+        scene = move_scene(scene, *draw(rigid_motions(3)))
+    return scene
 
 
 # --------------------------------------------------------------------------- rigid motions

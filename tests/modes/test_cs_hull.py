@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from amp_gym.contact import scene_rows
 from amp_gym.modes import Lattice, enumerate_cs_brute, enumerate_cs_modes, sign_leq, sign_vector
-from amp_gym.modes.cs_hull import enumerate_cs_hull, face_lattice_closure
+from amp_gym.modes.cs_hull import enumerate_cs_hull
 from amp_gym.modes.preprocess import row_space
 from amp_gym.scene import scene_from_dict
 from amp_gym.tolerances import INTERIOR_MARGIN
@@ -33,7 +33,7 @@ def rows_of(scene_dict: dict) -> np.ndarray:
 
 
 def hull(N: np.ndarray) -> Lattice:
-    """Alg. 1, failing on its fallback warning: clean scenes must not need the oracle."""
+    """Alg. 1, failing on any RuntimeWarning (it has no fallback to the oracle any more)."""
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         return enumerate_cs_hull(N)
@@ -210,8 +210,9 @@ def test_redundant_row_inside_a_facet_and_inside_the_cone():
 @pytest.mark.parametrize("eps", [1e-9, 1e-7, 1e-6, 3e-6, 1e-5, 1e-2])
 def test_noisy_degenerate_scenes_give_self_consistent_lattices(eps):
     # Below the snapping tolerances the degenerate answer stands; inside the band
-    # (~1e-6 to 1e-5) no answer is pinned but the lattice must hold together (repaired
-    # points or the oracle's fallback); far above it the perturbed scene's own answer.
+    # (~1e-6 to 1e-5) no answer is pinned but the lattice must hold together (every face
+    # certified by the existence rule, numerical ranks); far above it the perturbed
+    # scene's own answer.
     base = box_in_corner(2)
     expected = ranked(hull(rows_of(base)))
     rng = np.random.default_rng(7)
@@ -227,9 +228,7 @@ def test_noisy_degenerate_scenes_give_self_consistent_lattices(eps):
             ],
         )
         N = rows_of(noisy)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            lat = enumerate_cs_hull(N)
+        lat = hull(N)  # no warning, no fallback, at every noise level
         for s, v in zip(lat.signs, lat.interior_points, strict=True):
             assert sign_vector(N, v) == s
         for i, ups in enumerate(lat.up):
@@ -261,20 +260,6 @@ def test_invariant_under_contact_reordering(data):
     base = ranked(enumerate_cs_hull(rows_of(scene)))
     permuted = {"".join(s[i] for i in perm): r for s, r in base.items()}
     assert ranked(enumerate_cs_hull(rows_of(shuffled))) == permuted
-
-
-# --------------------------------------------------------------------------- closure
-
-
-def test_closure_on_the_square_gives_its_face_lattice():
-    # square: 4 vertices, facets = its 4 edges
-    M = np.array([[1, 0, 0, 1], [1, 1, 0, 0], [0, 1, 1, 0], [0, 0, 1, 1]], dtype=bool)
-    pts, fac, levels, covers = face_lattice_closure(M)
-    assert np.bincount(levels).tolist() == [1, 4, 4, 1]
-    assert pts[levels == 3].all() and not pts[levels == 0].any()
-    assert len(covers) == 4 + 8 + 4
-    for g, h in covers:
-        assert levels[h] == levels[g] + 1 and np.all(pts[h] >= pts[g])
 
 
 # --------------------------------------------------------------------------- helpers

@@ -32,7 +32,13 @@ import numpy as np
 import pytest
 
 from amp_gym.contact import scene_rows
-from amp_gym.modes import enumerate_cs_brute, enumerate_ss_brute, sign_vector, ss_arrangement
+from amp_gym.modes import (
+    enumerate_cs_brute,
+    enumerate_ss_brute,
+    interior,
+    sign_vector,
+    ss_arrangement,
+)
 from amp_gym.modes.ss_arrangement import enumerate_ss_arrangement
 from amp_gym.scene import Scene, load_scene, scene_from_dict, scene_to_dict
 from tests.modes.conftest import box_in_corner, shared_cases
@@ -205,15 +211,15 @@ def test_large_noise_exercises_the_sliver_path(monkeypatch):
     # 1e-2 noise on repeated contacts opens slivers thinner than INTERIOR_MARGIN: the ray
     # sum does not certify them, the LP rescues some and drops the rest, as the oracle.
     calls = {"lp": 0, "dropped": 0}
-    original = ss_arrangement._max_margin_point
+    original = interior.realizing_point
 
-    def counted(*args):
-        v = original(*args)
+    def counted(*args, **kwargs):
+        v = original(*args, **kwargs)
         calls["lp"] += 1
         calls["dropped"] += v is None
         return v
 
-    monkeypatch.setattr(ss_arrangement, "_max_margin_point", counted)
+    monkeypatch.setattr(interior, "realizing_point", counted)
     scene = perturb(SCENES["duplicates"], LARGE_NOISE, 0)
     rows = scene_rows(scene)
     for cs in enumerate_cs_brute(rows.N).signs:
@@ -227,10 +233,10 @@ def test_large_noise_exercises_the_sliver_path(monkeypatch):
 @pytest.mark.parametrize("name", ["box_on_table_k3", "box_against_wall", "duplicates"])
 def test_small_noise_needs_no_lp(name, monkeypatch):
     # Below the snapping tolerance every face is certified by its ray sum.
-    def fail(*args):
-        raise AssertionError("LP fallback used on a snapped scene")
+    def fail(*args, **kwargs):
+        raise AssertionError("existence LP needed on a snapped scene")
 
-    monkeypatch.setattr(ss_arrangement, "_max_margin_point", fail)
+    monkeypatch.setattr(interior, "realizing_point", fail)
     for eps in SMALL_NOISE:
         rows = scene_rows(perturb(SCENES[name], eps, 0))
         for cs in _unperturbed(name):

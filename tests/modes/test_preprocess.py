@@ -72,3 +72,33 @@ def test_rows_after_a_flip_compare_against_the_flipped_direction():
     assert red.rows.shape[0] == 1 and red.one_sided[0]
     np.testing.assert_allclose(red.lift(red.rows[0]), [-1.0, 0])
     assert list(red.row_sign) == [-1, 1, 1, -1]
+
+
+def test_row_scale_decides_zero_rows_after_a_projection():
+    # A wall contact's tangent row equals the floor's normal row: on Null(N_c) of the
+    # floor every row of H is projection noise (~1e-17), and relative to the largest
+    # projected row (noise too) that noise looked like real rows.
+    floor = np.array([[0.0, 0.0, 1.0, 0.5, -0.5, 0.0], [0.0, 0.0, 1.0, -0.5, 0.5, 0.0]])
+    rng = np.random.default_rng(0)
+    H = rng.normal(size=(4, 2)) @ floor  # every row in the row space of N_c
+    B = null_space(floor)
+    HB = H @ B
+    assert np.max(np.linalg.norm(HB, axis=1)) < 1e-12
+    noise = preprocess_rows(HB)
+    assert np.all(noise.row_map >= 0)  # without the row scale: noise taken for rows
+    red = preprocess_rows(HB, row_scale=np.linalg.norm(H, axis=1))
+    assert red.dim == 0 and red.rows.shape[0] == 0
+    assert list(red.row_map) == [-1] * 4 and list(red.row_sign) == [0] * 4
+    assert red.original_signs("") == "0000"
+
+
+def test_row_scale_keeps_rows_that_survive_the_projection():
+    floor = np.array([[0.0, 0.0, 1.0, 0.5, -0.5, 0.0]])
+    B = null_space(floor)
+    H = np.vstack([floor * 3.0, [[1.0, 0, 0, 0, 0, 0]], floor + 1e-3 * np.eye(6)[0]])
+    red = preprocess_rows(H @ B, row_scale=np.linalg.norm(H, axis=1))
+    assert list(red.row_map) == [-1, 0, 0]  # the last one is 1e-3 of e_0 on Null(N_c)
+    assert list(red.row_sign) == [0, 1, 1]
+    # RANK_TOL relative to each row's own norm: 1e-7 of its length is a zero row
+    tiny = floor + 1e-7 * np.eye(6)[0]
+    assert preprocess_rows(tiny @ B, row_scale=np.linalg.norm(tiny, axis=1)).row_map[0] == -1

@@ -53,12 +53,8 @@ from amp_gym.modes import (
     sign_leq,
     sign_vector,
 )
-from amp_gym.modes.ss_arrangement import (
-    PartialArrangement,
-    _original_signs,
-    _sign_strings,
-    enumerate_ss_arrangement,
-)
+from amp_gym.modes.signs import sign_codes, sign_strings
+from amp_gym.modes.ss_arrangement import PartialArrangement, enumerate_ss_arrangement
 from amp_gym.scene import scene_from_dict
 from amp_gym.tolerances import SIGN_TOL
 from tests.modes.conftest import box_in_corner, random_scene_dicts, shared_case_params
@@ -326,10 +322,11 @@ def test_original_sign_strings_matches_reduced_rows_map():
     A = np.vstack([base, -base[0], 2 * base[1], np.zeros(4), base[2]])
     R = preprocess_rows(A, np.arange(7) < 1)
     S = rng.integers(-1, 2, size=(30, R.rows.shape[0])).astype(np.int8)
-    fast = _sign_strings(_original_signs(R, S))
+    fast = sign_strings(R.original_sign_matrix(S))
     slow = [R.original_signs("".join("-0+"[c + 1] for c in row)) for row in S]
     assert fast == slow
-    assert _sign_strings(_original_signs(R, S)[:, 2:]) == [s[2:] for s in slow]
+    assert sign_strings(R.original_sign_matrix(S)[:, 2:]) == [s[2:] for s in slow]
+    assert np.array_equal(sign_codes(fast, A.shape[0]), R.original_sign_matrix(S))
 
 
 # --------------------------------------------------------------------------- random scenes
