@@ -172,6 +172,10 @@ def _add_rollout(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--gif", metavar="PATH", help="write the first episode as a GIF")
     p.add_argument("--json", metavar="PATH", help="also write the JSON report to PATH")
     p.add_argument("--env-kwargs", nargs="+", default=[], metavar="KEY:VALUE", help="env keywords")
+    p.add_argument(
+        "--agent-kwargs", nargs="+", default=[], metavar="KEY:VALUE",
+        help="agent options, e.g. max_nodes:96 (search) or deterministic:False (model)",
+    )  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no table or progress bar on stderr")
     p.set_defaults(run=_run_rollout)
 
@@ -190,6 +194,7 @@ def _run_rollout(args: argparse.Namespace) -> dict[str, Any]:
         n_episodes=args.episodes,
         seed=args.seed,
         env_kwargs=parse_env_kwargs(args.env_kwargs),
+        agent_kwargs=parse_env_kwargs(args.agent_kwargs, flag="--agent-kwargs"),
         gif_path=args.gif,
         progress=not args.quiet and sys.stderr.isatty(),
     )
