@@ -127,7 +127,18 @@ def solve_dense(
     Raises:
         SolverError: Any status other than optimal, unbounded or infeasible.
     """
-    h = new_highs(simplex=hessian_diag is None)
+    try:
+        return _solve_once(lp, what, hessian_diag, simplex=hessian_diag is None)
+    except SolverError:
+        # A non-conclusive status (e.g. 'Unknown' on a nearly degenerate LP): once more
+        # with HiGHS' defaults (presolve on, its own choice of solver) before giving up.
+        return _solve_once(lp, what, hessian_diag, simplex=False)
+
+
+def _solve_once(
+    lp: highspy.HighsLp, what: str, hessian_diag: FloatArray | None, simplex: bool
+) -> FloatArray | None:
+    h = new_highs(simplex=simplex)
     h.passModel(lp)
     if hessian_diag is not None:
         n = int(lp.num_col_)
