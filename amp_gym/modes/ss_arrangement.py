@@ -387,7 +387,8 @@ class PartialArrangement:
         signs = R.original_sign_matrix(S)  # (n_faces, n_s + m)
         lift = R.basis.T @ B.T  # (r, d): reduced point -> twist
         points = self.interior_points(faces) @ lift  # (n_faces, d)
-        ok, points = certify_faces(A, signs, points, A_zero=N_c, space=B)
+        space = B if N_c.shape[0] else None  # B = I without contacting contacts
+        ok, points = certify_faces(A, signs, points, A_zero=N_c, space=space)
         lineality = d0 - self.dim_space
         ranks = [self.face_dim[f] + lineality for f in faces]
         up: list[list[int]] | None = None  # None: the order's covers (faces were dropped)

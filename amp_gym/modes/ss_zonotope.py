@@ -283,7 +283,8 @@ def enumerate_ss_zonotope(N: FloatArray, T: FloatArray, cs_mode: ModeString, k: 
     # Eq. 22: the faces with '+' on every row of N_s are the candidates.
     full = reduced.original_sign_matrix(sign_codes(signs, reduced.rows.shape[0]))  # over H
     cand = np.flatnonzero(np.all(full[:, :n_s] == 1, axis=1))
-    exists, points = certify_faces(proj.A, full[cand], velocities[cand], A_zero=N_c, space=proj.B)
+    space = proj.B if N_c.shape[0] else None  # B = I without contacting contacts
+    exists, points = certify_faces(proj.A, full[cand], velocities[cand], A_zero=N_c, space=space)
     kept = cand[exists]
     keep = {int(f): i for i, f in enumerate(kept)}
     ss_signs = sign_strings(full[kept, n_s:])

@@ -37,6 +37,7 @@ from hypothesis import strategies as st
 
 from amp_gym.bench.scenes import box_against_planes
 from amp_gym.scene import Scene, load_scene, scene_from_dict, scene_to_dict
+from amp_gym.tolerances import INTERIOR_MARGIN
 
 REPO = Path(__file__).resolve().parents[2]
 SHARED = REPO.parent / "shared"
@@ -209,6 +210,21 @@ def box_like_scene_dicts(
     if draw(st.booleans()):
         scene = move_scene(scene, *draw(rigid_motions(3)))
     return scene
+
+
+def has_margin(A: np.ndarray, sign: str, v: np.ndarray) -> bool:
+    """Whether v realizes the non-zero signs of ``sign`` over the rows of A with margin.
+
+    The existence rule's margin (:data:`~amp_gym.tolerances.INTERIOR_MARGIN`):
+    ``s_i a_i · v / (‖a_i‖ ‖v‖_∞) > INTERIOR_MARGIN`` on every non-zero row.
+    """
+    idx = [i for i, c in enumerate(sign) if c != "0"]
+    if not idx:
+        return True
+    s = np.array([1.0 if sign[i] == "+" else -1.0 for i in idx])
+    rows = A[idx]
+    margins = s * (rows @ v) / np.linalg.norm(rows, axis=1)
+    return bool(np.min(margins) > INTERIOR_MARGIN * np.max(np.abs(v)))
 
 
 # --------------------------------------------------------------------------- rigid motions

@@ -56,8 +56,12 @@ from amp_gym.modes import (
 from amp_gym.modes.signs import sign_codes, sign_strings
 from amp_gym.modes.ss_arrangement import PartialArrangement, enumerate_ss_arrangement
 from amp_gym.scene import scene_from_dict
-from amp_gym.tolerances import SIGN_TOL
-from tests.modes.conftest import box_in_corner, random_scene_dicts, shared_case_params
+from tests.modes.conftest import (
+    box_in_corner,
+    has_margin,
+    random_scene_dicts,
+    shared_case_params,
+)
 
 #: Most tangent rows of a cs-mode for which the random tests ask the brute force.
 _BRUTE_ROWS = 8
@@ -92,10 +96,10 @@ def check_lattice(N, T, cs, k, lattice, order=True):
     d = N.shape[1]
     for sign, v in zip(lattice.signs, lattice.interior_points, strict=True):
         assert v.shape == (d,)
-        # 10x the sign tolerance: every non-zero sign holds with margin.
-        assert sign_vector(T_c, v, tol=10 * SIGN_TOL) == sign
+        # every non-zero sign holds with the existence rule's margin
+        assert has_margin(T_c, sign, v) and has_margin(N_s, "+" * N_s.shape[0], v)
         assert sign_vector(T_c, v) == sign
-        assert sign_vector(N_s, v, tol=10 * SIGN_TOL) == "+" * N_s.shape[0]
+        assert sign_vector(N_s, v) == "+" * N_s.shape[0]
         assert sign_vector(N_c, v) == "0" * N_c.shape[0]
         assert sign_vector(N, v) == cs
     if not len(lattice):

@@ -26,8 +26,7 @@ from amp_gym.modes.ss_zonotope import (
     zonotope_face_lattice,
 )
 from amp_gym.scene import scene_from_dict
-from amp_gym.tolerances import SIGN_TOL
-from tests.modes.conftest import random_scene_dicts
+from tests.modes.conftest import has_margin, random_scene_dicts
 
 # --------------------------------------------------------------------------- helpers
 
@@ -49,9 +48,10 @@ def check_lattice(N, T, cs, k, lattice):
     N_c, N_s, T_c = _partition(N, T, cs, k)
     d0 = null_space(N_c).shape[1]
     for sign, v in zip(lattice.signs, lattice.interior_points, strict=True):
-        # 10x the sign tolerance: every non-zero sign holds with margin.
-        assert sign_vector(T_c, v, tol=10 * SIGN_TOL) == sign
-        assert sign_vector(N_s, v, tol=10 * SIGN_TOL) == "+" * N_s.shape[0]
+        # every non-zero sign holds with the existence rule's margin
+        assert has_margin(T_c, sign, v) and has_margin(N_s, "+" * N_s.shape[0], v)
+        assert sign_vector(T_c, v) == sign
+        assert sign_vector(N_s, v) == "+" * N_s.shape[0]
         assert sign_vector(N_c, v) == "0" * N_c.shape[0]
         assert sign_vector(N, v) == cs
     if not len(lattice):
