@@ -29,7 +29,7 @@ from functools import cached_property
 
 import numpy as np
 
-from amp_gym.contact import active_generators, friction_generators
+from amp_gym.contact import active_generators, stacked_friction_generators
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.highs import INF
 from amp_gym.scene import Scene
@@ -111,17 +111,7 @@ class ContactDynamics:
             DegenerateGeometryError: The mode strings do not fit the scene.
         """
         _check_mode(cs_mode, ss_mode, self.n_contacts, self.k)
-        table = self._contact_masks
-        blocks = []
-        pos = 0
-        for c in cs_mode:
-            if c == "0":
-                blocks.append(table[ss_mode[pos : pos + self.k]])
-                pos += self.k
-            else:
-                blocks.append(table[""])
-        blocks.append(table["hand"])
-        return np.concatenate(blocks)
+        return _active_mask(cs_mode, ss_mode, self.k, self.n_hand).copy()
 
     def column_upper(self, cs_mode: ModeString, ss_mode: ModeString) -> FloatArray:
         """Column upper bounds of the mode: ``INF`` for active generators, 0 otherwise.
@@ -131,17 +121,14 @@ class ContactDynamics:
             ss_mode: The ss-mode string.
 
         Returns:
-            Shape (n_gen,).
-        """
-        return np.where(self.active_mask(cs_mode, ss_mode), INF, 0.0)
+            Shape (n_gen,), read-only (shared by every scene with the same contact and
+            hand-contact counts).
 
-    @cached_property
-    def _contact_masks(self) -> dict[str, np.ndarray]:
-        """Active generators of one contact for each of its ss strings, plus the hands."""
-        table = dict(_ss_mask_table(self.k))
-        table[""] = np.zeros(self.n_per_contact, dtype=bool)  # separating: none
-        table["hand"] = np.ones(self.n_hand * self.n_per_contact, dtype=bool)  # sticking
-        return table
+        Raises:
+            DegenerateGeometryError: The mode strings do not fit the scene.
+        """
+        _check_mode(cs_mode, ss_mode, self.n_contacts, self.k)
+        return _column_upper(cs_mode, ss_mode, self.k, self.n_hand)
 
     @cached_property
     def hand_rows(self) -> tuple[FloatArray, FloatArray]:
@@ -197,8 +184,8 @@ def contact_dynamics(scene: Scene, extra_wrench: FloatArray | None = None) -> Co
     d = scene.d
     g_norm = float(np.linalg.norm(scene.gravity))
     F = scene.mass * g_norm if g_norm > 0.0 else 1.0
-    blocks = [friction_generators(c, k, L) for c in (*scene.contacts, *scene.hand_contacts)]
-    B = np.vstack(blocks) if blocks else np.zeros((0, d))
+    contacts = (*scene.contacts, *scene.hand_contacts)
+    B = stacked_friction_generators(contacts, k, L) if contacts else np.zeros((0, d))
     w = gravity_wrench(scene)
     if extra_wrench is not None:
         extra = np.asarray(extra_wrench, dtype=np.float64)
@@ -271,6 +258,33 @@ def _ss_mask_table(k: int) -> dict[str, np.ndarray]:
     return table
 
 
+@functools.lru_cache(maxsize=8192)
+def _active_mask(cs_mode: str, ss_mode: str, k: int, n_hand: int) -> np.ndarray:
+    """:meth:`ContactDynamics.active_mask` of checked mode strings (read-only, memoized)."""
+    table = _ss_mask_table(k)
+    blocks = []
+    pos = 0
+    for c in cs_mode:
+        if c == "0":
+            blocks.append(table[ss_mode[pos : pos + k]])
+            pos += k
+        else:
+            blocks.append(np.zeros(2 * k, dtype=bool))  # separating: none active
+    blocks.append(np.ones(2 * k * n_hand, dtype=bool))  # hand contacts: sticking
+    mask = np.concatenate(blocks)
+    mask.setflags(write=False)
+    return mask
+
+
+@functools.lru_cache(maxsize=8192)
+def _column_upper(cs_mode: str, ss_mode: str, k: int, n_hand: int) -> FloatArray:
+    """:meth:`ContactDynamics.column_upper` of checked mode strings (read-only, memoized)."""
+    upper = np.where(_active_mask(cs_mode, ss_mode, k, n_hand), INF, 0.0)
+    upper.setflags(write=False)
+    return upper
+
+
+@functools.lru_cache(maxsize=8192)
 def _check_mode(cs_mode: str, ss_mode: str, n_contacts: int, k: int) -> None:
     if len(cs_mode) != n_contacts or not set(cs_mode) <= _CS_CHARS:
         raise DegenerateGeometryError(

@@ -30,7 +30,7 @@ arrays in place after a solver was built for it leaves that solver stale.
 from __future__ import annotations
 
 import time
-from collections import OrderedDict
+from collections import OrderedDict, deque
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,6 +38,7 @@ import highspy
 import numpy as np
 
 from amp_gym.amp.dynamics import ContactDynamics, contact_dynamics
+from amp_gym.bitsets import bits
 from amp_gym.errors import SolverError
 from amp_gym.highs import INF, new_highs
 from amp_gym.scene import Scene
@@ -328,17 +329,19 @@ class CachedFeasibilitySolver(FeasibilitySolver):
     columns whose bound differs). Every answer is verified; one that fails is re-solved
     cold (``clearSolver``) in the same model, then as the uncached solver would.
 
-    With ``reuse_certificates`` the solver also keeps the last verified certificates -- the
-    last feasible ``λ`` and the last Farkas ray -- and checks them against the new mode's
-    bounds before running HiGHS: a ``λ`` that is zero on every generator the new mode
-    makes inactive solves it (the equality rows do not change between modes), and a ray
-    that still certifies infeasibility under the new bounds (the same check as for a
-    HiGHS answer) proves it infeasible. Such answers count as solves, and in
-    ``n_reused``; they are as verified as any other.
+    With ``reuse_certificates`` the solver also keeps a bank of the verified certificates
+    it has found -- feasible ``λ`` and Farkas rays, the latest :data:`BANK_SIZE` of each --
+    and checks them against the new mode's bounds before running HiGHS: a ``λ`` that is
+    zero on every generator the new mode makes inactive solves it (the equality rows do
+    not change between modes), and a ray that still certifies infeasibility under the new
+    bounds (the same check as for a HiGHS answer) proves it infeasible. The lattice
+    propagation of Prop. 7.2 only reaches comparable modes; the bank also answers modes
+    that are not comparable with the one a certificate came from. Such answers count as
+    solves, and in ``n_reused``; they are as verified as any other.
 
     Args:
         dynamics: The dynamics.
-        reuse_certificates: Check the last certificates before each hot start.
+        reuse_certificates: Check the banked certificates before each hot start.
     """
 
     cached = True
@@ -350,7 +353,7 @@ class CachedFeasibilitySolver(FeasibilitySolver):
         self._h: highspy.Highs | None = None
         self._upper = np.zeros(dynamics.n_gen)
         self._lower = np.zeros(dynamics.n_gen)
-        self._lam: FloatArray | None = None  # scaled λ of the last feasible answer
+        self._bank = _CertificateBank()
 
     def _solve(self, upper: FloatArray, what: str) -> FeasibilityResult:
         if self.reuse_certificates:
@@ -382,17 +385,59 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             else:
                 result = FeasibilityResult(result.feasible, result.forces, result.violation, True)
         if result.feasible and result.forces is not None:
-            self._lam = result.forces / self.dynamics.force_scale
+            self._bank.add_forces(result.forces / self.dynamics.force_scale)
+        elif not result.feasible and self._ray is not None:
+            self._bank.add_ray(*self._ray)
         return result
 
     def _reuse(self, upper: FloatArray) -> FeasibilityResult | None:
-        lam = self._lam
-        if lam is not None and not np.any(lam[upper == 0.0] > 0.0):
+        free = upper == INF
+        lam = self._bank.forces_for(bits(~free))
+        if lam is not None:
             scale = self.dynamics.force_scale
             return FeasibilityResult(True, lam * scale, self.dynamics.violation(lam))
-        if self._ray_still_certifies(upper):
+        if self._bank.certifies(bits(free)):
             return FeasibilityResult(False, None)
         return None
+
+
+#: Certificates of each kind a :class:`CachedFeasibilitySolver` banks (the latest ones).
+BANK_SIZE = 256
+
+
+class _CertificateBank:
+    """The latest verified certificates of one solver, checked against new bounds.
+
+    A column set is a Python ``int`` bit mask (bit m = generator m), so checking a
+    certificate against a mode is one ``&``. Feasible weights are kept with their
+    support; a Farkas certificate ``(z = ±Aᵀy, tol)`` (:meth:`FeasibilitySolver.
+    _ray_certificate`) with the columns where ``z > tol``, which must all be fixed at 0
+    for it to prove a mode infeasible. The newest :data:`BANK_SIZE` of each are kept and
+    tried newest first.
+    """
+
+    def __init__(self) -> None:
+        self._lam: deque[tuple[int, FloatArray]] = deque(maxlen=BANK_SIZE)
+        self._rays: deque[int] = deque(maxlen=BANK_SIZE)
+
+    def add_forces(self, lam: FloatArray) -> None:
+        """Bank a verified feasible ``λ`` (scaled), shape (n_gen,)."""
+        self._lam.append((bits(lam > 0.0), lam.copy()))
+
+    def add_ray(self, z: FloatArray, tol: float) -> None:
+        """Bank a verified Farkas certificate ``(z, tol)``, z of shape (n_gen,)."""
+        self._rays.append(bits(z > tol))
+
+    def forces_for(self, fixed: int) -> FloatArray | None:
+        """The newest banked ``λ`` zero on every column in ``fixed`` (bounds 0), or None."""
+        for support, lam in reversed(self._lam):
+            if not support & fixed:
+                return lam.copy()
+        return None
+
+    def certifies(self, free: int) -> bool:
+        """Whether a banked certificate has ``z <= tol`` on every column in ``free``."""
+        return any(not bad & free for bad in reversed(self._rays))
 
 
 def make_solver(

@@ -7,7 +7,12 @@ Conventions (DESIGN.md): normals point into the object, ``N v >= 0`` is non-pene
 from __future__ import annotations
 
 from amp_gym.contact.frames import dividing_directions, generator_directions
-from amp_gym.contact.generators import active_generators, friction_generators, generator_sign_table
+from amp_gym.contact.generators import (
+    active_generators,
+    friction_generators,
+    generator_sign_table,
+    stacked_friction_generators,
+)
 from amp_gym.contact.rows import (
     ContactRows,
     jacobian_rows,
@@ -30,6 +35,7 @@ __all__ = [
     "scene_rows",
     # generators
     "friction_generators",
+    "stacked_friction_generators",
     "active_generators",
     "generator_sign_table",
 ]

@@ -41,17 +41,20 @@ def generator_directions(normal: FloatArray, tangent: FloatArray, k: int) -> Flo
     lies on a dividing line, so ``sign(u_j · d_m)`` is never 0.
 
     Args:
-        normal: Unit normal, shape (dim,), into the object.
-        tangent: Unit tangent ``t_x``, shape (dim,).
+        normal: Unit normal, shape (dim,) or (n, dim) for n contacts, into the object.
+        tangent: Unit tangent ``t_x``, the shape of ``normal``.
         k: Number of dividing planes (planar: must be 1, giving ``d = -t, +t``).
 
     Returns:
-        Shape (2k, dim), unit rows, scene frame.
+        Shape (2k, dim), or (n, 2k, dim) for stacked input: unit rows, scene frame.
     """
     theta = np.pi / 2 + np.pi / (2 * k) + np.arange(2 * k) * np.pi / k
-    if normal.shape[0] == 2:
+    normal = np.asarray(normal, dtype=np.float64)
+    tangent = np.asarray(tangent, dtype=np.float64)
+    t_x = tangent[..., None, :]  # (..., 1, dim)
+    if normal.shape[-1] == 2:
         if k != 1:
             raise ValueError(f"k: a planar contact has one tangent row (k = 1), got {k}")
-        return np.round(np.cos(theta))[:, None] * tangent[None, :]
-    t_y = np.cross(normal, tangent)
-    return np.cos(theta)[:, None] * tangent[None, :] + np.sin(theta)[:, None] * t_y[None, :]
+        return np.round(np.cos(theta))[:, None] * t_x
+    t_y = np.cross(normal, tangent)[..., None, :]
+    return np.cos(theta)[:, None] * t_x + np.sin(theta)[:, None] * t_y

@@ -8,6 +8,8 @@ the normal force of a contact is the sum of its generator weights.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from amp_gym.contact.frames import dividing_directions, generator_directions
@@ -15,7 +17,12 @@ from amp_gym.contact.rows import wrench_rows
 from amp_gym.scene import Contact
 from amp_gym.types import FloatArray
 
-__all__ = ["friction_generators", "active_generators", "generator_sign_table"]
+__all__ = [
+    "friction_generators",
+    "stacked_friction_generators",
+    "active_generators",
+    "generator_sign_table",
+]
 
 
 def friction_generators(contact: Contact, k: int, length_scale: float = 1.0) -> FloatArray:
@@ -30,10 +37,33 @@ def friction_generators(contact: Contact, k: int, length_scale: float = 1.0) -> 
     Returns:
         Shape (2k, d): row m is ``[f_m, (p/L) × f_m]``, ``f_m = n + μ d_m``.
     """
-    dirs = generator_directions(contact.normal, contact.tangent, k)
-    forces = contact.normal[None, :] + contact.mu * dirs
-    points = np.repeat((contact.point / length_scale)[None, :], 2 * k, axis=0)
-    return wrench_rows(points, forces)
+    return stacked_friction_generators([contact], k, length_scale)
+
+
+def stacked_friction_generators(
+    contacts: Sequence[Contact], k: int, length_scale: float = 1.0
+) -> FloatArray:
+    """:func:`friction_generators` of several contacts, stacked contact-major (vectorized).
+
+    Args:
+        contacts: The contacts, all of one dimension.
+        k: Number of dividing planes.
+        length_scale: As in :func:`friction_generators`.
+
+    Returns:
+        Shape (n_contacts · 2k, d); rows ``2k i … 2k i + 2k - 1`` are contact i's.
+    """
+    if not contacts:
+        return np.zeros((0, 0))
+    normals = np.array([c.normal for c in contacts], dtype=np.float64)  # (n, dim)
+    tangents = np.array([c.tangent for c in contacts], dtype=np.float64)
+    points = np.array([c.point for c in contacts], dtype=np.float64) / length_scale
+    mu = np.array([c.mu for c in contacts], dtype=np.float64)
+    n, dim = normals.shape
+    dirs = generator_directions(normals, tangents, k)  # (n, 2k, dim)
+    forces = normals[:, None, :] + mu[:, None, None] * dirs
+    forces = forces.reshape(n * 2 * k, dim)
+    return wrench_rows(np.repeat(points, 2 * k, axis=0), forces)
 
 
 def generator_sign_table(k: int) -> FloatArray:

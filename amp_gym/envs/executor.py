@@ -33,6 +33,7 @@ import numpy as np
 from amp_gym.amp import Primitive, contact_dynamics, solve_feasibility
 from amp_gym.contact import scene_rows
 from amp_gym.control import ShootingPlan, closest_twist_in_mode, single_shoot
+from amp_gym.envs.slots import snap_gravity
 from amp_gym.scene import Scene
 from amp_gym.sim import Placement, World
 from amp_gym.sim.transforms import rotation_matrix
@@ -163,10 +164,14 @@ def plan_primitive(
     # Problem 7.1 at a knot depends on the pose only through gravity in the object frame:
     # knots with the same object-frame gravity (e.g. any turn about the vertical) share
     # one answer. The current knot is feasible (AMP said so).
-    checked: list[FloatArray] = [R0.T @ down]
+    # Gravity is snapped to the grid of the scenes AMP sees (slots.snap_gravity), so a
+    # knot is judged as AMP would judge the scene there -- and read-out noise far below
+    # the grid (a 1e-6 rad roll of a book held in a two-finger pinch, whose axis resists
+    # no moment) cannot flip the answer the current knot got.
+    checked: list[FloatArray] = [snap_gravity(R0.T @ down)]
 
     def feasible_at(R: FloatArray) -> bool:
-        gravity = R.T @ down
+        gravity = snap_gravity(R.T @ down)
         if any(float(np.max(np.abs(gravity - h))) <= _SAME_GRAVITY * g for h in checked):
             return True
         dynamics = contact_dynamics(dataclasses.replace(scene, gravity=gravity))

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from amp_gym.envs.base import PrimitiveEnv
-from amp_gym.envs.task import Motion, ObservationRow, Task
+from amp_gym.envs.task import Motion, ObservationRow, Task, rotation_vector
 from amp_gym.errors import InvalidOption
 from amp_gym.sim import Layout, ObjectSpec, TableSpec, World
 from amp_gym.sim.transforms import rotation_matrix
@@ -18,6 +18,11 @@ __all__ = ["PickUpBookTask", "PickUpBookEnv", "lowest_height"]
 
 _TABLE_HALF = 0.4  # m: the table's +x edge is at world x = 0.4 (0.8 m table)
 _HELD_CLEARANCE = 0.02  # m: the book's lowest point above the table top to count as held
+#: N: force limit of each fingertip. Holding the flat book in the pinch (7.5 cm from its
+#: centre of mass, fingers 3 cm apart) takes a friction couple of 5 mg = 19.6 N, i.e.
+#: about 17 N on the top finger and 21 N under it with the 4-sided friction cone
+#: (μ = 0.8): the common 20 N default is just short, so no pure lift is feasible.
+_FINGERTIP_MAX_FORCE = 25.0
 
 
 def lowest_height(world: World) -> float:
@@ -39,6 +44,7 @@ class PickUpBookTask(Task):
         "translation_step": 0.025,  # m per slide
         "lift_step": 0.03,  # m per lift
         "start_x_range": (0.20, 0.26),  # m: the book's initial centre x (uniform)
+        "fingertip_max_force": _FINGERTIP_MAX_FORCE,  # N: overrides the common 20 N
     }
 
     @classmethod
@@ -55,13 +61,17 @@ class PickUpBookTask(Task):
             )
 
     def make_motions(self) -> tuple[Motion, ...]:
-        """Slides along the book's ±x and a lift along world +z."""
+        """Slides along the book's ±x and a lift along world +z off the table.
+
+        The lift is ``separating``: only a primitive that breaks every table contact fills
+        it, so a lever that keeps an edge or a corner on the table never stands in for it.
+        """
         d = float(self.settings["translation_step"])
         h = float(self.settings["lift_step"])
         return (
             Motion("+x", linear=(d, 0.0, 0.0)),
             Motion("-x", linear=(-d, 0.0, 0.0)),
-            Motion("lift", linear=(0.0, 0.0, h), frame="world"),
+            Motion("lift", linear=(0.0, 0.0, h), frame="world", separating=True),
         )
 
     def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
@@ -88,14 +98,23 @@ class PickUpBookTask(Task):
         }
 
     def goal_distance(self, world: World) -> float:
-        """Distance (m) from the book's centre to the goal position (held over the edge)."""
-        return float(np.linalg.norm(self.goal["position"] - world.object_pose()[0]))
+        """``‖Δp‖ + ℓ |Δθ|`` (m): the centre's distance to the goal plus ℓ times the angle.
+
+        ``Δθ`` is the rotation (rad) from the book's orientation to the goal's (flat), so a
+        book levered up with an edge or a corner still on the table is not at the goal;
+        ℓ is :attr:`length_scale` (the ``length_scale`` option, 5 cm).
+        """
+        position, quaternion = world.object_pose()
+        turn = rotation_vector(quaternion, self.goal["quaternion"])
+        error = float(np.linalg.norm(self.goal["position"] - position))
+        return error + self.length_scale * float(np.linalg.norm(turn))
 
     def desired_twist(self, world: World) -> FloatArray:
-        """Translation to the goal position, object frame (m)."""
+        """Translation and rotation to the goal pose, object frame (m, rad)."""
         position, quaternion = world.object_pose()
         R = rotation_matrix(quaternion)
-        return np.concatenate([R.T @ (self.goal["position"] - position), np.zeros(3)])
+        turn = rotation_vector(quaternion, self.goal["quaternion"])
+        return np.concatenate([R.T @ (self.goal["position"] - position), R.T @ turn])
 
     def is_success(self, world: World) -> bool:
         """Lowest point >= 2 cm above the table, no environment contact, a fingertip on it."""
@@ -136,14 +155,20 @@ class PickUpBookEnv(PrimitiveEnv):
     grasp from its sides. The library offers press-pulls (a fingertip pressing on the top
     slides it), pushes from its -x side, and -- once the +x end overhangs the table edge
     so that a fingertip fits under it -- a pinch of the +x edge (one finger on top, one
-    underneath) that can lift it. After a lift the fingers keep holding (a trial release
-    would drop it).
+    underneath) that can lift it. The fingertips' force limit defaults to 25 N here:
+    holding the flat book by that edge takes about 21 N on the lower finger (a friction
+    couple against the book's weight 7.5 cm away, 4-sided friction cone), so with the
+    common 20 N no pure lift is feasible. After a lift the fingers keep holding (a trial
+    release would drop it).
 
     ## Action Space
     ``Discrete(18)``: slot ``i = 3 p + m`` pairs placement ``p`` of (``top``,
     ``top_edge-x``, ``top_edge+x``, ``side-x``, ``bottom_edge+x``, ``pinch+x``) with motion
     ``m`` of (``+x``, ``-x``: slide 2.5 cm along the book's x axis; ``lift``: 3 cm along
     world +z). ``bottom_edge+x`` and ``pinch+x`` are masked until the overhang frees them.
+    A ``lift`` slot holds only a primitive that separates the book from the table at
+    every contact (``Motion.separating``): a lever that keeps an edge or a corner down
+    never fills it.
 
     ## Observation Space
     ``Box(float32, (163,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
@@ -160,7 +185,8 @@ class PickUpBookEnv(PrimitiveEnv):
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step (``- 0.1``
     more if invalid, ``- 1`` on a blow-up); ``goal_distance`` is the distance (m) from the
-    book's centre to the goal: 6.5 cm of overhang, 3 cm up.
+    book's centre to the goal (6.5 cm of overhang, 3 cm up) plus ℓ = 5 cm times the angle
+    (rad) between the book's orientation and the goal's (flat).
 
     ## Starting State
     Flat, centre x uniform in ``start_x_range`` = [0.20, 0.26] m (the edge is at 0.4 m),
@@ -172,15 +198,16 @@ class PickUpBookEnv(PrimitiveEnv):
     Truncated: after 30 steps.
 
     ## Arguments
-    :data:`~amp_gym.envs.base.COMMON_OPTIONS` plus ``translation_step`` (m), ``lift_step``
-    (m), ``start_x_range`` ((low, high), m).
+    :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``fingertip_max_force`` defaults to 25 N)
+    plus ``translation_step`` (m), ``lift_step`` (m), ``start_x_range`` ((low, high), m).
 
     ## Info
     docs/env_contract.md's keys, plus ``failure``, ``diverged``, ``execution_error``,
     ``plan_knots``, ``n_env_contacts``.
 
     ## Version History
-    * v0: first version.
+    * v0: first version; before release: ``lift`` slots take only primitives that clear
+      the table, ``goal_distance`` counts the angle to the goal, fingertips 25 N.
     """
 
     def __init__(self, render_mode: str | None = None, **options: Any) -> None:

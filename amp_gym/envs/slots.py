@@ -32,7 +32,7 @@ from amp_gym.scene import HandContact, Scene, scene_from_dict, scene_to_dict
 from amp_gym.sim import Placement, World, combined_friction
 from amp_gym.types import FloatArray, Twist
 
-__all__ = ["Slot", "SlotFill", "AmpRunner", "fill_slots", "scaled_twist"]
+__all__ = ["Slot", "SlotFill", "AmpRunner", "fill_slots", "scaled_twist", "snap_gravity"]
 
 _POINT_DECIMALS = 6  # m: contact points and normals snapped to 1e-6
 _GRAVITY_DECIMALS = 4  # gravity direction snapped to 1e-4 (relative to ‖g‖)
@@ -150,10 +150,7 @@ class AmpRunner:
             c["point"] = _snap(c["point"], _POINT_DECIMALS)
             c["normal"] = _snap(c["normal"], _POINT_DECIMALS)
             c.pop("tangent", None)  # derived again from the snapped normal
-        g = np.asarray(data["gravity"], dtype=np.float64)
-        g_norm = float(np.linalg.norm(g))
-        if g_norm > 0.0:
-            data["gravity"] = (np.round(g / g_norm, _GRAVITY_DECIMALS) * g_norm).tolist()
+        data["gravity"] = snap_gravity(data["gravity"]).tolist()
         data["com"] = _snap(data["com"], _POINT_DECIMALS)
         if self.model_mass is not None:
             data["mass"] = float(self.model_mass)
@@ -238,6 +235,22 @@ class AmpRunner:
             store.popitem(last=False)
 
 
+def snap_gravity(gravity: FloatArray) -> FloatArray:
+    """Gravity with its direction snapped to the grid of :meth:`AmpRunner.read_scene`.
+
+    Args:
+        gravity: Shape (3,) (or (2,)), any frame (m/s²).
+
+    Returns:
+        The same magnitude, direction rounded to 1e-4 per component.
+    """
+    g = np.asarray(gravity, dtype=np.float64)
+    g_norm = float(np.linalg.norm(g))
+    if g_norm == 0.0:
+        return g.copy()
+    return np.round(g / g_norm, _GRAVITY_DECIMALS) * g_norm + 0.0
+
+
 def fill_slots(
     slots: Sequence[Slot],
     libraries: Mapping[str, PrimitiveLibrary],
@@ -278,6 +291,8 @@ def fill_slots(
         size = float(np.linalg.norm(desired))
         scores = unit @ desired
         aligned = scores > (max(min_alignment, 0.0) + _SCORE_TOL) * size
+        if slot.motion.separating:
+            aligned &= np.array(["0" not in p.cs_mode for p in lib.primitives], dtype=bool)
         if not np.any(aligned):
             fills.append(SlotFill(slot, library=lib, placement=placements[slot.placement]))
             continue

@@ -61,6 +61,9 @@ class Motion:
         frame: ``"object"`` or ``"world"``.
         pivot: A point fixed in the object frame, shape (3,) (m), that moves by
             ``linear``; None for the object origin.
+        separating: Only primitives that separate every environment contact (cs-mode
+            all ``'+'``) fill the slot: a lift off the environment, never a lever that
+            keeps an edge or a corner down.
     """
 
     name: str
@@ -68,6 +71,7 @@ class Motion:
     angular: tuple[float, float, float] = (0.0, 0.0, 0.0)
     frame: str = "object"
     pivot: tuple[float, float, float] | None = None
+    separating: bool = False
 
     def displacement(self, quaternion: FloatArray) -> FloatArray:
         """The displacement twist of this motion at an object orientation.

@@ -82,7 +82,10 @@ def relative_interior_point(
     ``‖v‖_∞ <= 1`` over the rows R not yet seen positive, and repeats on the rest until
     the optimum is 0: the rows never positive are the cone's implicit equalities (the
     contacts that must stay in contact). The returned point is the sum of the solutions,
-    strictly positive on every other row. No LP is needed when the least-squares solution
+    strictly positive on every other row. On a sliver cone (rows that are negatives of
+    each other up to ~1e-5) HiGHS can end the joint LP with a non-conclusive status
+    under every set-up; then each remaining row gets its own LP ``max s_i``, which
+    decides the same question one row at a time. No LP is needed when the least-squares solution
     of ``Â v = 1`` (Â the unit rows) already has every non-zero row positive with a margin
     above ``margin`` (the cone is full-dimensional, the common case): it is returned.
 
@@ -114,25 +117,30 @@ def relative_interior_point(
         rows = np.zeros((m, d + n_s))
         rows[:, :d] = A
         rows[idx, d + np.arange(n_s)] = -norms[idx]
-        cost = np.concatenate([np.zeros(d), np.ones(n_s)])
-        x = _solve(
-            cost,
-            np.concatenate([-np.ones(d), np.zeros(n_s)]),
-            np.ones(d + n_s),
-            rows,
-            np.zeros(m),
-            np.full(m, INF),
-            "relative interior point",
-        )
-        if x is None:  # cannot happen: v = 0, s = 0 is feasible
-            break
-        s = x[d:]
-        new = idx[s > margin]
+        bounds = (np.concatenate([-np.ones(d), np.zeros(n_s)]), np.ones(d + n_s))
+        row_bounds = (np.zeros(m), np.full(m, INF))
+        try:
+            cost = np.concatenate([np.zeros(d), np.ones(n_s)])
+            points = [_solve(cost, *bounds, rows, *row_bounds, "relative interior point")]
+        except SolverError:  # one LP per row (see above)
+            points = [
+                _solve(
+                    np.eye(d + n_s)[d + j], *bounds, rows, *row_bounds, "relative interior point"
+                )
+                for j in range(n_s)
+            ]
+        new = np.zeros(0, dtype=np.int64)
+        for x in points:
+            if x is None:  # cannot happen: v = 0, s = 0 is feasible
+                continue
+            gained = idx[(x[d:] > margin) & remaining[idx]]
+            if gained.size:
+                v_sum += x[:d]
+                positive[gained] = True
+                remaining[gained] = False
+                new = np.concatenate([new, gained])
         if new.size == 0:
             break
-        v_sum += x[:d]
-        positive[new] = True
-        remaining[new] = False
     # Report positivity of the summed point itself (it is positive wherever a part was).
     return v_sum, positive
 

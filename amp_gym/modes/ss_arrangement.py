@@ -54,6 +54,7 @@ import warnings
 
 import numpy as np
 
+from amp_gym.bitsets import bits, unbits
 from amp_gym.modes.interior import certify_faces
 from amp_gym.modes.lattice import Lattice
 from amp_gym.modes.preprocess import ReducedRows, preprocess_rows, project_rows, split_rows
@@ -245,8 +246,8 @@ class PartialArrangement:
         X = self.rays
         values = X @ h
         s = sign_array(X, h, float(self.tol[j]))
-        P = _mask(s > 0)
-        M = _mask(s < 0)
+        P = bits(s > 0)
+        M = bits(s < 0)
         bit = 1 << j
         rays, dim, pos, neg, down = self._face_lists()
         col = [0] * len(rays)
@@ -340,13 +341,13 @@ class PartialArrangement:
     def sign_matrix(self, faces: list[int]) -> np.ndarray:
         """Sign vectors of faces over the rows, as integers, shape (n_faces, m_rows)."""
         m_rows = self.rows.shape[0]
-        return _bits([self.face_pos[f] for f in faces], m_rows).astype(np.int8) - _bits(
+        return unbits([self.face_pos[f] for f in faces], m_rows).astype(np.int8) - unbits(
             [self.face_neg[f] for f in faces], m_rows
         ).astype(np.int8)
 
     def interior_points(self, faces: list[int]) -> FloatArray:
         """Normalized sum of each face's unit rays, shape (n_faces, r) (``{0}``: zero)."""
-        incidence = _bits([self.face_rays[f] for f in faces], self.n_rays)
+        incidence = unbits([self.face_rays[f] for f in faces], self.n_rays)
         x = incidence @ self.rays
         norms = np.linalg.norm(x, axis=1)
         norms[norms == 0.0] = 1.0
@@ -379,7 +380,7 @@ class PartialArrangement:
             points (shape (n_modes, d)) and covers.
         """
         d, d0 = B.shape
-        halfspaces = _mask(self.one_sided)
+        halfspaces = bits(self.one_sided)
         faces = [f for f in self.active if self.face_pos[f] & halfspaces == halfspaces]
         if not faces:
             return _empty(d)
@@ -407,19 +408,6 @@ class PartialArrangement:
 
 def _empty(d: int) -> Lattice:
     return Lattice([], [], np.zeros((0, d)))
-
-
-def _mask(flags: np.ndarray) -> int:
-    """Bitset of the True entries of a boolean vector (bit i = entry i)."""
-    return int.from_bytes(np.packbits(flags, bitorder="little").tobytes(), "little")
-
-
-def _bits(sets: list[int], n_bits: int) -> np.ndarray:
-    """Boolean matrix of bitsets, shape (len(sets), n_bits)."""
-    n_bytes = max(1, (n_bits + 7) // 8)
-    buf = b"".join(x.to_bytes(n_bytes, "little") for x in sets)
-    flat = np.frombuffer(buf, dtype=np.uint8).reshape(len(sets), n_bytes)
-    return np.unpackbits(flat, axis=1, count=n_bits, bitorder="little").astype(bool)
 
 
 def _independent_rows(rows: FloatArray, one_sided: np.ndarray, r: int) -> list[int]:

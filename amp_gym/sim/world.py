@@ -30,6 +30,7 @@ same verdict as a read-out without raising.
 from __future__ import annotations
 
 import contextlib
+import math
 import tempfile
 import weakref
 from collections.abc import Iterator, Sequence
@@ -326,35 +327,38 @@ class World:
         """Why the simulation counts as diverged, or None if it does not.
 
         Diverged: a non-finite pose or velocity of the object or a fingertip; an object
-        speed above 20 m/s or 200 rad/s; the object's centre more than 0.5 m below the
-        table top (fell off) or more than 3 m from the table centre (flew away).
+        speed above 20 m/s or 200 rad/s; the object's centre of mass more than 0.5 m below
+        the table top (fell off) or more than 3 m from the table centre (flew away).
         Fingertips are not speed-checked: a far target is legitimately covered fast.
         """
         cid = self._cid
         bodies = [("object", self._object)] + [
             (f"fingertip{i}", tip.body) for i, tip in enumerate(self._tips)
         ]
-        for name, body in bodies:
+        object_position: tuple[float, ...] = ()
+        for name, body in bodies:  # plain floats: this runs after every physics step
             position, quaternion = p.getBasePositionAndOrientation(body, physicsClientId=cid)
             linear, angular = p.getBaseVelocity(body, physicsClientId=cid)
-            values = np.array([*position, *quaternion, *linear, *angular])
-            if not np.all(np.isfinite(values)):
-                return f"{name} pose or velocity: expected finite values, got {values.tolist()}"
-            speed, spin = float(np.linalg.norm(linear)), float(np.linalg.norm(angular))
-            if name == "object" and (speed > _MAX_SPEED or spin > _MAX_ANGULAR_SPEED):
-                return (
-                    f"{name} velocity: expected at most {_MAX_SPEED} m/s and "
-                    f"{_MAX_ANGULAR_SPEED} rad/s, got {speed:.3g} m/s and {spin:.3g} rad/s"
-                )
-        position = self.object_pose()[0]
-        if position[2] < -_FALL_DEPTH:
+            values = (*position, *quaternion, *linear, *angular)
+            if not all(map(math.isfinite, values)):
+                return f"{name} pose or velocity: expected finite values, got {list(values)}"
+            if name == "object":
+                object_position = tuple(position)
+                speed, spin = math.hypot(*linear), math.hypot(*angular)
+                if speed > _MAX_SPEED or spin > _MAX_ANGULAR_SPEED:
+                    return (
+                        f"{name} velocity: expected at most {_MAX_SPEED} m/s and "
+                        f"{_MAX_ANGULAR_SPEED} rad/s, got {speed:.3g} m/s and {spin:.3g} rad/s"
+                    )
+        if object_position[2] < -_FALL_DEPTH:
             return (
-                f"object position: fell off the table (z = {position[2]:.3f} m, "
+                f"object position: fell off the table (z = {object_position[2]:.3f} m, "
                 f"expected above {-_FALL_DEPTH} m)"
             )
-        if float(np.linalg.norm(position)) > _MAX_DISTANCE:
+        distance = math.hypot(*object_position)
+        if distance > _MAX_DISTANCE:
             return (
-                f"object position: flew away ({np.linalg.norm(position):.3f} m from the "
+                f"object position: flew away ({distance:.3f} m from the "
                 f"table centre, expected within {_MAX_DISTANCE} m)"
             )
         return None

@@ -158,3 +158,54 @@ def test_generate_primitives_reuses_the_cached_model():
     uncached = generate_primitives(scene, cache=False, modes=modes)
     assert uncached.feasible_modes() == first.feasible_modes()
     assert SOLVER_CACHE.get(scene).n_solves == n + second.lp_solves
+
+
+def test_certificate_bank_answers_modes_the_last_certificate_does_not():
+    """The bank keeps every certificate: it answers more modes without HiGHS than the
+    last λ / ray alone, and every banked answer agrees with a fresh solve."""
+    from amp_gym.amp import lp as lp_module
+
+    scene = press_scene()
+    dyn = contact_dynamics(scene)
+    modes = all_modes(scene)
+    order = np.random.default_rng(1).permutation(len(modes))
+    banked = CachedFeasibilitySolver(dyn)
+    last_only = CachedFeasibilitySolver(dyn)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(lp_module, "BANK_SIZE", 1)  # a ring of one: the last certificate only
+        last_only._bank = lp_module._CertificateBank()
+        for i in order:
+            last_only.solve(*modes[i])
+    for i in order:
+        got = banked.solve(*modes[i])
+        assert got.feasible == solve_feasibility(dyn, *modes[i]).feasible, modes[i]
+        if got.feasible:
+            upper = dyn.column_upper(*modes[i])
+            assert dyn.violation(got.forces / dyn.force_scale, upper) <= LP_FEAS_TOL
+    assert banked.n_reused > last_only.n_reused > 0
+
+
+def test_certificate_bank_lookup_rules():
+    from amp_gym.amp.lp import _CertificateBank
+
+    bank = _CertificateBank()
+    assert bank.forces_for(0b1111) is None and not bank.certifies(0b1111)
+    bank.add_forces(np.array([1.0, 0.0, 2.0, 0.0]))  # support {0, 2}
+    bank.add_forces(np.array([0.0, 3.0, 0.0, 0.0]))  # support {1}
+    np.testing.assert_array_equal(bank.forces_for(0b0101), [0.0, 3.0, 0.0, 0.0])
+    np.testing.assert_array_equal(bank.forces_for(0b1010), [1.0, 0.0, 2.0, 0.0])
+    assert bank.forces_for(0b0011) is None  # every banked λ uses a fixed column
+    bank.add_ray(np.array([-1.0, 0.5, -1.0, 0.0]), tol=0.1)  # z > tol only on column 1
+    assert bank.certifies(0b1101)  # column 1 fixed at 0: the ray certifies
+    assert not bank.certifies(0b0010)
+
+
+def test_column_upper_is_shared_read_only_and_matches_the_active_mask():
+    scene = press_scene()
+    dyn = contact_dynamics(scene)
+    for cs, ss in all_modes(scene):
+        upper = dyn.column_upper(cs, ss)
+        assert not upper.flags.writeable
+        np.testing.assert_array_equal(upper > 0, dyn.active_mask(cs, ss))
+    with pytest.raises(Exception, match="cs_mode"):
+        dyn.column_upper("00", "")

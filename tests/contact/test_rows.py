@@ -16,6 +16,7 @@ from amp_gym.contact import (
     jacobian_rows,
     normal_rows,
     scene_rows,
+    stacked_friction_generators,
     tangent_rows,
     wrench_rows,
 )
@@ -151,3 +152,29 @@ def test_jacobian_rows_match_rigid_rows():
 def test_wrench_rows_rejects_mismatched_shapes():
     with pytest.raises(DegenerateGeometryError, match="expected equal shapes"):
         wrench_rows(np.zeros((2, 3)), np.zeros((3, 3)))
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(st.integers(0, 10_000), st.integers(1, 6), st.sampled_from([(2, 1), (3, 1), (3, 2), (3, 3)]))
+def test_stacked_generators_equal_one_contact_at_a_time(seed, n, dim_k):
+    dim, k = dim_k
+    rng = np.random.default_rng(seed)
+    scene = scene_from_dict(
+        {
+            "dim": dim,
+            "k": k,
+            "contacts": [
+                {
+                    "point": rng.normal(size=dim).tolist(),
+                    "normal": (rng.normal(size=dim) + 0.1).tolist(),
+                    "mu": float(rng.uniform(0, 1.5)),
+                }
+                for _ in range(n)
+            ],
+        }
+    )
+    L = 0.37
+    stacked = stacked_friction_generators(scene.contacts, k, L)
+    one_by_one = np.vstack([friction_generators(c, k, L) for c in scene.contacts])
+    np.testing.assert_allclose(stacked, one_by_one, atol=1e-15)
+    assert stacked.shape == (n * 2 * k, 3 if dim == 2 else 6)

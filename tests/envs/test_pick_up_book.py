@@ -1,0 +1,117 @@
+"""PickUpBook: the separating lift slot, the goal distance, and slide-pinch-lift in PyBullet."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import amp_gym  # noqa: F401 (registers the env ids)
+from amp_gym.envs.base import _resolve_options
+from amp_gym.envs.pick_up_book import PickUpBookTask
+from amp_gym.envs.slots import Slot, fill_slots, snap_gravity
+from amp_gym.envs.task import Motion
+
+IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
+LIFT = Motion("lift", linear=(0.0, 0.0, 0.03), frame="world", separating=True)
+
+
+class FakePrimitive:
+    def __init__(self, mode, certificate):
+        self.mode = mode
+        self.cs_mode, self.ss_mode = mode.split("|")
+        self.certificate = np.asarray(certificate, dtype=float)
+
+
+class FakeScene:
+    length_scale = 0.1
+
+
+class FakeLibrary:
+    def __init__(self, primitives):
+        self.primitives = tuple(sorted(primitives, key=lambda p: p.mode))
+        self.scene = FakeScene()
+
+    def __len__(self):
+        return len(self.primitives)
+
+
+class FakeWorld:
+    def __init__(self, position, quaternion):
+        self.pose = (np.asarray(position, dtype=float), np.asarray(quaternion, dtype=float))
+
+    def object_pose(self):
+        return self.pose
+
+
+def _lift_fill(primitives, motion=LIFT):
+    lib = FakeLibrary(primitives)
+    twists = {motion.name: motion.displacement(IDENTITY)}
+    (fill,) = fill_slots(
+        [Slot(0, "pinch+x", motion)], {"pinch+x": lib}, {"pinch+x": object()}, twists, np.zeros(6)
+    )
+    return fill
+
+
+LEVER = FakePrimitive("00++|0000", [-0.09, 0.0, 0.62, 0.0, -7.8, 0.0])  # about the -x edge
+PURE = FakePrimitive("++++|", [0.6, 0.0, 0.4, 0.0, 3.0, 0.0])  # clears the table, less aligned
+
+
+def test_a_separating_lift_never_takes_a_lever_that_keeps_an_edge_down():
+    assert not _lift_fill([LEVER]).filled
+    fill = _lift_fill([LEVER, PURE])
+    assert fill.primitive.mode == "++++|"
+    # without the flag the better-aligned lever wins, as the paper's ranking says
+    plain = Motion("lift", linear=(0.0, 0.0, 0.03), frame="world")
+    assert _lift_fill([LEVER, PURE], plain).primitive.mode == "00++|0000"
+
+
+def test_the_task_lift_is_separating_and_the_slides_are_not():
+    task = PickUpBookTask(_resolve_options(PickUpBookTask, {}))
+    flags = {m.name: m.separating for m in task.motions}
+    assert flags == {"+x": False, "-x": False, "lift": True}
+    assert task.settings["fingertip_max_force"] == pytest.approx(25.0)
+
+
+def test_snap_gravity_keeps_the_magnitude_and_drops_read_out_noise():
+    g = np.array([1e-6, -2e-6, -9.81])
+    np.testing.assert_allclose(snap_gravity(g), [0.0, 0.0, -9.81], rtol=1e-12, atol=0.0)
+    tilted = np.array([-6.14, -9.81e-4, -7.65])
+    snapped = snap_gravity(tilted)
+    assert np.linalg.norm(snapped) == pytest.approx(np.linalg.norm(tilted), rel=1e-4)
+    np.testing.assert_array_equal(snap_gravity(np.zeros(3)), np.zeros(3))
+
+
+def test_goal_distance_counts_the_angle_to_the_flat_goal():
+    task = PickUpBookTask(_resolve_options(PickUpBookTask, {}))
+    goal = np.array([0.365, 0.0, 0.045])
+    task.goal = {"position": goal, "quaternion": IDENTITY.copy()}
+    assert task.goal_distance(FakeWorld(goal, IDENTITY)) == pytest.approx(0.0)
+    angle = math.radians(14.0)  # levered up, an edge still on the table
+    q = np.array([0.0, -math.sin(angle / 2), 0.0, math.cos(angle / 2)])
+    assert task.goal_distance(FakeWorld(goal, q)) == pytest.approx(task.length_scale * angle)
+    twist = task.desired_twist(FakeWorld(goal, q))
+    np.testing.assert_allclose(twist[:3], 0.0, atol=1e-12)
+    assert twist[4] > 0.0  # turn back down about +y
+
+
+@pytest.mark.sim
+def test_slide_to_the_edge_then_a_pinch_lift_picks_the_book_up():
+    env = gym.make("amp_gym/PickUpBook-v0")
+    try:
+        _, info = env.reset(seed=1)
+        names = env.unwrapped.slot_names
+        lift = names.index("pinch+x/lift")
+        assert not info["action_mask"][lift]  # no finger fits under the book yet
+        for _ in range(4):
+            _, _, terminated, _, info = env.step(names.index("side-x/+x"))
+            assert not terminated
+        assert info["action_mask"][lift]
+        fill = env.unwrapped.fills[lift]
+        assert set(fill.primitive.cs_mode) == {"+"}  # AMP: a pure lift off the table
+        _, reward, terminated, _, info = env.step(lift)
+        assert terminated and info["is_success"] and reward > 10.0
+    finally:
+        env.close()
