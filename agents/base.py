@@ -16,7 +16,14 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Agent", "action_mask", "allowed_slots", "n_actions_of", "no_valid_action"]
+__all__ = [
+    "Agent",
+    "action_mask",
+    "allowed_slots",
+    "idle_action",
+    "n_actions_of",
+    "no_valid_action",
+]
 
 
 class Agent(ABC):
@@ -93,6 +100,23 @@ def action_mask(info: Mapping[str, Any], n_actions: int) -> NDArray[np.bool_]:
 def no_valid_action() -> int:
     """The action returned when the mask is empty: slot 0 (the env makes it a no-op)."""
     return 0
+
+
+def idle_action(mask: NDArray[np.bool_]) -> int:
+    """A no-op for an agent that may not use any of the valid slots (a ``slots=`` restriction).
+
+    :func:`no_valid_action` (slot 0) is a no-op only when slot 0 is empty; a restricted
+    agent whose allowed slots are all empty must not execute slot 0 when it is filled.
+
+    Args:
+        mask: The valid-slot mask, shape ``(n_slots,)``.
+
+    Returns:
+        The first empty slot, or ``n_slots`` (out of range) when every slot is filled: the
+        env contract makes both a no-op with ``info["invalid_action"] = True``.
+    """
+    empty = np.flatnonzero(~np.asarray(mask, dtype=bool))
+    return int(empty[0]) if empty.size else int(np.size(mask))
 
 
 def n_actions_of(env: gym.Env) -> int:

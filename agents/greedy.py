@@ -13,7 +13,14 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import Agent, action_mask, allowed_slots, n_actions_of, no_valid_action
+from agents.base import (
+    Agent,
+    action_mask,
+    allowed_slots,
+    idle_action,
+    n_actions_of,
+    no_valid_action,
+)
 
 __all__ = ["GreedyAgent", "rank_slots"]
 
@@ -39,12 +46,33 @@ class GreedyAgent(Agent):
         self.allowed = allowed_slots(env, slots)
 
     def act(self, obs: Any, info: Mapping[str, Any]) -> int:
-        """The best-ranked valid slot (slot 0 when none is valid)."""
-        order = rank_slots(info, self.n_actions, self.allowed)
-        return int(order[0]) if order.size else no_valid_action()
+        """The best-ranked valid slot (a no-op when no allowed slot is valid)."""
+        return greedy_action(info, self.n_actions, self.allowed)
 
     def __repr__(self) -> str:
         return f"GreedyAgent(n_actions={self.n_actions})"
+
+
+def greedy_action(
+    info: Mapping[str, Any], n_actions: int, allowed: NDArray[np.bool_] | None = None
+) -> int:
+    """The best-ranked valid allowed slot, or a no-op when there is none.
+
+    Args:
+        info: An info dict of the env contract.
+        n_actions: Number of slots ``n_slots``.
+        allowed: Bool mask, shape ``(n_slots,)``, of the slots the agent may use; None: all.
+
+    Returns:
+        A slot index; the no-op is :func:`~agents.base.no_valid_action` without a
+        restriction, else :func:`~agents.base.idle_action` (never a filled, disallowed slot).
+    """
+    order = rank_slots(info, n_actions, allowed)
+    if order.size:
+        return int(order[0])
+    if allowed is None:
+        return no_valid_action()
+    return idle_action(action_mask(info, n_actions))
 
 
 def rank_slots(

@@ -22,8 +22,8 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.base import Agent, action_mask, allowed_slots, n_actions_of, no_valid_action
-from agents.greedy import rank_slots
+from agents.base import Agent, action_mask, allowed_slots, n_actions_of
+from agents.greedy import greedy_action, rank_slots
 
 __all__ = ["SearchAgent", "SearchStats"]
 
@@ -170,8 +170,7 @@ class SearchAgent(Agent):
         self._t += 1
         if child is None:  # no valid slot, or nothing expanded: fall back to the ranking
             self._drop_tree()
-            order = rank_slots(info, self.n_actions, self.allowed)
-            return int(order[0]) if order.size else no_valid_action()
+            return greedy_action(info, self.n_actions, self.allowed)
         action = child.action
         last = child.terminal or (
             self.max_episode_steps is not None and child.t >= self.max_episode_steps

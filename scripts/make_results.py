@@ -6,6 +6,7 @@ and search)::
     python scripts/make_results.py                      # everything, ≥ 20 seeds per cell
     python scripts/make_results.py --quick              # 3 seeds, 2k PPO steps: a smoke run
     python scripts/make_results.py --skip-train         # reuse runs/results/ppo_* models
+    python scripts/make_results.py --only-variants      # the robustness section alone (below)
 
 What it runs (AMP §8.3–8.4):
 
@@ -20,6 +21,10 @@ What it runs (AMP §8.3–8.4):
    variant itself.
 
 JSON of every rollout goes to ``runs/results/`` (``--runs``); figures to ``docs/results/``.
+With ``--only-variants`` only step 3 runs: its JSON goes to ``runs/results/robustness/``
+(one file per rollout and ``summary.json``), its markdown section to
+``runs/results/robustness.md`` and its figure to ``docs/results/robustness.png``;
+``--rerender`` rewrites the section and the figure from ``summary.json`` without rollouts.
 """
 
 from __future__ import annotations
@@ -40,6 +45,7 @@ if str(REPO) not in sys.path:  # train.py lives at the repo root
     sys.path.insert(0, str(REPO))
 
 from agents import Agent, SearchAgent  # noqa: E402
+from agents.base import idle_action  # noqa: E402
 from amp_gym.rollout import RolloutReport, make_env, run_rollouts, wilson_interval  # noqa: E402
 
 TASKS = (
@@ -74,6 +80,9 @@ class Variant:
             ``("top*",)`` = press-pull), or ``None`` for every slot.
         worlds: ``(label, env kwargs)`` of the changed worlds.
         story: What the paper observed.
+        note: How the variant stands for it in our envs (what differs from the paper).
+        plan_should_fail: Whether the paper's story has the fixed plan fail in the changed
+            worlds (False for the side of Fig. 19 where the pivot still completes).
     """
 
     name: str
@@ -83,9 +92,16 @@ class Variant:
     plan_slots: tuple[str, ...] | None
     worlds: tuple[tuple[str, Mapping[str, Any]], ...]
     story: str
+    note: str = ""
+    plan_should_fail: bool = True
 
 
 _PRESS_PULL = ("top*",)  # PushBox: a fingertip on the top face (or its edges) drags the box
+_TOP_EDGE = ("top_edge*",)  # PivotBlock: the paper's pivot, a fingertip on the top near an edge
+# PivotBlock starts the same way every episode (only the goal side is random, and it is
+# fixed here), so each seed draws the mass and the frictions ×[0.8, 1.2]: 20 seeds are 20
+# different blocks, in the nominal world and the changed one alike.
+_PIVOT_SPREAD = {"randomize": {"mass": 0.2, "friction": 0.2}}
 VARIANTS = (
     Variant(
         "heavy box",
@@ -97,25 +113,70 @@ VARIANTS = (
             ("3 kg box, AMP assumes 0.5 kg", {"object_mass": 3.0, "model_mass": 0.5}),
             ("3 kg box, AMP knows", {"object_mass": 3.0}),
         ),
-        "the grasp that lifted the empty box let the filled one slip; press-pull moved it",
+        "the grasp that lifted the empty box let the filled one slip; a press-pull moved it",
+        "PushBox has no grasp slot and only planar motions (a grasp that drags the box "
+        "along the table carries none of its weight, so it cannot slip the way a lift "
+        "does), so the strategy that works for the light box and fails for the heavy one "
+        "is the press-pull: at the 20 N fingertip limit, 0.8 N > 0.4 (mg + N) holds up to "
+        "about 2 kg. The fixed plan is the press-pull plan of the 0.5 kg box; pushes are "
+        "the other primitives of the library",
     ),
     Variant(
         "rhomboid, onto +x",
         "Fig. 19",
         "amp_gym/PivotBlock-v0",
-        {"goal_side": 1},
+        {"goal_side": 1, **_PIVOT_SPREAD},
         None,
-        (("rhomboid", {"object_shape": "rhomboid", "goal_side": 1}),),
-        "the pivot slipped on the obtuse edge of the rhomboid",
+        (("rhomboid", {"object_shape": "rhomboid", "goal_side": 1, **_PIVOT_SPREAD}),),
+        "the pivot that rotated the block failed on the rhomboid and succeeded when "
+        "approached from the other side",
+        "the plan is the search's pivot of the block (a finger high on the side away from "
+        "the goal). Our rhomboid leans 0.3 rad towards +x: onto +x it is tipped the way it "
+        "leans, and its centre of mass passes over the +x bottom edge after 11° (the "
+        "block's after 27°), so the block's plan tips it over as well",
+        plan_should_fail=False,
     ),
     Variant(
         "rhomboid, onto -x",
         "Fig. 19",
         "amp_gym/PivotBlock-v0",
-        {"goal_side": -1},
+        {"goal_side": -1, **_PIVOT_SPREAD},
         None,
-        (("rhomboid", {"object_shape": "rhomboid", "goal_side": -1}),),
-        "approached from the other side, the acute edge let the pivot complete",
+        (("rhomboid", {"object_shape": "rhomboid", "goal_side": -1, **_PIVOT_SPREAD}),),
+        "the same",
+        "the same pivot, mirrored, against the rhomboid's lean: its centre of mass passes "
+        "over the -x bottom edge only after 39°. The block's two-step plan (pivot, then a "
+        "push near the top edge) leaves the rhomboid at about 23°, held by the finger, in a "
+        "state where AMP fills no slot; the re-generating search tips it with other "
+        "sequences (a push high on the +x side, then low)",
+    ),
+    Variant(
+        "rhomboid, top-edge pivot onto +x",
+        "Fig. 19",
+        "amp_gym/PivotBlock-v0",
+        {"goal_side": 1, **_PIVOT_SPREAD},
+        _TOP_EDGE,
+        (("rhomboid", {"object_shape": "rhomboid", "goal_side": 1, **_PIVOT_SPREAD}),),
+        "the finger on the top-right of the block pivoted it on the right edge; on the "
+        "rhomboid the obtuse top-right edge let the finger slip, the acute one did not",
+        "the paper's pivot as the plan (slots `top_edge*`: a finger on the top face near "
+        "the edge the block tips towards); onto +x that is the rhomboid's acute (73°) top "
+        "edge",
+        plan_should_fail=False,
+    ),
+    Variant(
+        "rhomboid, top-edge pivot onto -x",
+        "Fig. 19",
+        "amp_gym/PivotBlock-v0",
+        {"goal_side": -1, **_PIVOT_SPREAD},
+        _TOP_EDGE,
+        (("rhomboid", {"object_shape": "rhomboid", "goal_side": -1, **_PIVOT_SPREAD}),),
+        "the same",
+        "onto -x the finger is near the obtuse (107°) top edge, the paper's failing case. "
+        "The plan fails here too, but not by the paper's slip: our placement `top_edge-x` "
+        "is a point on the flat top face, a quarter of the half-width from the edge, so "
+        "the edge angle does not change the finger's contact; as with the side pivot, the "
+        "block's plan stops the rhomboid at about 28°, short of its 39° balance angle",
     ),
     Variant(
         "felt on the bottom",
@@ -123,14 +184,34 @@ VARIANTS = (
         "amp_gym/PushBox-v0",
         {},
         _PRESS_PULL,
-        (("table friction 1.0 > fingertip 0.8", {"table_friction": 1.0}),),
-        "press-pull no longer slid the block over the high-friction felt; a push did",
+        (
+            (
+                "hand friction 0.3 < table 0.4, AMP assumes 0.8",
+                {"fingertip_friction": 0.3, "model_fingertip_friction": 0.8},
+            ),
+            ("felt on the bottom: table friction 1.0 > hand 0.8", {"table_friction": 1.0}),
+        ),
+        "the press-pull worked while the hand contact had more friction than the table "
+        "contact (felt on top) and failed with the felt on the bottom (Fig. 20 middle: a "
+        "low-friction hand contact); a push, which needs no hand friction, moved the block",
+        "two changed worlds. (1) The hand contact loses its friction while AMP still "
+        "assumes the nominal one (`model_fingertip_friction`), so the press-pull is "
+        "executed and fails in the physics. (2) High friction under the block (the "
+        "table's friction, the only surface the bottom touches): AMP reads the true "
+        "friction from PyBullet, so it leaves the press-pull slots empty and the fixed "
+        "plan's steps are no-ops. A world where AMP is wrong about the *table* friction "
+        "would need a `model_table_friction` option in `amp_gym/envs/slots.py`",
     ),
 )
 
 
 class ReplayAgent(Agent):
-    """Replays a fixed slot sequence open loop (the *fixed plan* of the robustness tables)."""
+    """Replays a fixed slot sequence open loop (the *fixed plan* of the robustness tables).
+
+    Once the plan is used up the agent idles: it returns a slot that is empty now (the
+    env's documented no-op), or ``n_slots`` (out of range, the same no-op) when every slot
+    is filled -- never a slot that could move the object after the plan has ended.
+    """
 
     name: ClassVar[str] = "fixed plan"
 
@@ -140,15 +221,17 @@ class ReplayAgent(Agent):
         self._i = 0
 
     def reset(self, seed: int | None = None) -> None:
-        """Start the plan recorded for this seed."""
+        """Start the plan recorded for this seed (an empty plan for an unknown seed)."""
         self._plan = self.plans.get(int(seed or 0), [])
         self._i = 0
 
     def act(self, obs: Any, info: Mapping[str, Any]) -> int:
-        """The next planned slot (slot 0, a no-op if masked, once the plan is used up)."""
-        a = self._plan[self._i] if self._i < len(self._plan) else 0
-        self._i += 1
-        return int(a)
+        """The next planned slot, or a no-op once the plan is used up."""
+        i, self._i = self._i, self._i + 1
+        if i < len(self._plan):
+            return int(self._plan[i])
+        mask = info.get("action_mask")
+        return -1 if mask is None else idle_action(mask)  # -1: out of range, a no-op
 
 
 class _RecordingAgent(Agent):
@@ -184,6 +267,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--n-envs", type=int, default=2, help="training envs (SubprocVecEnv)")
     p.add_argument("--skip-train", action="store_true", help="reuse trained models in --runs")
     p.add_argument("--no-variants", action="store_true", help="skip the robustness experiments")
+    p.add_argument(
+        "--only-variants",
+        action="store_true",
+        help="only the robustness experiments (no task × agent table, no training): JSON in "
+        "RUNS/robustness/, the markdown section in RUNS/robustness.md, the figure in "
+        "docs/results/robustness.png",
+    )
+    p.add_argument(
+        "--rerender",
+        action="store_true",
+        help="with --only-variants: no rollouts, write the section and the figure again from "
+        "RUNS/robustness/summary.json",
+    )
+    p.add_argument(
+        "--variants", nargs="+", default=None, metavar="NAME", help="only these variants (names)"
+    )
     p.add_argument("--quick", action="store_true", help="3 seeds, 2k PPO steps")
     p.add_argument("--runs", default=str(REPO / "runs" / "results"), help="work folder")
     p.add_argument("--out", default=str(REPO / "docs" / "results.md"), help="the report")
@@ -199,7 +298,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     reports: dict[tuple[str, str], RolloutReport] = {}
     training: dict[str, dict[str, Any]] = {}
-    for env_id in args.tasks:
+    for env_id in [] if args.only_variants else args.tasks:
         task = _task(env_id)
         for agent in args.agents:
             if agent == "maskable_ppo":
@@ -228,11 +327,34 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
 
     robustness: list[dict[str, Any]] = []
+    summary: list[dict[str, Any]] = []
     if not args.no_variants:
-        for v in VARIANTS:
-            if v.env_id in args.tasks:
-                robustness.append(_robustness(v, args.episodes, runs))
+        known = [v.name for v in VARIANTS]
+        unknown = sorted(set(args.variants or ()) - set(known))
+        if unknown:
+            p.error(f"--variants: unknown {unknown}; variants are {known}")
+        chosen = [
+            v
+            for v in VARIANTS
+            if v.env_id in args.tasks and (args.variants is None or v.name in args.variants)
+        ]
+        summary_json = runs / "robustness" / "summary.json"
+        if args.rerender:  # the section and the figure again, from the last run's JSON
+            by_name = {d["variant"]: d for d in json.loads(summary_json.read_text())}
+            summary = [{**by_name[v.name], **_variant_data(v)} for v in chosen if v.name in by_name]
+        else:
+            robustness = [_robustness(v, args.episodes, runs / "robustness") for v in chosen]
+            summary = robustness_summary(robustness)
+            if summary:
+                summary_json.write_text(json.dumps(summary, indent=1) + "\n")
+        if summary:
+            _plot_robustness(summary, figs / "robustness.png")
 
+    if args.only_variants:
+        section = render_robustness(summary, figs / "robustness.png", REPO / "docs", args)
+        (runs / "robustness.md").write_text("\n".join(section))
+        _log(f"wrote {runs / 'robustness.md'}")
+        return 0
     text = render(reports, training, robustness, args, time.perf_counter() - t_start, figs, out)
     out.write_text(text)
     _log(f"wrote {out}")
@@ -284,6 +406,7 @@ def _robustness(v: Variant, n_episodes: int, runs: Path) -> dict[str, Any]:
                 )
             rows.append(row)
     slug = v.name.replace(" ", "_").replace(",", "").replace("+", "p").replace("-", "m")
+    runs.mkdir(parents=True, exist_ok=True)
     for i, row in enumerate(rows):
         _save(runs / f"robust_{slug}_{i}_{row['report'].agent.split()[0]}.json", row["report"])
     return {"variant": v, "rows": rows}
@@ -380,40 +503,238 @@ def render(
             if png.is_file():
                 lines += [f"![{_task(t)}]({png.relative_to(out.parent)})", ""]
     if robustness:
-        lines += [
-            "## Robustness to model errors (AMP §8.4, Figs. 18–20)",
-            "",
-            "*fixed plan*: the slot sequence the search agent found in the nominal world "
-            "(restricted to the paper's strategy where a slot pattern is given), replayed open "
-            "loop in the changed world on the same seeds. *greedy* and *search* re-generate the "
-            "AMP library from the simulated contacts at every step of the changed world. "
-            "*of planned*: fixed-plan successes among the seeds where the plan had worked.",
-            "",
-            "| experiment | world | agent | success | 95% CI | of planned | invalid | most used slots |",
-            "|---|---|---|---:|---:|---:|---:|---|",
-        ]
-        for item in robustness:
-            v: Variant = item["variant"]
-            for row in item["rows"]:
-                r = row["report"]
-                lo, hi = r.success_ci95
-                top = ", ".join(f"`{k}` {n}" for k, n in list(r.slots.items())[:3]) or "–"
-                planned = row.get("of_planned")
-                ptxt = f"{planned[0]}/{planned[1]}" if planned else ""
-                world = row["world"] + (
-                    f" `{_kwargs_text(row['kwargs'])}`" if row["kwargs"] else ""
-                )
-                lines.append(
-                    f"| {v.name} ({v.figure}) | {world} | {r.agent} "
-                    f"| {r.n_successes}/{r.n_episodes} | {lo:.0%}–{hi:.0%} | {ptxt} "
-                    f"| {r.n_invalid_actions} | {top} |"
-                )
-        lines += [""]
-        for item in robustness:
-            v = item["variant"]
-            lines.append(f"- {v.name} ({v.figure}), in the paper: {v.story}.")
+        summary = robustness_summary(robustness)
+        lines += render_robustness(summary, figs / "robustness.png", out.parent, args)
     lines += ["", "Raw JSON of every rollout: `runs/results/` (not committed).", ""]
     return "\n".join(lines)
+
+
+def render_robustness(
+    summary: Sequence[Mapping[str, Any]],
+    png: Path,
+    base: Path,
+    args: argparse.Namespace,
+) -> list[str]:
+    """The markdown section of the robustness experiments (lines).
+
+    Args:
+        summary: :func:`robustness_summary` of the results, one entry per variant.
+        png: The figure (linked relative to ``base`` when it exists).
+        base: The folder of the markdown file the section goes into.
+        args: The command line (for the reproduce line).
+    """
+    cmd = f"nice -n 5 python scripts/make_results.py --only-variants --episodes {args.episodes}"
+    if args.variants is not None:
+        cmd += " --variants " + " ".join(f'"{v["variant"]}"' for v in summary)
+    lines = [
+        "## Robustness to model errors (AMP §8.4, Figs. 18–20)",
+        "",
+        f"Reproduce: `{cmd}` (seeds 0–{args.episodes - 1}, one episode each; success = "
+        '`info["is_success"]` at the end of the episode; 95% Wilson intervals).',
+        "",
+        "*fixed plan*: the slot sequence the search agent found in the nominal world "
+        "(restricted to the paper's strategy where a slot pattern is given), replayed open "
+        "loop in the changed world on the same seeds. *greedy* and *search* re-generate the "
+        "AMP library from the simulated contacts at every step of the changed world. "
+        "*of planned*: fixed-plan successes among the seeds where the plan had worked. "
+        "*invalid*: steps whose slot was empty (a no-op): a planned slot AMP left empty in "
+        "the changed world, or the fixed plan idling after its last slot.",
+        "",
+        "| experiment | world | agent | success | 95% CI | of planned | invalid | most used slots |",
+        "|---|---|---|---:|---:|---:|---:|---|",
+    ]
+    for v in summary:
+        for row in v["rows"]:
+            lo, hi = row["success_ci95"]
+            top = ", ".join(f"`{k}` {n}" for k, n in list(row["slots"].items())[:3]) or "–"
+            planned = row.get("of_planned")
+            ptxt = f"{planned[0]}/{planned[1]}" if planned else ""
+            world = row["world"] + (f" `{_kwargs_text(row['kwargs'])}`" if row["kwargs"] else "")
+            lines.append(
+                f"| {v['variant']} ({v['figure']}) | {world} | {row['agent']} "
+                f"| {row['n_successes']}/{row['n_episodes']} | {lo:.0%}–{hi:.0%} | {ptxt} "
+                f"| {row['n_invalid_actions']} | {top} |"
+            )
+    lines += [""]
+    for v in summary:
+        note = f" Here: {v['note']}." if v.get("note") else ""
+        lines.append(f"- **{v['variant']}** ({v['figure']}). Paper: {v['story']}.{note}")
+        for world, verdict in verdicts(v):
+            lines.append(f"  - {world}: {verdict}")
+    if png.is_file():
+        lines += ["", f"![robustness]({_relative(png, base)})"]
+    lines += [""]
+    return lines
+
+
+def verdicts(variant: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """Per changed world: does the paper's story hold in our physics?
+
+    *Fails*: the fixed plan's 95% interval lies below the nominal plan's. *Recovers*: the
+    best re-generating agent's interval lies above the fixed plan's (no overlap). Where
+    the paper's plan still works (``plan_should_fail`` False), the story holds when the
+    fixed plan does not fail.
+    """
+    rows = variant["rows"]
+    nominal = rows[0]
+    should_fail = variant.get("plan_should_fail", True)
+    out = []
+    for world in dict.fromkeys(r["world"] for r in rows[1:]):
+        here = {r["agent"]: r for r in rows if r["world"] == world}
+        fixed = here.get("fixed plan")
+        closed = [r for a, r in here.items() if a != "fixed plan"]
+        if fixed is None or not closed:
+            continue
+        best = max(closed, key=lambda r: r["n_successes"])
+        fails = fixed["success_ci95"][1] < nominal["success_ci95"][0]
+        recovers = best["success_ci95"][0] > fixed["success_ci95"][1]
+        text = (
+            f"fixed plan {_count(fixed)} (nominal {_count(nominal)}), best re-generating "
+            f"agent {best['agent']} {_count(best)} — "
+        )
+        if not should_fail:
+            text += (
+                "**as in the paper**: the plan still works on this side"
+                if not fails
+                else "**not reproduced**: the plan fails on the side where it should work"
+            )
+        elif fails and recovers:
+            text += "**reproduced** (the plan fails, re-generating recovers)"
+        elif fails:
+            text += "**not reproduced**: the plan fails, but no agent recovers"
+        elif recovers:
+            text += "**not reproduced**: the agents beat the plan, but the plan did not fail"
+        else:
+            text += "**not reproduced**: the fixed plan does not fail here"
+        if fails and not fixed.get("slots"):
+            text += (
+                "; the plan never executes: AMP, which knows the change, leaves its first "
+                "slot empty (every step a no-op)"
+            )
+        out.append((world, text))
+    return out
+
+
+def _count(row: Mapping[str, Any]) -> str:
+    return f"{row['n_successes']}/{row['n_episodes']}"
+
+
+def _relative(path: Path, base: Path) -> str:
+    import os
+
+    return Path(os.path.relpath(path.resolve(), base.resolve())).as_posix()
+
+
+def robustness_summary(robustness: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Plain data of :func:`_robustness` results (JSON, and what the section is made from)."""
+    data = []
+    for item in robustness:
+        v: Variant = item["variant"]
+        rows = []
+        for row in item["rows"]:
+            r = row["report"]
+            entry = {
+                "world": row["world"],
+                "kwargs": dict(row["kwargs"]),
+                "agent": r.agent,
+                "n_successes": r.n_successes,
+                "n_episodes": r.n_episodes,
+                "success_ci95": list(r.success_ci95),
+                "n_invalid_actions": r.n_invalid_actions,
+                "slots": r.slots,
+            }
+            if "of_planned" in row:
+                entry["of_planned"] = list(row["of_planned"])
+            rows.append(entry)
+        data.append({**_variant_data(v), "rows": rows})
+    return data
+
+
+def _variant_data(v: Variant) -> dict[str, Any]:
+    return {
+        "variant": v.name,
+        "figure": v.figure,
+        "env_id": v.env_id,
+        "nominal": dict(v.nominal),
+        "plan_slots": list(v.plan_slots) if v.plan_slots else None,
+        "story": v.story,
+        "note": v.note,
+        "plan_should_fail": v.plan_should_fail,
+    }
+
+
+def _plot_robustness(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
+    """Grouped bars: one panel per variant, one group per world, one bar per agent (95% CI)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    colors = {"fixed plan": "tab:red", "greedy": "tab:blue", "search": "tab:green"}
+    n_cols = min(3, len(summary))
+    n_rows = -(-len(summary) // n_cols)
+    fig, axes = plt.subplots(
+        n_rows, n_cols, figsize=(4.2 * n_cols, 3.4 * n_rows + 0.6), sharey=True, squeeze=False
+    )
+    flat = list(axes.flat)
+    for ax in flat[len(summary) :]:
+        ax.set_visible(False)
+    handles: dict[str, Any] = {}
+    for ax, v in zip(flat, summary, strict=False):
+        worlds = list(dict.fromkeys(row["world"] for row in v["rows"]))
+        agents = list(colors)
+        width = 0.8 / len(agents)
+        for i, world in enumerate(worlds):
+            for row in (r for r in v["rows"] if r["world"] == world):
+                if world == "nominal":  # one bar: the search that made the plan
+                    label, x = "nominal plan", float(i)
+                else:
+                    label = row["agent"]
+                    x = i + (agents.index(label) - (len(agents) - 1) / 2) * width
+                k, n = row["n_successes"], row["n_episodes"]
+                rate = k / n
+                lo, hi = row["success_ci95"]
+                bar = ax.bar(x, rate, width, color=colors.get(label, "tab:gray"))
+                handles.setdefault(label, bar)
+                ax.errorbar(
+                    x,
+                    rate,
+                    yerr=[[max(rate - lo, 0.0)], [max(hi - rate, 0.0)]],
+                    color="k",
+                    capsize=2,
+                    lw=0.8,
+                )
+                ax.text(x, 1.02, f"{k}", ha="center", va="bottom", fontsize=6)
+        ax.set_xticks(range(len(worlds)))
+        ax.set_xticklabels([_wrap(w) for w in worlds], fontsize=7)
+        ax.set_title(f"{v['variant']} ({v['figure']})", fontsize=9)
+        ax.set_ylim(0, 1.12)
+    for row_axes in axes:
+        row_axes[0].set_ylabel(f"success of {summary[0]['rows'][0]['n_episodes']} seeds")
+    labels = [g for g in ("nominal plan", *colors) if g in handles]
+    fig.legend(
+        [handles[g] for g in labels],
+        labels,
+        loc="lower center",
+        ncol=len(labels),
+        fontsize=8,
+        frameon=False,
+    )
+    fig.suptitle(
+        "Robustness (AMP Figs. 18–20): success with 95% Wilson intervals "
+        "(count of successes above each bar)",
+        fontsize=9,
+    )
+    fig.tight_layout(rect=(0, 0.05, 1, 0.97))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _wrap(text: str, width: int = 18) -> str:
+    import textwrap
+
+    return "\n".join(textwrap.wrap(text, width)) or text
 
 
 def _renamed(report: RolloutReport, name: str) -> RolloutReport:

@@ -82,15 +82,26 @@ class PivotBlockTask(Task):
         side = self.settings["goal_side"]
         if side is None:
             side = 1 if rng.uniform() < 0.5 else -1
-        angle = side * math.pi / 2
+        angle = self._lying_angle(side)
         q = np.array([0.0, math.sin(angle / 2), 0.0, math.cos(angle / 2)])
         edge = np.array(self._edges()[0 if side > 0 else 1])
-        # lying on the side face: rotated by 90° about the bottom edge
+        # lying on the side face: rotated about the bottom edge until that face is flat
         R = rotation_matrix(q)
         position = edge - R @ edge  # x: the centre after turning about the edge
         lowest = world.object_geometry.support(R.T @ np.array([0, 0, -1.0]), 0.0).points @ R.T
         position[2] = -float(lowest[:, 2].min())  # resting on the side face
         self.goal = {"position": position, "quaternion": q, "side": np.array(float(side))}
+
+    def _lying_angle(self, side: int) -> float:
+        """Rotation about the object y axis (rad) that lays the ±x side face on the table.
+
+        ±π/2 for the block; for the rhomboid the side faces lean, so its +x face lies
+        after π/2 - lean and its -x face after -(π/2 + lean).
+        """
+        spec = self._spec()
+        face = max(spec.geometry().faces, key=lambda f: side * float(f.normal[0]))
+        nx, nz = float(face.normal[0]), float(face.normal[2])
+        return math.atan2(nx, -nz)  # R_y(angle) turns the face's outward normal to -z
 
     def _angle_error(self, world: World) -> float:
         R = rotation_matrix(world.object_pose()[1])
@@ -146,8 +157,9 @@ class PivotBlockEnv(PrimitiveEnv):
     its +x or -x side face (sampled per episode). The library holds pivots about a
     bottom edge pushed from near the top of a side, tipping past the balance point,
     lowering with a finger on the other side, and slides. With ``object_shape="rhomboid"``
-    the block's sides lean (0.3 rad), as in Fig. 19: pivoting towards the obtuse edge is
-    harder.
+    the block's sides lean (0.3 rad, top shifted towards +x), as in Fig. 19; the goal
+    then lays the leaning side face flat on the table, a turn of π/2 - 0.3 rad onto +x
+    (with the lean) or π/2 + 0.3 rad onto -x (against it).
 
     ## Action Space
     ``Discrete(24)``: slot ``i = 4 p + m`` pairs placement ``p`` of (``side-x_high``,
@@ -194,7 +206,8 @@ class PivotBlockEnv(PrimitiveEnv):
     ``plan_knots``, ``n_env_contacts``.
 
     ## Version History
-    * v0: first version.
+    * v0: first version. The rhomboid's goal was first a ±π/2 turn, which leaves it on
+      an edge (unreachable within 10°); it now lays the side face flat.
     """
 
     def __init__(self, render_mode: str | None = None, **options: Any) -> None:
