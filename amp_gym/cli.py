@@ -212,16 +212,25 @@ def _add_bench_env(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--env", default="amp_gym/PushBox-v0", help="registered env id")
     p.add_argument("--steps", type=int, default=100, help="env steps to time")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--no-cache", action="store_true", help="run AMP afresh on every scene")
+    p.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="time only AMP run afresh on every step (default: also the exact memo, side by side)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of the table")
     p.set_defaults(run=_run_bench_env)
 
 
 def _run_bench_env(args: argparse.Namespace) -> dict[str, Any] | int:
-    from amp_gym.envs.bench_env import bench_env, format_table
+    from amp_gym.envs.bench_env import DEFAULT_CONFIGS, bench_env, format_table
+    from amp_gym.errors import InvalidOption
 
-    options = {"amp_cache": False} if args.no_cache else {}
-    result = bench_env(args.env, args.steps, args.seed, **options)
+    if args.steps < 1:
+        raise InvalidOption(f"--steps: expected a positive integer, got {args.steps}")
+    configs = dict(DEFAULT_CONFIGS)
+    if args.no_cache:
+        configs = {k: v for k, v in configs.items() if not v["amp_cache"]}
+    result = bench_env(args.env, args.steps, args.seed, configs=configs)
     if args.json:
         return result
     sys.stdout.write(format_table(result) + "\n")

@@ -1,78 +1,152 @@
 """Env throughput: steps per second and where the time of a step goes (``amp-gym bench-env``).
 
-Each step of the greedy policy (the filled slot with the largest ``slot_progress``) is
-timed by stage from the env's ``timing_ms``: ``contacts`` (reading the scene and the free
-placements), ``enumeration`` (contact modes, once per step), ``amp`` (Problem 7.1 and
-the lattice walks for every free placement), ``slots`` (ranking and filling),
-``shooting`` (closest-twist QP, single shooting, knot checks) and ``physics`` (fingertip
-tracking, release and settling). Medians over the steps are reported.
+Several configurations of one env (by default: AMP recomputed on every step, and the
+exact memo of :class:`~amp_gym.envs.slots.AmpRunner`) are stepped **in lockstep** with
+the greedy policy (the filled slot with the largest ``slot_progress``), so that they are
+timed side by side under the same machine load. The env is deterministic and the memo is
+exact, so every configuration follows the same trajectory; the table says so when it
+does not. Each step is timed by stage from the env's ``timing_ms``: ``contacts`` (reading
+the scene and the free placements), ``enumeration`` (contact modes, once per step),
+``amp`` (Problem 7.1 and the lattice walks for every free placement), ``slots`` (ranking
+and filling), ``shooting`` (closest-twist QP, single shooting, knot checks) and
+``physics`` (fingertip tracking, release and settling). Medians over the steps are
+reported, with wall time and the process's CPU time: the CPU time of this
+single-threaded loop is what one core spends, whatever else the machine runs.
 """
 
 from __future__ import annotations
 
+import os
+import platform
 import time
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-__all__ = ["bench_env", "format_table", "STAGES"]
+__all__ = ["bench_env", "format_table", "STAGES", "DEFAULT_CONFIGS"]
 
 STAGES = ("contacts", "enumeration", "amp", "slots", "shooting", "physics", "total")
 
+#: Configuration name -> env options, timed side by side.
+DEFAULT_CONFIGS: Mapping[str, Mapping[str, Any]] = {
+    "AMP every step": {"amp_cache": False},
+    "exact memo": {"amp_cache": True},
+}
+
 
 def bench_env(
-    env_id: str = "amp_gym/PushBox-v0", n_steps: int = 100, seed: int = 0, **options: Any
+    env_id: str = "amp_gym/PushBox-v0",
+    n_steps: int = 100,
+    seed: int = 0,
+    configs: Mapping[str, Mapping[str, Any]] | None = None,
+    **options: Any,
 ) -> dict[str, Any]:
-    """Step an env with the greedy policy and time every stage.
+    """Step one env per configuration in lockstep with the greedy policy; time every stage.
 
     Args:
         env_id: Registered env id.
-        n_steps: Env steps to time (episodes restart as needed; resets are not timed).
-        seed: Seed of the first episode (then seed + 1, ...).
-        **options: Env options (e.g. ``amp_cache=False``).
+        n_steps: Env steps to time per configuration (episodes restart as needed, with
+            seed, seed + 1, ...; resets are not timed).
+        seed: Seed of the first episode.
+        configs: Configuration name -> env options (merged over ``options``); default
+            :data:`DEFAULT_CONFIGS`.
+        **options: Env options common to every configuration.
 
     Returns:
-        ``{"env_id", "n_steps", "steps_per_s", "median_ms": {stage: ms}, "options"}``.
+        ``{"env_id", "n_steps", "machine", "options", "same_trajectory", "configs":
+        {name: {"steps_per_s", "cpu_steps_per_s", "median_ms": {stage: ms},
+        "mean_ms": {stage: ms}, "cpu_median_ms", "options"}}}``; ``steps_per_s`` is wall
+        time, ``cpu_steps_per_s`` the inverse of the mean CPU time per step.
     """
     import gymnasium as gym
 
     import amp_gym  # noqa: F401  (registers the env ids)
-    env = gym.make(env_id, **options)
-    per_stage: dict[str, list[float]] = {s: [] for s in STAGES}
+
+    configs = dict(DEFAULT_CONFIGS if configs is None else configs)
+    envs = {name: gym.make(env_id, **{**options, **cfg}) for name, cfg in configs.items()}
+    stages = {name: {s: [] for s in STAGES} for name in configs}
+    wall = {name: [] for name in configs}
+    cpu = {name: [] for name in configs}
+    same = True
     try:
         episode = seed
-        obs, info = env.reset(seed=episode)
-        busy = 0.0
+        infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
         for _ in range(n_steps):
-            action = int(np.argmax(np.where(info["action_mask"], info["slot_progress"], -np.inf)))
-            t0 = time.perf_counter()
-            obs, reward, terminated, truncated, info = env.step(action)
-            busy += time.perf_counter() - t0
-            timing = env.unwrapped.timing_ms
-            for s in STAGES:
-                per_stage[s].append(float(timing.get(s, 0.0)))
-            if terminated or truncated:
+            ends = []
+            actions = []
+            for name, env in envs.items():
+                info = infos[name]
+                action = int(
+                    np.argmax(np.where(info["action_mask"], info["slot_progress"], -np.inf))
+                )
+                actions.append(action)
+                w0, c0 = time.perf_counter(), time.process_time()
+                _, _, terminated, truncated, infos[name] = env.step(action)
+                cpu[name].append(time.process_time() - c0)
+                wall[name].append(time.perf_counter() - w0)
+                timing = env.unwrapped.timing_ms
+                for s in STAGES:
+                    stages[name][s].append(float(timing.get(s, 0.0)))
+                ends.append(terminated or truncated)
+            same = same and len(set(actions)) == 1 and len(set(ends)) == 1
+            if any(ends):
                 episode += 1
-                obs, info = env.reset(seed=episode)
+                infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
     finally:
-        env.close()
+        for env in envs.values():
+            env.close()
+    results = {}
+    for name in configs:
+        results[name] = {
+            "steps_per_s": n_steps / sum(wall[name]) if sum(wall[name]) > 0 else float("inf"),
+            "cpu_steps_per_s": n_steps / sum(cpu[name]) if sum(cpu[name]) > 0 else float("inf"),
+            "cpu_median_ms": 1e3 * float(np.median(cpu[name])),
+            "median_ms": {s: float(np.median(v)) for s, v in stages[name].items()},
+            "mean_ms": {s: float(np.mean(v)) for s, v in stages[name].items()},
+            "options": {k: repr(v) for k, v in configs[name].items()},
+        }
     return {
         "env_id": env_id,
         "n_steps": n_steps,
-        "steps_per_s": n_steps / busy if busy > 0 else float("inf"),
-        "median_ms": {s: float(np.median(v)) for s, v in per_stage.items()},
-        "mean_ms": {s: float(np.mean(v)) for s, v in per_stage.items()},
+        "machine": _machine(),
         "options": {k: repr(v) for k, v in options.items()},
+        "same_trajectory": same,
+        "configs": results,
     }
 
 
 def format_table(result: dict[str, Any]) -> str:
-    """A plain-text table of :func:`bench_env`'s result."""
+    """A plain-text table of :func:`bench_env`'s result: stages × configurations, ratios."""
+    names = list(result["configs"])
+    cfgs = [result["configs"][n] for n in names]
+    width = max(12, *(len(n) for n in names))
+    ratio = len(names) == 2
     lines = [
-        f"{result['env_id']}: {result['n_steps']} steps, {result['steps_per_s']:.1f} steps/s"
-        + (f"  options {result['options']}" if result["options"] else ""),
-        f"{'stage':<12} {'median ms':>10} {'mean ms':>10}",
+        f"{result['env_id']}: {result['n_steps']} steps per configuration, timed in "
+        f"lockstep; {result['machine']}",
+        f"{'':<14}"
+        + "".join(f"{n:>{width + 2}}" for n in names)
+        + (f"{'ratio 1st/2nd':>15}" if ratio else ""),
     ]
+
+    def row(label: str, values: list[float], fmt: str) -> str:
+        text = f"{label:<14}" + "".join(f"{v:>{width + 2}{fmt}}" for v in values)
+        if ratio and values[1] > 0:
+            text += f"{values[0] / values[1]:>14.2f}x"
+        return text
+
+    lines.append(row("steps/s wall", [c["steps_per_s"] for c in cfgs], ".1f"))
+    lines.append(row("steps/s CPU", [c["cpu_steps_per_s"] for c in cfgs], ".1f"))
+    lines.append("median ms per step, by stage (wall):")
     for s in STAGES:
-        lines.append(f"{s:<12} {result['median_ms'][s]:>10.2f} {result['mean_ms'][s]:>10.2f}")
+        lines.append(row(f"  {s}", [c["median_ms"][s] for c in cfgs], ".2f"))
+    lines.append(row("  CPU total", [c["cpu_median_ms"] for c in cfgs], ".2f"))
+    if not result["same_trajectory"]:
+        lines.append("note: the configurations took different actions (not the same trajectory)")
     return "\n".join(lines)
+
+
+def _machine() -> str:
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return f"{platform.machine()}, {os.cpu_count()} CPUs, load average {load:.2f}"

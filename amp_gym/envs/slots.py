@@ -16,7 +16,9 @@ libraries) exact: a cached answer is the answer AMP would compute again.
 
 from __future__ import annotations
 
+import json
 import time
+import warnings
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -114,7 +116,8 @@ class AmpRunner:
             ``"slots"`` (ranking and filling).
         n_cache_hits: Libraries served from the cache (cumulative).
         n_fallbacks: Scenes on which the configured cs method raised an unexpected
-            exception and the brute-force oracle enumerated them instead (cumulative).
+            exception and the brute-force oracle enumerated them instead (cumulative;
+            each one also raises a ``RuntimeWarning`` with the scene's JSON).
     """
 
     def __init__(
@@ -221,8 +224,17 @@ class AmpRunner:
             modes = enumerate_modes(scene, cs_method=self.cs_method, ss_method=self.ss_method)
         except AmpGymError:
             raise
-        except Exception:  # noqa: BLE001 -- a bug in a fast method: fall back to the oracle
+        except Exception as error:  # noqa: BLE001 -- a bug in a fast method: use the oracle
+            # An env step must not die mid-training on a bug in the fast method, but the
+            # bug must not pass silently either: warn, count, and answer with the oracle.
             self.n_fallbacks += 1
+            warnings.warn(
+                f"cs method {self.cs_method!r} raised {type(error).__name__}: {error}; the "
+                f"brute-force oracle enumerated this scene instead (scene: "
+                f"{json.dumps(scene_to_dict(scene))})",
+                RuntimeWarning,
+                stacklevel=2,
+            )
             modes = enumerate_modes(scene, cs_method="brute", ss_method=self.ss_method)
         if self.cache:
             self._remember(self._modes, key, modes)

@@ -201,9 +201,25 @@ def test_subproc_vec_env_with_two_envs():
         venv.close()
 
 
-def test_bench_env_reports_every_stage():
-    from amp_gym.envs.bench_env import STAGES, bench_env, format_table
+def test_bench_env_times_the_configurations_side_by_side_on_one_trajectory():
+    from amp_gym.envs.bench_env import DEFAULT_CONFIGS, STAGES, bench_env, format_table
 
     result = bench_env(n_steps=3)
-    assert result["steps_per_s"] > 0 and set(result["median_ms"]) == set(STAGES)
-    assert "physics" in format_table(result)
+    assert set(result["configs"]) == set(DEFAULT_CONFIGS)
+    assert result["same_trajectory"]  # the memo is exact: same actions, same episode ends
+    for c in result["configs"].values():
+        assert c["steps_per_s"] > 0 and c["cpu_steps_per_s"] > 0
+        assert set(c["median_ms"]) == set(STAGES)
+    assert result["configs"]["AMP every step"]["median_ms"]["amp"] > 0
+    table = format_table(result)
+    assert "physics" in table and "ratio" in table and "exact memo" in table
+
+
+def test_bench_env_command_line(capsys):
+    from amp_gym.cli import main
+
+    assert main(["bench-env", "--steps", "2", "--no-cache"]) == 0
+    out = capsys.readouterr().out
+    assert "AMP every step" in out and "exact memo" not in out
+    assert main(["bench-env", "--steps", "0"]) == 2
+    assert "--steps" in capsys.readouterr().err

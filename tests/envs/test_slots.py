@@ -151,3 +151,26 @@ def test_options_resolve_with_task_defaults():
     s = _resolve_options(PushBoxTask, {"object_mass": 2})
     assert s["table_friction"] == PushBoxTask.table_friction and s["object_mass"] == 2.0
     assert s["translation_step"] == 0.025 and s["cs_method"] == "hull"
+
+
+def test_a_crash_of_the_fast_method_warns_counts_and_falls_back_to_the_oracle(monkeypatch):
+    import amp_gym.envs.slots as slots
+    from amp_gym.envs.slots import AmpRunner
+    from amp_gym.scene import scene_from_dict
+
+    scene = scene_from_dict(
+        {"dim": 3, "contacts": [{"point": [0.05, 0.05, -0.03], "normal": [0, 0, 1]}]}
+    )
+    real = slots.enumerate_modes
+
+    def flaky(scene, cs_method="hull", ss_method="arrangement"):
+        if cs_method == "hull":
+            raise IndexError("a bug in the hull")
+        return real(scene, cs_method=cs_method, ss_method=ss_method)
+
+    monkeypatch.setattr(slots, "enumerate_modes", flaky)
+    runner = AmpRunner()
+    with pytest.warns(RuntimeWarning, match="IndexError: a bug in the hull.*brute-force"):
+        modes = runner._enumerate(scene)
+    assert runner.n_fallbacks == 1
+    assert modes.n_cs == 2 and modes.n_ss_total == 10  # the single-contact counts
