@@ -132,6 +132,24 @@ class RolloutReport:
             d["episodes"] = [asdict(e) for e in self.episodes]
         return d
 
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> RolloutReport:
+        """The report back from :meth:`to_dict`'s JSON (episodes included if present).
+
+        Raises:
+            InvalidOption: A field is missing.
+        """
+        try:
+            episodes = tuple(
+                EpisodeResult(**{**e, "actions": tuple(e.get("actions", ()))})
+                for e in data.get("episodes", ())
+            )
+            fields = {k: data[k] for k in cls.__dataclass_fields__ if k != "episodes"}
+        except (KeyError, TypeError) as error:
+            raise InvalidOption(f"rollout report: missing or bad field {error}") from None
+        fields["success_ci95"] = tuple(fields["success_ci95"])
+        return cls(**fields, episodes=episodes)
+
     def to_markdown(self, max_primitives: int = 10) -> str:
         """A markdown summary: metrics, then the most used primitives and slots."""
         lo, hi = self.success_ci95

@@ -266,6 +266,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--timesteps", type=int, default=50_000, help="MaskablePPO env steps per task")
     p.add_argument("--n-envs", type=int, default=2, help="training envs (SubprocVecEnv)")
     p.add_argument("--skip-train", action="store_true", help="reuse trained models in --runs")
+    p.add_argument(
+        "--reuse",
+        action="store_true",
+        help="reuse the task x agent rollout JSON already in --runs (re-run only missing cells)",
+    )
     p.add_argument("--no-variants", action="store_true", help="skip the robustness experiments")
     p.add_argument(
         "--only-variants",
@@ -313,6 +318,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                 spec: Any = str(best if best.is_file() else run_dir / "model.zip")
             else:
                 spec = agent
+            saved = runs / f"{task}_{agent}.json"
+            if args.reuse and saved.is_file():
+                report = RolloutReport.from_dict(json.loads(saved.read_text()))
+                reports[(env_id, agent)] = report
+                _log(f"reused {saved} ({report.n_successes}/{report.n_episodes})")
+                continue
             _log(f"rollout {agent} on {env_id} ({args.episodes} seeds)")
             kwargs = SEARCH_KWARGS if agent == "search" else {}
             report = run_rollouts(
@@ -355,7 +366,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         (runs / "robustness.md").write_text("\n".join(section))
         _log(f"wrote {runs / 'robustness.md'}")
         return 0
-    text = render(reports, training, robustness, args, time.perf_counter() - t_start, figs, out)
+    text = render(reports, training, summary, args, time.perf_counter() - t_start, figs, out)
     out.write_text(text)
     _log(f"wrote {out}")
     return 0
@@ -415,13 +426,13 @@ def _robustness(v: Variant, n_episodes: int, runs: Path) -> dict[str, Any]:
 def render(
     reports: Mapping[tuple[str, str], RolloutReport],
     training: Mapping[str, Mapping[str, Any]],
-    robustness: Sequence[Mapping[str, Any]],
+    summary: Sequence[Mapping[str, Any]],
     args: argparse.Namespace,
     total_s: float,
     figs: Path,
     out: Path,
 ) -> str:
-    """The markdown report."""
+    """The markdown report (``summary``: :func:`robustness_summary`, one entry per variant)."""
     tasks = [t for t in args.tasks if any((t, a) in reports for a in args.agents)]
     lines = [
         "# Results: agents that sequence AMP primitives",
@@ -502,8 +513,7 @@ def render(
             png = figs / f"learning_curve_{_task(t)}.png"
             if png.is_file():
                 lines += [f"![{_task(t)}]({png.relative_to(out.parent)})", ""]
-    if robustness:
-        summary = robustness_summary(robustness)
+    if summary:
         lines += render_robustness(summary, figs / "robustness.png", out.parent, args)
     lines += ["", "Raw JSON of every rollout: `runs/results/` (not committed).", ""]
     return "\n".join(lines)

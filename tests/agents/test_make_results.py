@@ -48,6 +48,20 @@ def test_make_results_writes_the_report(tmp_path, monkeypatch):
     assert "| wall (Fig. X) | nominal | search (*+x* only) |" in text
     assert "| wall (Fig. X) | walled `wall:True` | fixed plan |" in text
     assert (tmp_path / "docs" / "results" / "learning_curve_FakeReach.png").is_file()
+    # --reuse --skip-train --rerender: the same report from the saved JSON, no rollouts
+    monkeypatch.setattr(mr, "run_rollouts", _no_rollouts)
+    out.unlink()
+    code = mr.main(
+        ["--tasks", FAKE_ID, "--episodes", "3", "--reuse", "--skip-train", "--rerender",
+         "--runs", str(tmp_path / "runs"), "--out", str(out)]
+    )  # fmt: skip
+    assert code == 0
+    again = out.read_text()
+    assert "| `FakeReach` |" in again and "| wall (Fig. X) | nominal |" in again
+
+
+def _no_rollouts(*args, **kwargs):
+    raise AssertionError("--reuse must not run rollouts")
 
 
 def test_replay_agent_replays_the_plan_of_each_seed():

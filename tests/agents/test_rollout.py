@@ -11,7 +11,13 @@ import pytest
 
 from amp_gym.cli import main
 from amp_gym.errors import InvalidOption
-from amp_gym.rollout import format_table, parse_env_kwargs, run_rollouts, wilson_interval
+from amp_gym.rollout import (
+    RolloutReport,
+    format_table,
+    parse_env_kwargs,
+    run_rollouts,
+    wilson_interval,
+)
 from tests.agents.conftest import FAKE_ID, REPO_ROOT
 
 
@@ -67,6 +73,9 @@ def test_run_rollouts_aggregates_the_episodes(tmp_path):
     assert d["success_ci95"] == list(report.success_ci95) and len(d["episodes"]) == 4
     assert "| success rate |" in report.to_markdown()
     assert format_table([report]).count("\n") == 2
+    assert RolloutReport.from_dict(d) == report  # the JSON round-trips
+    with pytest.raises(InvalidOption, match="rollout report"):
+        RolloutReport.from_dict({k: v for k, v in d.items() if k != "n_successes"})
 
 
 def test_run_rollouts_is_reproducible():
