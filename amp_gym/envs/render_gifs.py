@@ -265,13 +265,17 @@ def main(argv: Sequence[str] | None = None) -> None:
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="docs/images")
+    parser.add_argument("--envs", nargs="+", default=None, help="env ids (default: every task)")
     parser.add_argument("--seed", type=int, default=None, help="default: SEEDS per task")
     parser.add_argument("--max-steps", type=int, default=30)
     parser.add_argument("--fps", type=float, default=10.0)
     parser.add_argument("--width", type=int, default=400)
     parser.add_argument("--height", type=int, default=300)
     args = parser.parse_args(argv)
-    for env_id in ENV_IDS:
+    unknown = sorted(set(args.envs or ()) - set(ENV_IDS))
+    if unknown:
+        parser.error(f"--envs: unknown {unknown}; registered: {list(ENV_IDS)}")
+    for env_id in args.envs or ENV_IDS:
         name = env_id.split("/")[1].split("-")[0]
         report = render_gif(
             env_id,

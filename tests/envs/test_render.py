@@ -201,3 +201,15 @@ def test_goal_marker_rejects_bad_values(world, args):
 def test_render_substeps_option_is_validated():
     with pytest.raises(InvalidOption, match="render_substeps"):
         gym.make("amp_gym/PushBox-v0", render_substeps=-1)
+
+
+def test_render_gifs_command_writes_the_chosen_env_and_refuses_unknown_ids(tmp_path, capsys):
+    from amp_gym.envs.render_gifs import main
+
+    main(["--envs", "amp_gym/PushBox-v0", "--out", str(tmp_path), "--max-steps", "1",
+          "--width", "64", "--height", "48"])  # fmt: skip
+    assert [p.name for p in tmp_path.iterdir()] == ["PushBox.gif"]
+    assert "PushBox (seed 0)" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--envs", "amp_gym/PushBx-v0", "--out", str(tmp_path)])
+    assert exit_info.value.code == 2 and "--envs: unknown" in capsys.readouterr().err
