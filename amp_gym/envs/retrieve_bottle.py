@@ -18,9 +18,13 @@ from amp_gym.types import FloatArray
 
 __all__ = ["RetrieveBottleTask", "RetrieveBottleEnv"]
 
-_GAP = 0.001  # m between the object and the wall / the obstacle at the start
-_LIFT_GOAL = 0.03  # m: the lowest point's target height above the table
-_HELD_CLEARANCE = 0.02  # m: lowest point above the table to count as lifted
+# Lateral friction of the wall and the obstacle (a rubber-lined shelf; Bullet multiplies it
+# by the object's 1.0). It equals the fingertip-object friction (0.8 x 1.0), so a fingertip
+# pressing the upright carton against the wall (or the obstacle) with a normal force f_n
+# cannot slide it up: the finger's friction (<= 0.8 f_n) at best cancels the wall's
+# (0.8 f_n) and nothing is left to carry the weight.
+_ENV_FRICTION = 0.8
+_SUCCESS_MARGIN = 0.01  # m: success once the lowest point is this close to lift_height
 
 
 class RetrieveBottleTask(Task):
@@ -42,12 +46,14 @@ class RetrieveBottleTask(Task):
     options: Mapping[str, Any] = {
         "rotation_step": math.radians(15.0),  # rad per tilt
         "lift_step": 0.03,  # m per lift
+        "lift_height": 0.06,  # m: the lowest point's target height above the table
+        "randomize": {"mass": 0.25},  # the carton's mass x U(0.75, 1.25) per episode
     }
 
     @classmethod
     def check_options(cls, settings: Mapping[str, Any]) -> None:
-        """Positive step sizes."""
-        for key in cls.options:
+        """Positive step sizes and lift height (``randomize`` is checked as a common option)."""
+        for key in ("rotation_step", "lift_step", "lift_height"):
             value = settings[key]
             if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
                 raise InvalidOption(f"{key}: expected a positive number, got {value!r}")
@@ -76,16 +82,16 @@ class RetrieveBottleTask(Task):
         )
 
     def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
-        """The object in the corner of a wall (+x side) and a box (+y side)."""
+        """The object flush in the corner of a wall (+x side) and a box (+y side)."""
         hx, hy, _ = np.asarray(obj.geometry().extents) / 2.0
         wall = BoxSpec(
-            "wall", (0.02, 0.4, 0.25), (hx + _GAP + 0.01, 0.0, 0.125), lateral_friction=0.3
+            "wall", (0.02, 0.4, 0.25), (hx + 0.01, 0.0, 0.125), lateral_friction=_ENV_FRICTION
         )
         obstacle = BoxSpec(
             "obstacle",
             (0.10, 0.06, 0.12),
-            (hx - 0.05, hy + _GAP + 0.03, 0.06),
-            lateral_friction=0.3,
+            (hx - 0.05, hy + 0.03, 0.06),
+            lateral_friction=_ENV_FRICTION,
         )
         return Layout(
             object=obj,
@@ -95,17 +101,17 @@ class RetrieveBottleTask(Task):
         )
 
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
-        """Upright in the corner (the layout's pose); goal: lifted 3 cm (+ a little)."""
+        """Upright, flush in the corner; goal: its lowest point ``lift_height`` up."""
         h = world.object_geometry.half_height
         world.set_object_pose([0.0, 0.0, h], [0.0, 0.0, 0.0, 1.0])
         self.goal = {
-            "position": np.array([0.0, 0.0, h + _LIFT_GOAL + 0.01]),
+            "position": np.array([0.0, 0.0, h + float(self.settings["lift_height"])]),
             "quaternion": np.array([0.0, 0.0, 0.0, 1.0]),
         }
 
     def goal_distance(self, world: World) -> float:
-        """How far (m) the lowest point is below the lift target."""
-        return max(0.0, _LIFT_GOAL - lowest_height(world))
+        """How far (m) the lowest point is below ``lift_height``."""
+        return max(0.0, float(self.settings["lift_height"]) - lowest_height(world))
 
     def desired_twist(self, world: World) -> FloatArray:
         """Straight up (world +z) by the lift still to do, object frame."""
@@ -114,8 +120,8 @@ class RetrieveBottleTask(Task):
         return np.concatenate([R.T @ np.array([0.0, 0.0, up]), np.zeros(3)])
 
     def is_success(self, world: World) -> bool:
-        """Lowest point >= 2 cm up, no environment contact, held by the fingertips."""
-        if lowest_height(world) < _HELD_CLEARANCE or world.environment_contacts():
+        """Lowest point within 1 cm of ``lift_height``, no environment contact, held."""
+        if self.goal_distance(world) > _SUCCESS_MARGIN or world.environment_contacts():
             return False
         return bool(world.hand_contacts())
 
@@ -140,12 +146,20 @@ class RetrieveBottleEnv(PrimitiveEnv):
     """Retrieve an object from a corner: tilt it to make room for a grasp, then lift (Fig. 17).
 
     ## Description
-    A 6 x 6 x 15 cm carton (0.3 kg; ``object_shape="cylinder"``: a 7 cm x 15 cm bottle)
-    stands in the corner between a wall on its +x side and a 12 cm high box on its +y
-    side, 1 mm from each: no fingertip fits between, so neither grasp (across x or y)
-    is free. Tilting it away from the wall about its bottom -x edge (a finger on its top
-    or high on its -x side) opens room behind it; then a grasp across x can lift it.
-    Table friction 0.8 (the pivot edge sticks); wall and box 0.3.
+    A 6 x 6 x 15 cm carton (0.3 kg nominal; ``object_shape="cylinder"``: a 7 cm x 15 cm
+    bottle) stands flush in the corner between a wall on its +x side and a 12 cm high
+    box on its +y side: no fingertip fits behind it, so neither grasp (across x or y) is
+    free, and no single fingertip can slide it straight up -- the wall and the box have
+    the fingertips' friction (0.8), so pressing the upright carton against either and
+    pushing it up is infeasible (the finger's friction at most cancels the wall's; AMP
+    finds no such primitive). What is left is the paper's strategy: pivot the carton out of the corner
+    (a finger pressing on its top drags the top away from the wall or the box about a
+    bottom edge, or a finger high on its -x side wedges it against the wall), which opens
+    room for the fingertips; once a grasp is free, it lifts the carton. Which pivots work,
+    how far, and whether the carton stays tilted when the finger lets go is physics: a
+    finger keeps holding when letting go would drop the carton back (the executor's
+    trial release), and a pose that only a finger holds can leave no feasible slot at
+    all. Table friction 0.8 (a pivot edge sticks).
 
     ## Action Space
     ``Discrete(24)``: slot ``i = 3 p + m`` pairs placement ``p`` of (``top``,
@@ -168,26 +182,31 @@ class RetrieveBottleEnv(PrimitiveEnv):
 
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step (``- 0.1``
-    more if invalid, ``- 1`` on a blow-up); ``goal_distance = max(0, 3 cm - lowest
-    point height)`` (m): tilting earns nothing by itself.
+    more if invalid, ``- 1`` on a blow-up); ``goal_distance = max(0, lift_height - lowest
+    point height)`` (m), ``lift_height`` = 6 cm: tilting earns nothing by itself.
 
     ## Starting State
-    Upright in the corner, at rest (deterministic).
+    Upright, flush against the wall and the box, at rest; the carton's mass is drawn per
+    episode, nominal x U(0.75, 1.25) (the ``randomize`` option's default here;
+    ``randomize=None`` makes the start deterministic).
 
     ## Episode End
-    Terminated: success (lowest point >= 2 cm above the table, touching nothing but the
-    fingertips); fell off; diverged. Truncated: after 20 steps.
+    Terminated: success (the lowest point within 1 cm of ``lift_height``, i.e. >= 5 cm
+    above the table -- two lifts --, touching nothing but the fingertips); fell off;
+    diverged. Truncated: after 20 steps.
 
     ## Arguments
     :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``object_shape`` ``"box"`` or
-    ``"cylinder"``) plus ``rotation_step`` (rad) and ``lift_step`` (m).
+    ``"cylinder"``; ``randomize`` defaults to ``{"mass": 0.25}``) plus ``rotation_step``
+    (rad), ``lift_step`` (m) and ``lift_height`` (m).
 
     ## Info
     docs/env_contract.md's keys, plus ``failure``, ``diverged``, ``execution_error``,
     ``plan_knots``, ``n_env_contacts``.
 
     ## Version History
-    * v0: first version.
+    * v0: first version (flush start, wall and box friction 0.8, 6 cm lift, mass drawn
+      per episode).
     """
 
     def __init__(self, render_mode: str | None = None, **options: Any) -> None:
