@@ -9,11 +9,18 @@ steps), captioned with the step number, the slot (placement / motion) and the ex
 contact mode ``cs|ss``. The goal is the translucent green copy of the object; the
 fingertips are magenta. The GIF plays at ``fps``, pauses on the first frame (start and
 goal) and on the last (badged "goal reached" or "not solved").
+
+Where greedy does not solve a task, the README's GIF is another agent's episode,
+replayed (``--actions-from`` a rollout JSON; the captions name the agent)::
+
+    amp-gym rollout --env amp_gym/RetrieveBottle-v0 --agent search --episodes 1 --json r.json
+    python -m amp_gym.envs.render_gifs --envs amp_gym/RetrieveBottle-v0 --actions-from r.json
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -81,8 +88,15 @@ def render_gif(
     start_pause: float = 1.0,
     final_pause: float = 2.0,
     camera: Mapping[str, float] | None = None,
+    actions: Sequence[int] | None = None,
+    policy: str = "greedy",
 ) -> GifReport:
-    """Roll out the greedy policy and write a captioned GIF of every primitive's execution.
+    """Roll out a policy and write a captioned GIF of every primitive's execution.
+
+    The policy is greedy (the filled slot of largest ``slot_progress``) unless ``actions``
+    are given: then they are replayed from the reset (the env is deterministic, so an
+    episode recorded by any agent -- ``amp-gym rollout --json`` keeps each episode's
+    actions -- plays again as it was).
 
     Args:
         env_id: A registered env id.
@@ -96,6 +110,8 @@ def render_gif(
         start_pause: Seconds the first frame (the start and the goal) stays on screen.
         final_pause: Seconds the last frame stays on screen.
         camera: A :data:`VIEWS`-style entry; None: the task's in :data:`VIEWS`.
+        actions: Slots to replay, in order; None for the greedy policy.
+        policy: Name of the policy that chose ``actions`` (shown in the captions).
 
     Returns:
         The :class:`GifReport`.
@@ -125,14 +141,19 @@ def render_gif(
         frames.append(caption(env.render(), f"{name}  start", "green: goal"))
         for step in range(1, max_steps + 1):
             mask = np.asarray(info["action_mask"], dtype=bool)
-            if not mask.any():
+            if actions is not None:
+                if step > len(actions):
+                    break
+                action = int(actions[step - 1])
+            elif not mask.any():
                 break
-            action = int(np.argmax(np.where(mask, info["slot_progress"], -np.inf)))
+            else:
+                action = int(np.argmax(np.where(mask, info["slot_progress"], -np.inf)))
             _, _, terminated, truncated, info = env.step(action)
             n_steps = step
             slot = str(info["slot_names"][action]).replace("/", " / ")
             mode = f"mode {info['primitive']}" if info["primitive"] else "no-op"
-            top = f"{name}  step {step}  {slot}"
+            top = f"{name}  step {step}  {slot}" + ("" if actions is None else f"  ({policy})")
             shots = unwrapped.take_frames() or [env.render()]
             frames += [caption(f, top, mode) for f in shots]
             if terminated or truncated:
@@ -266,6 +287,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="docs/images")
     parser.add_argument("--envs", nargs="+", default=None, help="env ids (default: every task)")
+    parser.add_argument(
+        "--actions-from",
+        default=None,
+        help="replay the first episode of this `amp-gym rollout --json` file (one env) "
+        "instead of the greedy policy",
+    )
     parser.add_argument("--seed", type=int, default=None, help="default: SEEDS per task")
     parser.add_argument("--max-steps", type=int, default=30)
     parser.add_argument("--fps", type=float, default=10.0)
@@ -275,12 +302,28 @@ def main(argv: Sequence[str] | None = None) -> None:
     unknown = sorted(set(args.envs or ()) - set(ENV_IDS))
     if unknown:
         parser.error(f"--envs: unknown {unknown}; registered: {list(ENV_IDS)}")
+    replay: dict[str, Any] = {}
+    if args.actions_from is not None:
+        try:
+            rollout = json.loads(Path(args.actions_from).read_text())
+            episode = rollout["episodes"][0]
+            replay = {
+                "actions": episode["actions"],
+                "policy": rollout["agent"],
+                "seed": episode["seed"],
+            }
+        except (OSError, ValueError, KeyError, IndexError, TypeError) as error:
+            parser.error(f"--actions-from: not a rollout JSON with episodes ({error})")
+        if args.envs != [rollout["env_id"]]:
+            parser.error(f"--actions-from: give --envs {rollout['env_id']} (the rollout's env)")
     for env_id in args.envs or ENV_IDS:
         name = env_id.split("/")[1].split("-")[0]
         report = render_gif(
             env_id,
             Path(args.out) / f"{name}.gif",
-            seed=args.seed,
+            seed=replay.get("seed", args.seed),
+            actions=replay.get("actions"),
+            policy=replay.get("policy", "greedy"),
             max_steps=args.max_steps,
             fps=args.fps,
             width=args.width,

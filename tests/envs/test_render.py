@@ -213,3 +213,29 @@ def test_render_gifs_command_writes_the_chosen_env_and_refuses_unknown_ids(tmp_p
     with pytest.raises(SystemExit) as exit_info:
         main(["--envs", "amp_gym/PushBx-v0", "--out", str(tmp_path)])
     assert exit_info.value.code == 2 and "--envs: unknown" in capsys.readouterr().err
+
+
+def test_render_gifs_replays_the_actions_of_a_rollout_json(tmp_path, capsys):
+    import json
+
+    from amp_gym.envs.render_gifs import main, render_gif
+
+    greedy = render_gif("amp_gym/PushBox-v0", tmp_path / "g.gif", seed=0, max_steps=2,
+                        width=64, height=48)  # fmt: skip
+    rollout = {
+        "env_id": "amp_gym/PushBox-v0",
+        "agent": "search",
+        "episodes": [{"seed": 0, "actions": [0]}],
+    }
+    (tmp_path / "r.json").write_text(json.dumps(rollout))
+    main(["--envs", "amp_gym/PushBox-v0", "--actions-from", str(tmp_path / "r.json"),
+          "--out", str(tmp_path), "--width", "64", "--height", "48"])  # fmt: skip
+    assert "PushBox (seed 0): not solved in 1 steps" in capsys.readouterr().out  # replayed
+    assert greedy.n_steps == 2
+    with pytest.raises(SystemExit):
+        main(["--envs", "amp_gym/PivotBlock-v0", "--actions-from", str(tmp_path / "r.json")])
+    assert "the rollout's env" in capsys.readouterr().err
+    (tmp_path / "bad.json").write_text("{}")
+    with pytest.raises(SystemExit):
+        main(["--envs", "amp_gym/PushBox-v0", "--actions-from", str(tmp_path / "bad.json")])
+    assert "not a rollout JSON" in capsys.readouterr().err
