@@ -13,29 +13,10 @@ from amp_gym.envs.base import _resolve_options
 from amp_gym.envs.pick_up_book import PickUpBookTask
 from amp_gym.envs.slots import Slot, fill_slots, snap_gravity
 from amp_gym.envs.task import Motion
+from tests.envs.fakes import FakeLibrary, FakePrimitive
 
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
 LIFT = Motion("lift", linear=(0.0, 0.0, 0.03), frame="world", separating=True)
-
-
-class FakePrimitive:
-    def __init__(self, mode, certificate):
-        self.mode = mode
-        self.cs_mode, self.ss_mode = mode.split("|")
-        self.certificate = np.asarray(certificate, dtype=float)
-
-
-class FakeScene:
-    length_scale = 0.1
-
-
-class FakeLibrary:
-    def __init__(self, primitives):
-        self.primitives = tuple(sorted(primitives, key=lambda p: p.mode))
-        self.scene = FakeScene()
-
-    def __len__(self):
-        return len(self.primitives)
 
 
 class FakeWorld:

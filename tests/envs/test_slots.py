@@ -13,29 +13,7 @@ from amp_gym.envs.push_box import PushBoxTask
 from amp_gym.envs.slots import Slot, fill_slots, scaled_twist
 from amp_gym.envs.task import Motion, face_contact_flags, rotation_vector
 from amp_gym.errors import InvalidOption
-
-
-class FakePrimitive:
-    def __init__(self, mode, certificate):
-        self.mode = mode
-        self.cs_mode, self.ss_mode = mode.split("|")
-        self.certificate = np.asarray(certificate, dtype=float)
-
-
-class FakeScene:
-    length_scale = 0.1
-
-
-class FakeLibrary:
-    """A library-shaped fake (dm_control-style mock): sorted primitives and a scene."""
-
-    def __init__(self, primitives):
-        self.primitives = tuple(sorted(primitives, key=lambda p: p.mode))
-        self.scene = FakeScene()
-
-    def __len__(self):
-        return len(self.primitives)
-
+from tests.envs.fakes import FakeLibrary, FakePrimitive
 
 PLUS_X = Motion("+x", linear=(0.025, 0, 0))
 YAW = Motion("yaw+", angular=(0, 0, 0.26))
