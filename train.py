@@ -36,28 +36,25 @@ _N_EVALS = 5  # periodic evaluations in a run when --eval-freq is not given
 _EVAL_SEED_OFFSET = 1_000  # periodic-evaluation envs use seeds seed + 1000, ...
 _FINAL_SEED_OFFSET = 10_000  # the final evaluation table uses seeds seed + 10000, ...
 
+
+def _ppo_params() -> dict[str, Any]:
+    """PPO's hyper-parameters, shared by MaskablePPO (a fresh dict each call)."""
+    return {
+        "n_steps": 256,
+        "batch_size": 64,
+        "n_epochs": 10,
+        "learning_rate": 3e-4,
+        "gamma": 0.98,
+        "gae_lambda": 0.95,
+        "ent_coef": 0.01,
+        "policy_kwargs": {"net_arch": [64, 64]},
+    }
+
+
 #: Hyper-parameters per algorithm (overridden by ``-params key:value``).
 HYPERPARAMS: dict[str, dict[str, Any]] = {
-    "maskable_ppo": {
-        "n_steps": 256,
-        "batch_size": 64,
-        "n_epochs": 10,
-        "learning_rate": 3e-4,
-        "gamma": 0.98,
-        "gae_lambda": 0.95,
-        "ent_coef": 0.01,
-        "policy_kwargs": {"net_arch": [64, 64]},
-    },
-    "ppo": {
-        "n_steps": 256,
-        "batch_size": 64,
-        "n_epochs": 10,
-        "learning_rate": 3e-4,
-        "gamma": 0.98,
-        "gae_lambda": 0.95,
-        "ent_coef": 0.01,
-        "policy_kwargs": {"net_arch": [64, 64]},
-    },
+    "maskable_ppo": _ppo_params(),
+    "ppo": _ppo_params(),
     "dqn": {
         "learning_rate": 1e-3,
         "buffer_size": 50_000,

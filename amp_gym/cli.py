@@ -26,13 +26,18 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def _add_modes(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("modes", help="enumerate the contact modes of a scene file")
-    p.add_argument("scene", help="scene file (JSON, DESIGN.md format)")
+def _add_method_options(p: argparse.ArgumentParser) -> None:
+    """The enumerator choices shared by ``modes`` and ``primitives``."""
     p.add_argument("--cs-method", default="hull", choices=["hull", "brute"])
     p.add_argument(
         "--ss-method", default="arrangement", choices=["arrangement", "zonotope", "brute"]
     )
+
+
+def _add_modes(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("modes", help="enumerate the contact modes of a scene file")
+    p.add_argument("scene", help="scene file (JSON, DESIGN.md format)")
+    _add_method_options(p)
     p.set_defaults(run=_run_modes)
 
 
@@ -49,10 +54,7 @@ def _add_primitives(sub: argparse._SubParsersAction) -> None:
     p.add_argument("scene", help="scene file (JSON, DESIGN.md format), with its hand contacts")
     p.add_argument("--algorithm", default="amp", choices=["amp", "full"])
     p.add_argument("--no-cache", action="store_true", help="build a fresh LP model per mode")
-    p.add_argument("--cs-method", default="hull", choices=["hull", "brute"])
-    p.add_argument(
-        "--ss-method", default="arrangement", choices=["arrangement", "zonotope", "brute"]
-    )
+    _add_method_options(p)
     p.set_defaults(run=_run_primitives)
 
 

@@ -686,6 +686,15 @@ def _entry(description: str, group: str, build: Callable[[str], Scene]) -> Bench
     return BenchmarkScene(description=description, group=group, build=build)
 
 
+def _book_against(
+    size: tuple[float, float, float], faces: tuple[str, ...], hand: FacePoint
+) -> Callable[[str], Scene]:
+    """Builder of a book (its mass, paper-on-wood μ) flush against planes, one finger."""
+    return lambda name: box_against_planes(
+        size, faces, name=name, mass=_BOOK_MASS, mu=_BOOK_MU, hands=(hand,)
+    )
+
+
 #: The benchmark suite: scene name -> description, group and builder, in table order.
 BENCHMARK_SCENES: dict[str, BenchmarkScene] = {
     # ---- open: one supporting surface
@@ -787,40 +796,19 @@ BENCHMARK_SCENES: dict[str, BenchmarkScene] = {
         "book lying flat between the books under and over it (4 corners each cover); "
         "finger pushes its spine",
         "constrained",
-        lambda name: box_against_planes(
-            _BOOK_FLAT,
-            ("-z", "+z"),
-            name=name,
-            mass=_BOOK_MASS,
-            mu=_BOOK_MU,
-            hands=(("-x", 0.0, 0.0),),
-        ),
+        _book_against(_BOOK_FLAT, ("-z", "+z"), ("-x", 0.0, 0.0)),
     ),
     "book_sandwiched": _entry(
         "upright book on a shelf sandwiched between two books: 4 corners on each cover "
         "+ 4 on the shelf; finger presses its top near the front",
         "constrained",
-        lambda name: box_against_planes(
-            _BOOK_UPRIGHT,
-            ("-x", "+x", "-z"),
-            name=name,
-            mass=_BOOK_MASS,
-            mu=_BOOK_MU,
-            hands=(("+z", 0.0, 0.8),),
-        ),
+        _book_against(_BOOK_UPRIGHT, ("-x", "+x", "-z"), ("+z", 0.0, 0.8)),
     ),
     "book_shelf_corner": _entry(
         "upright book flush in a bookshelf corner: shelf, side wall and back wall, "
         "4 corners each (AMP's 136-mode case); finger pushes its free cover",
         "constrained",
-        lambda name: box_against_planes(
-            _BOOK_UPRIGHT,
-            ("-z", "-x", "-y"),
-            name=name,
-            mass=_BOOK_MASS,
-            mu=_BOOK_MU,
-            hands=(("+x", 0.5, 0.5),),
-        ),
+        _book_against(_BOOK_UPRIGHT, ("-z", "-x", "-y"), ("+x", 0.5, 0.5)),
     ),
     "peg_in_hole_4": _entry(
         "steel peg (r 1 cm) half inserted in a snug hole, 2 contacts at each of 2 heights; "

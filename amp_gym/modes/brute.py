@@ -10,8 +10,13 @@ depth-first, row by row, and a prefix whose largest margin is already not above
 ``INTERIOR_MARGIN`` prunes all its completions: same answer, far fewer LPs. The prefix LP
 is a relaxation of every completion's (its zero rows and the remaining halfspace rows
 within the sign tolerance, ``SIGN_TOL √d`` at ``‖v‖_∞ <= 1``, of 0 and of >= 0), so the
-pruning is sound even where the leaves' snapping is not monotone in the rows. Ranks are
-:func:`~amp_gym.modes.preprocess.face_dims` of the zero rows, as for every enumerator.
+pruning is sound even where the leaves' snapping is not monotone in the rows. A prefix
+needs no LP when the point that made its parent promising already has a margin above
+``INTERIOR_MARGIN`` in its relaxation (checked row by row: that point is feasible for it),
+and a row equal to an earlier one takes that row's sign (the sign function reads equal
+rows alike; the other signs' leaves are rejected anyway). Every leaf still gets its LP.
+Ranks are :func:`~amp_gym.modes.preprocess.face_dims` of the zero rows, as for every
+enumerator.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import numpy as np
 from amp_gym.modes.interior import max_margin, realizing_point
 from amp_gym.modes.lattice import Lattice
 from amp_gym.modes.preprocess import face_dims, null_space, restrict_rows, split_rows
+from amp_gym.modes.signs import row_norms
 from amp_gym.tolerances import INTERIOR_MARGIN, SIGN_TOL
 from amp_gym.types import FloatArray
 
@@ -63,6 +69,8 @@ def brute_faces(
     space = null_space(A_eq) if np.any(A_eq) else None
     slack = SIGN_TOL * np.sqrt(d)
     halfspace = np.array(["-" not in a for a in allowed], dtype=bool)
+    # A row equal to an earlier one (a repeated contact) reads the same sign at every v.
+    same = [next((i for i in range(j) if np.array_equal(A[i], A[j])), -1) for j in range(m)]
     found: list[tuple[str, FloatArray]] = []
 
     def rows_of(prefix: str) -> tuple[FloatArray, FloatArray]:
@@ -70,34 +78,62 @@ def brute_faces(
         pos = [A_pos] + [_SIGN_VALUE[c] * A[j : j + 1] for j, c in enumerate(prefix) if c != "0"]
         return np.vstack(eq), np.vstack(pos)
 
-    def promising(prefix: str) -> bool:
+    def promising(prefix: str, witness: FloatArray | None) -> FloatArray | None:
         # A relaxation of every completion's LP, so pruning is sound: an accepted face's
         # twist (‖v‖_∞ <= 1) reads 0 on its zero rows, |a · v| <= SIGN_TOL ‖a‖ ‖v‖ <=
         # SIGN_TOL √d ‖a‖, and >= 0 on the rest; the leaves eliminate their zero rows
         # with snapping, which is not monotone in the rows, so the prefixes do not.
+        # Returns a point whose margin in this relaxation exceeds ``margin`` (the parent
+        # prefix's point when it already is one: the relaxation then needs no LP), or None.
         eq, pos = rows_of(prefix)
         ge = np.vstack([eq, -eq, A[len(prefix) :][halfspace[len(prefix) :]]])
-        t, _ = max_margin(np.zeros((0, d)), pos, ge, space=space, ge_slack=slack)
-        return t > margin
+        if witness is not None and _relaxed_margin(witness, pos, ge, slack) > margin:
+            return witness
+        t, v = max_margin(np.zeros((0, d)), pos, ge, space=space, ge_slack=slack)
+        return v if t > margin else None
 
-    def visit(prefix: str) -> None:
+    def visit(prefix: str, witness: FloatArray | None) -> None:
         if len(prefix) == m:
             v = realizing_point(*rows_of(prefix), margin=margin, space=space, A_fixed=A_eq)
             if v is not None:
                 found.append((prefix, v))
             return
         i = len(prefix)
-        for c in allowed[i]:
-            if i + 1 < m and not promising(prefix + c):
-                continue
-            visit(prefix + c)
+        for c in allowed[i] if same[i] < 0 else prefix[same[i]]:
+            point = witness
+            if i + 1 < m:
+                point = promising(prefix + c, witness)
+                if point is None:
+                    continue
+            visit(prefix + c, point)
 
-    visit("")
+    visit("", None)
     zero = np.zeros((len(found), m), dtype=bool)
     for f, (s, _) in enumerate(found):
         zero[f] = [c == "0" for c in s]
     dims = face_dims(restrict_rows(A, space), zero)  # dimension inside Null(A_eq)
     return [(s, v, int(r)) for (s, v), r in zip(found, dims, strict=True)]
+
+
+def _relaxed_margin(v: FloatArray, pos: FloatArray, ge: FloatArray, slack: float) -> float:
+    """The margin a point has in a prefix's relaxed LP, or ``-inf`` where it is not feasible.
+
+    Margin of ``v`` scaled to ``‖v‖_∞ <= 1`` on the strict rows (relative to their norms);
+    ``-inf`` when a non-negative row is below ``-slack`` times its norm.
+
+    Args:
+        v: The point, shape (d,).
+        pos: Strict rows, shape (m_pos, d).
+        ge: Non-negative rows, shape (m_ge, d).
+        slack: The relaxation's slack on ``ge`` (absolute, v bounded by 1).
+    """
+    size = float(np.max(np.abs(v), initial=0.0))
+    if size == 0.0 or pos.shape[0] == 0:
+        return -np.inf
+    u = v / max(size, 1.0)
+    if np.any(ge @ u < -slack * row_norms(ge)):
+        return -np.inf
+    return float(np.min(pos @ u / row_norms(pos)))
 
 
 def enumerate_cs_brute(N: FloatArray) -> Lattice:

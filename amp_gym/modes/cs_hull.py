@@ -40,6 +40,17 @@ Departures from the paper's text, fixed by DESIGN.md's "Reading the paper right"
   rank, and the covers are then those of the sign-vector order among the kept faces
   (:func:`~amp_gym.modes.lattice.covers_from_signs`), as the oracle's. The lineality
   space (all rows contacting) gets the twist 0.
+- On such input the existence rule also accepts faces the hull's polytope does not have
+  (it snaps each face's zero rows on its own; Alg. 6 snaps the lineality space of all rows
+  at once, and the sign function joins rows within ``SIGN_TOL`` of an extreme ray to its
+  zero set). Whenever the hull's lattice is not certified exactly (a face needed the LP
+  or was dropped, a facet's zero set lies inside another's, a cover skips a rank, Alg. 6
+  dropped a singular value above round-off, or an implicit equality can be positive on
+  its own), the sign vectors one row group away from the faces found are tried by the
+  existence rule, repeatedly (:func:`_complete`). What this local search cannot reach is stated in
+  ``tests/modes/test_noisy_boxes.py``: faces that exist only because a singular value of
+  their zero rows lies in ``(0, RANK_TOL]`` and that differ from every face found in more
+  than one row group.
 - A row positive at the relative-interior point only through implicit equalities that
   are themselves positive there, below the margin, vanishes on ``Null(N_c)``; it is then
   an implicit equality too (and so is a row that the reduced cone cannot make strictly
@@ -51,12 +62,14 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from amp_gym.bitsets import bits, bits_rows, unbits
 from amp_gym.errors import DegenerateGeometryError
-from amp_gym.modes.face_lattice import bits_rows, face_lattice_closure, unbits
-from amp_gym.modes.interior import certify_faces, relative_interior_point
+from amp_gym.modes.face_lattice import face_lattice_closure
+from amp_gym.modes.interior import certify_faces, positive_alone, relative_interior_point
 from amp_gym.modes.lattice import Lattice
 from amp_gym.modes.preprocess import face_dims, null_space, preprocess_rows
 from amp_gym.modes.signs import sign_array
+from amp_gym.tolerances import INTERIOR_MARGIN, RANK_TOL
 from amp_gym.types import FloatArray
 
 __all__ = ["enumerate_cs_hull", "polar_points"]
@@ -130,7 +143,7 @@ def enumerate_cs_hull(N: FloatArray) -> Lattice:
     # 5. Convex hull of the polar points -> extreme rays of K (one per facet of P*).
     rays_y = _extreme_rays(polar_points(U, r_y), r_y)  # (n_fac, d2)
     rays = rays_y @ lift.T  # (n_fac, d), unit rows
-    incidence, rays = _facet_incidence(N[rep], rays)  # (m, n_fac) bool
+    incidence, rays, nested = _facet_incidence(N[rep], rays)  # (m, n_fac) bool
 
     # 6. Face lattice of P* by Kaibel–Pfetsch closure.
     pts_bits, fac_bits, _, covers = face_lattice_closure(incidence)
@@ -145,18 +158,34 @@ def enumerate_cs_hull(N: FloatArray) -> Lattice:
     points = face_fac.astype(np.float64) @ rays  # (k_faces, d): sum of the face's rays
     scale = np.max(np.abs(points), axis=1)
     points[scale > 0] /= scale[scale > 0, None]
+    ray_sums = points
     exists, points = certify_faces(N, np.where(contacting, 0, 1), points)
     ranks = face_dims(N, contacting)
     # Polar cover G ⊂ H (H one level up) is the cone cover H < G.
     pairs = np.array(covers, dtype=np.int64).reshape(-1, 2)  # (low, high) polar
     up: list[list[int]] | None = None  # None: the order's covers (near-degenerate input)
-    if np.all(exists) and np.all(ranks[pairs[:, 0]] == ranks[pairs[:, 1]] + 1):
+    loose = _loose_equalities(N, con)  # implicit equalities the search must try too
+    exact = (
+        not loose
+        and not _snaps_lineality(N[sep] @ B)
+        and not nested
+        and np.all(exists)
+        and np.array_equal(points, ray_sums)  # every face certified by its ray sum
+        and np.all(ranks[pairs[:, 0]] == ranks[pairs[:, 1]] + 1)
+    )
+    if exact:
         up = [[] for _ in range(k_faces)]
         for low, high in covers:
             up[high].append(low)
+    rejected = contacting[~exists]
     keep = np.flatnonzero(exists)
     if keep.size < k_faces:
         contacting, ranks, points = contacting[keep], ranks[keep], points[keep]
+    if not exact:
+        # 8. Near-degenerate input: the faces of the existence rule need not be those of
+        #    one polytope; search around the certified faces for the rest.
+        groups = [sep[reduced.row_map == g] for g in range(m)] + [np.array([i]) for i in loose]
+        contacting, points, ranks = _complete(N, groups, contacting, points, ranks, rejected)
     return Lattice(_mode_strings(contacting), ranks, points, up)
 
 
@@ -188,9 +217,40 @@ def _mode_strings(contacting: np.ndarray) -> list[str]:
 
 
 def _all_contacting(N: FloatArray) -> Lattice:
-    """The cone is a linear subspace: one mode, every contact contacting."""
+    """The cone is a linear subspace: one mode, every contact contacting.
+
+    Unless a row can be positive by the existence rule's margin on its own (see
+    :func:`_loose_equalities`): the search of :func:`_complete` then starts from there.
+    """
     n, d = N.shape
-    return Lattice(["0" * n], face_dims(N, np.ones((1, n), dtype=bool)), np.zeros((1, d)))
+    contacting = np.ones((1, n), dtype=bool)
+    points, ranks = np.zeros((1, d)), face_dims(N, contacting)
+    loose = _loose_equalities(N, np.arange(n))
+    if loose:
+        groups = [np.array([i]) for i in loose]
+        empty = np.zeros((0, n), dtype=bool)
+        contacting, points, ranks = _complete(N, groups, contacting, points, ranks, empty)
+    return Lattice(_mode_strings(contacting), ranks, points)
+
+
+def _loose_equalities(N: FloatArray, con: np.ndarray) -> list[int]:
+    """The implicit equalities that can be positive alone with a margin above the rule's.
+
+    :func:`~amp_gym.modes.interior.relative_interior_point` decides which rows are
+    implicit equalities by LPs that maximize a *sum* of margins; a row whose own largest
+    margin (the others kept >= 0) is just above ``INTERIOR_MARGIN`` can still fall below
+    it there, and the existence rule then accepts faces with that row separating.
+
+    Args:
+        N: Normal rows, shape (n_contacts, d).
+        con: Indices of the implicit equalities.
+
+    Returns:
+        The rows of ``con`` whose largest margin exceeds ``INTERIOR_MARGIN``
+        (:func:`~amp_gym.modes.interior.positive_alone`).
+    """
+    con = np.asarray(con, dtype=np.int64)
+    return [int(i) for i in con[positive_alone(N, con)]] if con.size else []
 
 
 def _extreme_rays(p: FloatArray, r: FloatArray) -> FloatArray:
@@ -242,19 +302,41 @@ def _orthogonal_complement(r: FloatArray) -> FloatArray:
     return H[:, 1:]
 
 
-def _facet_incidence(A: FloatArray, rays: FloatArray) -> tuple[np.ndarray, FloatArray]:
+def _snaps_lineality(A: FloatArray) -> bool:
+    """Whether Alg. 6's column space drops a singular value of A that is not round-off.
+
+    Dropping ``σ <= RANK_TOL σ_max`` moves a face's twist by up to ``σ / σ_min`` of its own
+    zero rows (``σ_min > RANK_TOL``), which stays below ``INTERIOR_MARGIN`` only when
+    ``σ <= RANK_TOL INTERIOR_MARGIN σ_max / d``; a larger dropped value can hide faces.
+
+    Args:
+        A: The separable rows in ``Null(N_c)`` coordinates, shape (m, d1).
+    """
+    if A.size == 0:
+        return False
+    s = np.linalg.svd(A, compute_uv=False)
+    low = RANK_TOL * INTERIOR_MARGIN * s[0] / A.shape[1]
+    return bool(np.any((s > low) & (s <= RANK_TOL * s[0])))
+
+
+def _facet_incidence(A: FloatArray, rays: FloatArray) -> tuple[np.ndarray, FloatArray, bool]:
     """Which rows vanish on which extreme ray, decided by the one sign function.
 
-    Duplicate zero sets (pieces of one triangulated facet) merge; a zero set contained in
-    another one is not a facet (noise below the snapping level) and is dropped.
+    Duplicate zero sets (pieces of one triangulated facet) merge. A zero set contained in
+    another one is kept: two extreme rays can be far apart (margins far above
+    ``INTERIOR_MARGIN`` on the rows that tell them apart) while the sign function reads
+    one's zero rows as a subset of the other's (a row within ``SIGN_TOL`` of zero at one
+    of them). Dropping the smaller set, as this function once did, lost genuine faces on
+    noisy boxes; the existence rule decides instead.
 
     Args:
         A: One input row per reduced row, shape (m, d).
         rays: Candidate extreme rays in the coordinates of A, shape (n_cand, d).
 
     Returns:
-        ``(incidence, rays)``: shape (m, n_facets) bool, and one ray per facet,
-        shape (n_facets, d), in first-seen order.
+        ``(incidence, rays, nested)``: shape (m, n_facets) bool, one ray per facet,
+        shape (n_facets, d), in first-seen order, and whether some zero set is contained
+        in another (the incidences are then not a polytope's).
     """
     m, n_cand = A.shape[0], rays.shape[0]
     # |A_i · ρ| <= SIGN_TOL ‖A_i‖ ‖ρ‖ is symmetric in (A_i, ρ): loop over the shorter side.
@@ -267,5 +349,64 @@ def _facet_incidence(A: FloatArray, rays: FloatArray) -> tuple[np.ndarray, Float
     first: dict[int, int] = {}  # zero set (bitset over rows) -> first candidate with it
     for f, key in enumerate(bits_rows(zero.T)):
         first.setdefault(key, f)
-    keep = [f for key, f in first.items() if not any(o != key and key & o == key for o in first)]
-    return zero[:, keep], rays[keep]
+    nested = any(o != key and key & o == key for key in first for o in first)
+    keep = list(first.values())
+    return zero[:, keep], rays[keep], nested
+
+
+def _complete(
+    N: FloatArray,
+    groups: list[np.ndarray],
+    contacting: np.ndarray,
+    points: FloatArray,
+    ranks: np.ndarray,
+    rejected: np.ndarray,
+) -> tuple[np.ndarray, FloatArray, np.ndarray]:
+    """Add the faces of the existence rule one row group away from the known ones.
+
+    On near-degenerate input (offsets of one to a thousand ``INTERIOR_MARGIN``) the
+    existence rule, which snaps each face's zero rows on its own, accepts faces that the
+    polytope of the hull does not have: Alg. 6 snaps the lineality space of *all* rows
+    (a singular value ``<= RANK_TOL`` can be the product of two gaps of a hundred
+    ``RANK_TOL``, while a face whose zero rows have such a gap has margins of a hundred
+    ``INTERIOR_MARGIN``), and rows within
+    ``SIGN_TOL`` of an extreme ray join its zero set. Those faces differ from a known
+    face in one row group (the rows of one reduced row, which agree on every face): each
+    such sign vector not yet known is certified by the existence rule's LP
+    (:func:`~amp_gym.modes.interior.certify_faces`), and the search repeats from the new
+    faces until none is found.
+
+    Args:
+        N: Normal rows, shape (n_contacts, d).
+        groups: Input rows of each reduced (separable) row.
+        contacting: The known faces' contacting masks, shape (n_faces, n_contacts).
+        points: Their interior twists, shape (n_faces, d).
+        ranks: Their ranks, shape (n_faces,).
+        rejected: Contacting masks the existence rule already rejected, shape (k, n_contacts).
+
+    Returns:
+        ``(contacting, points, ranks)`` with the new faces appended.
+    """
+    n, d = N.shape
+    known = {bits(c) for c in contacting} | {bits(c) for c in rejected}
+    out_c, out_p, out_r = [contacting], [points], [ranks]
+    frontier = contacting
+    while frontier.shape[0]:
+        fresh = []
+        for c in frontier:
+            for g in groups:
+                flip = c.copy()
+                flip[g] = not c[g[0]]
+                key = bits(flip)
+                if key not in known:
+                    known.add(key)
+                    fresh.append(flip)
+        if not fresh:
+            break
+        cand = np.array(fresh, dtype=bool)
+        ok, pts = certify_faces(N, np.where(cand, 0, 1), np.zeros((cand.shape[0], d)))
+        frontier = cand[ok]
+        out_c.append(frontier)
+        out_p.append(pts[ok])
+        out_r.append(face_dims(N, frontier))
+    return np.vstack(out_c), np.vstack(out_p), np.concatenate(out_r)

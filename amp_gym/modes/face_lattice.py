@@ -4,14 +4,16 @@ V. Kaibel and M. E. Pfetsch, "Computing the face lattice of a polytope from its
 vertex-facet incidences", Computational Geometry 23(3), 2002. Shared by Alg. 1 (the polar
 polytope of the cs cone, :mod:`~amp_gym.modes.cs_hull`) and Alg. 2 (the zonotope,
 :mod:`~amp_gym.modes.ss_zonotope`). Point and facet sets are Python ``int`` bitsets
-(bit i = point / facet i); :func:`bits` and :func:`unbits` convert to and from numpy.
+(bit i = point / facet i; :mod:`amp_gym.bitsets` converts to and from numpy).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["face_lattice_closure", "bits", "bits_rows", "unbits"]
+from amp_gym.bitsets import bits_rows
+
+__all__ = ["face_lattice_closure"]
 
 
 def face_lattice_closure(
@@ -105,22 +107,3 @@ def face_lattice_closure(
                 covers.append((h, g))
         current = following
     return face_points, face_facets, np.array(levels, dtype=np.int64), covers
-
-
-def bits(mask: np.ndarray) -> int:
-    """Python int bitset of a boolean vector (bit i = mask[i])."""
-    return int.from_bytes(np.packbits(mask, bitorder="little").tobytes(), "little")
-
-
-def bits_rows(rows: np.ndarray) -> list[int]:
-    """One int bitset per row of a boolean matrix, shape (k, w) (bit j = column j)."""
-    packed = np.packbits(np.asarray(rows, dtype=bool), axis=1, bitorder="little")
-    return [int.from_bytes(row.tobytes(), "little") for row in packed]
-
-
-def unbits(sets: list[int], n: int) -> np.ndarray:
-    """Boolean matrix, shape (len(sets), n), of Python int bitsets over n items."""
-    n_bytes = max((n + 7) // 8, 1)
-    raw = b"".join(s.to_bytes(n_bytes, "little") for s in sets)
-    flat = np.frombuffer(raw, dtype=np.uint8).reshape(len(sets), n_bytes)
-    return np.unpackbits(flat, axis=1, count=n, bitorder="little").astype(bool)

@@ -26,6 +26,8 @@ The brute-force oracle applies it through :func:`realizing_point` to every sign 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from amp_gym.errors import SolverError
@@ -37,6 +39,7 @@ from amp_gym.types import FloatArray
 
 __all__ = [
     "relative_interior_point",
+    "positive_alone",
     "max_margin",
     "realizing_point",
     "certify_faces",
@@ -83,11 +86,12 @@ def relative_interior_point(
     the optimum is 0: the rows never positive are the cone's implicit equalities (the
     contacts that must stay in contact). The returned point is the sum of the solutions,
     strictly positive on every other row. On a sliver cone (rows that are negatives of
-    each other up to ~1e-5) HiGHS can end the joint LP with a non-conclusive status
-    under every set-up; then each remaining row gets its own LP ``max s_i``, which
-    decides the same question one row at a time. No LP is needed when the least-squares solution
-    of ``Â v = 1`` (Â the unit rows) already has every non-zero row positive with a margin
-    above ``margin`` (the cone is full-dimensional, the common case): it is returned.
+    each other up to a few ``INTERIOR_MARGIN``) HiGHS can end the joint LP with a
+    non-conclusive status under every set-up; then each remaining row gets its own LP
+    ``max s_i``, which decides the same question one row at a time. No LP is needed when
+    the least-squares solution of ``Â v = 1`` (Â the unit rows) already has every non-zero
+    row positive with a margin above ``margin`` (the cone is full-dimensional, the common
+    case): it is returned.
 
     Args:
         A: Rows, shape (m, d).
@@ -143,6 +147,63 @@ def relative_interior_point(
             break
     # Report positivity of the summed point itself (it is positive wherever a part was).
     return v_sum, positive
+
+
+def positive_alone(
+    A: FloatArray, rows: Sequence[int] | np.ndarray, margin: float = INTERIOR_MARGIN
+) -> np.ndarray:
+    """Which of the given rows can be positive on ``{v : A v >= 0}`` by more than ``margin``.
+
+    Each row on its own: ``max s_i`` s.t. ``A_i v >= s_i ‖A_i‖``, ``A v >= 0``,
+    ``‖v‖_∞ <= 1``, ``0 <= s_i <= 1``. One LP maximizing the *sum* of the rows' ``s``
+    comes first: every row's own optimum is at most that sum's, so an optimum at most
+    ``margin`` decides every row at once (the common case, exact input); only otherwise
+    does each row get its own LP. A row whose LP HiGHS cannot decide (a sliver cone)
+    counts as not positive.
+
+    Args:
+        A: Rows, shape (m, d).
+        rows: Indices of the rows to decide.
+        margin: The margin (relative to row norms, as in :func:`relative_interior_point`).
+
+    Returns:
+        Boolean mask, shape (len(rows),).
+    """
+    A = np.asarray(A, dtype=np.float64)
+    idx = np.asarray(rows, dtype=np.int64).reshape(-1)
+    m, d = A.shape
+    norms = row_norms(A)
+    out = np.zeros(idx.shape[0], dtype=bool)
+    idx_ok = np.flatnonzero(norms[idx] > 0)
+    if idx_ok.size == 0:
+        return out
+
+    def best(which: np.ndarray) -> float | None:
+        rows_lp = np.zeros((m, d + which.size))
+        rows_lp[:, :d] = A
+        rows_lp[idx[which], d + np.arange(which.size)] = -norms[idx[which]]
+        cost = np.concatenate([np.zeros(d), np.ones(which.size)])
+        try:
+            x = _solve(
+                cost,
+                np.concatenate([-np.ones(d), np.zeros(which.size)]),
+                np.ones(d + which.size),
+                rows_lp,
+                np.zeros(m),
+                np.full(m, INF),
+                "row margin",
+            )
+        except SolverError:
+            return None
+        return None if x is None else float(np.sum(x[d:]))
+
+    total = best(idx_ok) if idx_ok.size > 1 else None
+    if total is not None and total <= margin:
+        return out
+    for j in idx_ok:
+        t = best(np.array([j]))
+        out[j] = t is not None and t > margin
+    return out
 
 
 def max_margin(

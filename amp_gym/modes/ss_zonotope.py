@@ -56,8 +56,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from amp_gym.bitsets import bits_rows, unbits
 from amp_gym.errors import DegenerateGeometryError
-from amp_gym.modes.face_lattice import bits_rows, face_lattice_closure, unbits
+from amp_gym.modes.face_lattice import face_lattice_closure
 from amp_gym.modes.interior import certify_faces
 from amp_gym.modes.lattice import Lattice
 from amp_gym.modes.preprocess import (

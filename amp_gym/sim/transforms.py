@@ -99,13 +99,8 @@ def inverse_transform_points(
 ) -> FloatArray:
     """Map points from the parent frame into a body frame: ``R^T (p - t)``.
 
-    Args:
-        points: Shape (n, 3) or (3,), parent frame (m).
-        position: Body origin ``t``, shape (3,), parent frame (m).
-        quaternion: Body orientation, shape (4,), xyzw.
-
-    Returns:
-        The points in the body frame, same shape as ``points``.
+    The inverse of :func:`transform_points`, with the same arguments, except that
+    ``points`` are given in the parent frame and returned in the body frame.
     """
     R = rotation_matrix(quaternion)
     return (np.asarray(points, dtype=np.float64) - np.asarray(position, dtype=np.float64)) @ R

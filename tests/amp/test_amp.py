@@ -258,6 +258,18 @@ def test_amp_equals_full_mode_on_random_planar_geometry(scene):
     check_monotone(a)
 
 
+def _answers_of_every_algorithm(scene):
+    """AMP and full mode, cached and not: the same feasible modes (returned once)."""
+    modes = modes_of(scene)
+    answers = [
+        generate_primitives(scene, alg, cache, modes).feasible_modes()
+        for alg in ("amp", "full")
+        for cache in (True, False)
+    ]
+    assert all(a == answers[0] for a in answers)
+    return answers[0]
+
+
 @pytest.mark.parametrize("mu", [0.0, 1e-12, 1e-9, 1e-7, 3e-7, 3.4e-8])
 def test_nearly_frictionless_contacts_get_a_verified_answer(mu):
     """Near-parallel generators (μ -> 0) make the simplex basis nearly singular (HiGHS
@@ -273,14 +285,8 @@ def test_nearly_frictionless_contacts_get_a_verified_answer(mu):
             ],
         }
     )
-    modes = modes_of(scene)
-    answers = [
-        generate_primitives(scene, alg, cache, modes).feasible_modes()
-        for alg in ("amp", "full")
-        for cache in (True, False)
-    ]
-    assert all(a == answers[0] for a in answers)
-    assert ("0+|+" in answers[0]) is (mu <= 1e-7)  # slide along the floor, wall released
+    answers = _answers_of_every_algorithm(scene)
+    assert ("0+|+" in answers) is (mu <= 1e-7)  # slide along the floor, wall released
     hand = {"point": [-0.5, -0.5], "normal": [0.25, 1.0], "mu": mu}
     scene = scene_from_dict(
         {
@@ -293,13 +299,7 @@ def test_nearly_frictionless_contacts_get_a_verified_answer(mu):
             ],
         }
     )
-    modes = modes_of(scene)
-    answers = [
-        generate_primitives(scene, alg, cache, modes).feasible_modes()
-        for alg in ("amp", "full")
-        for cache in (True, False)
-    ]
-    assert all(a == answers[0] for a in answers)
+    _answers_of_every_algorithm(scene)
 
 
 def test_random_scenes_are_not_trivial():

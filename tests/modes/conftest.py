@@ -15,7 +15,10 @@ Other test modules import these (``from tests.modes.conftest import scenes``):
   with the carton flush against the wall and the obstacle (the scene Alg. 1 crashed on);
   :func:`flush_box` builds such boxes exactly (``box_against_planes``), optionally with
   relative noise; :func:`box_like_scene_dicts` draws boxes touching planes on a random
-  subset of their faces, 1–4 contacts per face.
+  subset of their faces, 1–4 contacts per face; :func:`noisy_box_scene_dicts` adds a
+  simulator's offsets (1e-5 to 1e-3 of the box) to the points and noise to the normals.
+- :func:`partition_rows`, :func:`ranks_of` and :func:`check_ss_points` are the ss
+  enumerators' shared test helpers (a cs-mode's rows, ``{sign: rank}``, interior points).
 - :func:`shared_cases` lists ``../shared/cases/*.json`` (beside the repo) with their
   expected answers; :func:`shared_case_params` wraps them for ``parametrize`` and skips
   when ``../shared`` is absent.
@@ -36,6 +39,7 @@ import pytest
 from hypothesis import strategies as st
 
 from amp_gym.bench.scenes import box_against_planes
+from amp_gym.modes import sign_vector
 from amp_gym.scene import Scene, load_scene, scene_from_dict, scene_to_dict
 from amp_gym.tolerances import INTERIOR_MARGIN
 
@@ -212,6 +216,29 @@ def box_like_scene_dicts(
     return scene
 
 
+@st.composite
+def noisy_box_scene_dicts(draw: st.DrawFn, max_contacts: int = 10) -> dict[str, Any]:
+    """A :func:`box_like_scene_dicts` box with offsets and normal noise of 1e-5 to 1e-3.
+
+    The points get per-contact offsets of 1e-5, 1e-4 or 1e-3 times the largest half extent,
+    the normals Gaussian noise of 1e-5, 1e-4 or 1e-3 (they are normalized on validation):
+    ten to a hundred ``INTERIOR_MARGIN`` off a degenerate box, as a simulator reports one.
+
+    Args:
+        draw: Hypothesis' draw function (supplied by ``@st.composite``).
+        max_contacts: Contacts beyond this many are left out.
+
+    Returns:
+        A mapping for :func:`~amp_gym.scene.scene_from_dict`.
+    """
+    scene = draw(box_like_scene_dicts(max_contacts=max_contacts, offsets=(1e-5, 1e-4, 1e-3)))
+    eps = draw(st.sampled_from([1e-5, 1e-4, 1e-3]))
+    rng = np.random.default_rng(draw(st.integers(0, 2**31)))
+    for c in scene["contacts"]:
+        c["normal"] = (np.asarray(c["normal"], dtype=float) + eps * rng.normal(size=3)).tolist()
+    return scene
+
+
 def has_margin(A: np.ndarray, sign: str, v: np.ndarray) -> bool:
     """Whether v realizes the non-zero signs of ``sign`` over the rows of A with margin.
 
@@ -225,6 +252,38 @@ def has_margin(A: np.ndarray, sign: str, v: np.ndarray) -> bool:
     rows = A[idx]
     margins = s * (rows @ v) / np.linalg.norm(rows, axis=1)
     return bool(np.min(margins) > INTERIOR_MARGIN * np.max(np.abs(v)))
+
+
+# --------------------------------------------------------------------------- ss checks
+
+
+def partition_rows(
+    N: np.ndarray, T: np.ndarray, cs: str, k: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A cs-mode's ``N_c``, ``N_s``, ``T_c`` (written out here, independent of the package)."""
+    d = N.shape[1]
+    c = [i for i, ch in enumerate(cs) if ch == "0"]
+    s = [i for i, ch in enumerate(cs) if ch == "+"]
+    T_c = T[[i * k + j for i in c for j in range(k)]].reshape(-1, d)
+    return N[c].reshape(-1, d), N[s].reshape(-1, d), T_c
+
+
+def ranks_of(lattice: Any) -> dict[str, int]:
+    """{sign: rank} of a lattice."""
+    return dict(zip(lattice.signs, (int(r) for r in lattice.ranks), strict=True))
+
+
+def check_ss_points(N: np.ndarray, T: np.ndarray, cs: str, k: int, lattice: Any) -> None:
+    """Each ss-mode's interior point reads it (with the rule's margin) and its cs-mode."""
+    N_c, N_s, T_c = partition_rows(N, T, cs, k)
+    for sign, v in zip(lattice.signs, lattice.interior_points, strict=True):
+        assert v.shape == (N.shape[1],)
+        # every non-zero sign holds with the existence rule's margin
+        assert has_margin(T_c, sign, v) and has_margin(N_s, "+" * N_s.shape[0], v)
+        assert sign_vector(T_c, v) == sign
+        assert sign_vector(N_s, v) == "+" * N_s.shape[0]
+        assert sign_vector(N_c, v) == "0" * N_c.shape[0]
+        assert sign_vector(N, v) == cs
 
 
 # --------------------------------------------------------------------------- rigid motions

@@ -9,7 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
-from amp_gym.modes.face_lattice import bits, bits_rows, face_lattice_closure, unbits
+from amp_gym.bitsets import bits, bits_rows, unbits
+from amp_gym.modes.face_lattice import face_lattice_closure
 
 # --------------------------------------------------------------------------- helpers
 

@@ -91,3 +91,34 @@ def test_per_row_fallback_finds_the_same_positive_rows(seed, d, n_pairs):
 
 def _no_shortcut(U, b, rcond=None):
     return np.zeros(U.shape[1]), None, 0, None
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.integers(0, 10_000), st.integers(2, 4), st.sampled_from([0.0, 1e-6, 3e-5, 1e-3]))
+def test_positive_alone_decides_each_row_by_its_own_margin(seed, d, gap):
+    """The sum-LP shortcut answers as one LP per row does, on near-flush opposite rows."""
+    from amp_gym.modes.interior import positive_alone
+
+    rng = np.random.default_rng(seed)
+    P = rng.normal(size=(2, d))
+    Q = -P + gap * rng.normal(size=P.shape)  # opposite rows, up to a gap
+    A = np.vstack([P, Q, rng.normal(size=(rng.integers(0, 3), d))])
+    rows = np.arange(4)
+    got = positive_alone(A, rows)
+    for j, i in enumerate(rows):
+        cost = np.zeros(d + 1)
+        cost[-1] = 1.0
+        lp_rows = np.hstack([A, np.zeros((A.shape[0], 1))])
+        lp_rows[i, -1] = -np.linalg.norm(A[i])
+        x = interior._solve(
+            cost,
+            np.concatenate([-np.ones(d), [0.0]]),
+            np.ones(d + 1),
+            lp_rows,
+            np.zeros(A.shape[0]),
+            np.full(A.shape[0], np.inf),
+            "test",
+        )
+        assert got[j] == (x is not None and x[-1] > INTERIOR_MARGIN), (i, x)
+    if gap == 0.0:
+        assert not got.any()  # exact opposite rows: implicit equalities

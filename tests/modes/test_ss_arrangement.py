@@ -58,8 +58,10 @@ from amp_gym.modes.ss_arrangement import PartialArrangement, enumerate_ss_arrang
 from amp_gym.scene import scene_from_dict
 from tests.modes.conftest import (
     box_in_corner,
-    has_margin,
+    check_ss_points,
+    partition_rows,
     random_scene_dicts,
+    ranks_of,
     shared_case_params,
 )
 
@@ -72,19 +74,6 @@ _CS_PER_SCENE = 4
 # --------------------------------------------------------------------------- helpers
 
 
-def _partition(N, T, cs, k):
-    d = N.shape[1]
-    c = [i for i, ch in enumerate(cs) if ch == "0"]
-    s = [i for i, ch in enumerate(cs) if ch == "+"]
-    T_c = T[[i * k + j for i in c for j in range(k)]].reshape(-1, d)
-    return N[c].reshape(-1, d), N[s].reshape(-1, d), T_c
-
-
-def _modes(lattice):
-    """{sign: rank} of a lattice."""
-    return dict(zip(lattice.signs, (int(r) for r in lattice.ranks), strict=True))
-
-
 def _covers(lattice):
     """Covers as a set of (lower sign, upper sign) pairs."""
     return {(lattice.signs[i], lattice.signs[j]) for i, u in enumerate(lattice.up) for j in u}
@@ -92,16 +81,9 @@ def _covers(lattice):
 
 def check_lattice(N, T, cs, k, lattice, order=True):
     """Interior points, grading, covers, order = sign_leq, maximal ranks, Euler char."""
-    N_c, N_s, T_c = _partition(N, T, cs, k)
+    N_c, N_s, T_c = partition_rows(N, T, cs, k)
     d = N.shape[1]
-    for sign, v in zip(lattice.signs, lattice.interior_points, strict=True):
-        assert v.shape == (d,)
-        # every non-zero sign holds with the existence rule's margin
-        assert has_margin(T_c, sign, v) and has_margin(N_s, "+" * N_s.shape[0], v)
-        assert sign_vector(T_c, v) == sign
-        assert sign_vector(N_s, v) == "+" * N_s.shape[0]
-        assert sign_vector(N_c, v) == "0" * N_c.shape[0]
-        assert sign_vector(N, v) == cs
+    check_ss_points(N, T, cs, k, lattice)
     if not len(lattice):
         return
     # Graded, and the covers are exactly those of the sign-vector order.
@@ -143,7 +125,7 @@ def test_shared_cases_match_expected_and_brute(case):
         lattice = enumerate_ss_arrangement(rows.N, rows.T, cs, rows.k)
         assert list(lattice.signs) == sorted(expected), cs
         brute = enumerate_ss_brute(rows.N, rows.T, cs, rows.k)
-        assert _modes(lattice) == _modes(brute), cs
+        assert ranks_of(lattice) == ranks_of(brute), cs
         assert _covers(lattice) == _covers(brute), cs
 
 
@@ -174,7 +156,7 @@ def test_single_contact_k2_has_9_ss_modes_at_0():
     assert modes.n_cs == 2 and modes.n_ss_total == 10
     lat = modes.ss["0"]
     assert len(lat) == 9
-    assert _modes(lat) == {
+    assert ranks_of(lat) == {
         "00": 3,
         "+0": 4,
         "-0": 4,
@@ -227,7 +209,7 @@ def test_minimal_element_need_not_be_zero():
     rows = scene_rows(s)
     lat = enumerate_ss_arrangement(rows.N, rows.T, "0+", 1)
     brute = enumerate_ss_brute(rows.N, rows.T, "0+", 1)
-    assert _modes(lat) == _modes(brute)
+    assert ranks_of(lat) == ranks_of(brute)
     assert "0" not in lat or lat.rank(lat.index("0")) > 0
     check_lattice(rows.N, rows.T, "0+", 1, lat)
 
@@ -248,7 +230,7 @@ def test_not_a_cs_mode_gives_an_empty_lattice():
         assert len(enumerate_ss_arrangement(rows.N, rows.T, cs, 2)) == 0
         assert len(enumerate_ss_brute(rows.N, rows.T, cs, 2)) == 0
     lat = enumerate_ss_arrangement(rows.N, rows.T, "00", 2)
-    assert _modes(lat) == _modes(enumerate_ss_brute(rows.N, rows.T, "00", 2))
+    assert ranks_of(lat) == ranks_of(enumerate_ss_brute(rows.N, rows.T, "00", 2))
     check_lattice(rows.N, rows.T, "00", 2, lat)
 
 
@@ -266,7 +248,7 @@ def test_fully_constrained_object_sticks():
     assert np.linalg.matrix_rank(rows.N) == 6
     lat = enumerate_ss_arrangement(rows.N, rows.T, "000000", 2)
     assert lat.signs == ("0" * 12,) and lat.rank(0) == 0
-    assert _modes(lat) == _modes(enumerate_ss_brute(rows.N, rows.T, "000000", 2))
+    assert ranks_of(lat) == ranks_of(enumerate_ss_brute(rows.N, rows.T, "000000", 2))
 
 
 def test_dispatch_and_box_in_corner():
@@ -275,7 +257,7 @@ def test_dispatch_and_box_in_corner():
     for cs in ("0" * 12, "0000" + "+" * 8, "00" + "+" * 10):
         lat = enumerate_ss_modes(rows.N, rows.T, cs, 2, method="arrangement")
         check_lattice(rows.N, rows.T, cs, 2, lat)
-        assert _modes(lat) == _modes(enumerate_ss_brute(rows.N, rows.T, cs, 2))
+        assert ranks_of(lat) == ranks_of(enumerate_ss_brute(rows.N, rows.T, cs, 2))
 
 
 # --------------------------------------------------------------------------- the arrangement itself
@@ -353,10 +335,10 @@ def _check_random_scene(scene_dict, data, brute_rows, cs_per_scene):
         check_lattice(rows.N, rows.T, cs, k, lattice, order=len(lattice) <= 200)
         # Reversed contact order = a different insertion order; same modes.
         rev = enumerate_ss_arrangement(rev_rows.N, rev_rows.T, cs[::-1], k)
-        assert {_reverse_ss(s, k): r for s, r in _modes(rev).items()} == _modes(lattice), cs
+        assert {_reverse_ss(s, k): r for s, r in ranks_of(rev).items()} == ranks_of(lattice), cs
         if cs.count("0") * k <= brute_rows:
             brute = enumerate_ss_brute(rows.N, rows.T, cs, k)
-            assert _modes(lattice) == _modes(brute), cs
+            assert ranks_of(lattice) == ranks_of(brute), cs
             assert _covers(lattice) == _covers(brute), cs
 
 
@@ -392,7 +374,7 @@ def test_box_in_corner_every_cs_mode_against_brute(per_wall):
     rows = scene_rows(box)
     for cs in enumerate_cs_brute(rows.N).signs:
         lat = enumerate_ss_arrangement(rows.N, rows.T, cs, 2)
-        assert _modes(lat) == _modes(enumerate_ss_brute(rows.N, rows.T, cs, 2)), cs
+        assert ranks_of(lat) == ranks_of(enumerate_ss_brute(rows.N, rows.T, cs, 2)), cs
         check_lattice(rows.N, rows.T, cs, 2, lat, order=False)
 
 

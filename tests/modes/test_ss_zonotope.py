@@ -26,34 +26,21 @@ from amp_gym.modes.ss_zonotope import (
     zonotope_face_lattice,
 )
 from amp_gym.scene import scene_from_dict
-from tests.modes.conftest import has_margin, random_scene_dicts
+from tests.modes.conftest import (
+    check_ss_points,
+    partition_rows,
+    random_scene_dicts,
+    ranks_of,
+)
 
 # --------------------------------------------------------------------------- helpers
 
 
-def _partition(N, T, cs, k):
-    d = N.shape[1]
-    c = [i for i, ch in enumerate(cs) if ch == "0"]
-    s = [i for i, ch in enumerate(cs) if ch == "+"]
-    T_c = T[[i * k + j for i in c for j in range(k)]].reshape(-1, d)
-    return N[c].reshape(-1, d), N[s].reshape(-1, d), T_c
-
-
-def _modes(lattice):
-    return dict(zip(lattice.signs, (int(r) for r in lattice.ranks), strict=True))
-
-
 def check_lattice(N, T, cs, k, lattice):
     """Interior points realize their modes (with margin), covers, grading, Euler char."""
-    N_c, N_s, T_c = _partition(N, T, cs, k)
+    N_c, N_s, T_c = partition_rows(N, T, cs, k)
     d0 = null_space(N_c).shape[1]
-    for sign, v in zip(lattice.signs, lattice.interior_points, strict=True):
-        # every non-zero sign holds with the existence rule's margin
-        assert has_margin(T_c, sign, v) and has_margin(N_s, "+" * N_s.shape[0], v)
-        assert sign_vector(T_c, v) == sign
-        assert sign_vector(N_s, v) == "+" * N_s.shape[0]
-        assert sign_vector(N_c, v) == "0" * N_c.shape[0]
-        assert sign_vector(N, v) == cs
+    check_ss_points(N, T, cs, k, lattice)
     if not len(lattice):
         return
     # The covers the zonotope reports are exactly those of the sign-vector order.
@@ -82,7 +69,7 @@ def test_shared_cases_match_expected_and_brute(shared_case):
     rows = scene_rows(scene)
     for cs in expected["ss_modes"]:
         zono = enumerate_ss_zonotope(rows.N, rows.T, cs, rows.k)
-        assert _modes(zono) == _modes(enumerate_ss_brute(rows.N, rows.T, cs, rows.k)), cs
+        assert ranks_of(zono) == ranks_of(enumerate_ss_brute(rows.N, rows.T, cs, rows.k)), cs
         check_lattice(rows.N, rows.T, cs, rows.k, zono)
 
 
@@ -94,7 +81,7 @@ def test_dispatch_by_name(shared_case):
     assert list(lat.signs) == sorted(expected["ss_modes"][cs])
 
 
-def test_single_contact_k2_has_nine_ss_modes():
+def test_single_contact_k2_has_nine_ssranks_of():
     s = scene_from_dict({"dim": 3, "contacts": [{"point": [0, 0, 0], "normal": [0, 0, 1]}]})
     modes = enumerate_modes(s, cs_method="brute", ss_method="zonotope")
     assert modes.n_cs == 2 and modes.n_ss_total == 10 and len(modes.ss["0"]) == 9
@@ -111,7 +98,7 @@ def test_no_contacting_contact_has_the_one_empty_mode():
     assert empty.signs == ("",) and empty.rank(0) == 3
 
 
-def test_impossible_cs_mode_gives_no_modes():
+def test_impossible_cs_mode_gives_noranks_of():
     # Two opposite walls: the object cannot leave both, so "++" has no ss-mode.
     N = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
     T = np.array([[0.0, 1.0, 0.0], [0.0, 1.0, 0.0]])
@@ -186,7 +173,7 @@ def test_random_scenes_zonotope_equals_brute(scene_dict, data):
     rows = scene_rows(scene_from_dict(scene_dict))
     cs = data.draw(st.sampled_from(enumerate_cs_brute(rows.N).signs), label="cs_mode")
     zono = enumerate_ss_zonotope(rows.N, rows.T, cs, rows.k)
-    assert _modes(zono) == _modes(enumerate_ss_brute(rows.N, rows.T, cs, rows.k))
+    assert ranks_of(zono) == ranks_of(enumerate_ss_brute(rows.N, rows.T, cs, rows.k))
     check_lattice(rows.N, rows.T, cs, rows.k, zono)
 
 
@@ -215,5 +202,5 @@ def test_random_scenes_every_cs_mode_equals_brute_slow(scene_dict):
     rows = scene_rows(scene_from_dict(scene_dict))
     for cs in enumerate_cs_brute(rows.N).signs:
         zono = enumerate_ss_zonotope(rows.N, rows.T, cs, rows.k)
-        assert _modes(zono) == _modes(enumerate_ss_brute(rows.N, rows.T, cs, rows.k)), cs
+        assert ranks_of(zono) == ranks_of(enumerate_ss_brute(rows.N, rows.T, cs, rows.k)), cs
         check_lattice(rows.N, rows.T, cs, rows.k, zono)
