@@ -54,7 +54,6 @@ __all__ = [
     "solve_feasibility",
     "SolverCache",
     "SOLVER_CACHE",
-    "RayPool",
 ]
 
 _OPTIMAL = highspy.HighsModelStatus.kOptimal
@@ -111,9 +110,8 @@ class FeasibilitySolver:
         self._A_values = self._A_T.reshape(-1)  # column-wise values for HiGHS
         self._row_lower = np.concatenate([-dynamics.w_ext, np.full(limit.shape, -INF)])
         self._row_upper = np.concatenate([-dynamics.w_ext, limit])
-        # (z = ±Aᵀy, tol) of the last verified Farkas ray and its ±y: _certifies_infeasible
+        # (z = ±Aᵀy, tol) of the last verified Farkas ray: see _certifies_infeasible
         self._ray: tuple[FloatArray, float] | None = None
-        self._ray_y: FloatArray | None = None
 
     def solve(self, cs_mode: ModeString, ss_mode: ModeString) -> FeasibilityResult:
         """Decide the quasi-static feasibility of one contact mode.
@@ -284,14 +282,13 @@ class FeasibilitySolver:
         On success the certificate is kept (see :meth:`_ray_still_certifies`).
         """
         certificate = self._ray_certificate(y)
-        if certificate is None or not self._ray_covers(certificate[:2], upper):
+        if certificate is None or not self._ray_covers(certificate, upper):
             return False
-        self._ray = certificate[:2]
-        self._ray_y = certificate[2]
+        self._ray = certificate
         return True
 
-    def _ray_certificate(self, y: FloatArray) -> tuple[FloatArray, float, FloatArray] | None:
-        """The mode-independent part of the check: ``(z, tol, ±y)`` of the valid orientation."""
+    def _ray_certificate(self, y: FloatArray) -> tuple[FloatArray, float] | None:
+        """The mode-independent part of the check: ``(z, tol)`` of the valid orientation."""
         if y.shape[0] != self._A.shape[0]:
             return None
         y_norm = float(np.abs(y).sum())
@@ -304,10 +301,10 @@ class FeasibilitySolver:
         limit = self._row_upper[d:]
         if float(hand.max(initial=-INF)) <= tol:  # y itself
             if eq + float(np.minimum(hand, 0.0) @ limit) > tol:
-                return self._A_T @ y, tol, y
+                return self._A_T @ y, tol
         if float(hand.min(initial=INF)) >= -tol:  # -y
             if -eq - float(np.maximum(hand, 0.0) @ limit) > tol:
-                return -(self._A_T @ y), tol, -y
+                return -(self._A_T @ y), tol
         return None
 
     @staticmethod
@@ -342,26 +339,14 @@ class CachedFeasibilitySolver(FeasibilitySolver):
     that are not comparable with the one a certificate came from. Such answers count as
     solves, and in ``n_reused``; they are as verified as any other.
 
-    A :class:`RayPool` shares rays between the solvers of one scene with different hand
-    contacts (the placements of an env step): a Farkas ray whose hand-limit multipliers are
-    zero is a statement about the environment rows and gravity alone, so each solver
-    offers it to the others, which verify it against their own generators (the same check
-    as for a HiGHS answer, with their hand columns) and bank it when it holds.
-
     Args:
         dynamics: The dynamics.
         reuse_certificates: Check the banked certificates before each hot start.
-        pool: Rays shared with the solvers of the same scene's other hand contacts, or None.
     """
 
     cached = True
 
-    def __init__(
-        self,
-        dynamics: ContactDynamics,
-        reuse_certificates: bool = True,
-        pool: RayPool | None = None,
-    ) -> None:
+    def __init__(self, dynamics: ContactDynamics, reuse_certificates: bool = True) -> None:
         super().__init__(dynamics)
         self.reuse_certificates = reuse_certificates
         self.n_reused = 0
@@ -369,8 +354,6 @@ class CachedFeasibilitySolver(FeasibilitySolver):
         self._upper = np.zeros(dynamics.n_gen)
         self._lower = np.zeros(dynamics.n_gen)
         self._bank = _CertificateBank()
-        self._pool = pool
-        self._pool_seen = 0  # pool rays offered to this solver so far
 
     def _solve(self, upper: FloatArray, what: str) -> FeasibilityResult:
         if self.reuse_certificates:
@@ -405,15 +388,9 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             self._bank.add_forces(result.forces / self.dynamics.force_scale)
         elif not result.feasible and self._ray is not None:
             self._bank.add_ray(*self._ray)
-            y, d = self._ray_y, self.dynamics.d
-            if self._pool is not None and y is not None and not np.any(y[d:]):
-                self._pool.add(y[:d])
-                self._pool_seen += 1  # its own ray is banked already
         return result
 
     def _reuse(self, upper: FloatArray) -> FeasibilityResult | None:
-        if self._pool is not None:
-            self._pool_seen = self._pool.offer(self, self._pool_seen)
         free = upper == INF
         lam = self._bank.forces_for(bits(~free))
         if lam is not None:
@@ -422,40 +399,6 @@ class CachedFeasibilitySolver(FeasibilitySolver):
         if self._bank.certifies(bits(free)):
             return FeasibilityResult(False, None)
         return None
-
-
-class RayPool:
-    """Farkas rays of one scene's environment, shared by its solvers (one per hand set).
-
-    Each entry is the equality-row part ``y`` (shape (d,)) of a verified certificate whose
-    hand-limit multipliers are zero; a solver takes the entries it has not seen, verifies
-    ``[y, 0]`` against its own rows (:meth:`FeasibilitySolver._ray_certificate`) and banks
-    the ones that hold. At most :data:`BANK_SIZE` entries are kept (the first ones).
-    """
-
-    def __init__(self) -> None:
-        self._rays: list[FloatArray] = []
-
-    def __len__(self) -> int:
-        return len(self._rays)
-
-    def add(self, y: FloatArray) -> None:
-        """Share a ray's equality-row part, shape (d,)."""
-        if len(self._rays) < BANK_SIZE:
-            self._rays.append(np.array(y, dtype=np.float64))
-
-    def offer(self, solver: CachedFeasibilitySolver, seen: int) -> int:
-        """Verify the entries from index ``seen`` on for ``solver`` and bank the valid ones.
-
-        Returns:
-            The number of entries the solver has now seen.
-        """
-        n_limited = solver._A.shape[0] - solver.dynamics.d
-        for y in self._rays[seen:]:
-            certificate = solver._ray_certificate(np.concatenate([y, np.zeros(n_limited)]))
-            if certificate is not None:
-                solver._bank.add_ray(certificate[0], certificate[1])
-        return len(self._rays)
 
 
 #: Certificates of each kind a :class:`CachedFeasibilitySolver` banks (the latest ones).
@@ -531,16 +474,13 @@ class SolverCache:
         self._entries: OrderedDict[tuple[Any, ...], tuple[Scene, CachedFeasibilitySolver]] = (
             OrderedDict()
         )
-        # one RayPool per environment (contacts, mass, gravity, ...), for its hand sets
-        self._pools: OrderedDict[tuple[Any, ...], tuple[Scene, RayPool]] = OrderedDict()
 
     def __len__(self) -> int:
         return len(self._entries)
 
     def clear(self) -> None:
-        """Drop every cached model (and the shared rays)."""
+        """Drop every cached model."""
         self._entries.clear()
-        self._pools.clear()
 
     def get(
         self,
@@ -556,27 +496,21 @@ class SolverCache:
             reuse_certificates: For a solver built here (see :class:`CachedFeasibilitySolver`).
         """
         extra = None if extra_wrench is None else np.asarray(extra_wrench, dtype=np.float64)
-        environment = (
+        key = (
             tuple(id(c) for c in scene.contacts),
+            tuple(id(h) for h in scene.hand_contacts),
             scene.k,
             scene.mass,
             np.asarray(scene.com, dtype=np.float64).tobytes(),
             np.asarray(scene.gravity, dtype=np.float64).tobytes(),
             None if extra is None else extra.tobytes(),
+            reuse_certificates,
         )
-        key = (environment, tuple(id(h) for h in scene.hand_contacts), reuse_certificates)
         entry = self._entries.get(key)
         if entry is not None:
             self._entries.move_to_end(key)
             return entry[1]
-        pool = None
-        if reuse_certificates:
-            if environment not in self._pools:  # the entry holds the scene: ids stay unique
-                self._pools[environment] = (scene, RayPool())
-                while len(self._pools) > self.max_size:
-                    self._pools.popitem(last=False)
-            pool = self._pools[environment][1]
-        solver = CachedFeasibilitySolver(contact_dynamics(scene, extra), reuse_certificates, pool)
+        solver = CachedFeasibilitySolver(contact_dynamics(scene, extra), reuse_certificates)
         self._entries[key] = (scene, solver)
         while len(self._entries) > self.max_size:
             self._entries.popitem(last=False)

@@ -209,38 +209,3 @@ def test_column_upper_is_shared_read_only_and_matches_the_active_mask():
         np.testing.assert_array_equal(upper > 0, dyn.active_mask(cs, ss))
     with pytest.raises(Exception, match="cs_mode"):
         dyn.column_upper("00", "")
-
-
-def test_ray_pool_shares_environment_rays_between_hand_sets_and_stays_exact():
-    """Solvers of one scene with different fingertips share rays; every answer still
-    agrees with a fresh solve, and the pool saves HiGHS runs on the second hand set."""
-    from amp_gym.amp.lp import RayPool
-
-    fingers = [
-        {"point": [0.1, 0, 0.5], "normal": [0, 0, -1], "mu": 0.8, "max_normal_force": 25.0},
-        {"point": [-0.5, 0.1, 0], "normal": [1, 0, 0], "mu": 0.8, "max_normal_force": 25.0},
-    ]
-    scenes = [box_scene(hands=[f]) for f in fingers]
-    modes = all_modes(scenes[0])
-    reused = {}
-    for shared in (False, True):
-        pool = RayPool() if shared else None
-        solvers = [CachedFeasibilitySolver(contact_dynamics(s), pool=pool) for s in scenes]
-        for solver in solvers:
-            dyn = solver.dynamics
-            for cs, ss in modes:
-                got = solver.solve(cs, ss)
-                assert got.feasible == solve_feasibility(dyn, cs, ss).feasible, (cs, ss)
-        reused[shared] = solvers[1].n_reused
-        if shared:
-            assert len(pool) > 0
-    assert reused[True] > reused[False]
-
-
-def test_solver_cache_gives_the_hand_sets_of_one_scene_one_pool():
-    cache = SolverCache()
-    scene = box_scene()
-    a = cache.get(scene.with_hand_contacts(press_scene().hand_contacts))
-    b = cache.get(scene.with_hand_contacts(()))
-    assert a is not b and a._pool is b._pool is not None
-    assert cache.get(box_scene())._pool is not a._pool  # other contact objects: other pool
