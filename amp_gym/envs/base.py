@@ -645,10 +645,15 @@ class PrimitiveEnv(gym.Env):
                 f"object_shape: expected one of {', '.join(task.shapes)} for {task.name}, "
                 f"got {shape!r}{more}"
             )
-        size = s["object_size"] or task.default_size(shape)
-        mass = s["object_mass"] or task.default_mass(shape)
-        size = tuple(float(x) * size_factor for x in size) if size is not None else None
-        mass = float(mass) * mass_factor if mass is not None else None
+        # the nominal object first (the shape's defaults filled in), then the factors: a
+        # factor must scale the shape's default size and mass too, not only given ones
+        nominal = ObjectSpec(
+            shape=shape,
+            size=s["object_size"] or task.default_size(shape),
+            mass=s["object_mass"] or task.default_mass(shape),
+        )
+        size = tuple(float(x) * size_factor for x in nominal.size)
+        mass = float(nominal.mass) * mass_factor
         return ObjectSpec(
             shape=shape, size=size, mass=mass, lateral_friction=float(s["object_friction"])
         )

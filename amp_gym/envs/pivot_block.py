@@ -11,7 +11,7 @@ import numpy as np
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.task import Motion, ObservationRow, Task, rotation_vector
 from amp_gym.errors import InvalidOption
-from amp_gym.sim import Layout, ObjectSpec, TableSpec, World
+from amp_gym.sim import Geometry, Layout, ObjectSpec, TableSpec, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray
 
@@ -56,10 +56,17 @@ class PivotBlockTask(Task):
             Motion("-x", linear=(-d, 0.0, 0.0)),
         )
 
-    def _edges(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-        """Midpoints of the bottom +x and -x edges, object frame (m)."""
-        spec = self._spec()
-        bottom = min(spec.geometry().faces, key=lambda f: float(f.normal[2]))
+    def _edges(
+        self, geometry: Geometry | None = None
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """Midpoints of the bottom +x and -x edges, object frame (m).
+
+        Args:
+            geometry: The object's geometry this episode (``world.object_geometry``, which
+                size randomization changes); None for the nominal one of the options.
+        """
+        geometry = self._spec().geometry() if geometry is None else geometry
+        bottom = min(geometry.faces, key=lambda f: float(f.normal[2]))
         xs = bottom.vertices[:, 0]
         z = float(bottom.vertices[:, 2].mean())
         return (float(xs.max()), 0.0, z), (float(xs.min()), 0.0, z)
@@ -82,9 +89,10 @@ class PivotBlockTask(Task):
         side = self.settings["goal_side"]
         if side is None:
             side = 1 if rng.uniform() < 0.5 else -1
-        angle = self._lying_angle(side)
+        geometry = world.object_geometry  # this episode's (size randomization)
+        angle = self._lying_angle(side, geometry)
         q = np.array([0.0, math.sin(angle / 2), 0.0, math.cos(angle / 2)])
-        edge = np.array(self._edges()[0 if side > 0 else 1])
+        edge = np.array(self._edges(geometry)[0 if side > 0 else 1])
         # lying on the side face: rotated about the bottom edge until that face is flat
         R = rotation_matrix(q)
         position = edge - R @ edge  # x: the centre after turning about the edge
@@ -92,14 +100,15 @@ class PivotBlockTask(Task):
         position[2] = -float(lowest[:, 2].min())  # resting on the side face
         self.goal = {"position": position, "quaternion": q, "side": np.array(float(side))}
 
-    def _lying_angle(self, side: int) -> float:
+    def _lying_angle(self, side: int, geometry: Geometry | None = None) -> float:
         """Rotation about the object y axis (rad) that lays the ±x side face on the table.
 
         ±π/2 for the block; for the rhomboid the side faces lean, so its +x face lies
-        after π/2 - lean and its -x face after -(π/2 + lean).
+        after π/2 - lean and its -x face after -(π/2 + lean). ``geometry`` as in
+        :meth:`_edges`.
         """
-        spec = self._spec()
-        face = max(spec.geometry().faces, key=lambda f: side * float(f.normal[0]))
+        geometry = self._spec().geometry() if geometry is None else geometry
+        face = max(geometry.faces, key=lambda f: side * float(f.normal[0]))
         nx, nz = float(face.normal[0]), float(face.normal[2])
         return math.atan2(nx, -nz)  # R_y(angle) turns the face's outward normal to -z
 
@@ -122,7 +131,8 @@ class PivotBlockTask(Task):
         q = world.object_pose()[1]
         R = rotation_matrix(q)
         rv = R.T @ rotation_vector(q, self.goal["quaternion"])
-        edge = np.array(self._edges()[0 if float(self.goal["side"]) > 0 else 1])
+        edges = self._edges(world.object_geometry)
+        edge = np.array(edges[0 if float(self.goal["side"]) > 0 else 1])
         return np.concatenate([-np.cross(rv, edge), rv])
 
     def is_success(self, world: World) -> bool:

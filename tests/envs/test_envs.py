@@ -223,3 +223,20 @@ def test_bench_env_command_line(capsys):
     assert "AMP every step" in out and "exact memo" not in out
     assert main(["bench-env", "--steps", "0"]) == 2
     assert "--steps" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("env_id", ["amp_gym/PushBox-v0", "amp_gym/PivotBlock-v0"])
+def test_randomization_scales_the_shapes_default_mass_and_size_too(env_id):
+    """Without object_mass / object_size the factors apply to the task's or shape's
+    defaults (they used to be silently skipped)."""
+    env = gym.make(env_id, randomize={"mass": 0.3, "size": 0.3})
+    try:
+        masses, heights = set(), set()
+        for seed in range(3):
+            env.reset(seed=seed)
+            w = env.unwrapped.world
+            masses.add(round(w.object_mass(), 9))
+            heights.add(round(float(w.object_geometry.extents[2]), 9))
+        assert len(masses) == 3 and len(heights) == 3
+    finally:
+        env.close()

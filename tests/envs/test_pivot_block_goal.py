@@ -51,3 +51,27 @@ def test_rhomboid_goal_rests_on_its_side_face(side):
     lowest = np.sort(corners[:, 2])[:4]  # the four corners of the face on the table
     assert lowest == pytest.approx(np.zeros(4), abs=1e-6)
     env.close()
+
+
+@pytest.mark.sim
+def test_goal_follows_the_size_drawn_for_the_episode():
+    """With size randomization the goal rests on the drawn block's side face, and the
+    desired twist turns about the drawn block's bottom edge."""
+    import gymnasium as gym
+
+    import amp_gym  # noqa: F401  (registers the ids)
+
+    env = gym.make("amp_gym/PivotBlock-v0", goal_side=1, randomize={"size": 0.3})
+    task, world = env.unwrapped.task, env.unwrapped.world
+    heights = set()
+    for seed in range(3):
+        env.reset(seed=seed)
+        geometry = world.object_geometry
+        heights.add(round(float(geometry.extents[2]), 6))
+        R = rotation_matrix(task.goal["quaternion"])
+        corners = geometry.vertices @ R.T + task.goal["position"]
+        assert np.sort(corners[:, 2])[:4] == pytest.approx(np.zeros(4), abs=1e-6)
+        x_edge = float(geometry.vertices[:, 0].max())
+        assert task._edges(geometry)[0][0] == pytest.approx(x_edge)
+    assert len(heights) == 3  # the size really changed between the episodes
+    env.close()
