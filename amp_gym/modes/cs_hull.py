@@ -100,10 +100,12 @@ def enumerate_cs_hull(N: FloatArray) -> Lattice:
     n, d = N.shape
 
     # 1. Relative-interior point; rows never positive are the implicit equalities N_c.
-    r, positive = relative_interior_point(N)
+    r, positive, bound = relative_interior_point(N, return_bound=True)
+    # rows the interior point's LPs already decided one by one (see _loose_equalities)
+    decided = ~positive if bound <= INTERIOR_MARGIN else np.zeros(n, dtype=bool)
     while True:
         if not np.any(positive):
-            return _all_contacting(N)
+            return _all_contacting(N, decided)
         sep = np.flatnonzero(positive)
         con = np.flatnonzero(~positive)
 
@@ -164,7 +166,7 @@ def enumerate_cs_hull(N: FloatArray) -> Lattice:
     # Polar cover G ⊂ H (H one level up) is the cone cover H < G.
     pairs = np.array(covers, dtype=np.int64).reshape(-1, 2)  # (low, high) polar
     up: list[list[int]] | None = None  # None: the order's covers (near-degenerate input)
-    loose = _loose_equalities(N, con)  # implicit equalities the search must try too
+    loose = _loose_equalities(N, con, decided)  # implicit equalities the search must try
     exact = (
         not loose
         and not _snaps_lineality(N[sep] @ B)
@@ -216,16 +218,17 @@ def _mode_strings(contacting: np.ndarray) -> list[str]:
     return [raw[i * n : (i + 1) * n] for i in range(contacting.shape[0])]
 
 
-def _all_contacting(N: FloatArray) -> Lattice:
+def _all_contacting(N: FloatArray, decided: np.ndarray) -> Lattice:
     """The cone is a linear subspace: one mode, every contact contacting.
 
     Unless a row can be positive by the existence rule's margin on its own (see
-    :func:`_loose_equalities`): the search of :func:`_complete` then starts from there.
+    :func:`_loose_equalities`; ``decided`` as there): the search of :func:`_complete` then
+    starts from there.
     """
     n, d = N.shape
     contacting = np.ones((1, n), dtype=bool)
     points, ranks = np.zeros((1, d)), face_dims(N, contacting)
-    loose = _loose_equalities(N, np.arange(n))
+    loose = _loose_equalities(N, np.arange(n), decided)
     if loose:
         groups = [np.array([i]) for i in loose]
         empty = np.zeros((0, n), dtype=bool)
@@ -233,23 +236,27 @@ def _all_contacting(N: FloatArray) -> Lattice:
     return Lattice(_mode_strings(contacting), ranks, points)
 
 
-def _loose_equalities(N: FloatArray, con: np.ndarray) -> list[int]:
+def _loose_equalities(N: FloatArray, con: np.ndarray, decided: np.ndarray) -> list[int]:
     """The implicit equalities that can be positive alone with a margin above the rule's.
 
     :func:`~amp_gym.modes.interior.relative_interior_point` decides which rows are
     implicit equalities by LPs that maximize a *sum* of margins; a row whose own largest
     margin (the others kept >= 0) is just above ``INTERIOR_MARGIN`` can still fall below
-    it there, and the existence rule then accepts faces with that row separating.
+    it there, and the existence rule then accepts faces with that row separating. When
+    its last LP's optimum is at most the margin, that bounds every row it left (exact
+    input, the common case): those rows are ``decided`` and need no LP of their own.
 
     Args:
         N: Normal rows, shape (n_contacts, d).
         con: Indices of the implicit equalities.
+        decided: Shape (n_contacts,): rows known to reach at most ``INTERIOR_MARGIN``.
 
     Returns:
         The rows of ``con`` whose largest margin exceeds ``INTERIOR_MARGIN``
         (:func:`~amp_gym.modes.interior.positive_alone`).
     """
     con = np.asarray(con, dtype=np.int64)
+    con = con[~decided[con]]
     return [int(i) for i in con[positive_alone(N, con)]] if con.size else []
 
 

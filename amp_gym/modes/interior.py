@@ -77,8 +77,8 @@ def _solve(
 
 
 def relative_interior_point(
-    A: FloatArray, margin: float = INTERIOR_MARGIN
-) -> tuple[FloatArray, np.ndarray]:
+    A: FloatArray, margin: float = INTERIOR_MARGIN, *, return_bound: bool = False
+) -> tuple[FloatArray, np.ndarray] | tuple[FloatArray, np.ndarray, float]:
     """A point in the relative interior of the cone ``{v : A v >= 0}``.
 
     Solves ``max Σ_{i∈R} s_i`` s.t. ``A_i v >= s_i ‖A_i‖``, ``0 <= s <= 1``,
@@ -97,6 +97,11 @@ def relative_interior_point(
         A: Rows, shape (m, d).
         margin: ``s_i > margin`` counts as strictly positive (absolute; ``s`` is already
             relative to row norms).
+        return_bound: Also return a bound on the margin that any row reported not
+            positive can reach on its own (the last joint LP's optimum, which bounds each
+            of its rows' ``s``; 0 when every row is positive). At most ``margin`` means
+            the joint LPs decided each of those rows as its own LP would
+            (:func:`positive_alone`).
 
     Returns:
         ``(v, positive)``: v of shape (d,), and the boolean mask, shape (m,), of rows
@@ -111,9 +116,14 @@ def relative_interior_point(
         v0 = np.linalg.lstsq(U, np.ones(U.shape[0]), rcond=None)[0]
         size = float(np.max(np.abs(v0)))
         if size > 0.0 and np.all(U @ v0 > margin * size):
-            return v0 / size, remaining.copy()
+            return (
+                (v0 / size, remaining.copy(), 0.0)
+                if return_bound
+                else (v0 / size, remaining.copy())
+            )
     positive = np.zeros(m, dtype=bool)
     v_sum = np.zeros(d)
+    bound = 0.0
     while np.any(remaining):
         idx = np.flatnonzero(remaining)
         n_s = idx.shape[0]
@@ -134,6 +144,10 @@ def relative_interior_point(
                 for j in range(n_s)
             ]
         new = np.zeros(0, dtype=np.int64)
+        # joint: s_j <= the sum for every row; one LP per row: each row's own optimum
+        bound = max((float(np.sum(x[d:])) for x in points if x is not None), default=0.0)
+        if len(points) > 1:
+            bound = max((float(np.max(x[d:])) for x in points if x is not None), default=0.0)
         for x in points:
             if x is None:  # cannot happen: v = 0, s = 0 is feasible
                 continue
@@ -146,7 +160,9 @@ def relative_interior_point(
         if new.size == 0:
             break
     # Report positivity of the summed point itself (it is positive wherever a part was).
-    return v_sum, positive
+    if not np.any(remaining):
+        bound = 0.0
+    return (v_sum, positive, bound) if return_bound else (v_sum, positive)
 
 
 def positive_alone(

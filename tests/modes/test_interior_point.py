@@ -122,3 +122,29 @@ def test_positive_alone_decides_each_row_by_its_own_margin(seed, d, gap):
         assert got[j] == (x is not None and x[-1] > INTERIOR_MARGIN), (i, x)
     if gap == 0.0:
         assert not got.any()  # exact opposite rows: implicit equalities
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.integers(0, 10_000), st.integers(2, 4), st.sampled_from([0.0, 1e-6, 3e-5, 1e-3]))
+def test_the_returned_bound_bounds_every_left_rows_own_margin(seed, d, gap):
+    rng = np.random.default_rng(seed)
+    P = rng.normal(size=(2, d))
+    A = np.vstack([P, -P + gap * rng.normal(size=P.shape), rng.normal(size=(1, d))])
+    v, positive, bound = relative_interior_point(A, return_bound=True)
+    v2, positive2 = relative_interior_point(A)
+    assert np.array_equal(positive, positive2) and np.allclose(v, v2)
+    for i in np.flatnonzero(~positive):
+        cost = np.zeros(d + 1)
+        cost[-1] = 1.0
+        rows = np.hstack([A, np.zeros((A.shape[0], 1))])
+        rows[i, -1] = -np.linalg.norm(A[i])
+        x = interior._solve(
+            cost,
+            np.concatenate([-np.ones(d), [0.0]]),
+            np.ones(d + 1),
+            rows,
+            np.zeros(A.shape[0]),
+            np.full(A.shape[0], np.inf),
+            "test",
+        )
+        assert x is not None and x[-1] <= bound + 1e-9
