@@ -32,6 +32,25 @@ SLIVER = {
 }
 
 
+def _own_margin(A: np.ndarray, i: int) -> float | None:
+    """Row i's largest margin on {A v >= 0}, ‖v‖_∞ <= 1, by its own LP (the reference)."""
+    d = A.shape[1]
+    cost = np.zeros(d + 1)
+    cost[-1] = 1.0
+    rows = np.hstack([A, np.zeros((A.shape[0], 1))])
+    rows[i, -1] = -np.linalg.norm(A[i])
+    x = interior._solve(
+        cost,
+        np.concatenate([-np.ones(d), [0.0]]),
+        np.ones(d + 1),
+        rows,
+        np.zeros(A.shape[0]),
+        np.full(A.shape[0], np.inf),
+        "test",
+    )
+    return None if x is None else float(x[-1])
+
+
 def _check_point(A: np.ndarray, v: np.ndarray, positive: np.ndarray) -> None:
     r = A @ v
     assert np.all(r >= -1e-7)  # HiGHS primal feasibility tolerance
@@ -40,20 +59,8 @@ def _check_point(A: np.ndarray, v: np.ndarray, positive: np.ndarray) -> None:
     for i in np.flatnonzero(~positive):
         if np.linalg.norm(A[i]) == 0:
             continue
-        cost = np.zeros(A.shape[1] + 1)
-        cost[-1] = 1.0
-        rows = np.hstack([A, np.zeros((A.shape[0], 1))])
-        rows[i, -1] = -np.linalg.norm(A[i])
-        x = interior._solve(
-            cost,
-            np.concatenate([-np.ones(A.shape[1]), [0.0]]),
-            np.ones(A.shape[1] + 1),
-            rows,
-            np.zeros(A.shape[0]),
-            np.full(A.shape[0], np.inf),
-            "test",
-        )
-        assert x is not None and x[-1] <= INTERIOR_MARGIN
+        t = _own_margin(A, i)
+        assert t is not None and t <= INTERIOR_MARGIN
 
 
 def test_sliver_cone_gets_a_point_instead_of_a_solver_error():
@@ -106,20 +113,8 @@ def test_positive_alone_decides_each_row_by_its_own_margin(seed, d, gap):
     rows = np.arange(4)
     got = positive_alone(A, rows)
     for j, i in enumerate(rows):
-        cost = np.zeros(d + 1)
-        cost[-1] = 1.0
-        lp_rows = np.hstack([A, np.zeros((A.shape[0], 1))])
-        lp_rows[i, -1] = -np.linalg.norm(A[i])
-        x = interior._solve(
-            cost,
-            np.concatenate([-np.ones(d), [0.0]]),
-            np.ones(d + 1),
-            lp_rows,
-            np.zeros(A.shape[0]),
-            np.full(A.shape[0], np.inf),
-            "test",
-        )
-        assert got[j] == (x is not None and x[-1] > INTERIOR_MARGIN), (i, x)
+        t = _own_margin(A, i)
+        assert got[j] == (t is not None and t > INTERIOR_MARGIN), (i, t)
     if gap == 0.0:
         assert not got.any()  # exact opposite rows: implicit equalities
 
@@ -134,17 +129,5 @@ def test_the_returned_bound_bounds_every_left_rows_own_margin(seed, d, gap):
     v2, positive2 = relative_interior_point(A)
     assert np.array_equal(positive, positive2) and np.allclose(v, v2)
     for i in np.flatnonzero(~positive):
-        cost = np.zeros(d + 1)
-        cost[-1] = 1.0
-        rows = np.hstack([A, np.zeros((A.shape[0], 1))])
-        rows[i, -1] = -np.linalg.norm(A[i])
-        x = interior._solve(
-            cost,
-            np.concatenate([-np.ones(d), [0.0]]),
-            np.ones(d + 1),
-            rows,
-            np.zeros(A.shape[0]),
-            np.full(A.shape[0], np.inf),
-            "test",
-        )
-        assert x is not None and x[-1] <= bound + 1e-9
+        t = _own_margin(A, i)
+        assert t is not None and t <= bound + 1e-9
