@@ -1,8 +1,7 @@
-"""Fixtures for the agent tests: the fake contract env, and the real env ids when they exist."""
+"""Fixtures for the agent tests: the fake contract env and the real env ids."""
 
 from __future__ import annotations
 
-import functools
 from pathlib import Path
 
 import gymnasium as gym
@@ -20,22 +19,10 @@ REAL_IDS = (
 )
 
 
-@functools.cache
-def real_env_error(env_id: str) -> str | None:
-    """Why ``gym.make(env_id)`` fails (``None`` when it works)."""
+def make_real(env_id: str, **kwargs) -> gym.Env:
+    """A real amp_gym env (every id in REAL_IDS exists: a failure to make one is an error)."""
     import amp_gym  # noqa: F401  (registers the ids)
 
-    try:
-        gym.make(env_id).close()
-    except Exception as exc:  # noqa: BLE001 (report any failure as the skip reason)
-        return f"{type(exc).__name__}: {exc}"
-    return None
-
-
-def make_real(env_id: str, **kwargs) -> gym.Env:
-    """The real env, or skip while it is not implemented yet."""
-    if env_id not in gym.registry and real_env_error(env_id) is not None:
-        pytest.skip(f"{env_id} is not registered yet ({real_env_error(env_id)})")
     return gym.make(env_id, **kwargs)
 
 

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from tests.agents.conftest import FAKE_ID, REAL_IDS, REPO_ROOT, make_real
+from tests.agents.conftest import FAKE_ID, REAL_IDS, REPO_ROOT
 
 pytestmark = pytest.mark.rl
 
@@ -93,7 +93,6 @@ def test_train_py_bad_input_exits_2(tmp_path):
 
 @pytest.mark.sim
 def test_train_py_runs_end_to_end_on_push_box(tmp_path):
-    make_real(REAL_IDS[0]).close()  # skips while the env does not exist
     out = tmp_path / "pushbox"
     proc = run_train(
         "--env",
