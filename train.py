@@ -1,7 +1,7 @@
 """Train an SB3 agent to sequence AMP primitives (MaskablePPO on PushBox by default).
 
-    python train.py                                   # MaskablePPO, amp_gym/PushBox-v0, ≤ 10 min
-    python train.py --algo ppo --env amp_gym/PivotBlock-v0 --timesteps 50000 --n-envs 2
+    python train.py                                   # MaskablePPO, amp_gym/PushBox-v1, ≤ 10 min
+    python train.py --algo ppo --env amp_gym/PivotBlock-v1 --timesteps 50000 --n-envs 2
     python train.py --env-kwargs mass:2.0 -params n_steps:64 -f runs/heavy
 
 Flag names follow rl-baselines3-zoo (``--algo --env -n/--n-timesteps --seed --n-envs
@@ -26,7 +26,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-DEFAULT_ENV = "amp_gym/PushBox-v0"
+DEFAULT_ENV = "amp_gym/PushBox-v1"
 #: Default budget of a no-argument run: chosen so that ``python train.py`` (2 subprocess
 #: envs) finishes in about 7 minutes on a 2-core CPU (measured: 20,480 steps at 54 env
 #: steps/s, 6 min 50 s wall in all, 100% success on 20 held-out seeds).

@@ -26,7 +26,7 @@ def register_envs() -> None:
         ("PickUpBook", "pick_up_book", 30),
         ("RetrieveBottle", "retrieve_bottle", 20),
     ):
-        env_id = f"amp_gym/{name}-v0"
+        env_id = f"amp_gym/{name}-v1"
         if env_id not in registry:
             register(
                 id=env_id,

@@ -167,7 +167,7 @@ def _add_rollout(sub: argparse._SubParsersAction) -> None:
         help="evaluate an agent on an env: success rate (95% CI), return, steps, primitives used",
         description="JSON on stdout (and in --json PATH); a markdown table on stderr.",
     )
-    p.add_argument("--env", required=True, help="env id, e.g. amp_gym/PushBox-v0")
+    p.add_argument("--env", required=True, help="env id, e.g. amp_gym/PushBox-v1")
     p.add_argument("--agent", default="greedy", help="random | greedy | search | PATH.zip")
     p.add_argument("--episodes", type=_positive_int, default=10, help="episodes (seeds S, S+1…)")
     p.add_argument("--seed", type=int, default=0, help="seed of the first episode")
@@ -211,7 +211,7 @@ def _run_rollout(args: argparse.Namespace) -> dict[str, Any]:
 
 def _add_bench_env(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bench-env", help="env steps per second and where the time goes")
-    p.add_argument("--env", default="amp_gym/PushBox-v0", help="registered env id")
+    p.add_argument("--env", default="amp_gym/PushBox-v1", help="registered env id")
     p.add_argument("--steps", type=int, default=100, help="env steps to time")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(

@@ -245,7 +245,7 @@ def make_env(
     """``gym.make`` with amp_gym's ids registered and user errors as :class:`InvalidOption`.
 
     Args:
-        env_id: A registered id (``amp_gym/PushBox-v0``) or ``module:Id``.
+        env_id: A registered id (``amp_gym/PushBox-v1``) or ``module:Id``.
         env_kwargs: Keyword arguments for the env.
         render_mode: ``None`` or ``"rgb_array"``.
 

@@ -49,19 +49,19 @@ from agents.base import idle_action  # noqa: E402
 from amp_gym.rollout import RolloutReport, make_env, run_rollouts, wilson_interval  # noqa: E402
 
 TASKS = (
-    "amp_gym/PushBox-v0",
-    "amp_gym/PivotBlock-v0",
-    "amp_gym/PickUpBook-v0",
-    "amp_gym/RetrieveBottle-v0",
+    "amp_gym/PushBox-v1",
+    "amp_gym/PivotBlock-v1",
+    "amp_gym/PickUpBook-v1",
+    "amp_gym/RetrieveBottle-v1",
 )
 AGENTS = ("random", "greedy", "search", "maskable_ppo")
 #: Targets of issue 7: (task, agent) → minimum success rate.
 TARGETS = {
-    ("amp_gym/PushBox-v0", "search"): 0.9,
-    ("amp_gym/PivotBlock-v0", "search"): 0.9,
-    ("amp_gym/PickUpBook-v0", "search"): 0.7,
-    ("amp_gym/RetrieveBottle-v0", "search"): 0.7,
-    ("amp_gym/PushBox-v0", "maskable_ppo"): 0.8,
+    ("amp_gym/PushBox-v1", "search"): 0.9,
+    ("amp_gym/PivotBlock-v1", "search"): 0.9,
+    ("amp_gym/PickUpBook-v1", "search"): 0.7,
+    ("amp_gym/RetrieveBottle-v1", "search"): 0.7,
+    ("amp_gym/PushBox-v1", "maskable_ppo"): 0.8,
 }
 #: What the table's agents are and what limits them (static text of the report).
 NOTES = (
@@ -124,7 +124,7 @@ VARIANTS = (
     Variant(
         "heavy box",
         "Fig. 18",
-        "amp_gym/PushBox-v0",
+        "amp_gym/PushBox-v1",
         {},
         _PRESS_PULL,
         (
@@ -142,7 +142,7 @@ VARIANTS = (
     Variant(
         "rhomboid, onto +x",
         "Fig. 19",
-        "amp_gym/PivotBlock-v0",
+        "amp_gym/PivotBlock-v1",
         {"goal_side": 1, **_PIVOT_SPREAD},
         None,
         (("rhomboid", {"object_shape": "rhomboid", "goal_side": 1, **_PIVOT_SPREAD}),),
@@ -157,7 +157,7 @@ VARIANTS = (
     Variant(
         "rhomboid, onto -x",
         "Fig. 19",
-        "amp_gym/PivotBlock-v0",
+        "amp_gym/PivotBlock-v1",
         {"goal_side": -1, **_PIVOT_SPREAD},
         None,
         (("rhomboid", {"object_shape": "rhomboid", "goal_side": -1, **_PIVOT_SPREAD}),),
@@ -171,7 +171,7 @@ VARIANTS = (
     Variant(
         "rhomboid, top-edge pivot onto +x",
         "Fig. 19",
-        "amp_gym/PivotBlock-v0",
+        "amp_gym/PivotBlock-v1",
         {"goal_side": 1, **_PIVOT_SPREAD},
         _TOP_EDGE,
         (("rhomboid", {"object_shape": "rhomboid", "goal_side": 1, **_PIVOT_SPREAD}),),
@@ -185,7 +185,7 @@ VARIANTS = (
     Variant(
         "rhomboid, top-edge pivot onto -x",
         "Fig. 19",
-        "amp_gym/PivotBlock-v0",
+        "amp_gym/PivotBlock-v1",
         {"goal_side": -1, **_PIVOT_SPREAD},
         _TOP_EDGE,
         (("rhomboid", {"object_shape": "rhomboid", "goal_side": -1, **_PIVOT_SPREAD}),),
@@ -199,7 +199,7 @@ VARIANTS = (
     Variant(
         "felt on the bottom",
         "Fig. 20",
-        "amp_gym/PushBox-v0",
+        "amp_gym/PushBox-v1",
         {},
         _PRESS_PULL,
         (
@@ -783,7 +783,7 @@ def _save(path: Path, report: RolloutReport) -> None:
 
 
 def _task(env_id: str) -> str:
-    return env_id.split("/")[-1].split(":")[-1].removesuffix("-v0")
+    return env_id.split("/")[-1].split(":")[-1].removesuffix("-v1")
 
 
 def _kwargs_text(kw: Mapping[str, Any]) -> str:

@@ -40,9 +40,9 @@ def test_env_ids_are_registered_on_import_without_loading_pybullet():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     ids, loaded = out.stdout.split()
     assert ids.split(",") == [
-        "amp_gym/PickUpBook-v0",
-        "amp_gym/PivotBlock-v0",
-        "amp_gym/PushBox-v0",
-        "amp_gym/RetrieveBottle-v0",
+        "amp_gym/PickUpBook-v1",
+        "amp_gym/PivotBlock-v1",
+        "amp_gym/PushBox-v1",
+        "amp_gym/RetrieveBottle-v1",
     ]
     assert loaded == "False"

@@ -44,8 +44,8 @@ __all__ = [
 
 #: The registered env ids.
 ENV_IDS = (
-    "amp_gym/PushBox-v0",
-    "amp_gym/PivotBlock-v0",
-    "amp_gym/PickUpBook-v0",
-    "amp_gym/RetrieveBottle-v0",
+    "amp_gym/PushBox-v1",
+    "amp_gym/PivotBlock-v1",
+    "amp_gym/PickUpBook-v1",
+    "amp_gym/RetrieveBottle-v1",
 )

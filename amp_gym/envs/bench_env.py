@@ -36,7 +36,7 @@ DEFAULT_CONFIGS: Mapping[str, Mapping[str, Any]] = {
 
 
 def bench_env(
-    env_id: str = "amp_gym/PushBox-v0",
+    env_id: str = "amp_gym/PushBox-v1",
     n_steps: int = 100,
     seed: int = 0,
     configs: Mapping[str, Mapping[str, Any]] | None = None,

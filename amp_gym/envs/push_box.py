@@ -180,7 +180,7 @@ class PushBoxEnv(PrimitiveEnv):
     ``TimeLimit`` of ``gym.make``).
 
     ## Arguments
-    ``gym.make("amp_gym/PushBox-v0", **options)`` with the options of
+    ``gym.make("amp_gym/PushBox-v1", **options)`` with the options of
     :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``object_shape`` ``"box"`` or
     ``"rhomboid"``, ``object_mass``, ``table_friction``, ``fingertip_friction``,
     ``randomize``, ``model_mass``, ``cs_method``, ``ss_method``, ``render_width``, ...) and

@@ -13,8 +13,8 @@ goal) and on the last (badged "goal reached" or "not solved").
 Where greedy does not solve a task, the README's GIF is another agent's episode,
 replayed (``--actions-from`` a rollout JSON; the captions name the agent)::
 
-    amp-gym rollout --env amp_gym/RetrieveBottle-v0 --agent search --episodes 1 --json r.json
-    python -m amp_gym.envs.render_gifs --envs amp_gym/RetrieveBottle-v0 --actions-from r.json
+    amp-gym rollout --env amp_gym/RetrieveBottle-v1 --agent search --episodes 1 --json r.json
+    python -m amp_gym.envs.render_gifs --envs amp_gym/RetrieveBottle-v1 --actions-from r.json
 """
 
 from __future__ import annotations

@@ -116,7 +116,7 @@ class Task:
     Subclasses set the class attributes and override the methods marked as such.
 
     Attributes:
-        name: Task name (the env id is ``amp_gym/<name>-v0``).
+        name: Task name (the env id is ``amp_gym/<name>-v1``).
         shapes: Object shapes the task accepts; the first is the default.
         placements: Names of the candidate placements the slots use (object frame,
             :func:`~amp_gym.sim.candidate_placements`).

@@ -12,10 +12,10 @@ from tests.agents import fake_env
 REPO_ROOT = Path(__file__).resolve().parents[2]
 FAKE_ID = f"tests.agents.fake_env:{fake_env.ENV_ID}"
 REAL_IDS = (
-    "amp_gym/PushBox-v0",
-    "amp_gym/PivotBlock-v0",
-    "amp_gym/PickUpBook-v0",
-    "amp_gym/RetrieveBottle-v0",
+    "amp_gym/PushBox-v1",
+    "amp_gym/PivotBlock-v1",
+    "amp_gym/PickUpBook-v1",
+    "amp_gym/RetrieveBottle-v1",
 )
 
 

@@ -17,7 +17,7 @@ pytestmark = pytest.mark.sim
 
 
 def _make_push_box():
-    return gym.make("amp_gym/PushBox-v0")
+    return gym.make("amp_gym/PushBox-v1")
 
 
 def _greedy(info):
@@ -89,7 +89,7 @@ def test_same_seed_same_episode_and_snapshots_replay():
             out.append(obs)
         return np.array(out)
 
-    a, b = gym.make("amp_gym/PushBox-v0"), gym.make("amp_gym/PushBox-v0")
+    a, b = gym.make("amp_gym/PushBox-v1"), gym.make("amp_gym/PushBox-v1")
     try:
         first = rollout(a, 7)
         np.testing.assert_array_equal(first, rollout(b, 7))
@@ -112,7 +112,7 @@ def test_same_seed_same_episode_and_snapshots_replay():
 
 
 def test_masked_and_out_of_range_actions_are_penalised_no_ops():
-    env = gym.make("amp_gym/PushBox-v0")
+    env = gym.make("amp_gym/PushBox-v1")
     try:
         obs, info = env.reset(seed=0)
         masked = int(np.flatnonzero(~info["action_mask"])[0])
@@ -128,7 +128,7 @@ def test_masked_and_out_of_range_actions_are_penalised_no_ops():
 
 
 def test_a_physics_blow_up_ends_the_episode_without_raising(monkeypatch):
-    env = gym.make("amp_gym/PushBox-v0")
+    env = gym.make("amp_gym/PushBox-v1")
     try:
         obs, info = env.reset(seed=0)
         world = env.unwrapped.world
@@ -148,14 +148,14 @@ def test_a_physics_blow_up_ends_the_episode_without_raising(monkeypatch):
 
 def test_unknown_option_raises_through_make():
     with pytest.raises(InvalidOption, match=re.escape('did you mean "object_mass"')):
-        gym.make("amp_gym/PushBox-v0", object_mas=2.0)
+        gym.make("amp_gym/PushBox-v1", object_mas=2.0)
     with pytest.raises(InvalidOption, match="object_shape"):
-        gym.make("amp_gym/PushBox-v0", object_shape="cylinder")
+        gym.make("amp_gym/PushBox-v1", object_shape="cylinder")
 
 
 def test_close_is_idempotent_and_render_gives_frames():
     env = gym.make(
-        "amp_gym/PivotBlock-v0", render_mode="rgb_array", render_width=64, render_height=48
+        "amp_gym/PivotBlock-v1", render_mode="rgb_array", render_width=64, render_height=48
     )
     env.reset(seed=0)
     frame = env.render()
@@ -167,7 +167,7 @@ def test_close_is_idempotent_and_render_gives_frames():
 
 def test_options_reach_the_world():
     env = gym.make(
-        "amp_gym/PushBox-v0",
+        "amp_gym/PushBox-v1",
         object_mass=1.5,
         table_friction=0.2,
         fingertip_friction=0.5,
@@ -225,7 +225,7 @@ def test_bench_env_command_line(capsys):
     assert "--steps" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("env_id", ["amp_gym/PushBox-v0", "amp_gym/PivotBlock-v0"])
+@pytest.mark.parametrize("env_id", ["amp_gym/PushBox-v1", "amp_gym/PivotBlock-v1"])
 def test_randomization_scales_the_shapes_default_mass_and_size_too(env_id):
     """Without object_mass / object_size the factors apply to the task's or shape's
     defaults (they used to be silently skipped)."""
@@ -240,3 +240,12 @@ def test_randomization_scales_the_shapes_default_mass_and_size_too(env_id):
         assert len(masses) == 3 and len(heights) == 3
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_v0_ids_are_gone_and_name_v1(env_id):
+    old = env_id.replace("-v1", "-v0")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        with pytest.raises(gym.error.DeprecatedEnv, match=re.escape(f"Please use `{env_id}`")):
+            gym.make(old)

@@ -42,7 +42,7 @@ def test_rhomboid_goal_rests_on_its_side_face(side):
 
     import amp_gym  # noqa: F401  (registers the ids)
 
-    env = gym.make("amp_gym/PivotBlock-v0", object_shape="rhomboid", goal_side=side)
+    env = gym.make("amp_gym/PivotBlock-v1", object_shape="rhomboid", goal_side=side)
     env.reset(seed=0)
     task = env.unwrapped.task
     R = rotation_matrix(task.goal["quaternion"])
@@ -61,7 +61,7 @@ def test_goal_follows_the_size_drawn_for_the_episode():
 
     import amp_gym  # noqa: F401  (registers the ids)
 
-    env = gym.make("amp_gym/PivotBlock-v0", goal_side=1, randomize={"size": 0.3})
+    env = gym.make("amp_gym/PivotBlock-v1", goal_side=1, randomize={"size": 0.3})
     task, world = env.unwrapped.task, env.unwrapped.world
     heights = set()
     for seed in range(3):

@@ -21,7 +21,7 @@ def _greedy(info):
 
 def _make(render_mode="rgb_array", **options):
     return gym.make(
-        "amp_gym/PushBox-v0",
+        "amp_gym/PushBox-v1",
         render_mode=render_mode,
         render_width=W,
         render_height=H,
@@ -200,18 +200,18 @@ def test_goal_marker_rejects_bad_values(world, args):
 
 def test_render_substeps_option_is_validated():
     with pytest.raises(InvalidOption, match="render_substeps"):
-        gym.make("amp_gym/PushBox-v0", render_substeps=-1)
+        gym.make("amp_gym/PushBox-v1", render_substeps=-1)
 
 
 def test_render_gifs_command_writes_the_chosen_env_and_refuses_unknown_ids(tmp_path, capsys):
     from amp_gym.envs.render_gifs import main
 
-    main(["--envs", "amp_gym/PushBox-v0", "--out", str(tmp_path), "--max-steps", "1",
+    main(["--envs", "amp_gym/PushBox-v1", "--out", str(tmp_path), "--max-steps", "1",
           "--width", "64", "--height", "48"])  # fmt: skip
     assert [p.name for p in tmp_path.iterdir()] == ["PushBox.gif"]
     assert "PushBox (seed 0)" in capsys.readouterr().out
     with pytest.raises(SystemExit) as exit_info:
-        main(["--envs", "amp_gym/PushBx-v0", "--out", str(tmp_path)])
+        main(["--envs", "amp_gym/PushBx-v1", "--out", str(tmp_path)])
     assert exit_info.value.code == 2 and "--envs: unknown" in capsys.readouterr().err
 
 
@@ -220,22 +220,22 @@ def test_render_gifs_replays_the_actions_of_a_rollout_json(tmp_path, capsys):
 
     from amp_gym.envs.render_gifs import main, render_gif
 
-    greedy = render_gif("amp_gym/PushBox-v0", tmp_path / "g.gif", seed=0, max_steps=2,
+    greedy = render_gif("amp_gym/PushBox-v1", tmp_path / "g.gif", seed=0, max_steps=2,
                         width=64, height=48)  # fmt: skip
     rollout = {
-        "env_id": "amp_gym/PushBox-v0",
+        "env_id": "amp_gym/PushBox-v1",
         "agent": "search",
         "episodes": [{"seed": 0, "actions": [0]}],
     }
     (tmp_path / "r.json").write_text(json.dumps(rollout))
-    main(["--envs", "amp_gym/PushBox-v0", "--actions-from", str(tmp_path / "r.json"),
+    main(["--envs", "amp_gym/PushBox-v1", "--actions-from", str(tmp_path / "r.json"),
           "--out", str(tmp_path), "--width", "64", "--height", "48"])  # fmt: skip
     assert "PushBox (seed 0): not solved in 1 steps" in capsys.readouterr().out  # replayed
     assert greedy.n_steps == 2
     with pytest.raises(SystemExit):
-        main(["--envs", "amp_gym/PivotBlock-v0", "--actions-from", str(tmp_path / "r.json")])
+        main(["--envs", "amp_gym/PivotBlock-v1", "--actions-from", str(tmp_path / "r.json")])
     assert "the rollout's env" in capsys.readouterr().err
     (tmp_path / "bad.json").write_text("{}")
     with pytest.raises(SystemExit):
-        main(["--envs", "amp_gym/PushBox-v0", "--actions-from", str(tmp_path / "bad.json")])
+        main(["--envs", "amp_gym/PushBox-v1", "--actions-from", str(tmp_path / "bad.json")])
     assert "not a rollout JSON" in capsys.readouterr().err

@@ -1,4 +1,4 @@
-"""RetrieveBottle-v0: the corner blocks every grasp and every press-up until a pivot (Fig. 17)."""
+"""RetrieveBottle-v1: the corner blocks every grasp and every press-up until a pivot (Fig. 17)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from amp_gym.errors import InvalidOption
 
 pytestmark = pytest.mark.sim
 
-ENV_ID = "amp_gym/RetrieveBottle-v0"
+ENV_ID = "amp_gym/RetrieveBottle-v1"
 GRASPS = ("grasp_x", "grasp_y")
 
 

@@ -11,7 +11,7 @@ Other test modules import these (``from tests.modes.conftest import scenes``):
 - :func:`rigid_motions` / :func:`move_scene` apply a rotation and translation to a scene
   mapping (the mode sets must not change).
 - :func:`box_in_corner` builds the box in a three-wall corner (DESIGN.md: 136 cs-modes).
-- :func:`retrieve_bottle_scene` is the scene PyBullet reported for ``RetrieveBottle-v0``
+- :func:`retrieve_bottle_scene` is the scene PyBullet reported for ``RetrieveBottle-v1``
   with the carton flush against the wall and the obstacle (the scene Alg. 1 crashed on);
   :func:`flush_box` builds such boxes exactly (``box_against_planes``), optionally with
   relative noise; :func:`box_like_scene_dicts` draws boxes touching planes on a random
@@ -113,7 +113,7 @@ def box_in_corner(per_wall: int = 4, half: float = 0.5) -> dict[str, Any]:
     return {"name": f"box-in-corner-{per_wall}", "dim": 3, "contacts": contacts}
 
 
-#: PyBullet's contacts for ``amp_gym/RetrieveBottle-v0`` with no gap between the 6 x 6 x
+#: PyBullet's contacts for ``amp_gym/RetrieveBottle-v1`` with no gap between the 6 x 6 x
 #: 15 cm carton and the wall (+x) and the obstacle (+y): table, wall and obstacle, four
 #: contact points each, object frame (m), snapped to 1e-6 m as the env snaps them. The
 #: shared bottom edges are 1–2e-5 m apart (penetration), which puts the scene ten to a

@@ -1,6 +1,6 @@
 """Boxes flush against planes: every enumerator against the oracle (the RetrieveBottle crash).
 
-``amp_gym/RetrieveBottle-v0`` put a carton flush against a wall and an obstacle on a table;
+``amp_gym/RetrieveBottle-v1`` put a carton flush against a wall and an obstacle on a table;
 PyBullet reported 12 contacts whose shared bottom edges are 1–2e-5 m apart, and Alg. 1 raised
 ``Lattice: cover '00+++++0++00' -> '00++++++++00' goes from rank 2 to 2``: two extreme rays
 of its hull a few margins apart read different signs on rows that nearly vanish, and the
