@@ -14,7 +14,7 @@ import math
 import time
 from collections import Counter
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import MISSING, Field, asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -28,6 +28,8 @@ if TYPE_CHECKING:
 __all__ = [
     "EpisodeResult",
     "RolloutReport",
+    "initial_condition",
+    "fingerprint",
     "run_rollouts",
     "run_episode",
     "make_env",
@@ -41,6 +43,10 @@ __all__ = [
 
 _Z95 = 1.959963984540054  # two-sided 95% normal quantile
 _NOOP = "(no-op)"  # primitive key of a step that executed nothing
+#: Decimals kept of every number of an initial condition before it is fingerprinted:
+#: 0.1 mm, 1e-4 rad, 0.1 g, 1e-4 of a friction coefficient. Two resets closer than this in
+#: every drawn quantity count as the same problem.
+IC_DECIMALS = 4
 
 
 @dataclass(frozen=True)
@@ -60,6 +66,8 @@ class EpisodeResult:
         slots: Slot names → count.
         actions: The actions taken, in order (replaying them from the same seed repeats
             the episode: the env is deterministic).
+        initial_condition: :func:`fingerprint` of :func:`initial_condition` after the
+            reset: equal for two episodes exactly when they start from the same problem.
     """
 
     seed: int
@@ -73,6 +81,7 @@ class EpisodeResult:
     primitives: dict[str, int] = field(default_factory=dict)
     slots: dict[str, int] = field(default_factory=dict)
     actions: tuple[int, ...] = ()
+    initial_condition: str = ""
 
 
 @dataclass(frozen=True)
@@ -99,6 +108,9 @@ class RolloutReport:
         env_kwargs: Keyword arguments the env was made with.
         gif: Path of the GIF of the first episode, if one was written.
         episodes: The episodes.
+        agent_kwargs: Keyword arguments the agent was built with.
+        wall_s: Wall time of the whole rollout (env creation included), s.
+        provenance: :func:`amp_gym.provenance.provenance` of the code that ran it.
     """
 
     env_id: str
@@ -120,12 +132,27 @@ class RolloutReport:
     env_kwargs: dict[str, Any]
     gif: str | None
     episodes: tuple[EpisodeResult, ...]
+    agent_kwargs: dict[str, Any] = field(default_factory=dict)
+    wall_s: float = 0.0
+    provenance: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def seeds(self) -> tuple[int, ...]:
+        """The reset seeds of the episodes, in order."""
+        return tuple(e.seed for e in self.episodes)
+
+    @property
+    def n_distinct_initial_conditions(self) -> int:
+        """Number of different initial conditions among the episodes (fingerprints)."""
+        return len({e.initial_condition for e in self.episodes})
 
     def to_dict(self, episodes: bool = True) -> dict[str, Any]:
         """JSON-ready dict (``episodes=False`` drops the per-episode list)."""
         d = asdict(self)
         d["success_ci95"] = list(self.success_ci95)
         d["env_kwargs"] = {k: _jsonable(v) for k, v in self.env_kwargs.items()}
+        d["agent_kwargs"] = {k: _jsonable(v) for k, v in self.agent_kwargs.items()}
+        d["n_distinct_initial_conditions"] = self.n_distinct_initial_conditions
         if not episodes:
             del d["episodes"]
         else:
@@ -144,11 +171,11 @@ class RolloutReport:
                 EpisodeResult(**{**e, "actions": tuple(e.get("actions", ()))})
                 for e in data.get("episodes", ())
             )
-            fields = {k: data[k] for k in cls.__dataclass_fields__ if k != "episodes"}
+            values = {f.name: _field_value(data, f) for f in fields(cls) if f.name != "episodes"}
         except (KeyError, TypeError) as error:
             raise InvalidOption(f"rollout report: missing or bad field {error}") from None
-        fields["success_ci95"] = tuple(fields["success_ci95"])
-        return cls(**fields, episodes=episodes)
+        values["success_ci95"] = tuple(values["success_ci95"])
+        return cls(**values, episodes=episodes)
 
     def to_markdown(self, max_primitives: int = 10) -> str:
         """A markdown summary: metrics, then the most used primitives and slots."""
@@ -185,6 +212,60 @@ class RolloutReport:
                     f"| *{len(counts) - max_primitives} more* | {rest} | {rest / total:.0%} |"
                 )
         return "\n".join(lines)
+
+
+def initial_condition(env: gym.Env, obs: Any = None) -> dict[str, Any]:
+    """What a reset drew: the problem an episode starts from, as rounded plain data.
+
+    Call it right after ``env.reset``. In order of preference:
+
+    1. ``env.unwrapped.initial_condition()`` when the env defines it (a mapping);
+    2. an amp_gym env (``world`` and ``task``): the world layout the episode was built
+       from (object shape, size, mass and friction; table and fingertip frictions; fixed
+       boxes; start position and yaw), the object's settled pose, and the task's goal;
+    3. any other env: the reset observation.
+
+    Every number is rounded to :data:`IC_DECIMALS` decimals.
+
+    Args:
+        env: The env, just reset.
+        obs: The reset observation (used by case 3).
+
+    Returns:
+        A JSON-ready dict.
+
+    Raises:
+        ValueError: Case 3 and no observation was given.
+    """
+    u = env.unwrapped
+    own = getattr(u, "initial_condition", None)
+    if callable(own):
+        return _rounded(dict(own()))
+    world, task = getattr(u, "world", None), getattr(u, "task", None)
+    layout = getattr(u, "_layout", None)
+    if world is not None and task is not None and layout is not None:
+        from dataclasses import asdict as _asdict
+
+        position, quaternion = world.object_pose()
+        return _rounded(
+            {
+                "layout": _asdict(layout),
+                "object_pose": [list(position), list(quaternion)],
+                "goal": {k: task.goal[k] for k in sorted(task.goal)},
+            }
+        )
+    if obs is None:
+        raise ValueError("initial_condition: this env exposes no task, pass its reset obs")
+    return _rounded({"obs": obs})
+
+
+def fingerprint(data: Any) -> str:
+    """A short stable hash (16 hex digits) of JSON-ready ``data`` (keys sorted)."""
+    import hashlib
+    import json
+
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def wilson_interval(n_successes: int, n_trials: int, z: float = _Z95) -> tuple[float, float]:
@@ -292,6 +373,7 @@ def run_episode(env: gym.Env, agent: Agent, seed: int, frames: list | None = Non
         The episode's :class:`EpisodeResult`.
     """
     obs, info = env.reset(seed=seed)
+    ic = fingerprint(initial_condition(env, obs))
     agent.reset(seed)
     if frames is not None:
         frames.extend(take_frames(env))
@@ -332,6 +414,7 @@ def run_episode(env: gym.Env, agent: Agent, seed: int, frames: list | None = Non
         primitives=dict(primitives),
         slots=dict(slots),
         actions=tuple(actions),
+        initial_condition=ic,
     )
 
 
@@ -406,7 +489,9 @@ def run_rollouts(
         InvalidOption: Bad env id, agent or keyword arguments.
     """
     from agents import Agent, make_agent
+    from amp_gym.provenance import provenance
 
+    t_start = time.perf_counter()
     if n_episodes < 1:
         raise InvalidOption(f"--episodes: expected a positive integer, got {n_episodes}")
     own_env = isinstance(env, str)
@@ -438,13 +523,19 @@ def run_rollouts(
     finally:
         if own_env:
             the_env.close()
-    return _aggregate(
+    report = _aggregate(
         episodes,
         env_id,
         agent_name,
         seed,
         dict(env_kwargs or {}),
         str(gif_path) if gif_path else None,
+    )
+    return replace(
+        report,
+        agent_kwargs=dict(agent_kwargs or {}),
+        wall_s=time.perf_counter() - t_start,
+        provenance=provenance(),
     )
 
 
@@ -571,6 +662,37 @@ def _aggregate(
 
 def _sorted_counts(counts: Counter[str]) -> dict[str, int]:
     return dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
+
+
+def _field_value(data: Mapping[str, Any], f: Field) -> Any:
+    """``data[f.name]``, or the field's default when the JSON predates the field."""
+    if f.name in data:
+        return data[f.name]
+    if f.default is not MISSING:
+        return f.default
+    if f.default_factory is not MISSING:
+        return f.default_factory()
+    raise KeyError(f.name)
+
+
+def _rounded(v: Any, decimals: int = IC_DECIMALS) -> Any:
+    """Plain JSON data of ``v`` with every float rounded (arrays and tuples become lists)."""
+    import numpy as np
+
+    if isinstance(v, np.ndarray):
+        return _rounded(v.tolist(), decimals)
+    if isinstance(v, bool | np.bool_) or v is None or isinstance(v, str):
+        return v if not isinstance(v, np.bool_) else bool(v)
+    if isinstance(v, int | np.integer):
+        return int(v)
+    if isinstance(v, float | np.floating):
+        r = round(float(v), decimals)
+        return 0.0 if r == 0.0 else r  # -0.0 and 0.0 are the same start
+    if isinstance(v, Mapping):
+        return {str(k): _rounded(x, decimals) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_rounded(x, decimals) for x in v]
+    return repr(v)
 
 
 def _jsonable(v: Any) -> Any:
