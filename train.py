@@ -392,7 +392,12 @@ def learning_curve_data(run_dir: Path) -> dict[str, Any]:
                 rows.append((float(row["t"]), int(row["l"]), float(row["r"]), _to_bool(succ)))
     rows.sort()
     steps = np.cumsum([r[1] for r in rows]).tolist()
-    train = {"timesteps": steps, "return": [r[2] for r in rows], "success": [r[3] for r in rows]}
+    train = {
+        "timesteps": steps,
+        "return": [r[2] for r in rows],
+        "success": [r[3] for r in rows],
+        "time_s": [r[0] for r in rows],  # wall time since the env's Monitor started, s
+    }
     ev: dict[str, list] = {"timesteps": [], "return": [], "return_std": [], "success": []}
     npz = Path(run_dir, "evaluations.npz")
     if npz.is_file():

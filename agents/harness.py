@@ -1,0 +1,555 @@
+"""Running the experiments of docs/results.md: cells, records, reuse and resumption.
+
+An experiment is a list of :class:`Cell`: a MaskablePPO training run, or a rollout of one
+agent on one env over explicit seeds. :func:`run_cell` runs one cell from plain
+arguments and returns its *record* (JSON: the cell, the provenance of the code, wall time
+and the result). :func:`run_cells` writes each record as soon as its cell finishes, so an
+interrupted run loses at most the cell it was in; with ``reuse=True`` a cell whose record
+exists and is valid (:func:`check_record`) is not run again. A record is valid when it is
+of the same cell, the code that made it is the code of now
+(:func:`amp_gym.provenance.reuse_verdict`) and the records it was made from are the ones
+there now.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import hashlib
+import importlib.util
+import json
+import sys
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from agents import experiments as ex
+from agents.replay import ReplayAgent
+from amp_gym.provenance import git_state, provenance, repo_root, reuse_verdict
+from amp_gym.rollout import RolloutReport, make_env, run_rollouts
+
+__all__ = [
+    "Cell",
+    "Config",
+    "check_record",
+    "check_seeds",
+    "estimate_s",
+    "load_trainer",
+    "plan_cells",
+    "read_record",
+    "run_cell",
+    "run_cells",
+    "steps_to_level",
+    "training_reset_seeds",
+]
+
+RECORD_VERSION = 1  # bumped when the record layout changes (older records are refused)
+#: Rough seconds per episode, (task, agent) → s, measured at an older commit on the 2-core
+#: machine (docs/results.md of 2026-12-12: mean steps × ms/step); only for ``--plan``
+#: estimates of cells with no record to measure from.
+_GUESS_EPISODE_S = {
+    "PushBox": {"random": 0.7, "greedy": 0.12, "search": 0.55, "maskable_ppo": 0.08},
+    "PivotBlock": {"random": 0.3, "greedy": 0.15, "search": 0.16, "maskable_ppo": 0.05},
+    "PickUpBook": {"random": 1.3, "greedy": 0.53, "search": 2.3, "maskable_ppo": 0.12},
+    "RetrieveBottle": {"random": 1.9, "greedy": 0.38, "search": 6.4, "maskable_ppo": 0.34},
+}
+#: Rough MaskablePPO training env steps per second (2 envs), same source.
+_GUESS_TRAIN_STEPS_PER_S = {"PushBox": 43.0, "PivotBlock": 43.0, "PickUpBook": 18.0,
+                            "RetrieveBottle": 7.3}  # fmt: skip
+_GUESS_DEFAULT_EPISODE_S = 1.0
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One unit of work with one record.
+
+    Attributes:
+        name: The record's path below the runs folder, without ``.json``
+            (``table/PushBox/greedy``, ``train/PushBox/s0``, ``robust/<variant>/...``).
+        kind: ``"train"`` (MaskablePPO) or ``"rollout"``.
+        env_id: The env id.
+        env_kwargs: Keyword arguments of ``gym.make``.
+        agent: ``"random"``, ``"greedy"``, ``"search"``, ``"maskable_ppo"`` (the model of
+            the ``needs`` training cell) or ``"fixed plan"`` (the actions of the ``needs``
+            rollout cell, replayed).
+        agent_kwargs: Keyword arguments of the agent.
+        seeds: Reset seeds of the episodes (consecutive), or ``()`` for training.
+        train_seed: Seed of a training run (``kind="train"``), or of the model evaluated.
+        train: ``train.py`` settings (``timesteps``, ``n_envs``, ``eval_freq``,
+            ``eval_episodes``) of a training cell, else empty.
+        needs: Names of the cells whose records this one is made from.
+        label: The agent's name in the report (``"search (top* only)"``).
+        group: ``"table"`` or ``"robustness"``.
+        variant: The robustness variant's name, or ``""``.
+        world: The variant's world label (``"nominal"`` for the plan), or ``""``.
+    """
+
+    name: str
+    kind: str
+    env_id: str
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    agent: str = ""
+    agent_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    seeds: tuple[int, ...] = ()
+    train_seed: int | None = None
+    train: Mapping[str, Any] = field(default_factory=dict)
+    needs: tuple[str, ...] = ()
+    label: str = ""
+    group: str = "table"
+    variant: str = ""
+    world: str = ""
+
+    def spec(self) -> dict[str, Any]:
+        """The cell as JSON data (what a record must match to stand for it)."""
+        d = asdict(self)
+        d["seeds"] = list(self.seeds)
+        d["needs"] = list(self.needs)
+        return json.loads(json.dumps(d, default=repr))
+
+
+@dataclass(frozen=True)
+class Config:
+    """What to run: the command line of ``scripts/make_results.py`` as data.
+
+    Attributes:
+        tasks: Env ids of the task × agent table.
+        agents: Agents of the table.
+        n_episodes: Held-out episodes per cell.
+        train_seeds: MaskablePPO training seeds.
+        ppo: MaskablePPO settings (:data:`agents.experiments.PPO` keys).
+        variants: Robustness variants to run (their env must be in ``tasks``).
+        table: Whether to run the task × agent table (and the training it needs).
+    """
+
+    tasks: tuple[str, ...] = ex.TASKS
+    agents: tuple[str, ...] = ex.AGENTS
+    n_episodes: int = ex.N_HELDOUT
+    train_seeds: tuple[int, ...] = ex.TRAIN_SEEDS
+    ppo: Mapping[str, Any] = field(default_factory=lambda: dict(ex.PPO))
+    variants: tuple[ex.Variant, ...] = ex.VARIANTS
+    table: bool = True
+
+
+def task_name(env_id: str) -> str:
+    """``"amp_gym/PushBox-v1"`` → ``"PushBox"`` (also for ``module:Id-v0`` ids)."""
+    return env_id.split("/")[-1].split(":")[-1].rsplit("-v", 1)[0]
+
+
+def training_reset_seeds(train_seed: int, n_envs: int, trainer: Any = None) -> set[int]:
+    """The seeds a ``train.py`` run passes to ``env.reset``.
+
+    SB3 seeds training env ``i`` with ``seed + i`` and the periodic-evaluation env with
+    ``seed + EVAL_OFFSET`` (``train.py``); later resets continue those envs' generators.
+    """
+    trainer = trainer or load_trainer()
+    offset = int(trainer._EVAL_SEED_OFFSET)
+    return set(range(train_seed, train_seed + n_envs)) | {train_seed + offset}
+
+
+def check_seeds(config: Config, trainer: Any = None) -> None:
+    """Assert the held-out seeds are disjoint from every seed a training run resets with.
+
+    Raises:
+        ValueError: They overlap (naming the seeds).
+    """
+    held = set(ex.heldout_seeds(config.n_episodes))
+    used: set[int] = set()
+    for s in config.train_seeds:
+        used |= training_reset_seeds(s, int(config.ppo["n_envs"]), trainer)
+    both = sorted(held & used)
+    if both:
+        raise ValueError(f"held-out seeds overlap training seeds: {both[:5]}")
+
+
+def plan_cells(config: Config, slot_names: Callable[[str], Sequence[str]] | None = None,
+               ) -> tuple[list[Cell], list[str]]:  # fmt: skip
+    """The cells of an experiment, in an order where every cell comes after its needs.
+
+    Args:
+        config: What to run.
+        slot_names: env id → its slot names (to skip variants whose ``requires`` slots the
+            env lacks); default: made from the env.
+
+    Returns:
+        ``(cells, notes)``: ``notes`` says which variants were skipped and why.
+    """
+    seeds = ex.heldout_seeds(config.n_episodes)
+    cells: list[Cell] = []
+    notes: list[str] = []
+    if config.table:
+        check_seeds(config)
+        for env_id in config.tasks:
+            task = task_name(env_id)
+            for agent in config.agents:
+                if agent != "maskable_ppo":
+                    kwargs = ex.SEARCH_KWARGS if agent == "search" else {}
+                    cells.append(Cell(f"table/{task}/{agent}", "rollout", env_id, {}, agent,
+                                      dict(kwargs), seeds, label=agent))  # fmt: skip
+                    continue
+                for s in config.train_seeds:
+                    train = Cell(f"train/{task}/s{s}", "train", env_id, train_seed=s,
+                                 train=dict(config.ppo), label=agent)  # fmt: skip
+                    cells.append(train)
+                    cells.append(Cell(f"table/{task}/{agent}_s{s}", "rollout", env_id, {}, agent,
+                                      {}, seeds, train_seed=s, needs=(train.name,),
+                                      label=agent))  # fmt: skip
+    names = slot_names or _env_slot_names
+    for v in config.variants:
+        missing = _missing_slots(v, names)
+        if missing:
+            notes.append(f"{v.name} ({v.figure}) skipped: {missing}")
+            continue
+        cells.extend(_variant_cells(v, seeds))
+    return cells, notes
+
+
+def _missing_slots(v: ex.Variant, names: Callable[[str], Sequence[str]]) -> str:
+    if not v.requires:
+        return ""
+    have = names(v.env_id)
+    if any(fnmatch.fnmatchcase(n, p) for n in have for p in v.requires):
+        return ""
+    return f"`{v.env_id}` has no slot matching {', '.join(v.requires)} at this commit"
+
+
+def _env_slot_names(env_id: str) -> Sequence[str]:
+    env = make_env(env_id)
+    try:
+        return tuple(getattr(env.unwrapped, "slot_names", ()))
+    finally:
+        env.close()
+
+
+def _variant_cells(v: ex.Variant, seeds: tuple[int, ...]) -> list[Cell]:
+    base = f"robust/{v.slug}"
+    plan_kwargs = {**ex.SEARCH_KWARGS, "slots": list(v.plan_slots) if v.plan_slots else None}
+    label = "search" + (f" ({', '.join(v.plan_slots)} only)" if v.plan_slots else "")
+    nominal = Cell(f"{base}/nominal", "rollout", v.env_id, dict(v.nominal), "search",
+                   plan_kwargs, seeds, label=label, group="robustness", variant=v.name,
+                   world="nominal")  # fmt: skip
+    cells = [nominal]
+    for i, (world, kwargs) in enumerate(v.worlds):
+        for agent, agent_kwargs in (("fixed plan", {}), ("greedy", {}),
+                                    ("search", dict(ex.SEARCH_KWARGS))):  # fmt: skip
+            needs = (nominal.name,) if agent == "fixed plan" else ()
+            cells.append(Cell(f"{base}/w{i}_{agent.replace(' ', '_')}", "rollout", v.env_id,
+                              dict(kwargs), agent, agent_kwargs, seeds, needs=needs,
+                              label=agent, group="robustness", variant=v.name,
+                              world=world))  # fmt: skip
+    return cells
+
+
+# ----------------------------------------------------------------------------- records
+
+
+def record_path(runs: Path, name: str) -> Path:
+    """Where the record of cell ``name`` lives."""
+    return Path(runs) / f"{name}.json"
+
+
+def read_record(runs: Path, name: str) -> dict[str, Any] | None:
+    """The record of cell ``name``, or None when there is none (or it is not JSON)."""
+    path = record_path(runs, name)
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
+def _digest(record: Mapping[str, Any]) -> str:
+    return hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def check_record(cell: Cell, runs: Path, now: Mapping[str, Any], repo: Path | None = None,
+                 ) -> tuple[dict[str, Any] | None, str]:  # fmt: skip
+    """The valid record of ``cell``, or why there is none.
+
+    Args:
+        cell: The cell.
+        runs: The runs folder.
+        now: The current :func:`amp_gym.provenance.provenance`.
+        repo: The git work tree (default the package's).
+
+    Returns:
+        ``(record, reason)``: ``record`` is None when the cell must be run; ``reason`` is
+        one line (``"same commit …"``, ``"code identical to …"``, or the refusal).
+    """
+    rec = read_record(runs, cell.name)
+    where = record_path(runs, cell.name)
+    if rec is None:
+        return None, f"{where}: no record"
+    if rec.get("version") != RECORD_VERSION or rec.get("cell") != cell.spec():
+        return None, f"{where}: made for other settings (cell or record version differs)"
+    ok, why = reuse_verdict(rec.get("provenance", {}), now, repo)
+    if not ok:
+        return None, f"{where}: not reused: {why}"
+    for need in cell.needs:
+        dep = read_record(runs, need)
+        if dep is None or rec.get("inputs", {}).get(need) != _digest(dep):
+            return None, f"{where}: not reused: its input {need} changed since"
+    if cell.kind == "train" and not (Path(runs) / rec["result"]["model"]).is_file():
+        return None, f"{where}: not reused: its model file is missing"
+    return rec, why
+
+
+def run_cells(
+    cells: Sequence[Cell],
+    runs: Path,
+    reuse: bool = False,
+    progress: bool = True,
+    log: Callable[[str], None] = lambda msg: None,
+    repo: Path | None = None,
+) -> dict[str, dict[str, Any]]:
+    """Run cells in order, writing each record as soon as its cell finishes.
+
+    Args:
+        cells: The cells (:func:`plan_cells` order: needs first).
+        runs: The runs folder.
+        reuse: Skip cells whose record is valid (:func:`check_record`).
+        progress: tqdm bars (stderr).
+        log: Where to say what is run, reused or refused (one line each).
+        repo: The git work tree (default the package's).
+
+    Returns:
+        Cell name → record (reused or new), with ``"reuse"`` (the verdict, or ``""``).
+    """
+    now = provenance(repo)
+    records: dict[str, dict[str, Any]] = {}
+    bar = _bar(len(cells), "cells") if progress else None
+    for cell in cells:
+        rec = None
+        if reuse:
+            rec, why = check_record(cell, runs, now, repo)
+            log(f"reused {cell.name}: {why}" if rec is not None else why)
+        if rec is None:
+            log(f"run {cell.name}")
+            inputs = {n: records[n] for n in cell.needs}
+            rec = run_cell(cell, runs, inputs, progress=progress)
+            rec["provenance"] = _still(now, repo)
+            rec["inputs"] = {n: _digest(_stored(r)) for n, r in inputs.items()}
+            path = record_path(runs, cell.name)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(_stored(rec), indent=1) + "\n")
+            rec["reuse"] = ""
+        else:
+            rec["reuse"] = why
+        records[cell.name] = rec
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    return records
+
+
+def _stored(rec: Mapping[str, Any]) -> dict[str, Any]:
+    """A record as written to disk (without the session's ``reuse`` note)."""
+    return {k: v for k, v in rec.items() if k != "reuse"}
+
+
+def _still(start: Mapping[str, Any], repo: Path | None) -> dict[str, Any]:
+    """The session's provenance, marked dirty when the code changed while the cell ran."""
+    state = git_state(repo)
+    if state["commit"] != start["commit"] or state["dirty"] != start["dirty"]:
+        return {**start, "dirty": True, "dirty_paths": ["(the code changed during the run)"]}
+    return dict(start)
+
+
+def run_cell(
+    cell: Cell,
+    runs: Path,
+    inputs: Mapping[str, Mapping[str, Any]] | None = None,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Run one cell and return its record (not written; :func:`run_cells` writes it).
+
+    Plain arguments only, so that a worker process can run it.
+
+    Args:
+        cell: The cell.
+        runs: The runs folder (training writes its model folder below it).
+        inputs: The records of ``cell.needs``, by name.
+        progress: A tqdm bar over the episodes.
+
+    Returns:
+        ``{"version", "cell", "wall_s", "result"}``; ``result`` is the rollout's
+        :meth:`RolloutReport.to_dict` or the training summary and learning curve.
+    """
+    inputs = dict(inputs or {})
+    t0 = time.perf_counter()
+    if cell.kind == "train":
+        result = _train(cell, Path(runs))
+    elif cell.kind == "rollout":
+        result = _rollout(cell, Path(runs), inputs, progress).to_dict()
+    else:
+        raise ValueError(f"cell {cell.name}: unknown kind {cell.kind!r}")
+    return {"version": RECORD_VERSION, "cell": cell.spec(), "wall_s": time.perf_counter() - t0,
+            "result": result}  # fmt: skip
+
+
+def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],
+             progress: bool) -> RolloutReport:  # fmt: skip
+    seeds = list(cell.seeds)
+    if seeds != list(range(seeds[0], seeds[0] + len(seeds))):
+        raise ValueError(f"cell {cell.name}: seeds must be consecutive")
+    agent: Any = cell.agent
+    kwargs = dict(cell.agent_kwargs)
+    if cell.agent == "maskable_ppo":
+        result = inputs[cell.needs[0]]["result"]
+        agent = str(runs / result["model"])
+    elif cell.agent == "fixed plan":
+        episodes = inputs[cell.needs[0]]["result"]["episodes"]
+        agent = ReplayAgent({e["seed"]: e["actions"] for e in episodes})
+    report = run_rollouts(
+        cell.env_id,
+        agent,
+        n_episodes=len(seeds),
+        seed=seeds[0],
+        env_kwargs=cell.env_kwargs,
+        agent_kwargs=kwargs if isinstance(agent, str) else None,
+        progress=progress,
+    )
+    from dataclasses import replace
+
+    return replace(report, agent=cell.label or cell.agent, agent_kwargs=kwargs)
+
+
+def load_trainer() -> Any:
+    """``train.py`` of the repository as a module (it is a script at the root, not a package)."""
+    if "train" in sys.modules and hasattr(sys.modules["train"], "train"):
+        return sys.modules["train"]
+    path = repo_root() / "train.py"
+    spec = importlib.util.spec_from_file_location("train", path)
+    if spec is None or spec.loader is None:
+        raise FileNotFoundError(f"train.py: not found at {path}")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["train"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _train(cell: Cell, runs: Path) -> dict[str, Any]:
+    trainer = load_trainer()
+    rel = Path("models") / f"{task_name(cell.env_id)}_s{cell.train_seed}"
+    out = runs / rel
+    t = cell.train
+    argv = [
+        "--algo", "maskable_ppo", "--env", cell.env_id, "--timesteps", str(t["timesteps"]),
+        "--n-envs", str(t["n_envs"]), "--seed", str(cell.train_seed), "-f", str(out),
+        "--no-progress", "--no-gif", "--eval-freq", str(t["eval_freq"]),
+        "--eval-episodes", str(t["eval_episodes"]), "--final-episodes", "0",
+    ]  # fmt: skip
+    config = trainer.train(trainer.build_parser().parse_args(argv))
+    curve = trainer.learning_curve_data(out)
+    ev, tr = curve["eval"], curve["train"]
+    wall = _wall_at(ev["timesteps"], tr["timesteps"], tr.get("time_s", []))
+    best = out / "best_model.zip"
+    model = (rel / "best_model.zip") if best.is_file() else (rel / "model.zip")
+    eval_curve = {"timesteps": ev["timesteps"], "success": ev["success"], "wall_s": wall}
+    return {
+        "summary": config["summary"],
+        "hyperparams": config["hyperparams"],
+        "model": model.as_posix(),
+        "eval_curve": eval_curve,
+        "train_curve": _thin(tr),
+        "to_level": steps_to_level(eval_curve, ex.SUCCESS_LEVEL),
+    }
+
+
+def _wall_at(steps: Sequence[int], train_steps: Sequence[int], train_t: Sequence[float],
+             ) -> list[float | None]:  # fmt: skip
+    """Wall-clock (s since the training envs started) at each eval's env step count."""
+    import numpy as np
+
+    if not train_t or not train_steps:
+        return [None] * len(steps)
+    return [float(x) for x in np.interp(steps, train_steps, train_t)]
+
+
+def _thin(tr: Mapping[str, Sequence[Any]], n_points: int = 200) -> dict[str, list[Any]]:
+    """Every k-th training episode (rolling success over the episodes in between)."""
+    n = len(tr["timesteps"])
+    k = max(1, -(-n // n_points))
+    success = [float(v or 0) for v in tr["success"]]
+    out: dict[str, list[Any]] = {"timesteps": [], "success": [], "wall_s": []}
+    times = tr.get("time_s", [None] * n)
+    for i in range(k - 1, n, k):
+        window = success[max(0, i - k + 1) : i + 1]
+        out["timesteps"].append(tr["timesteps"][i])
+        out["success"].append(sum(window) / len(window))
+        out["wall_s"].append(times[i])
+    return out
+
+
+def steps_to_level(curve: Mapping[str, Sequence[Any]], level: float) -> dict[str, Any]:
+    """The first periodic evaluation whose success rate reaches ``level``.
+
+    Args:
+        curve: ``{"timesteps": [...], "success": [...], "wall_s": [...]}``.
+        level: Success rate in [0, 1].
+
+    Returns:
+        ``{"level", "env_steps", "wall_s"}``; the last two None when never reached.
+    """
+    for i, s in enumerate(curve.get("success", [])):
+        if s is not None and s >= level:
+            return {"level": level, "env_steps": int(curve["timesteps"][i]),
+                    "wall_s": curve["wall_s"][i]}  # fmt: skip
+    return {"level": level, "env_steps": None, "wall_s": None}
+
+
+# ----------------------------------------------------------------------------- plan
+
+
+def estimate_s(cell: Cell, runs: Path) -> float:
+    """Estimated wall time of a cell, s.
+
+    Scaled from the cell's record when there is one (at any commit), else a rough guess
+    from older measurements.
+    """
+    rec = read_record(runs, cell.name)
+    if rec is not None and rec.get("wall_s"):
+        old = rec.get("cell", {})
+        if cell.kind == "train":
+            done = max(int(old.get("train", {}).get("timesteps", 1)), 1)
+            return float(rec["wall_s"]) * int(cell.train["timesteps"]) / done
+        n_old = max(len(old.get("seeds", ())), 1)
+        return float(rec["wall_s"]) * len(cell.seeds) / n_old
+    task = task_name(cell.env_id)
+    if cell.kind == "train":
+        t = cell.train
+        n_eval = int(t["timesteps"]) // max(int(t["eval_freq"]), 1) * int(t["eval_episodes"])
+        ppo_ep = _GUESS_EPISODE_S.get(task, {}).get("maskable_ppo", _GUESS_DEFAULT_EPISODE_S)
+        return int(t["timesteps"]) / _GUESS_TRAIN_STEPS_PER_S.get(task, 10.0) + n_eval * ppo_ep
+    agent = "greedy" if cell.agent == "fixed plan" else cell.agent
+    per = _GUESS_EPISODE_S.get(task, {}).get(agent, _GUESS_DEFAULT_EPISODE_S)
+    return per * len(cell.seeds)
+
+
+def _bar(total: int, desc: str) -> Any:
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit="cell")
+
+
+def cells_matching(cells: Iterable[Cell], patterns: Sequence[str] | None) -> list[Cell]:
+    """The cells whose name matches a pattern (shell wildcards), with the cells they need.
+
+    Raises:
+        ValueError: A pattern matches no cell.
+    """
+    cells = list(cells)
+    if not patterns:
+        return cells
+    by_name = {c.name: c for c in cells}
+    for p in patterns:
+        if not any(fnmatch.fnmatchcase(c.name, p) for c in cells):
+            raise ValueError(f"--only-cells: {p!r} matches no cell (see --plan)")
+    chosen = {c.name for c in cells if any(fnmatch.fnmatchcase(c.name, p) for p in patterns)}
+    stack = list(chosen)
+    while stack:
+        for need in by_name[stack.pop()].needs:
+            if need not in chosen:
+                chosen.add(need)
+                stack.append(need)
+    return [c for c in cells if c.name in chosen]
