@@ -383,8 +383,9 @@ def run_cell(
         result = _rollout(cell, Path(runs), inputs, progress).to_dict()
     else:
         raise ValueError(f"cell {cell.name}: unknown kind {cell.kind!r}")
-    return {"version": RECORD_VERSION, "cell": cell.spec(), "wall_s": time.perf_counter() - t0,
-            "result": result}  # fmt: skip
+    record = {"version": RECORD_VERSION, "cell": cell.spec(), "wall_s": time.perf_counter() - t0,
+              "result": result}  # fmt: skip
+    return json.loads(json.dumps(record))  # what a reader of the file gets (lists, not tuples)
 
 
 def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],

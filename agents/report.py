@@ -37,6 +37,7 @@ def render_report(
     figs: Path,
     out: Path,
     notes: Sequence[str] = (),
+    variants: Sequence[ex.Variant] = ex.VARIANTS,
 ) -> str:
     """The markdown of docs/results.md.
 
@@ -48,6 +49,7 @@ def render_report(
         figs: The figure folder (figures are linked when they exist).
         out: The markdown file (links are relative to its folder).
         notes: Lines about skipped variants (:func:`agents.harness.plan_cells`).
+        variants: The robustness variants the cells come from (their stories and notes).
 
     Returns:
         The markdown text.
@@ -68,7 +70,7 @@ def render_report(
         lines += _learning_sections(train, records, table, reports, figs, out)
     robust = [c for c in cells if c.group == "robustness"]
     if robust or notes:
-        summary = robustness_summary(robust, records)
+        summary = robustness_summary(robust, records, variants)
         lines += render_robustness(summary, figs / "robustness.png", out.parent, notes)
     lines += ["Records (JSON) of every cell: the `--runs` folder of the command (default "
               "`runs/results/`, not committed).", ""]  # fmt: skip
@@ -273,7 +275,7 @@ def plot_learning_curves(train: Sequence[Cell], records: Mapping[str, Mapping[st
 
 
 def robustness_summary(cells: Sequence[Cell], records: Mapping[str, Mapping[str, Any]],
-                       ) -> list[dict[str, Any]]:  # fmt: skip
+                       variants: Sequence[ex.Variant] = ex.VARIANTS) -> list[dict[str, Any]]:  # fmt: skip
     """Per variant, its rows (the nominal plan, then each world's agents) as plain data.
 
     Cells without a record are left out; a variant with no recorded cell is left out.
@@ -281,7 +283,7 @@ def robustness_summary(cells: Sequence[Cell], records: Mapping[str, Mapping[str,
     by_variant: dict[str, list[Cell]] = {}
     for c in cells:
         by_variant.setdefault(c.variant, []).append(c)
-    variants = {v.name: v for v in ex.VARIANTS}
+    by_name = {v.name: v for v in variants}
     out = []
     for name, group in by_variant.items():
         rows = []
@@ -308,7 +310,7 @@ def robustness_summary(cells: Sequence[Cell], records: Mapping[str, Mapping[str,
                                      len(planned)]  # fmt: skip
             rows.append(row)
         if rows:
-            v = variants.get(name)
+            v = by_name.get(name)
             meta = {"variant": name, "figure": v.figure if v else "", "story": v.story if v
                     else "", "note": v.note if v else "",
                     "plan_should_fail": v.plan_should_fail if v else True}  # fmt: skip

@@ -123,7 +123,7 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
                                     progress=not args.no_progress, log=_log)  # fmt: skip
     command = "python scripts/make_results.py" + "".join(f" {a}" for a in argv)
     figs = out.parent / "results"
-    text = report.render_report(cells, records, command, now, figs, out, notes)
+    text = report.render_report(cells, records, command, now, figs, out, notes, variants)
     if any(a for a in argv if fnmatch.fnmatchcase(a, "--only-*")):
         out = runs / "report.md"  # a partial run does not overwrite the full report
     out.parent.mkdir(parents=True, exist_ok=True)

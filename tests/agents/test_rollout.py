@@ -158,3 +158,74 @@ def test_rollout_cli_in_a_subprocess_keeps_stdout_json():
     data = json.loads(out.stdout)
     assert data["n_episodes"] == 2 and not math.isnan(data["mean_return"])
     assert out.stderr == ""
+
+
+# ------------------------------------------------------------------ initial conditions
+
+
+def test_the_initial_condition_fingerprint_tells_resets_apart_and_repeats_for_a_seed(fake):
+    from amp_gym.rollout import fingerprint, initial_condition
+
+    prints = []
+    for seed in range(20):
+        obs, _ = fake.reset(seed=seed)
+        prints.append(fingerprint(initial_condition(fake, obs)))
+    assert len(set(prints)) == 20
+    obs, _ = fake.reset(seed=7)
+    assert fingerprint(initial_condition(fake, obs)) == prints[7]
+    assert len(prints[0]) == 16 and int(prints[0], 16) >= 0
+
+
+def test_the_initial_condition_rounds_and_prefers_the_envs_own(fake):
+    import numpy as np
+
+    from amp_gym.rollout import IC_DECIMALS, fingerprint, initial_condition
+
+    obs = np.array([0.5, -0.25], dtype=np.float32)
+    nudged = obs + np.float32(10 ** -(IC_DECIMALS + 2))
+    assert fingerprint(initial_condition(fake, obs)) == fingerprint(initial_condition(fake, nudged))
+    moved = obs + np.float32(10 ** -(IC_DECIMALS - 1))
+    assert fingerprint(initial_condition(fake, obs)) != fingerprint(initial_condition(fake, moved))
+    assert initial_condition(fake, np.array([-0.0]))["obs"] == [0.0]
+    fake.unwrapped.initial_condition = lambda: {"goal": (0.123456, 1), "shape": "box"}
+    assert initial_condition(fake, obs) == {"goal": [0.1235, 1], "shape": "box"}
+    with pytest.raises(ValueError, match="pass its reset obs"):
+        del fake.unwrapped.initial_condition
+        initial_condition(fake)
+
+
+def test_rollout_episodes_record_their_initial_conditions():
+    report = run_rollouts(FAKE_ID, "greedy", n_episodes=4, seed=3)
+    assert report.n_distinct_initial_conditions == 4
+    again = run_rollouts(FAKE_ID, "random", n_episodes=2, seed=3)
+    assert [e.initial_condition for e in again.episodes] == [
+        e.initial_condition for e in report.episodes[:2]
+    ]
+    d = report.to_dict()
+    assert d["n_distinct_initial_conditions"] == 4
+    assert RolloutReport.from_dict(d).episodes[1].initial_condition == d["episodes"][1][
+        "initial_condition"
+    ]
+    assert d["provenance"]["versions"]["numpy"] and d["wall_s"] > 0
+    old = {k: v for k, v in d.items() if k not in ("agent_kwargs", "wall_s", "provenance")}
+    assert RolloutReport.from_dict(old).provenance == {}  # JSON older than those fields
+
+
+@pytest.mark.sim
+def test_a_real_envs_initial_condition_is_its_layout_pose_and_goal():
+    from amp_gym.rollout import fingerprint, initial_condition
+    from tests.agents.conftest import make_real
+
+    env = make_real("amp_gym/PushBox-v1")
+    try:
+        env.reset(seed=0)
+        ic = initial_condition(env)
+        assert set(ic) == {"layout", "object_pose", "goal"}
+        assert ic["layout"]["object"]["mass"] > 0 and len(ic["object_pose"]) == 2
+        first = fingerprint(ic)
+        env.reset(seed=1)
+        assert fingerprint(initial_condition(env)) != first  # another goal at least
+        env.reset(seed=0)
+        assert fingerprint(initial_condition(env)) == first
+    finally:
+        env.close()
