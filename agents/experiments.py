@@ -154,7 +154,7 @@ VARIANTS = (
         {},
         _PRESS_PULL,
         _HEAVY,
-        "the same",
+        "the grasp that lifted the empty box let the filled one slip; a press-pull moved it",
         "the press-pull half: at the 20 N fingertip limit, 0.8 N > 0.4 (mg + N) holds up to "
         "about 2 kg, so the press-pull plan of the 0.5 kg box cannot drag the 3 kg one; "
         "pushes are the other primitives of the library",

@@ -33,15 +33,19 @@ __all__ = [
     "Cell",
     "Config",
     "check_record",
+    "cells_matching",
     "check_seeds",
     "estimate_s",
     "load_trainer",
     "plan_cells",
     "read_record",
+    "record_path",
     "run_cell",
     "run_cells",
     "steps_to_level",
+    "task_name",
     "training_reset_seeds",
+    "write_record",
 ]
 
 RECORD_VERSION = 1  # bumped when the record layout changes (older records are refused)
@@ -325,12 +329,8 @@ def run_cells(
         if rec is None:
             log(f"run {cell.name}")
             inputs = {n: records[n] for n in cell.needs}
-            rec = run_cell(cell, runs, inputs, progress=progress)
-            rec["provenance"] = _still(now, repo)
-            rec["inputs"] = {n: _digest(_stored(r)) for n, r in inputs.items()}
-            path = record_path(runs, cell.name)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(_stored(rec), indent=1) + "\n")
+            rec = write_record(run_cell(cell, runs, inputs, progress=progress), runs, now,
+                               inputs, repo)  # fmt: skip
             rec["reuse"] = ""
         else:
             rec["reuse"] = why
@@ -340,6 +340,31 @@ def run_cells(
     if bar is not None:
         bar.close()
     return records
+
+
+def write_record(
+    rec: dict[str, Any],
+    runs: Path,
+    now: Mapping[str, Any],
+    inputs: Mapping[str, Mapping[str, Any]],
+    repo: Path | None = None,
+) -> dict[str, Any]:
+    """Stamp a fresh :func:`run_cell` record and write it to its file.
+
+    Args:
+        rec: The record (changed in place and returned).
+        runs: The runs folder.
+        now: The session's :func:`amp_gym.provenance.provenance` (taken before the cell
+            ran; marked dirty if the code changed meanwhile).
+        inputs: The records the cell was made from (their digests are stored).
+        repo: The git work tree (default the package's).
+    """
+    rec["provenance"] = _still(now, repo)
+    rec["inputs"] = {n: _digest(_stored(r)) for n, r in inputs.items()}
+    path = record_path(runs, rec["cell"]["name"])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(_stored(rec), indent=1) + "\n")
+    return rec
 
 
 def _stored(rec: Mapping[str, Any]) -> dict[str, Any]:

@@ -17,6 +17,7 @@ from amp_gym.provenance import CODE_PATHS
 from amp_gym.rollout import RolloutReport, wilson_interval
 
 __all__ = [
+    "duration",
     "plot_learning_curves",
     "plot_robustness",
     "render_report",
@@ -154,10 +155,19 @@ def _table_sections(table: Sequence[Cell], reports: Mapping[str, RolloutReport])
             f"| `{task_name(c.env_id)}` | {c.agent} | {seed} | {r.n_episodes} "
             f"| {r.n_distinct_initial_conditions} | {_n_plans(r)} | {r.n_successes} "
             f"| {lo:.0%}–{hi:.0%} | {r.mean_steps:.1f} | {r.time_per_step_ms:.0f} "
-            f"| {r.wall_s / 60:.1f} min |"
+            f"| {duration(r.wall_s)} |"
         )
     lines.append("")
     return lines
+
+
+def duration(seconds: float) -> str:
+    """``42 s``, ``3.1 min`` or ``1.2 h``."""
+    if seconds < 60:
+        return f"{seconds:.0f} s"
+    if seconds < 3600:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 def _n_plans(r: RolloutReport) -> int:
@@ -224,12 +234,12 @@ def _learning_sections(train: Sequence[Cell], records: Mapping[str, Mapping[str,
             wall = "–"
         else:
             steps = str(to["env_steps"])
-            wall = "–" if to["wall_s"] is None else f"{to['wall_s'] / 60:.1f} min"
+            wall = "–" if to["wall_s"] is None else duration(to["wall_s"])
         held = [reports[t.name] for t in table if c.name in t.needs and t.name in reports]
         held_txt = f"{held[0].success_rate:.0%}" if held else "–"
         lines.append(
             f"| `{task_name(c.env_id)}` | {c.train_seed} | {s['timesteps']} "
-            f"| {s['train_time_s'] / 60:.1f} min | {s['env_steps_per_s']} | {best} | {steps} "
+            f"| {duration(s['train_time_s'])} | {s['env_steps_per_s']} | {best} | {steps} "
             f"| {wall} | {held_txt} |"
         )
     png = figs / "learning_curves.png"

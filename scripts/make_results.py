@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import fnmatch
+import shlex
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -121,7 +122,7 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
     else:
         records = harness.run_cells(cells, runs, reuse=args.reuse,
                                     progress=not args.no_progress, log=_log)  # fmt: skip
-    command = "python scripts/make_results.py" + "".join(f" {a}" for a in argv)
+    command = shlex.join(["python", "scripts/make_results.py", *argv])
     figs = out.parent / "results"
     text = report.render_report(cells, records, command, now, figs, out, notes, variants)
     if any(a for a in argv if fnmatch.fnmatchcase(a, "--only-*")):

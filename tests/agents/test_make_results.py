@@ -186,6 +186,27 @@ def test_records_of_other_code_settings_or_inputs_are_refused(tmp_path, repo):
     assert harness.check_record(_cell("nothing"), tmp_path, now, repo)[1].endswith("no record")
 
 
+def test_records_of_identical_code_at_a_later_commit_are_reused(tmp_path, repo):
+    cell = _cell(agent="random")
+    harness.run_cells([cell], tmp_path, progress=False, repo=repo)
+    old = _head(repo)
+    (repo / "docs" / "results.md").write_text("regenerated\n")
+    _git(repo, "commit", "-qam", "docs")
+    rec, why = harness.check_record(cell, tmp_path, provenance(repo), repo)
+    assert rec is not None and why.startswith(f"made at {old[:12]}, code identical to")
+
+
+def test_a_record_is_marked_dirty_when_the_code_changed_while_its_cell_ran(tmp_path, repo):
+    cell = _cell(agent="random", seeds=SEEDS[:1])
+    start = provenance(repo)
+    rec = harness.run_cell(cell, tmp_path)
+    (repo / "amp_gym" / "core.py").write_text("X = 5\n")  # edited during the run
+    rec = harness.write_record(rec, tmp_path, start, {}, repo)
+    assert rec["provenance"]["dirty"] is True
+    stored = harness.read_record(tmp_path, cell.name)
+    assert stored["provenance"]["dirty_paths"] == ["(the code changed during the run)"]
+
+
 def test_the_fixed_plan_replays_the_nominal_cells_actions(tmp_path, repo):
     plan = _cell("robust/v/nominal", "search", agent_kwargs={"max_nodes": 8, "slots": ["*"]})
     same = _cell("robust/v/w0_fixed_plan", "fixed plan", needs=(plan.name,))
@@ -315,6 +336,7 @@ def test_the_report_renders_from_records_alone(tmp_path, repo):
         assert f"- **{agent}**: {sentence}" in text
     assert "| `FakeReach` | 0 | 300 | 3.0 min | 1.7 | 90% | 200 | 2.0 min |" in text
     assert "| `FakeReach` | 1 | 300 | 3.0 min | 1.7 | 30% | not reached in 300 steps | – |" in text
+    assert [report.duration(s) for s in (42, 186, 4320)] == ["42 s", "3.1 min", "1.2 h"]
     assert (tmp_path / "docs" / "results" / "learning_curves.png").stat().st_size > 0
     assert "| same (Fig. A) | unchanged `p_empty:0.1` | fixed plan | " in text
     assert (tmp_path / "docs" / "results" / "robustness.png").stat().st_size > 0
