@@ -148,7 +148,7 @@ def _print_plan(cells, runs: Path, now, notes: Sequence[str]) -> None:
             n_todo += 1
         print(f"{c.name:<52} {work:>16} {status:<8} {est / 60:>7.1f}m  {why}")
     for n in notes:
-        print(f"skipped: {n}")
+        print(n)
     print(f"{len(cells)} cells, {n_todo} without a valid record: about {todo_s / 3600:.1f} h "
           "serial (estimates from each cell's last record, else older measurements)")  # fmt: skip
 
