@@ -91,7 +91,16 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
         "--scaling", action="store_true", help="also run the scaling study on generated scenes"
     )
     p.add_argument("--brute-max-contacts", type=_positive_int, default=8)
+    _add_ray_options(p, "scenes as Ray tasks on N CPUs (timings then include contention)")
     p.set_defaults(run=_run_bench)
+
+
+def _add_ray_options(p: argparse.ArgumentParser, what: str) -> None:
+    """``--workers N`` and ``--address`` (amp_gym.parallel; needs the [ray] extra)."""
+    p.add_argument("--workers", type=_positive_int, default=None, metavar="N", help=what)
+    p.add_argument(
+        "--address", default=None, help="Ray cluster for --workers (default: RAY_ADDRESS, or local)"
+    )
 
 
 _QUICK_SCENES = ("sphere_on_table", "box_on_table", "cup_on_table_6", "parallelogram_wall_2d")
@@ -118,7 +127,12 @@ def _run_bench(args: argparse.Namespace) -> int:
         brute_max_contacts=args.brute_max_contacts,
         amp=not args.no_amp,
     )
-    rows = run_benchmark(scenes, config, amp_columns)
+    if args.workers:
+        from amp_gym.parallel import bench_scenes_on_ray
+
+        rows = bench_scenes_on_ray(names, config, args.workers, args.address)
+    else:
+        rows = run_benchmark(scenes, config, amp_columns)
     out = Path(args.out)
     write_results(
         rows, out, {"command": "amp-gym " + " ".join(sys.argv[1:]), "repeats": config.repeats}
@@ -179,6 +193,7 @@ def _add_rollout(sub: argparse._SubParsersAction) -> None:
         help="agent options, e.g. max_nodes:96 (search) or deterministic:False (model)",
     )  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no table or progress bar on stderr")
+    _add_ray_options(p, "run the episodes as N Ray tasks (same report as serial)")
     p.set_defaults(run=_run_rollout)
 
 
@@ -199,6 +214,8 @@ def _run_rollout(args: argparse.Namespace) -> dict[str, Any]:
         agent_kwargs=parse_env_kwargs(args.agent_kwargs, flag="--agent-kwargs"),
         gif_path=args.gif,
         progress=not args.quiet and sys.stderr.isatty(),
+        workers=args.workers or 0,
+        address=args.address,
     )
     result = report.to_dict()
     if args.json:

@@ -30,6 +30,7 @@ __all__ = [
     "RolloutReport",
     "run_rollouts",
     "run_episode",
+    "run_seeds",
     "make_env",
     "parse_env_kwargs",
     "wilson_interval",
@@ -335,6 +336,44 @@ def run_episode(env: gym.Env, agent: Agent, seed: int, frames: list | None = Non
     )
 
 
+def run_seeds(
+    env_id: str,
+    agent: str | Path,
+    seeds: Sequence[int],
+    env_kwargs: Mapping[str, Any] | None = None,
+    agent_kwargs: Mapping[str, Any] | None = None,
+    agent_seed: int | None = None,
+) -> list[EpisodeResult]:
+    """Make the env and the agent from plain arguments and run one episode per seed.
+
+    The unit of work of a parallel rollout (one Ray task): the env, and its PyBullet
+    client, is made in the calling process. Given ``agent_seed`` = the rollout's first
+    seed, the episodes are those :func:`run_rollouts` runs serially for the same seeds.
+
+    Args:
+        env_id: Env id.
+        agent: ``"random"``, ``"greedy"``, ``"search"`` or a model path.
+        seeds: Reset seeds, one episode each.
+        env_kwargs: Env keyword arguments.
+        agent_kwargs: Agent constructor arguments.
+        agent_seed: Seed the agent is made with (then reset to each episode's seed).
+
+    Returns:
+        The episodes, in the order of ``seeds``.
+    """
+    from agents import make_agent
+
+    env = make_env(env_id, env_kwargs)
+    try:
+        the_agent = make_agent(agent, env, seed=agent_seed, **dict(agent_kwargs or {}))
+        try:
+            return [run_episode(env, the_agent, int(s)) for s in seeds]
+        finally:
+            the_agent.close()
+    finally:
+        env.close()
+
+
 def take_frames(env: gym.Env) -> list[Any]:
     """The frames of the last ``reset``/``step`` of an ``rgb_array`` env.
 
@@ -382,6 +421,8 @@ def run_rollouts(
     agent_kwargs: Mapping[str, Any] | None = None,
     gif_path: str | Path | None = None,
     progress: bool = False,
+    workers: int = 0,
+    address: str | None = None,
 ) -> RolloutReport:
     """Run an agent for ``n_episodes`` episodes with seeds ``seed, seed + 1, ...``.
 
@@ -398,6 +439,9 @@ def run_rollouts(
             ``render_mode="rgb_array"`` twin of the env, so that the timed episodes do not
             pay for rendering).
         progress: Show a tqdm bar over episodes (stderr).
+        workers: Run the episodes as this many Ray tasks (:func:`run_seeds`, each making
+            its own env and agent; same episodes as serially); 0 runs them here.
+        address: Ray cluster for ``workers`` (else ``RAY_ADDRESS``, else a local Ray).
 
     Returns:
         The :class:`RolloutReport`.
@@ -423,8 +467,17 @@ def run_rollouts(
             the_agent = make_agent(agent, the_env, seed=seed, **dict(agent_kwargs or {}))
             agent_name = str(agent) if not str(agent).endswith(".zip") else the_agent.name
         episodes = []
+        if workers > 0:  # Ray tasks, each making its own env and agent from plain arguments
+            if isinstance(agent, Agent) or not own_env:
+                raise InvalidOption("--workers: needs an env id and an agent name or model path")
+            from amp_gym.parallel import run_seeds_on_ray
+
+            seeds = range(seed, seed + n_episodes)
+            episodes = run_seeds_on_ray(
+                env_id, agent, seeds, env_kwargs, agent_kwargs, seed, workers, address
+            )
         bar = _progress(n_episodes, f"{agent_name} on {env_id}") if progress else None
-        for i in range(n_episodes):
+        for i in range(len(episodes), n_episodes):
             episodes.append(run_episode(the_env, the_agent, seed + i))
             if bar is not None:
                 bar.update(1)
