@@ -166,6 +166,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-gif", action="store_true", help="do not write rollout.gif")
     p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (0, 1, 2)")
+    p.add_argument(
+        "--backend", default="sb3", choices=["sb3", "rllib"], help="sb3, or RLlib masked PPO"
+    )
+    p.add_argument("--workers", type=int, default=1, help="RLlib env runners (rllib backend)")
+    p.add_argument("--address", default=None, help="Ray cluster (rllib; default RAY_ADDRESS)")
     return p
 
 
@@ -175,7 +180,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     from amp_gym.errors import AmpGymError
 
     try:
-        result = train(args)
+        if args.backend == "rllib":  # RLlib PPO with masks: agents/rllib.py
+            from agents.rllib import train_rllib
+
+            result = train_rllib(
+                args.env, args.seed, args.timesteps, args.eval_freq, args.eval_episodes,
+                args.out, args.workers, args.address, args.env_kwargs, args.final_episodes,
+                args.hyperparams,
+            )  # fmt: skip
+        else:
+            result = train(args)
     except AmpGymError as exc:
         sys.stderr.write(f"train.py: error: {str(exc).splitlines()[0]}\n")
         return 2
