@@ -28,7 +28,13 @@ import numpy as np
 from agents.base import Agent, action_mask
 from amp_gym.errors import InvalidOption
 
-__all__ = ["RLLIB_PPO_PARAMS", "RLlibAgent", "make_masked_env", "train_rllib"]
+__all__ = [
+    "RLLIB_PPO_PARAMS",
+    "RLlibAgent",
+    "make_masked_env",
+    "train_rllib",
+    "build_masked_ppo",
+]
 
 #: PPO's hyper-parameters (``PPOConfig.training`` keywords; the SB3 path's values).
 RLLIB_PPO_PARAMS: dict[str, Any] = {
@@ -174,7 +180,7 @@ def train_rllib(
     eval_every = eval_freq if eval_freq is not None else max(timesteps // _N_EVALS, 1)
 
     with ray_session("--backend rllib", address, num_cpus or max(workers, 1)):
-        algo = _build_algo(env_id, env_kwargs, seed, workers, hyper)
+        algo = build_masked_ppo(env_id, env_kwargs, seed, workers, hyper)
         try:
             rows, evals, train_s = _train_loop(
                 algo, env_id, env_kwargs, n_actions, seed, timesteps, eval_every, eval_episodes
@@ -246,9 +252,28 @@ def train_rllib(
     return {"summary": summary, "config": config}
 
 
-def _build_algo(
-    env_id: str, env_kwargs: dict[str, Any], seed: int, workers: int, hyper: dict[str, Any]
+def build_masked_ppo(
+    env_id: str,
+    env_kwargs: Mapping[str, Any] | None = None,
+    seed: int = 0,
+    workers: int = 1,
+    hyperparams: Mapping[str, Any] | None = None,
 ) -> Any:
+    """RLlib's masked-PPO ``Algorithm`` of :func:`train_rllib`, built but not trained.
+
+    Ray must be running (:func:`amp_gym.parallel.ray_session`); the caller calls
+    ``algo.train()`` and ``algo.stop()``.
+
+    Args:
+        env_id: Env id.
+        env_kwargs: Env keyword arguments.
+        seed: RLlib's seed.
+        workers: Env runners (0: sample in this process).
+        hyperparams: Overrides of :data:`RLLIB_PPO_PARAMS`.
+
+    Raises:
+        InvalidOption: An unknown hyper-parameter.
+    """
     from ray.rllib.algorithms.ppo import PPOConfig
     from ray.rllib.core.rl_module.rl_module import RLModuleSpec
     from ray.tune.registry import register_env
@@ -260,7 +285,7 @@ def _build_algo(
         PPOConfig()
         .environment(
             env=_ENV_NAME,
-            env_config={"env_id": env_id, "env_kwargs": env_kwargs},
+            env_config={"env_id": env_id, "env_kwargs": dict(env_kwargs or {})},
             # RLlib's env check steps random, unmasked actions (ray #27987): off.
             disable_env_checking=True,
         )
@@ -278,7 +303,7 @@ def _build_algo(
         .reporting(metrics_num_episodes_for_smoothing=20)
     )
     try:
-        config = config.training(**hyper)
+        config = config.training(**{**RLLIB_PPO_PARAMS, **dict(hyperparams or {})})
     except TypeError as exc:
         raise InvalidOption(f"-params: {str(exc).splitlines()[0]}") from exc
     return config.build_algo()

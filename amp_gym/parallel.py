@@ -1,6 +1,7 @@
 """Ray for amp_gym: a local Ray bound to localhost, or a cluster, and work spread as Ray tasks.
 
-:func:`ray_session` starts (or joins) Ray the way the project wants it:
+:func:`init_ray` (and :func:`ray_session`, its ``with`` form) starts or joins Ray the way the
+project wants it:
 
 - **Local** (no ``address`` and no ``RAY_ADDRESS``): ``ray.init(num_cpus=..., include_dashboard=
   False)`` with every Ray server of the node (GCS, raylet, workers) listening on 127.0.0.1
@@ -36,6 +37,7 @@ __all__ = [
     "RAY_INSTALL",
     "MIN_RAY_VERSION",
     "require_ray",
+    "init_ray",
     "ray_session",
     "map_tasks",
     "run_seeds_on_ray",
@@ -81,39 +83,62 @@ def require_ray(feature: str) -> Any:
     return ray
 
 
-@contextlib.contextmanager
-def ray_session(
-    feature: str, address: str | None = None, num_cpus: int | None = None
-) -> Iterator[Any]:
-    """Ray for the duration of a ``with`` block; shut down on exit only if started here.
+def init_ray(feature: str, address: str | None = None, num_cpus: int | None = None) -> bool:
+    """Start (or join) Ray unless it is running; Ray shuts it down when the process exits.
 
     Args:
         feature: What needs Ray, for error messages.
         address: A cluster to join (``"auto"``, ``"HOST:PORT"`` or ``"ray://HOST:PORT"``);
-            ``None`` reads ``RAY_ADDRESS``, and without it starts a local Ray.
+            ``None`` reads ``RAY_ADDRESS``, and without it starts a local Ray bound to
+            127.0.0.1 without the dashboard.
         num_cpus: CPUs of a local Ray (``None``: all of the machine's); ignored on a
             cluster.
 
-    Yields:
-        The ``ray`` module, initialized.
+    Returns:
+        Whether this call started or joined Ray (False: it was running; it is then used as
+        it is, ``address`` and ``num_cpus`` ignored).
 
     Raises:
         DependencyNotInstalled: Ray is missing or too old.
         InvalidOption: ``address`` cannot be reached (one line, after a short timeout).
     """
     ray = require_ray(feature)
-    if ray.is_initialized():  # the caller's own Ray: use it as it is
-        yield ray
-        return
+    if ray.is_initialized():
+        return False
     address = address or os.environ.get("RAY_ADDRESS") or None
     if address is None:
         _init_local(ray, num_cpus)
     else:
         _init_cluster(ray, address)
+    return True
+
+
+@contextlib.contextmanager
+def ray_session(
+    feature: str, address: str | None = None, num_cpus: int | None = None
+) -> Iterator[Any]:
+    """:func:`init_ray` for the duration of a ``with`` block, shut down on exit if started.
+
+    Args:
+        feature: What needs Ray, for error messages.
+        address: See :func:`init_ray`.
+        num_cpus: See :func:`init_ray`.
+
+    Yields:
+        The ``ray`` module, initialized.
+
+    Raises:
+        DependencyNotInstalled: Ray is missing or too old.
+        InvalidOption: ``address`` cannot be reached.
+    """
+    started = init_ray(feature, address, num_cpus)
+    import ray
+
     try:
         yield ray
     finally:
-        ray.shutdown()
+        if started:
+            ray.shutdown()
 
 
 def map_tasks(fn: Callable[[T], R], items: Sequence[T], num_cpus_per_task: float = 1.0) -> list[R]:

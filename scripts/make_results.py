@@ -307,11 +307,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--variants", nargs="+", default=None, metavar="NAME", help="only these variants (names)"
     )
     p.add_argument("--quick", action="store_true", help="3 seeds, 2k PPO steps")
+    p.add_argument("--workers", type=int, default=0, help="each cell's episodes as N Ray tasks")
+    p.add_argument("--address", default=None, help="Ray cluster for --workers (or RAY_ADDRESS)")
     p.add_argument("--runs", default=str(REPO / "runs" / "results"), help="work folder")
     p.add_argument("--out", default=str(REPO / "docs" / "results.md"), help="the report")
     args = p.parse_args(argv)
     if args.quick:
         args.episodes, args.timesteps = 3, 2_000
+    if args.workers > 0:  # one Ray for every cell (amp_gym.parallel), stopped at exit
+        from amp_gym.parallel import init_ray
+
+        init_ray("--workers", args.address, num_cpus=args.workers)
 
     runs, out = Path(args.runs), Path(args.out)
     figs = out.parent / "results"
@@ -345,7 +351,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             _log(f"rollout {agent} on {env_id} ({args.episodes} seeds)")
             kwargs = SEARCH_KWARGS if agent == "search" else {}
             report = run_rollouts(
-                env_id, spec, n_episodes=args.episodes, seed=0, agent_kwargs=kwargs
+                env_id, spec, args.episodes, 0, agent_kwargs=kwargs, workers=args.workers
             )
             report = _renamed(report, agent)
             reports[(env_id, agent)] = report

@@ -1,0 +1,123 @@
+"""Throughput with 1 and 2 Ray workers, side by side in one run: RLlib training and rollouts.
+
+    python scripts/bench_ray.py                      # PushBox-v1, 5 rounds (about 10 min)
+    python scripts/bench_ray.py --rounds 3 --json runs/bench_ray.json
+
+Two measurements, each with 1 and with 2 workers, interleaved round by round (1, 2, 1, 2,
+...) in one local Ray, so that both see the same machine load:
+
+- **RLlib PPO training** (masked, :func:`agents.rllib.build_masked_ppo`): env steps sampled
+  per second of ``algo.train()`` wall time, per iteration, with 1 and 2 env runners (one
+  warm-up iteration each first, not counted). The batch is the same for both, so 2 runners
+  sample half of it each.
+- **Rollouts** (:func:`amp_gym.parallel.run_seeds_on_ray`, greedy agent): env steps per
+  second of wall time for a batch of episodes split over 1 or 2 Ray tasks (each task makes
+  its own env, which is part of the cost).
+
+Prints a markdown table of the medians and the ratio (2 workers / 1 worker).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from agents.rllib import build_masked_ppo  # noqa: E402
+from amp_gym.parallel import ray_session, run_seeds_on_ray  # noqa: E402
+
+_WORKERS = (1, 2)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark and print the table; returns the exit status."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--env", default="amp_gym/PushBox-v1")
+    p.add_argument("--rounds", type=int, default=5, help="timed rounds per configuration")
+    p.add_argument("--batch", type=int, default=128, help="PPO train batch (env steps/iter)")
+    p.add_argument("--episodes", type=int, default=4, help="rollout episodes per round")
+    p.add_argument("--agent", default="greedy", help="rollout agent")
+    p.add_argument("--json", metavar="PATH", help="also write the measurements as JSON")
+    args = p.parse_args(argv)
+    if args.rounds < 1 or args.batch < 2 or args.episodes < 1:
+        p.error("--rounds, --episodes must be >= 1 and --batch >= 2")
+
+    hyper = {"train_batch_size_per_learner": args.batch, "minibatch_size": 32, "num_epochs": 1}
+    train: dict[int, list[float]] = {w: [] for w in _WORKERS}
+    rollout: dict[int, list[float]] = {w: [] for w in _WORKERS}
+    t_start = time.perf_counter()
+    # 1 + 2 env runners exist at once (idle ones use no CPU): 3 logical CPUs.
+    with ray_session("bench_ray", num_cpus=sum(_WORKERS)):
+        algos = {w: build_masked_ppo(args.env, workers=w, hyperparams=hyper) for w in _WORKERS}
+        try:
+            lifetime = {  # warm-up: first-iteration costs are not throughput
+                w: int(a.train()["env_runners"]["num_env_steps_sampled_lifetime"])
+                for w, a in algos.items()
+            }
+            for r in range(args.rounds):
+                for w in _WORKERS:
+                    train[w].append(_train_steps_per_s(algos[w], lifetime, w))
+                    seeds = range(1000 * r, 1000 * r + args.episodes)
+                    rollout[w].append(_rollout_steps_per_s(args.env, args.agent, seeds, w))
+                print(f"round {r + 1}/{args.rounds} done", file=sys.stderr)
+        finally:
+            for algo in algos.values():
+                algo.stop()
+    result = {
+        "env": args.env,
+        "rounds": args.rounds,
+        "batch": args.batch,
+        "episodes": args.episodes,
+        "agent": args.agent,
+        "train_env_steps_per_s": {str(w): v for w, v in train.items()},
+        "rollout_env_steps_per_s": {str(w): v for w, v in rollout.items()},
+        "wall_s": round(time.perf_counter() - t_start, 1),
+        "command": "python scripts/bench_ray.py " + " ".join(sys.argv[1:]),
+    }
+    print(format_table(result))
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
+    return 0
+
+
+def format_table(result: dict[str, Any]) -> str:
+    """Markdown: median env steps/s with 1 and 2 workers, and their ratio."""
+    lines = [
+        "| env steps/s (median of rounds) | 1 worker | 2 workers | ratio |",
+        "|---|---:|---:|---:|",
+    ]
+    for label, key in (
+        ("RLlib PPO training (env runners)", "train_env_steps_per_s"),
+        (f"rollout, {result['agent']} agent (Ray tasks)", "rollout_env_steps_per_s"),
+    ):
+        one, two = (statistics.median(result[key][str(w)]) for w in _WORKERS)
+        lines.append(f"| {label} | {one:.1f} | {two:.1f} | {two / one:.2f} |")
+    return "\n".join(lines)
+
+
+def _train_steps_per_s(algo: Any, lifetime: dict[int, int], key: int) -> float:
+    """Env steps sampled per second of one ``algo.train()`` (lifetime counter difference)."""
+    t0 = time.perf_counter()
+    result = algo.train()
+    seconds = time.perf_counter() - t0
+    total = int(result["env_runners"]["num_env_steps_sampled_lifetime"])
+    steps, lifetime[key] = total - lifetime[key], total
+    return steps / seconds
+
+
+def _rollout_steps_per_s(env_id: str, agent: str, seeds: range, workers: int) -> float:
+    t0 = time.perf_counter()
+    episodes = run_seeds_on_ray(env_id, agent, seeds, None, None, seeds[0], workers)
+    seconds = time.perf_counter() - t0
+    return sum(e.n_steps for e in episodes) / seconds
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
