@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--env", default="amp_gym/PushBox-v1")
     p.add_argument("--rounds", type=int, default=5, help="timed rounds per configuration")
     p.add_argument("--batch", type=int, default=128, help="PPO train batch (env steps/iter)")
-    p.add_argument("--episodes", type=int, default=4, help="rollout episodes per round")
+    p.add_argument("--episodes", type=int, default=8, help="rollout episodes per round")
     p.add_argument("--agent", default="greedy", help="rollout agent")
     p.add_argument("--json", metavar="PATH", help="also write the measurements as JSON")
     args = p.parse_args(argv)
@@ -52,8 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     train: dict[int, list[float]] = {w: [] for w in _WORKERS}
     rollout: dict[int, list[float]] = {w: [] for w in _WORKERS}
     t_start = time.perf_counter()
-    # 1 + 2 env runners exist at once (idle ones use no CPU): 3 logical CPUs.
-    with ray_session("bench_ray", num_cpus=sum(_WORKERS)):
+    # 1 + 2 env runners exist at once and keep their CPU reserved while idle (they use no
+    # cycles then), and the rollout tasks need up to 2 more: 5 logical CPUs.
+    with ray_session("bench_ray", num_cpus=sum(_WORKERS) + max(_WORKERS)):
         algos = {w: build_masked_ppo(args.env, workers=w, hyperparams=hyper) for w in _WORKERS}
         try:
             lifetime = {  # warm-up: first-iteration costs are not throughput
