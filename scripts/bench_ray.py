@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import time
@@ -51,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     hyper = {"train_batch_size_per_learner": args.batch, "minibatch_size": 32, "num_epochs": 1}
     train: dict[int, list[float]] = {w: [] for w in _WORKERS}
     rollout: dict[int, list[float]] = {w: [] for w in _WORKERS}
-    t_start = time.perf_counter()
+    t_start, load_start = time.perf_counter(), _load()
     # 1 + 2 env runners exist at once and keep their CPU reserved while idle (they use no
     # cycles then), and the rollout tasks need up to 2 more: 5 logical CPUs.
     with ray_session("bench_ray", num_cpus=sum(_WORKERS) + max(_WORKERS)):
@@ -79,9 +80,11 @@ def main(argv: list[str] | None = None) -> int:
         "train_env_steps_per_s": {str(w): v for w, v in train.items()},
         "rollout_env_steps_per_s": {str(w): v for w, v in rollout.items()},
         "wall_s": round(time.perf_counter() - t_start, 1),
+        "load_average_1min": {"start": load_start, "end": _load()},  # of the whole machine
         "command": "python scripts/bench_ray.py " + " ".join(sys.argv[1:]),
     }
     print(format_table(result))
+    print(f"load average (1 min) at start / end: {load_start} / {_load()}")
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
@@ -111,6 +114,10 @@ def _train_steps_per_s(algo: Any, lifetime: dict[int, int], key: int) -> float:
     total = int(result["env_runners"]["num_env_steps_sampled_lifetime"])
     steps, lifetime[key] = total - lifetime[key], total
     return steps / seconds
+
+
+def _load() -> float | None:
+    return round(os.getloadavg()[0], 1) if hasattr(os, "getloadavg") else None
 
 
 def _rollout_steps_per_s(env_id: str, agent: str, seeds: range, workers: int) -> float:

@@ -114,27 +114,22 @@ def test_local_ray_listens_on_localhost_only_and_runs_no_dashboard(local_ray):
 
 
 def test_rllib_masked_ppo_two_iterations_sends_no_masked_action(local_ray, tmp_path):
-    from agents.rllib import train_rllib
+    import train
 
-    batch = 32
-    result = train_rllib(
-        ENV_ID,
-        seed=0,
-        timesteps=2 * batch,
-        eval_freq=0,
-        out_dir=tmp_path / "run",
-        workers=1,
-        final_episodes=1,
-        hyperparams={"train_batch_size_per_learner": batch, "minibatch_size": 16, "num_epochs": 1},
-    )
-    summary = result["summary"]
+    batch, run = 32, tmp_path / "run"
+    argv = ["--backend", "rllib", "--env", ENV_ID, "--seed", "0", "-n", str(2 * batch)]
+    argv += ["--eval-freq", "0", "--final-episodes", "1", "--workers", "1", "-f", str(run)]
+    argv += ["-params", f"train_batch_size_per_learner:{batch}", "minibatch_size:16"]
+    argv += ["num_epochs:1"]
+    assert train.main(argv) == 0
+    summary = json.loads((run / "config.json").read_text())["summary"]
     assert summary["iterations"] == 2
     assert summary["timesteps"] >= 2 * batch
-    # The env runner's DictActionMask saw every sampled step (PushBox masks some of its 42
-    # slots at every state, so an unmasked policy sends masked actions within a few steps).
+    # The env runner's DictActionMask saw every sampled step; PushBox masks some of its 42
+    # slots (4 at the first state of seed 0), so a policy that ignored the mask would have
+    # sent masked actions within a few steps.
     assert summary["n_actions_received"] >= 2 * batch
     assert summary["n_masked_actions"] == 0
-    run = tmp_path / "run"
     for name in ("progress.csv", "learning_curve.png", "eval.md", "eval.json", "config.json"):
         assert (run / name).is_file(), name
     assert (run / "checkpoint" / "rllib_checkpoint.json").is_file()
@@ -161,3 +156,17 @@ def test_rollout_workers_2_reports_what_the_serial_rollout_reports(local_ray, tm
     assert [e["seed"] for e in parallel["episodes"]] == [4, 5, 6]
     assert _strip_timing(parallel) == _strip_timing(serial)  # equal but for wall times
     assert len({tuple(e["actions"]) for e in serial["episodes"]}) > 1  # not one episode thrice
+
+
+def test_bench_workers_2_gives_the_serial_rows_but_for_timings(local_ray, tmp_path):
+    base = ["bench", "--scenes", "sphere_on_table", "parallelogram_wall_2d", "--repeats", "1"]
+    base += ["--no-amp", "--no-plots"]
+    assert cli.main([*base, "--out", str(tmp_path / "serial")]) == 0
+    assert cli.main([*base, "--out", str(tmp_path / "ray"), "--workers", "2"]) == 0
+
+    def rows(folder: str) -> list[dict]:
+        data = json.loads((tmp_path / folder / "bench.json").read_text())
+        return [{k: v for k, v in r.items() if not k.endswith("_ms")} for r in data["rows"]]
+
+    assert [r["scene"] for r in rows("ray")] == ["sphere_on_table", "parallelogram_wall_2d"]
+    assert rows("ray") == rows("serial")
