@@ -304,6 +304,7 @@ def run_cells(
     progress: bool = True,
     log: Callable[[str], None] = lambda msg: None,
     repo: Path | None = None,
+    workers: int = 0,
 ) -> dict[str, dict[str, Any]]:
     """Run cells in order, writing each record as soon as its cell finishes.
 
@@ -314,6 +315,8 @@ def run_cells(
         progress: tqdm bars (stderr).
         log: Where to say what is run, reused or refused (one line each).
         repo: The git work tree (default the package's).
+        workers: Spread each rollout cell's episodes over this many Ray tasks (0: in
+            this process; :func:`amp_gym.rollout.run_rollouts`). Records are the same.
 
     Returns:
         Cell name → record (reused or new), with ``"reuse"`` (the verdict, or ``""``).
@@ -329,7 +332,7 @@ def run_cells(
         if rec is None:
             log(f"run {cell.name}")
             inputs = {n: records[n] for n in cell.needs}
-            rec = write_record(run_cell(cell, runs, inputs, progress=progress), runs, now,
+            rec = write_record(run_cell(cell, runs, inputs, progress=progress, workers=workers), runs, now,
                                inputs, repo)  # fmt: skip
             rec["reuse"] = ""
         else:
@@ -385,6 +388,7 @@ def run_cell(
     runs: Path,
     inputs: Mapping[str, Mapping[str, Any]] | None = None,
     progress: bool = False,
+    workers: int = 0,
 ) -> dict[str, Any]:
     """Run one cell and return its record (not written; :func:`run_cells` writes it).
 
@@ -395,6 +399,7 @@ def run_cell(
         runs: The runs folder (training writes its model folder below it).
         inputs: The records of ``cell.needs``, by name.
         progress: A tqdm bar over the episodes.
+        workers: Ray tasks for a rollout cell's episodes (0: in this process).
 
     Returns:
         ``{"version", "cell", "wall_s", "result"}``; ``result`` is the rollout's
@@ -405,7 +410,7 @@ def run_cell(
     if cell.kind == "train":
         result = _train(cell, Path(runs))
     elif cell.kind == "rollout":
-        result = _rollout(cell, Path(runs), inputs, progress).to_dict()
+        result = _rollout(cell, Path(runs), inputs, progress, workers).to_dict()
     else:
         raise ValueError(f"cell {cell.name}: unknown kind {cell.kind!r}")
     record = {"version": RECORD_VERSION, "cell": cell.spec(), "wall_s": time.perf_counter() - t0,
@@ -414,7 +419,7 @@ def run_cell(
 
 
 def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],
-             progress: bool) -> RolloutReport:  # fmt: skip
+             progress: bool, workers: int = 0) -> RolloutReport:  # fmt: skip
     seeds = list(cell.seeds)
     if seeds != list(range(seeds[0], seeds[0] + len(seeds))):
         raise ValueError(f"cell {cell.name}: seeds must be consecutive")
@@ -434,6 +439,7 @@ def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],
         env_kwargs=cell.env_kwargs,
         agent_kwargs=kwargs if isinstance(agent, str) else None,
         progress=progress,
+        workers=workers,
     )
     from dataclasses import replace
 

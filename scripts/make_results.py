@@ -62,6 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plan", action="store_true",
                    help="dry run: list the cells, whether each has a valid record, the cost")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no tqdm bars")
+    p.add_argument("--workers", type=int, default=0, help="each cell's episodes as N Ray tasks")
+    p.add_argument("--address", default=None, help="Ray cluster for --workers (or RAY_ADDRESS)")
     p.add_argument("--runs", default=str(REPO / "runs" / "results"), help="records folder")
     p.add_argument("--out", default=str(REPO / "docs" / "results.md"), help="the report")
     return p
@@ -74,6 +76,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     from amp_gym.errors import AmpGymError
 
     try:
+        if args.workers < 0:
+            raise ValueError(f"--workers: expected 0 or more, got {args.workers}")
+        if args.workers > 0:  # one Ray for every cell (amp_gym.parallel), stopped at exit
+            from amp_gym.parallel import init_ray
+
+            init_ray("--workers", args.address, num_cpus=args.workers)
         return _main(args, argv)
     except (AmpGymError, ValueError) as exc:
         sys.stderr.write(f"make_results: error: {str(exc).splitlines()[0]}\n")
@@ -121,7 +129,8 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
             records[c.name] = {**rec, "reuse": why}
     else:
         records = harness.run_cells(cells, runs, reuse=args.reuse,
-                                    progress=not args.no_progress, log=_log)  # fmt: skip
+                                    progress=not args.no_progress, log=_log,
+                                    workers=args.workers)  # fmt: skip
     command = shlex.join(["python", "scripts/make_results.py", *argv])
     figs = out.parent / "results"
     text = report.render_report(cells, records, command, now, figs, out, notes, variants)
