@@ -12,7 +12,7 @@ from amp_gym.envs.pick_up_book import PickUpBookEnv, PickUpBookTask
 from amp_gym.envs.pivot_block import PivotBlockEnv, PivotBlockTask
 from amp_gym.envs.push_box import PushBoxEnv, PushBoxTask
 from amp_gym.envs.retrieve_bottle import RetrieveBottleEnv, RetrieveBottleTask
-from amp_gym.envs.slots import AmpRunner, Slot, SlotFill, fill_slots
+from amp_gym.envs.slots import AmpRunner, Slot, SlotFill, fill_slots, make_slots
 from amp_gym.envs.task import Motion, Task
 
 __all__ = [
@@ -34,6 +34,7 @@ __all__ = [
     "Slot",
     "SlotFill",
     "fill_slots",
+    "make_slots",
     "ExecutionSettings",
     "ExecutionResult",
     "execute_primitive",

@@ -27,7 +27,7 @@ import numpy as np
 from gymnasium import spaces
 
 from amp_gym.envs.executor import ExecutionSettings, execute_primitive, settle
-from amp_gym.envs.slots import AmpRunner, Slot, SlotFill, fill_slots, scaled_twist
+from amp_gym.envs.slots import AmpRunner, SlotFill, fill_slots, make_slots, scaled_twist
 from amp_gym.envs.task import ObservationRow, Task, face_contact_flags, rotation_vector
 from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError
 from amp_gym.modes import CS_METHODS, SS_METHODS
@@ -168,19 +168,12 @@ class PrimitiveEnv(gym.Env):
             model_mass=s["model_mass"],
             model_fingertip_friction=s["model_fingertip_friction"],
         )
-        self.slots = tuple(
-            Slot(i, placement, motion)
-            for i, (placement, motion) in enumerate(self.task.slot_list())
+        self.slots = make_slots(
+            self.task.slot_list(), self.world.candidate_placements(), self._base_object.shape
         )
         self.slot_names = tuple(slot.name for slot in self.slots)
         self.n_slots = len(self.slots)
-        known = {p.name for p in self.world.candidate_placements()}
-        missing = sorted({slot.placement for slot in self.slots} - known)
-        if missing:
-            raise InvalidOption(
-                f"placements: {missing} are not placements of a {self._base_object.shape}"
-            )
-        self._placement_names = tuple(dict.fromkeys(slot.placement for slot in self.slots))
+        self._groups = tuple(dict.fromkeys(slot.group for slot in self.slots))
         rows = (*COMMON_ROWS, *self.task.extra_rows())
         self.observation_rows = rows
         low = [r.low for r in rows] + [r.low for r in SLOT_ROWS] * self.n_slots
@@ -563,14 +556,10 @@ class PrimitiveEnv(gym.Env):
         """Read the scene, run AMP for the free placements, fill slots, build obs and info."""
         world, task = self.world, self.task
         t0 = time.perf_counter()
-        wanted = {
-            p.name: p for p in world.candidate_placements() if p.name in self._placement_names
-        }
-        free = [
-            p
-            for p in world.free_placements(tuple(wanted.values()))
-            if task.placement_allowed(world, p)
+        wanted = [
+            p for p in world.candidate_placements() if any(g.contains(p) for g in self._groups)
         ]
+        free = [p for p in world.free_placements(wanted) if task.placement_allowed(world, p)]
         t_free = time.perf_counter()
         scene, _, libraries = self.runner.run(world, free)
         t1 = time.perf_counter()

@@ -10,7 +10,7 @@ import numpy as np
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.task import Motion, ObservationRow, Task, rotation_vector
 from amp_gym.errors import InvalidOption
-from amp_gym.sim import Layout, ObjectSpec, TableSpec, World
+from amp_gym.sim import Layout, ObjectSpec, PlacementGroup, TableSpec, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray
 
@@ -38,7 +38,13 @@ class PickUpBookTask(Task):
 
     name = "PickUpBook"
     shapes = ("book",)
-    placements = ("top", "top_edge-x", "top_edge+x", "side-x", "bottom_edge+x", "pinch+x")
+    placements = (
+        PlacementGroup("top", ("face-centre",), faces=("+z",)),
+        PlacementGroup("top_edge", ("face-edge",), faces=("+z",), toward=("+x", "-x")),
+        PlacementGroup("side", ("face-centre",), faces=("+x", "-x")),
+        PlacementGroup("under", ("face-edge",), faces=("-z",), toward=("+x", "-x")),
+        PlacementGroup("pinch", ("pinch",), faces=("+z",), toward=("+x", "-x")),
+    )
     table_friction = 0.3
     options: Mapping[str, Any] = {
         "translation_step": 0.025,  # m per slide
@@ -162,16 +168,22 @@ class PickUpBookEnv(PrimitiveEnv):
     release would drop it).
 
     ## Action Space
-    ``Discrete(18)``: slot ``i = 3 p + m`` pairs placement ``p`` of (``top``,
-    ``top_edge-x``, ``top_edge+x``, ``side-x``, ``bottom_edge+x``, ``pinch+x``) with motion
-    ``m`` of (``+x``, ``-x``: slide 2.5 cm along the book's x axis; ``lift``: 3 cm along
-    world +z). ``bottom_edge+x`` and ``pinch+x`` are masked until the overhang frees them.
+    ``Discrete(15)``: slot ``i = 3 g + m`` pairs placement group ``g`` of (``top``: the
+    top face's centre, ``face+z``; ``top_edge``: the top face towards its ±x edges,
+    ``face+z@±x``; ``side``: the ±x side faces' centres; ``under``: the bottom face
+    towards its ±x edges, ``face-z@±x``; ``pinch``: one finger on top and one underneath
+    at a ±x edge, ``pinch+z@±x``) with motion ``m`` of (``+x``, ``-x``: slide 2.5 cm along
+    the book's x axis; ``lift``: 3 cm along world +z). The groups are kinds of placement
+    generated from the book's geometry (:mod:`amp_gym.sim.placements`), the same for
+    every book size; a slot holds the best-ranked feasible primitive over its group's
+    free placements, and ``info["placement"]`` names the one a step used. ``under`` and
+    ``pinch`` are masked until an overhang frees them.
     A ``lift`` slot holds only a primitive that separates the book from the table at
     every contact (``Motion.separating``): a lever that keeps an edge or a corner down
     never fills it.
 
     ## Observation Space
-    ``Box(float32, (163,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
+    ``Box(float32, (139,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
     then:
 
     | Num | Observation | Min | Max | Unit |

@@ -11,7 +11,7 @@ import numpy as np
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.task import Motion, ObservationRow, Task, rotation_vector
 from amp_gym.errors import InvalidOption
-from amp_gym.sim import Geometry, Layout, ObjectSpec, TableSpec, World
+from amp_gym.sim import Geometry, Layout, ObjectSpec, PlacementGroup, TableSpec, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray
 
@@ -26,7 +26,11 @@ class PivotBlockTask(Task):
 
     name = "PivotBlock"
     shapes = ("block", "rhomboid")
-    placements = ("side-x_high", "side+x_high", "top_edge-x", "top_edge+x", "side-x", "side+x")
+    placements = (
+        PlacementGroup("side_high", ("face-edge",), faces=("+x", "-x"), toward=("+z",)),
+        PlacementGroup("top_edge", ("face-edge",), faces=("+z",), toward=("+x", "-x")),
+        PlacementGroup("side", ("face-centre",), faces=("+x", "-x")),
+    )
     table_friction = 0.8
     options: Mapping[str, Any] = {
         "rotation_step": math.radians(15.0),  # rad per step
@@ -172,15 +176,19 @@ class PivotBlockEnv(PrimitiveEnv):
     (with the lean) or π/2 + 0.3 rad onto -x (against it).
 
     ## Action Space
-    ``Discrete(24)``: slot ``i = 4 p + m`` pairs placement ``p`` of (``side-x_high``,
-    ``side+x_high``, ``top_edge-x``, ``top_edge+x``, ``side-x``, ``side+x``) with motion
-    ``m`` of (``pivot+x``: rotate by ``rotation_step`` = 15° about the bottom +x edge,
-    top towards +x; ``pivot-x``: the mirror; ``+x``, ``-x``: slide 2.5 cm along the
-    block's x axis). Masked / out-of-range actions are no-ops with
-    ``info["invalid_action"] = True``.
+    ``Discrete(12)``: slot ``i = 4 g + m`` pairs placement group ``g`` of (``side_high``:
+    the ±x side faces off-centre towards the top edge, ``face±x@+z``; ``top_edge``: the top
+    face towards its ±x edges, ``face+z@±x``; ``side``: the ±x side faces' centres) with
+    motion ``m`` of (``pivot+x``: rotate by ``rotation_step`` = 15° about the bottom +x
+    edge, top towards +x; ``pivot-x``: the mirror; ``+x``, ``-x``: slide 2.5 cm along the
+    block's x axis). The groups are kinds of placement generated from the block's geometry
+    (:mod:`amp_gym.sim.placements`), the same for every size and for the rhomboid; a slot
+    holds the best-ranked feasible primitive over its group's free placements, and
+    ``info["placement"]`` names the one a step used. Masked / out-of-range actions are
+    no-ops with ``info["invalid_action"] = True``.
 
     ## Observation Space
-    ``Box(float32, (211,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`
+    ``Box(float32, (115,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`
     (goal position error in world and object frames (m), rotation vector to the goal
     (world, rad), goal_distance (m), number of environment contacts, six face-contact
     flags), then:

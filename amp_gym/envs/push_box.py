@@ -11,7 +11,8 @@ import numpy as np
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.task import Motion, ObservationRow, Task, wrap_angle, yaw_of
 from amp_gym.errors import InvalidOption
-from amp_gym.sim import Layout, ObjectSpec, TableSpec, World
+from amp_gym.sim import Layout, ObjectSpec, PlacementGroup, TableSpec, World
+from amp_gym.sim.placements import SIDE_FACES
 from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
 from amp_gym.types import FloatArray
 
@@ -27,7 +28,13 @@ class PushBoxTask(Task):
 
     name = "PushBox"
     shapes = ("box", "rhomboid")
-    placements = ("side+x", "side-x", "side+y", "side-y", "top", "top_edge+x", "top_edge-x")
+    placements = (
+        PlacementGroup("side", ("face-centre",), faces=SIDE_FACES),
+        PlacementGroup("side_off", ("face-edge",), faces=SIDE_FACES, toward=SIDE_FACES),
+        PlacementGroup("top", ("face-centre",), faces=("+z",)),
+        PlacementGroup("top_edge", ("face-edge",), faces=("+z",)),
+        PlacementGroup("grasp", ("grasp",), faces=SIDE_FACES),
+    )
     table_friction = 0.4
     options: Mapping[str, Any] = {
         "goal_position_range": 0.15,  # m: goal offset radius (uniform in the ring 0.04..range)
@@ -139,15 +146,27 @@ class PushBoxEnv(PrimitiveEnv):
     library, as AMP finds them.
 
     ## Action Space
-    ``Discrete(42)``: slot ``i = 6 p + m`` pairs placement ``p`` of (``side+x``,
-    ``side-x``, ``side+y``, ``side-y``, ``top``, ``top_edge+x``, ``top_edge-x``) with
-    motion ``m`` of (``+x``, ``-x``, ``+y``, ``-y`` by ``translation_step`` = 2.5 cm along
-    the box's own axes; ``yaw+``, ``yaw-`` by ``rotation_step`` = 15° about its z axis).
+    ``Discrete(30)``: slot ``i = 6 g + m`` pairs placement group ``g`` with motion ``m``
+    of (``+x``, ``-x``, ``+y``, ``-y`` by ``translation_step`` = 2.5 cm along the box's own
+    axes; ``yaw+``, ``yaw-`` by ``rotation_step`` = 15° about its z axis). The groups are
+    kinds of placement generated from the box's geometry (:mod:`amp_gym.sim.placements`),
+    the same on every box size:
+
+    | g | group | placements (object frame) |
+    |---|-------|---------------------------|
+    | 0 | ``side`` | the centres of the four side faces (``face±x``, ``face±y``): pushes |
+    | 1 | ``side_off`` | the side faces off-centre towards a vertical edge (``face+x@+y`` ...; 8): off-centre pushes that turn the box, with any finger friction |
+    | 2 | ``top`` | the top face's centre (``face+z``): press-pull |
+    | 3 | ``top_edge`` | the top face towards each edge (``face+z@±x``, ``face+z@±y``): press-pull turns |
+    | 4 | ``grasp`` | two fingers across the box (``grasp+x``, ``grasp+y``) |
+
+    A slot holds the best-ranked feasible primitive (certificate · motion) over all free
+    placements of its group; ``info["placement"]`` names the one a step used.
     ``env.unwrapped.action_masks()`` / ``info["action_mask"]`` tell the filled slots; a
     masked or out-of-range action is a no-op with ``info["invalid_action"] = True``.
 
     ## Observation Space
-    ``Box(float32, (354,))``:
+    ``Box(float32, (258,))``:
 
     | Num | Observation | Min | Max | Frame, unit |
     |-----|-------------|-----|-----|-------------|

@@ -12,7 +12,8 @@ from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.pick_up_book import lowest_height
 from amp_gym.envs.task import Motion, ObservationRow, Task
 from amp_gym.errors import InvalidOption
-from amp_gym.sim import BoxSpec, Layout, ObjectSpec, TableSpec, World
+from amp_gym.sim import BoxSpec, Layout, ObjectSpec, PlacementGroup, TableSpec, World
+from amp_gym.sim.placements import SIDE_FACES
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray
 
@@ -33,14 +34,11 @@ class RetrieveBottleTask(Task):
     name = "RetrieveBottle"
     shapes = ("box", "cylinder")
     placements = (
-        "top",
-        "top_edge-x",
-        "top_edge+x",
-        "side-x",
-        "side-y",
-        "side-x_high",
-        "grasp_x",
-        "grasp_y",
+        PlacementGroup("top", ("face-centre",), faces=("+z",)),
+        PlacementGroup("top_edge", ("face-edge",), faces=("+z",), toward=SIDE_FACES),
+        PlacementGroup("side", ("face-centre",), faces=SIDE_FACES),
+        PlacementGroup("side_high", ("face-edge",), faces=SIDE_FACES, toward=("+z",)),
+        PlacementGroup("grasp", ("grasp",), faces=SIDE_FACES),
     )
     table_friction = 0.8
     options: Mapping[str, Any] = {
@@ -162,14 +160,21 @@ class RetrieveBottleEnv(PrimitiveEnv):
     all. Table friction 0.8 (a pivot edge sticks).
 
     ## Action Space
-    ``Discrete(24)``: slot ``i = 3 p + m`` pairs placement ``p`` of (``top``,
-    ``top_edge-x``, ``top_edge+x``, ``side-x``, ``side-y``, ``side-x_high``, ``grasp_x``,
-    ``grasp_y``) with motion ``m`` of (``tilt-x``: rotate 15° about the bottom -x edge,
-    top away from the wall; ``tilt-y``: 15° about the bottom -y edge, away from the box;
-    ``lift``: 3 cm along world +z).
+    ``Discrete(15)``: slot ``i = 3 g + m`` pairs placement group ``g`` of (``top``: the
+    top face's centre, ``face+z``; ``top_edge``: the top face towards its ±x and ±y
+    edges (the bottle: rim points), ``face+z@±x``, ``face+z@±y``; ``side``: the centres of
+    the ±x, ±y sides; ``side_high``: the ±x, ±y sides towards the top, ``face±x@+z``,
+    ``face±y@+z``; ``grasp``: two fingers across x or y, ``grasp+x``, ``grasp+y``) with
+    motion ``m`` of (``tilt-x``: rotate 15° about the bottom -x edge, top away from the
+    wall; ``tilt-y``: 15° about the bottom -y edge, away from the box; ``lift``: 3 cm
+    along world +z). The groups are kinds of placement generated from the object's
+    geometry (:mod:`amp_gym.sim.placements`), the same for every size and for both
+    shapes; the wall and the box block the +x and +y members (and both grasps) until a
+    tilt frees them. A slot holds the best-ranked feasible primitive over its group's
+    free placements; ``info["placement"]`` names the one a step used.
 
     ## Observation Space
-    ``Box(float32, (211,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
+    ``Box(float32, (139,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
     then:
 
     | Num | Observation | Min | Max | Unit |

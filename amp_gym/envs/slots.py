@@ -1,12 +1,24 @@
 """Action slots and how AMP fills them: the scene read from the World, libraries, ranking.
 
-A slot is a fixed pair *(fingertip placement, desired object motion)* (docs/env_contract.md).
-Every env step, :class:`AmpRunner` reads the object-frame scene from the World, enumerates
-the environment contact modes **once**, runs AMP (Alg. 5) for every free placement the
-task uses (each placement's sticking fingertips as hand contacts), and
-:func:`fill_slots` puts in each slot the best-ranked feasible primitive of its placement
-whose certificate has a positive dot product with the slot's motion (AMP §7 ranking:
-unit certificate · desired twist, in the length-scaled coordinates ``[v, L w]``).
+A slot is a fixed pair *(placement group, desired object motion)* (docs/env_contract.md):
+the group is a task's choice of placements by kind and face
+(:class:`~amp_gym.sim.placements.PlacementGroup`, e.g. "off-centre on a side face, towards
+a vertical edge"), never coordinates, so a slot means the same on every object size of an
+env ("push off-centre on a side to turn yaw+"). Every env step, :class:`AmpRunner` reads
+the object-frame scene from the World, enumerates the environment contact modes **once**,
+runs AMP (Alg. 5) for every free placement of the task's groups (each placement's
+sticking fingertips as hand contacts), and :func:`fill_slots` puts in each slot the
+best-ranked feasible primitive over *all* the free placements of its group whose
+certificate has a positive dot product with the slot's motion (AMP §7 ranking: unit
+certificate · desired twist, in the length-scaled coordinates ``[v, L w]``). The fill
+records which concrete placement won (``SlotFill.placement``; the step's
+``info["placement"]``).
+
+Why groups and not one slot per placement: AMP runs once per free placement per step, and
+the geometry generates ~80-90 placements per shape; a slot per (placement, motion) would
+make the action space several hundred wide and its meaning depend on coordinates. A group
+per *kind of contact* keeps the action space at (groups x motions) and AMP's cost at the
+number of free placements the task's groups contain (a task picks the kinds that matter).
 
 Scenes are snapped to a grid before AMP (points and normals to 1e-6, gravity to 1e-4 of
 its magnitude), so AMP's answer is a function of the snapped scene. That makes the
@@ -28,13 +40,21 @@ import numpy as np
 
 from amp_gym.amp import Primitive, PrimitiveLibrary, generate_libraries
 from amp_gym.envs.task import Motion
-from amp_gym.errors import AmpGymError
+from amp_gym.errors import AmpGymError, InvalidOption
 from amp_gym.modes import ContactModes, enumerate_modes
 from amp_gym.scene import HandContact, Scene, scene_from_dict, scene_to_dict
-from amp_gym.sim import Placement, World, combined_friction
+from amp_gym.sim import Placement, PlacementGroup, World, combined_friction
 from amp_gym.types import FloatArray, Twist
 
-__all__ = ["Slot", "SlotFill", "AmpRunner", "fill_slots", "scaled_twist", "snap_gravity"]
+__all__ = [
+    "Slot",
+    "SlotFill",
+    "AmpRunner",
+    "fill_slots",
+    "make_slots",
+    "scaled_twist",
+    "snap_gravity",
+]
 
 _POINT_DECIMALS = 6  # m: contact points and normals snapped to 1e-6
 _GRAVITY_DECIMALS = 4  # gravity direction snapped to 1e-4 (relative to ‖g‖)
@@ -48,18 +68,18 @@ class Slot:
 
     Attributes:
         index: Action index.
-        placement: Placement name (object frame, fixed).
+        group: The placements the slot may use (by kind and face, fixed).
         motion: The desired object motion.
     """
 
     index: int
-    placement: str
+    group: PlacementGroup
     motion: Motion
 
     @property
     def name(self) -> str:
-        """``"<placement>/<motion>"``."""
-        return f"{self.placement}/{self.motion.name}"
+        """``"<group>/<motion>"``."""
+        return f"{self.group.name}/{self.motion.name}"
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,9 +88,12 @@ class SlotFill:
 
     Attributes:
         slot: The slot.
-        primitive: The best-ranked feasible primitive aligned with the motion, or None.
-        library: Its placement's library (the scene with the placement's hand contacts).
-        placement: The placement (object frame), or None when it is not free.
+        primitive: The best-ranked feasible primitive aligned with the motion over the
+            group's free placements, or None.
+        library: Its placement's library (the scene with the placement's hand contacts),
+            or None for an empty slot.
+        placement: The concrete placement of the group that holds the primitive (object
+            frame), or None for an empty slot.
         score: Unit certificate · the slot's motion twist (scaled, m), > 0 when filled.
         progress: Unit certificate · the desired twist towards the goal (scaled, m);
             ``-inf`` for an empty slot (the contract's ``slot_progress``).
@@ -263,6 +286,37 @@ def snap_gravity(gravity: FloatArray) -> FloatArray:
     return np.round(g / g_norm, _GRAVITY_DECIMALS) * g_norm + 0.0
 
 
+def make_slots(
+    pairs: Sequence[tuple[PlacementGroup, Motion]],
+    candidates: Sequence[Placement],
+    shape: str,
+) -> tuple[Slot, ...]:
+    """The env's slots, in order, checked against the object's candidate placements.
+
+    Args:
+        pairs: ``(group, motion)`` per slot, in action order (:meth:`Task.slot_list`).
+        candidates: The object's candidate placements (any size of the shape).
+        shape: The object's shape (for the message).
+
+    Returns:
+        ``Slot(i, group, motion)`` for each pair.
+
+    Raises:
+        InvalidOption: A group has no placement on this shape, or two slots share a name.
+    """
+    slots = tuple(Slot(i, group, motion) for i, (group, motion) in enumerate(pairs))
+    for group in dict.fromkeys(slot.group for slot in slots):
+        if not group.select(candidates):
+            raise InvalidOption(
+                f"placements: group {group.name!r} selects no placement of a {shape}"
+            )
+    names = [slot.name for slot in slots]
+    if len(set(names)) != len(names):
+        dup = sorted({n for n in names if names.count(n) > 1})
+        raise InvalidOption(f"slot_pairs: slots {dup} appear more than once")
+    return slots
+
+
 def fill_slots(
     slots: Sequence[Slot],
     libraries: Mapping[str, PrimitiveLibrary],
@@ -271,12 +325,20 @@ def fill_slots(
     goal_twist: Twist,
     min_alignment: float = 0.0,
 ) -> list[SlotFill]:
-    """Fill every slot with its best-ranked aligned feasible primitive (AMP §7 ranking).
+    """Fill every slot with the best-ranked aligned feasible primitive of its group.
+
+    For each slot, every free placement of its group with a library competes; among all
+    their primitives whose unit certificate has a cosine with the slot's motion above
+    ``min_alignment`` (and that separate every environment contact, for a separating
+    motion), the one with the largest score (unit certificate · motion, AMP §7) wins.
+    Ties go to the earlier placement (``placements`` order), then the earlier primitive
+    (libraries are sorted by mode string).
 
     Args:
         slots: The env's slots.
         libraries: Placement name -> library, for the free placements only.
-        placements: Placement name -> placement (object frame), the free ones.
+        placements: Placement name -> placement (object frame), the free ones, in the
+            order that breaks ties.
         motion_twists: Motion name -> displacement twist, shape (6,), object frame (m, rad).
         goal_twist: Displacement twist towards the goal, shape (6,), object frame (m, rad).
         min_alignment: A primitive fills a slot only if the cosine between its certificate
@@ -285,40 +347,55 @@ def fill_slots(
     Returns:
         One :class:`SlotFill` per slot, in slot order.
     """
+    ranked: dict[str, tuple[FloatArray, FloatArray, float]] = {}
+    for name, lib in libraries.items():
+        if len(lib) == 0 or name not in placements:
+            continue
+        L = lib.scene.length_scale
+        C = np.array([scaled_twist(p.certificate, L) for p in lib.primitives])
+        norms = np.linalg.norm(C, axis=1)
+        unit = np.divide(C, norms[:, None], out=np.zeros_like(C), where=norms[:, None] > 0)
+        ranked[name] = (unit, unit @ scaled_twist(goal_twist, L), L)
+    separating = {
+        name: np.array(["0" not in p.cs_mode for p in libraries[name].primitives], dtype=bool)
+        for name in ranked
+    }
     fills: list[SlotFill] = []
-    cache: dict[str, tuple[FloatArray, FloatArray, float]] = {}
     for slot in slots:
-        lib = libraries.get(slot.placement)
-        if lib is None or len(lib) == 0:
-            fills.append(SlotFill(slot, placement=placements.get(slot.placement)))
+        best: tuple[float, str, int] | None = None
+        for name, placement in placements.items():
+            if name not in ranked or not slot.group.contains(placement):
+                continue
+            unit, _, L = ranked[name]
+            desired = scaled_twist(motion_twists[slot.motion.name], L)
+            size = float(np.linalg.norm(desired))
+            scores = unit @ desired
+            aligned = scores > (max(min_alignment, 0.0) + _SCORE_TOL) * size
+            if slot.motion.separating:
+                aligned &= separating[name]
+            if not np.any(aligned):
+                continue
+            i = int(np.argmax(np.where(aligned, scores, -np.inf)))
+            # across placements compare cosines: each library has its own length scale L
+            if best is None or scores[i] / size > best[0]:
+                best = (float(scores[i]) / size, name, i)
+        if best is None:
+            fills.append(SlotFill(slot))
             continue
-        if slot.placement not in cache:
-            L = lib.scene.length_scale
-            C = np.array([scaled_twist(p.certificate, L) for p in lib.primitives])
-            norms = np.linalg.norm(C, axis=1)
-            unit = np.divide(C, norms[:, None], out=np.zeros_like(C), where=norms[:, None] > 0)
-            cache[slot.placement] = (unit, unit @ scaled_twist(goal_twist, L), L)
-        unit, progress, L = cache[slot.placement]
-        desired = scaled_twist(motion_twists[slot.motion.name], L)
-        size = float(np.linalg.norm(desired))
-        scores = unit @ desired
-        aligned = scores > (max(min_alignment, 0.0) + _SCORE_TOL) * size
-        if slot.motion.separating:
-            aligned &= np.array(["0" not in p.cs_mode for p in lib.primitives], dtype=bool)
-        if not np.any(aligned):
-            fills.append(SlotFill(slot, library=lib, placement=placements[slot.placement]))
-            continue
-        # best score first, ties by mode string (primitives are sorted by mode)
-        best = int(np.argmax(np.where(aligned, scores, -np.inf)))
+        _, name, i = best
+        score = float(
+            ranked[name][0][i] @ scaled_twist(motion_twists[slot.motion.name], ranked[name][2])
+        )
+        unit, progress, _ = ranked[name]
         fills.append(
             SlotFill(
                 slot,
-                primitive=lib.primitives[best],
-                library=lib,
-                placement=placements[slot.placement],
-                score=float(scores[best]),
-                progress=float(progress[best]),
-                unit_certificate=unit[best].copy(),
+                primitive=libraries[name].primitives[i],
+                library=libraries[name],
+                placement=placements[name],
+                score=score,
+                progress=float(progress[i]),
+                unit_certificate=unit[i].copy(),
             )
         )
     return fills

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from amp_gym.sim import Layout, ObjectSpec, Placement, World
+from amp_gym.sim import Layout, ObjectSpec, Placement, PlacementGroup, World
 from amp_gym.sim.transforms import quaternion_conjugate, quaternion_multiply, rotation_matrix
 from amp_gym.types import FloatArray
 
@@ -118,11 +118,13 @@ class Task:
     Attributes:
         name: Task name (the env id is ``amp_gym/<name>-v1``).
         shapes: Object shapes the task accepts; the first is the default.
-        placements: Names of the candidate placements the slots use (object frame,
-            :func:`~amp_gym.sim.candidate_placements`).
+        placements: The placement groups the slots use: kinds and faces of the
+            placements generated from the object's geometry
+            (:func:`~amp_gym.sim.candidate_placements`), never coordinates.
         motions: The desired motions of the slots (built by :meth:`make_motions`).
         table_friction: Default lateral friction of the table.
-        slot_pairs: ``(placement, motion name)`` pairs, or None for every combination.
+        slot_pairs: ``(group name, motion name)`` pairs, or None for every combination
+            (groups outer, motions inner).
         options: Task-specific options and their defaults (overridable by ``gym.make``).
         goal: The episode's goal, set by :meth:`initialize_episode`: a dict of arrays.
         settings: The resolved env options (common and task-specific), read-only.
@@ -133,7 +135,7 @@ class Task:
 
     name = "Task"
     shapes: tuple[str, ...] = ("box",)
-    placements: tuple[str, ...] = ()
+    placements: tuple[PlacementGroup, ...] = ()
     slot_pairs: tuple[tuple[str, str], ...] | None = None
     options: Mapping[str, Any] = {}
     table_friction: float = 0.5
@@ -229,12 +231,13 @@ class Task:
         """Restore :meth:`get_state`'s result."""
         self.goal = {k: np.array(v, copy=True) for k, v in state.items()}
 
-    def slot_list(self) -> list[tuple[str, Motion]]:
-        """The slots: ``(placement name, motion)`` in a fixed order."""
-        by_name = {m.name: m for m in self.motions}
+    def slot_list(self) -> list[tuple[PlacementGroup, Motion]]:
+        """The slots: ``(placement group, motion)`` in a fixed order."""
         if self.slot_pairs is None:
-            return [(p, m) for p in self.placements for m in self.motions]
-        return [(p, by_name[m]) for p, m in self.slot_pairs]
+            return [(g, m) for g in self.placements for m in self.motions]
+        groups = {g.name: g for g in self.placements}
+        by_name = {m.name: m for m in self.motions}
+        return [(groups[g], by_name[m]) for g, m in self.slot_pairs]
 
     @property
     def length_scale(self) -> float:

@@ -24,7 +24,12 @@ from amp_gym.sim.geometry import (
     Geometry,
     PrismGeometry,
 )
-from amp_gym.sim.placements import Placement, candidate_placements, free_placements
+from amp_gym.sim.placements import (
+    Placement,
+    PlacementGroup,
+    candidate_placements,
+    free_placements,
+)
 from amp_gym.sim.specs import (
     SHAPES,
     BoxSpec,
@@ -60,6 +65,7 @@ __all__ = [
     "MERGE_DISTANCE",
     # placements
     "Placement",
+    "PlacementGroup",
     "candidate_placements",
     "free_placements",
     # geometry

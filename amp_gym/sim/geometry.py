@@ -21,6 +21,8 @@ from amp_gym.sim.transforms import inverse_transform_points
 from amp_gym.types import FloatArray
 
 __all__ = [
+    "AXIS_LABELS",
+    "Edge",
     "Face",
     "Feature",
     "Geometry",
@@ -29,6 +31,7 @@ __all__ = [
     "CylinderGeometry",
     "box_geometry",
     "rhomboid_geometry",
+    "axis_labels",
 ]
 
 #: Number of vertices of the regular polygon that stands for a cylinder's flat cap in
@@ -37,6 +40,12 @@ __all__ = [
 DISK_POINTS = 6
 
 FeatureKind = Literal["point", "segment", "face"]
+
+#: The six body-frame axis directions that name faces, in naming order.
+AXIS_LABELS = ("+x", "-x", "+y", "-y", "+z", "-z")
+_AXIS_DIRECTIONS = np.array(
+    [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.float64
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,6 +65,19 @@ class Face:
     def centre(self) -> FloatArray:
         """Mean of the corners, shape (3,), body frame (m); the centroid for the shapes here."""
         return self.vertices.mean(axis=0)
+
+
+@dataclass(frozen=True, eq=False)
+class Edge:
+    """An edge of a convex polyhedron: where two flat faces meet.
+
+    Attributes:
+        faces: Indices of the two faces into ``geometry.faces``, in increasing order.
+        points: The two end points, shape (2, 3), body frame (m).
+    """
+
+    faces: tuple[int, int]
+    points: FloatArray
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,6 +145,13 @@ class PrismGeometry(Geometry):
         profile: Polygon corners, shape (n, 2), as ``(x, z)`` pairs (m), counter-clockwise
             with x to the right and z up; its area centroid must be the origin.
         half_depth: Half the extrusion length along y (m).
+
+    Attributes:
+        vertices: Shape (2n, 3), body frame (m): the profile at y = -half_depth, then at
+            y = +half_depth.
+        edges: The 3n edges, each between two faces.
+        face_labels: One name per face, from :data:`AXIS_LABELS` for a quadrilateral
+            profile (:func:`axis_labels`), else ``"f<k>"``.
     """
 
     def __init__(self, profile: FloatArray, half_depth: float) -> None:
@@ -147,6 +176,8 @@ class PrismGeometry(Geometry):
             for idx, (_, nrm) in zip(self._face_indices, faces, strict=True)
         )
         self.extents = self.vertices.max(axis=0) - self.vertices.min(axis=0)
+        self.edges = _edges(self.vertices, self._face_indices)
+        self.face_labels = axis_labels(np.array([f.normal for f in self.faces]))
 
     def support(self, direction: FloatArray, tol: float) -> Feature:
         """See :meth:`Geometry.support`."""
@@ -271,6 +302,52 @@ def rhomboid_geometry(size: FloatArray, lean: float) -> PrismGeometry:
         ]
     )
     return PrismGeometry(profile, depth / 2.0)
+
+
+def axis_labels(normals: FloatArray) -> tuple[str, ...]:
+    """Name faces by the axis directions they face, one to one.
+
+    Pairs (face, axis direction) are taken greedily by decreasing alignment, each face and
+    each direction once, so a strongly leaning rhomboid side still gets ``"+x"`` when its
+    top and bottom faces have taken ``"+z"`` and ``"-z"``. The names depend only on the
+    directions of the normals, not on the body's size.
+
+    Args:
+        normals: Outward unit normals, shape (n_faces, 3), body frame.
+
+    Returns:
+        One label of :data:`AXIS_LABELS` per face when n_faces <= 6, else ``"f<k>"``
+        (k = face index) for every face.
+    """
+    normals = np.reshape(np.asarray(normals, dtype=np.float64), (-1, 3))
+    n = normals.shape[0]
+    if n > len(AXIS_LABELS):
+        return tuple(f"f{k}" for k in range(n))
+    cosines = normals @ _AXIS_DIRECTIONS.T  # (n_faces, 6)
+    order = sorted(
+        ((float(-cosines[i, j]), i, j) for i in range(n) for j in range(len(AXIS_LABELS))),
+    )
+    labels: dict[int, str] = {}
+    used: set[int] = set()
+    for _, i, j in order:
+        if i not in labels and j not in used:
+            labels[i] = AXIS_LABELS[j]
+            used.add(j)
+    return tuple(labels[i] for i in range(n))
+
+
+def _edges(vertices: FloatArray, face_indices: tuple[list[int], ...]) -> tuple[Edge, ...]:
+    """The edges of a polyhedron given its faces' corner cycles (each edge in two faces)."""
+    owner: dict[tuple[int, int], int] = {}
+    found: list[Edge] = []
+    for k, idx in enumerate(face_indices):
+        for a, b in zip(idx, [*idx[1:], idx[0]], strict=True):
+            key = (min(a, b), max(a, b))
+            if key in owner:
+                found.append(Edge(faces=(owner[key], k), points=vertices[list(key)]))
+            else:
+                owner[key] = k
+    return tuple(found)
 
 
 def _unit(v: FloatArray) -> FloatArray:

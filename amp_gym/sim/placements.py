@@ -1,56 +1,84 @@
-"""Candidate fingertip placements on the object (object frame), and the ones free to start.
+"""Fingertip placements generated from the object's geometry (object frame), and the free ones.
 
 A placement is where the fingertips touch the object: one point (push, press, pivot) or
-two (a grasp across opposite faces, or a pinch of a thin object's edge), each with the
-normal from the fingertip into the object. The set per shape is small and fixed
-(11 placements), so an env can map discrete action slots to placements; the names say
-where the fingers go, not what motion follows:
+two on opposite sides (a grasp, or a pinch near an edge), each with the normal from the
+fingertip into the object. :func:`candidate_placements` generates them from the shape's
+:mod:`~amp_gym.sim.geometry`, so every shape and size gets the same kinds of placements:
 
-====================  ==============================================================
-``side+x`` ...        centre of the side face whose outward normal is most +x
-                      (also ``-x``, ``+y``, ``-y``); the cylinder's side at mid-height
-``side+x_high``       the +x (-x) side face near its top edge (toppling, pivoting)
-``top``               centre of the top face (press-pull)
-``top_edge+x``        the top face near its +x (-x) edge (pivoting on the far edge)
-``bottom_edge+x``     book: the bottom face near its +x (-x) edge (from under an
-                      overhang)
-``grasp_x``           two fingers at the centres of the +x and -x sides (also ``_y``)
-``pinch+x``           book: ``top_edge+x`` and ``bottom_edge+x`` together
-====================  ==============================================================
+=================  ======================  ============================================
+kind               name                    where
+=================  ======================  ============================================
+``face-centre``    ``face+x``              the centre of the face named ``+x``
+``face-edge``      ``face+x@+z``           the ``+x`` face, off-centre towards its edge
+                                           with the ``+z`` face (:data:`NEAR_EDGE` of the
+                                           way from the centre to the edge's midpoint)
+``face-corner``    ``face+x@+y+z``         the ``+x`` face, off-centre towards its corner
+                                           with the ``+y`` and ``+z`` faces
+``edge``           ``edge+x+z``            the midpoint of the edge between two faces;
+                                           the normal bisects theirs
+``grasp``          ``grasp+x``             two fingers: the ``+x`` face's centre and the
+                                           point opposite it along the normal
+``pinch``          ``pinch+z@+x``          two fingers: ``face+z@+x`` and the point
+                                           opposite it (a thin object's edge pinch)
+=================  ======================  ============================================
 
-Placements whose fingertip sphere would start inside (or within a clearance of) the
-environment are dropped by :func:`free_placements` -- e.g. ``bottom_edge+x`` while the
-book lies fully on the table, or a side placement against a wall.
+Faces are named by the axis direction they face (:func:`~amp_gym.sim.geometry.axis_labels`:
+``+x`` ... ``-z``, one to one), so names do not depend on the size: an action slot built
+on ``face+x@+y`` means the same on every box of an env. A cylinder's curved side is cut
+into eight patches facing the azimuths 0°, 45°, ... (``+x``, ``+x+y``, ``+y``, ``-x+y``,
+...), each with its centre (mid-height) and points towards the top and bottom rims; its
+caps are ``+z`` and ``-z`` with points towards the rim at the same azimuths; its edges are
+the rim points there. Pairs are generated once per opposite-face pair (finger 0 on the
+face named with ``+``; for the cylinder's side, on the patches at 0°, 45°, 90°, 135°),
+for every single point whose antipode along the normal lies inside the opposite face.
+
+Which placements an env uses is the task's choice of :class:`PlacementGroup` (kinds and
+faces, never coordinates). Placements whose fingertip sphere would start inside (or within
+a clearance of) the environment are dropped by :func:`free_placements` -- e.g. every
+point of the bottom face while the object rests on the table, or a side against a wall.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import functools
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from amp_gym.errors import InvalidOption
 from amp_gym.scene import HandContact, scene_from_dict
-from amp_gym.sim.geometry import CylinderGeometry, EnvironmentBox, Face, Geometry
+from amp_gym.sim.geometry import AXIS_LABELS, CylinderGeometry, EnvironmentBox, PrismGeometry
 from amp_gym.sim.specs import ObjectSpec
 from amp_gym.sim.transforms import transform_points
 from amp_gym.types import FloatArray
 
 __all__ = [
+    "KINDS",
     "NEAR_EDGE",
     "PLACEMENT_CLEARANCE",
+    "SIDE_FACES",
     "Placement",
+    "PlacementGroup",
     "candidate_placements",
     "free_placements",
+    "join_labels",
 ]
 
-#: A "near an edge" point lies this fraction of the way from the face centre to the
-#: midpoint of the edge (so a quarter of the half-extent from the edge).
+#: The kinds of placement, in generation order.
+KINDS = ("face-centre", "face-edge", "face-corner", "edge", "grasp", "pinch")
+#: The labels of a box's four side faces (and the cylinder's four axis-facing side patches).
+SIDE_FACES = ("+x", "-x", "+y", "-y")
+#: An off-centre point lies this fraction of the way from the face centre to the edge's
+#: midpoint (or the corner), so a quarter of the half-extent from the edge.
 NEAR_EDGE = 0.75
-_EDGE_TOL = 1e-9  # m: corners this close to the extreme one along a direction form the edge
 #: A fingertip sphere must keep this gap (m) from every environment body to start there.
 PLACEMENT_CLEARANCE = 1e-3
+_CYLINDER_PATCHES = 8  # azimuths of the cylinder's side patches (every 45°)
+_INSIDE_TOL = 1e-9  # m: an antipode must lie this far inside the opposite face's polygon
+_PARALLEL_TOL = 1e-9  # |cos + 1| below this: two faces are opposite
+_CACHE_SIZE = 64  # object specs whose placements are kept (a spec is frozen, so hashable)
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,16 +86,26 @@ class Placement:
     """Where the fingertips touch the object.
 
     Attributes:
-        name: Placement name (module docstring), unique per shape.
+        name: Placement name (module docstring), unique per shape and the same for every
+            size of it.
         points: Contact points on the object surface, shape (n_fingers, 3), object
             frame (m); row i is fingertip i's.
         normals: Unit normals, shape (n_fingers, 3), object frame, from the fingertip
             into the object.
+        kind: One of :data:`KINDS`.
+        face: Label of finger 0's face (``"+x"``), or of both faces for an ``edge``
+            (``"+x+z"``).
+        toward: For off-centre kinds (``face-edge``, ``face-corner``, ``pinch``), the
+            label of the edge's other face or the corner's two other faces (``"+z"``,
+            ``"+y+z"``); ``""`` for the others.
     """
 
     name: str
     points: FloatArray
     normals: FloatArray
+    kind: str = "face-centre"
+    face: str = ""
+    toward: str = ""
 
     @property
     def n_fingers(self) -> int:
@@ -120,42 +158,109 @@ class Placement:
         return scene_from_dict({"dim": 3, "contacts": [], "hand_contacts": entries}).hand_contacts
 
 
+@dataclass(frozen=True)
+class PlacementGroup:
+    """A task's choice of placements by kind and face (never by coordinates).
+
+    A placement belongs to the group when its kind is one of ``kinds``, its face one of
+    ``faces`` (None: any) and, for the off-centre kinds, its ``toward`` one of ``toward``
+    (None: any). Membership is by name and kind only, so it is the same for every size
+    of a shape: a slot built on a group keeps its meaning across resets.
+
+    Attributes:
+        name: Group name (the first half of a slot name, ``"<group>/<motion>"``).
+        kinds: Kinds of :data:`KINDS`.
+        faces: Face labels (``Placement.face``), or None for every face.
+        toward: Offset labels (``Placement.toward``) of the off-centre members, or None.
+
+    Raises:
+        InvalidOption: An empty name or kinds, or a kind not in :data:`KINDS`.
+    """
+
+    name: str
+    kinds: tuple[str, ...]
+    faces: tuple[str, ...] | None = None
+    toward: tuple[str, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if not self.name or "/" in self.name:
+            raise InvalidOption(
+                f"PlacementGroup.name: expected a name without '/', got {self.name!r}"
+            )
+        unknown = [k for k in self.kinds if k not in KINDS]
+        if not self.kinds or unknown:
+            raise InvalidOption(
+                f"PlacementGroup.kinds ({self.name}): expected kinds of {', '.join(KINDS)}, "
+                f"got {self.kinds!r}"
+            )
+
+    def contains(self, placement: Placement) -> bool:
+        """Whether ``placement`` is a member."""
+        if placement.kind not in self.kinds:
+            return False
+        if self.faces is not None and placement.face not in self.faces:
+            return False
+        return not (
+            self.toward is not None and placement.toward and placement.toward not in self.toward
+        )
+
+    def select(self, placements: Sequence[Placement]) -> tuple[Placement, ...]:
+        """The members among ``placements``, in their order."""
+        return tuple(p for p in placements if self.contains(p))
+
+
+@functools.lru_cache(maxsize=_CACHE_SIZE)
 def candidate_placements(spec: ObjectSpec) -> tuple[Placement, ...]:
-    """The fixed candidate placements of an object (module docstring), in a fixed order.
+    """Every placement generated from an object's geometry (module docstring).
+
+    Generated once per spec (memoized); the arrays of the placements are read-only.
 
     Args:
         spec: The object (shape and size decide the points).
 
     Returns:
-        11 placements, object frame, for the object resting on its bottom face (-z).
+        The placements, object frame, in a fixed order for the shape: by kind as in
+        :data:`KINDS`, then by face. The names (and their order) are the same for every
+        size of a shape; box, book, block and rhomboid share them.
     """
     geometry = spec.geometry()
     if isinstance(geometry, CylinderGeometry):
-        singles = _cylinder_singles(geometry)
-    else:
-        singles = _prism_singles(geometry)
-    one = {name: (p, n) for name, p, n in singles}
-
-    def single(name: str) -> Placement:
-        p, n = one[name]
-        return Placement(name, p[None, :], n[None, :])
-
-    def pair(name: str, a: str, b: str) -> Placement:
-        (pa, na), (pb, nb) = one[a], one[b]
-        return Placement(name, np.array([pa, pb]), np.array([na, nb]))
-
-    sides = [single(s) for s in ("side+x", "side-x", "side+y", "side-y")]
-    top = [single("top"), single("top_edge+x"), single("top_edge-x")]
-    if spec.shape == "book":
-        under = [single("bottom_edge+x"), single("bottom_edge-x")]
-        pinches = [
-            pair("pinch+x", "top_edge+x", "bottom_edge+x"),
-            pair("pinch-x", "top_edge-x", "bottom_edge-x"),
-        ]
-        return (*sides, *top, *under, *pinches)
-    high = [single("side+x_high"), single("side-x_high")]
-    grasps = [pair("grasp_x", "side+x", "side-x"), pair("grasp_y", "side+y", "side-y")]
-    return (*sides, *top, *high, *grasps)
+        patches, edges = _cylinder_patches(geometry)
+    elif isinstance(geometry, PrismGeometry):
+        patches, edges = _prism_patches(geometry)
+    else:  # pragma: no cover - every shape is a prism or a cylinder
+        raise InvalidOption(f"object.shape: no placements for {spec.shape!r}")
+    singles: list[Placement] = []
+    pairs: list[Placement] = []
+    for patch in patches:
+        for kind, toward, point in patch.points:
+            name = f"face{patch.label}" + (f"@{toward}" if toward else "")
+            single = Placement(
+                name, point[None, :], -patch.normal[None, :], kind, patch.label, toward
+            )
+            singles.append(single)
+            if patch.antipode is None:
+                continue
+            other = patch.antipode(point)
+            if other is None:
+                continue
+            pair_kind = "grasp" if kind == "face-centre" else "pinch"
+            pair_name = f"grasp{patch.label}" if not toward else f"pinch{patch.label}@{toward}"
+            pairs.append(
+                Placement(
+                    pair_name,
+                    np.array([point, other]),
+                    np.array([-patch.normal, patch.normal]),
+                    pair_kind,
+                    patch.label,
+                    toward,
+                )
+            )
+    out = sorted([*singles, *edges, *pairs], key=lambda p: KINDS.index(p.kind))  # stable
+    for placement in out:
+        placement.points.setflags(write=False)
+        placement.normals.setflags(write=False)
+    return tuple(out)
 
 
 def free_placements(
@@ -192,7 +297,151 @@ def free_placements(
     return tuple(kept)
 
 
+def join_labels(labels: Sequence[str]) -> str:
+    """Face labels joined in axis order (x, y, z): ``["+z", "-x"]`` -> ``"-x+z"``."""
+    return "".join(sorted(labels, key=lambda s: "xyz".index(s[-1])))
+
+
 # --------------------------------------------------------------------------- helpers
+
+
+@dataclass(frozen=True, eq=False)
+class _Patch:
+    """A flat face (or a cylinder side patch) and its single-finger points.
+
+    ``points``: ``(kind, toward, point)``; ``antipode``: the point opposite a point of
+    the patch along its normal, or None when it misses the opposite face -- set only on
+    the first patch of each opposite pair.
+    """
+
+    label: str
+    normal: FloatArray  # outward unit normal, body frame
+    points: tuple[tuple[str, str, FloatArray], ...]
+    antipode: Callable[[FloatArray], FloatArray | None] | None
+
+
+def _prism_patches(geometry: PrismGeometry) -> tuple[list[_Patch], list[Placement]]:
+    faces, labels = geometry.faces, geometry.face_labels
+    neighbours: dict[int, list[tuple[int, FloatArray]]] = {k: [] for k in range(len(faces))}
+    for edge in geometry.edges:
+        a, b = edge.faces
+        neighbours[a].append((b, edge.points))
+        neighbours[b].append((a, edge.points))
+    patches = []
+    for k, face in enumerate(faces):
+        centre = face.centre
+        points: list[tuple[str, str, FloatArray]] = [("face-centre", "", centre)]
+        edge_points = sorted(neighbours[k], key=lambda nb: AXIS_LABELS.index(labels[nb[0]]))
+        for j, ends in edge_points:
+            points.append(
+                ("face-edge", labels[j], centre + NEAR_EDGE * (ends.mean(axis=0) - centre))
+            )
+        corners = []
+        for vertex in face.vertices:
+            others = [labels[j] for j, ends in neighbours[k] if _has_point(ends, vertex)]
+            corners.append((join_labels(others), vertex))
+        for toward, vertex in sorted(corners, key=lambda c: _label_key(c[0])):
+            points.append(("face-corner", toward, centre + NEAR_EDGE * (vertex - centre)))
+        opposite = [
+            j
+            for j, other in enumerate(faces)
+            if abs(float(other.normal @ face.normal) + 1.0) < _PARALLEL_TOL
+        ]
+        antipode = None
+        if opposite and labels[k].startswith("+"):
+            antipode = _plane_antipode(face.normal, faces[opposite[0]])
+        patches.append(_Patch(labels[k], face.normal, tuple(points), antipode))
+    patches.sort(key=lambda p: _label_key(p.label))
+    edges = []
+    for edge in geometry.edges:
+        a, b = edge.faces
+        label = join_labels([labels[a], labels[b]])
+        normal = faces[a].normal + faces[b].normal
+        normal = -normal / np.linalg.norm(normal)
+        edges.append(
+            Placement(
+                f"edge{label}", edge.points.mean(axis=0)[None, :], normal[None, :], "edge", label
+            )
+        )
+    edges.sort(key=lambda p: _label_key(p.face))
+    return patches, edges
+
+
+def _cylinder_patches(geometry: CylinderGeometry) -> tuple[list[_Patch], list[Placement]]:
+    r, h = geometry.radius, geometry.half_height
+    azimuths = [2.0 * math.pi * k / _CYLINDER_PATCHES for k in range(_CYLINDER_PATCHES)]
+    radial = [np.array([math.cos(a), math.sin(a), 0.0]) for a in azimuths]
+    radial = [np.where(np.abs(u) < 1e-12, 0.0, u) for u in radial]
+    names = [_azimuth_label(u) for u in radial]
+    patches = []
+    for k, (u, label) in enumerate(zip(radial, names, strict=True)):
+        points = (
+            ("face-centre", "", r * u),
+            ("face-edge", "+z", r * u + [0.0, 0.0, NEAR_EDGE * h]),
+            ("face-edge", "-z", r * u - [0.0, 0.0, NEAR_EDGE * h]),
+        )
+        antipode = None
+        if k < _CYLINDER_PATCHES // 2:
+
+            def antipode(p: FloatArray) -> FloatArray:
+                return np.array([-p[0], -p[1], p[2]])
+
+        patches.append(_Patch(label, u, points, antipode))
+    for sign, label in ((1.0, "+z"), (-1.0, "-z")):
+        centre = np.array([0.0, 0.0, sign * h])
+        points = [("face-centre", "", centre)]
+        points += [
+            ("face-edge", name, centre + NEAR_EDGE * r * u)
+            for u, name in zip(radial, names, strict=True)
+        ]
+        antipode = None
+        if sign > 0:
+
+            def antipode(p: FloatArray) -> FloatArray:
+                return np.array([p[0], p[1], -p[2]])
+
+        patches.append(_Patch(label, np.array([0.0, 0.0, sign]), tuple(points), antipode))
+    edges = []
+    for sign, cap in ((1.0, "+z"), (-1.0, "-z")):
+        for u, name in zip(radial, names, strict=True):
+            normal = -(u + [0.0, 0.0, sign]) / math.sqrt(2.0)
+            point = r * u + [0.0, 0.0, sign * h]
+            label = name + cap
+            edges.append(Placement(f"edge{label}", point[None, :], normal[None, :], "edge", label))
+    return patches, edges
+
+
+def _plane_antipode(normal: FloatArray, opposite) -> Callable[[FloatArray], FloatArray | None]:
+    """Ray from a point along ``-normal`` to the opposite face; None if it misses it."""
+    offset = float(opposite.vertices[0] @ opposite.normal)
+    ring = opposite.vertices
+    sides = np.roll(ring, -1, axis=0) - ring
+
+    def antipode(p: FloatArray) -> FloatArray | None:
+        t = offset + float(p @ normal)  # opposite.normal == -normal
+        q = p - t * normal
+        # inside: left of every counter-clockwise side (about the outward normal)
+        cross = np.cross(sides, q - ring) @ opposite.normal
+        return q if bool(np.all(cross > _INSIDE_TOL * np.linalg.norm(sides, axis=1))) else None
+
+    return antipode
+
+
+def _azimuth_label(u: FloatArray) -> str:
+    parts = [
+        f"{'+' if c > 0 else '-'}{axis}" for c, axis in zip(u[:2], "xy", strict=True) if c != 0
+    ]
+    return join_labels(parts)
+
+
+def _label_key(label: str) -> tuple[int, ...]:
+    """Order labels like ``"+x"``, ``"-x+y"``: by their parts' positions in AXIS_LABELS."""
+    parts = [label[i : i + 2] for i in range(0, len(label), 2)]
+    return (len(parts), *(AXIS_LABELS.index(p) for p in parts))
+
+
+def _has_point(points: FloatArray, x: FloatArray) -> bool:
+    return bool(np.any(np.all(np.abs(points - x) < 1e-12, axis=1)))
 
 
 def _per_finger(value: float | Sequence[float], n: int, where: str) -> FloatArray:
@@ -202,59 +451,3 @@ def _per_finger(value: float | Sequence[float], n: int, where: str) -> FloatArra
     if arr.shape[0] < n or arr.ndim != 1 or not np.all(np.isfinite(arr)):
         raise InvalidOption(f"{where}: expected one finite number or {n} of them, got {value!r}")
     return arr[:n]
-
-
-def _face_towards(geometry: Geometry, direction: Sequence[float]) -> Face:
-    """The flat face whose outward normal is most aligned with ``direction``."""
-    d = np.asarray(direction, dtype=np.float64)
-    return max(geometry.faces, key=lambda f: float(f.normal @ d))
-
-
-def _near_edge(face: Face, direction: Sequence[float]) -> FloatArray:
-    """Point of ``face`` NEAR_EDGE of the way from its centre to its edge along ``direction``."""
-    d = np.asarray(direction, dtype=np.float64)
-    values = face.vertices @ d
-    edge = face.vertices[values >= values.max() - _EDGE_TOL]
-    return face.centre + NEAR_EDGE * (edge.mean(axis=0) - face.centre)
-
-
-def _prism_singles(geometry: Geometry) -> list[tuple[str, FloatArray, FloatArray]]:
-    out = []
-    for label, axis in (
-        ("+x", (1, 0, 0)),
-        ("-x", (-1, 0, 0)),
-        ("+y", (0, 1, 0)),
-        ("-y", (0, -1, 0)),
-    ):
-        face = _face_towards(geometry, axis)
-        out.append((f"side{label}", face.centre, -face.normal))
-        if label in ("+x", "-x"):
-            out.append((f"side{label}_high", _near_edge(face, (0, 0, 1)), -face.normal))
-    top = _face_towards(geometry, (0, 0, 1))
-    bottom = _face_towards(geometry, (0, 0, -1))
-    out.append(("top", top.centre, -top.normal))
-    for label, axis in (("+x", (1, 0, 0)), ("-x", (-1, 0, 0))):
-        out.append((f"top_edge{label}", _near_edge(top, axis), -top.normal))
-        out.append((f"bottom_edge{label}", _near_edge(bottom, axis), -bottom.normal))
-    return out
-
-
-def _cylinder_singles(geometry: CylinderGeometry) -> list[tuple[str, FloatArray, FloatArray]]:
-    r, h = geometry.radius, geometry.half_height
-    out = []
-    for label, axis in (
-        ("+x", (1, 0, 0)),
-        ("-x", (-1, 0, 0)),
-        ("+y", (0, 1, 0)),
-        ("-y", (0, -1, 0)),
-    ):
-        radial = np.array(axis, dtype=np.float64)
-        out.append((f"side{label}", r * radial, -radial))
-        if label in ("+x", "-x"):
-            out.append((f"side{label}_high", r * radial + [0, 0, NEAR_EDGE * h], -radial))
-    down = np.array([0.0, 0.0, -1.0])
-    out.append(("top", np.array([0.0, 0.0, h]), down))
-    for label, sign in (("+x", 1.0), ("-x", -1.0)):
-        out.append((f"top_edge{label}", np.array([sign * NEAR_EDGE * r, 0.0, h]), down))
-        out.append((f"bottom_edge{label}", np.array([sign * NEAR_EDGE * r, 0.0, -h]), -down))
-    return out

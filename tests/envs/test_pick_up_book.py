@@ -13,6 +13,7 @@ from amp_gym.envs.base import _resolve_options
 from amp_gym.envs.pick_up_book import PickUpBookTask
 from amp_gym.envs.slots import Slot, fill_slots, snap_gravity
 from amp_gym.envs.task import Motion
+from amp_gym.sim import ObjectSpec, candidate_placements
 from tests.envs.fakes import FakeLibrary, FakePrimitive
 
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
@@ -30,8 +31,10 @@ class FakeWorld:
 def _lift_fill(primitives, motion=LIFT):
     lib = FakeLibrary(primitives)
     twists = {motion.name: motion.displacement(IDENTITY)}
+    pinch = {p.name: p for p in candidate_placements(ObjectSpec("book"))}["pinch+z@+x"]
+    group = {g.name: g for g in PickUpBookTask.placements}["pinch"]
     (fill,) = fill_slots(
-        [Slot(0, "pinch+x", motion)], {"pinch+x": lib}, {"pinch+x": object()}, twists, np.zeros(6)
+        [Slot(0, group, motion)], {pinch.name: lib}, {pinch.name: pinch}, twists, np.zeros(6)
     )
     return fill
 
@@ -84,10 +87,10 @@ def test_slide_to_the_edge_then_a_pinch_lift_picks_the_book_up():
     try:
         _, info = env.reset(seed=1)
         names = env.unwrapped.slot_names
-        lift = names.index("pinch+x/lift")
+        lift = names.index("pinch/lift")
         assert not info["action_mask"][lift]  # no finger fits under the book yet
         for _ in range(4):
-            _, _, terminated, _, info = env.step(names.index("side-x/+x"))
+            _, _, terminated, _, info = env.step(names.index("side/+x"))
             assert not terminated
         assert info["action_mask"][lift]
         fill = env.unwrapped.fills[lift]

@@ -8,13 +8,15 @@ import pytest
 from amp_gym.envs.executor import execute_primitive
 from amp_gym.envs.slots import AmpRunner, Slot, fill_slots
 from amp_gym.envs.task import Motion
-from amp_gym.sim import FingertipSpec, Layout, ObjectSpec, TableSpec, World
+from amp_gym.sim import FingertipSpec, Layout, ObjectSpec, PlacementGroup, TableSpec, World
+from amp_gym.sim.placements import KINDS
 
 pytestmark = pytest.mark.sim
 
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
 PUSH_X = Motion("+x", linear=(0.025, 0.0, 0.0))
 LIFT = Motion("lift", linear=(0.0, 0.0, 0.03), frame="world")
+ANY = PlacementGroup("any", KINDS)
 
 
 def _world(mass=0.5, table=0.4, finger=0.8, size=(0.10, 0.10, 0.06)):
@@ -30,10 +32,11 @@ def _world(mass=0.5, table=0.4, finger=0.8, size=(0.10, 0.10, 0.06)):
 
 
 def _fill(world, runner, placement, motion):
-    free = {p.name: p for p in world.free_placements()}
+    """The slot filled from one free placement only."""
+    free = {p.name: p for p in world.free_placements() if p.name == placement}
     _, _, libraries = runner.run(world, list(free.values()))
     twists = {motion.name: motion.displacement(world.object_pose()[1])}
-    return fill_slots([Slot(0, placement, motion)], libraries, free, twists, np.zeros(6))[0]
+    return fill_slots([Slot(0, ANY, motion)], libraries, free, twists, np.zeros(6))[0]
 
 
 def _run(world, fill, motion, release=True):
@@ -62,7 +65,7 @@ def test_contacts_of_a_box_resting_on_the_table_give_the_box_on_table_modes():
 def test_top_ranked_push_plus_x_moves_the_box_plus_x():
     world = _world()
     try:
-        fill = _fill(world, AmpRunner(), "side-x", PUSH_X)
+        fill = _fill(world, AmpRunner(), "face-x", PUSH_X)
         assert fill.filled and set(fill.primitive.cs_mode) == {"0"}  # sliding on the table
         moved, planned = _run(world, fill, PUSH_X)
         assert planned[0] == pytest.approx(0.025, rel=0.2)
@@ -76,17 +79,17 @@ def test_fig20_press_pull_with_a_low_friction_fingertip_fails_while_a_push_succe
     world = _world(finger=0.1)
     try:
         runner = AmpRunner(model_fingertip_friction=0.8)
-        press = _fill(world, runner, "top", PUSH_X)
+        press = _fill(world, runner, "face+z", PUSH_X)
         assert press.filled  # the model thinks press-pulling works
         state = world.save_state()
         moved, planned = _run(world, press, PUSH_X)
         assert planned[0] > 0.02 and moved[0] < 0.3 * planned[0]  # the finger slips
         world.restore_state(state)
-        push = _fill(world, runner, "side-x", PUSH_X)
+        push = _fill(world, runner, "face-x", PUSH_X)
         moved, planned = _run(world, push, PUSH_X)
         assert moved[0] > 0.7 * planned[0]
         # with the true friction AMP does not offer the press-pull at all
-        assert not _fill(world, AmpRunner(), "top", PUSH_X).filled
+        assert not _fill(world, AmpRunner(), "face+z", PUSH_X).filled
     finally:
         world.close()
 
@@ -95,17 +98,17 @@ def test_fig18_grasp_lift_of_a_heavy_box_fails_while_press_pull_moves_it():
     """The model believes an empty box (0.5 kg); the real one is full (5 kg)."""
     world = _world(mass=5.0, table=0.1)
     try:
-        true = _fill(world, AmpRunner(), "grasp_y", LIFT)  # with the true mass: no lift
+        true = _fill(world, AmpRunner(), "grasp+y", LIFT)  # with the true mass: no lift
         assert not (true.filled and set(true.primitive.cs_mode) == {"+"})
         runner = AmpRunner(model_mass=0.5)
-        grasp = _fill(world, runner, "grasp_y", LIFT)
+        grasp = _fill(world, runner, "grasp+y", LIFT)
         assert grasp.filled and set(grasp.primitive.cs_mode) == {"+"}  # lifting off
         state = world.save_state()
         moved, planned = _run(world, grasp, LIFT, release=False)
         assert planned[2] > 0.025 and moved[2] < 0.3 * planned[2]  # it slips out
         world.restore_state(state)
         world.park_fingertips()
-        press = _fill(world, runner, "top", PUSH_X)
+        press = _fill(world, runner, "face+z", PUSH_X)
         moved, planned = _run(world, press, PUSH_X)
         assert moved[0] > 0.6 * planned[0]
     finally:

@@ -12,7 +12,7 @@ from amp_gym.errors import InvalidOption
 pytestmark = pytest.mark.sim
 
 ENV_ID = "amp_gym/RetrieveBottle-v1"
-GRASPS = ("grasp_x", "grasp_y")
+GRASPS = ("grasp+x", "grasp+y")
 
 
 @pytest.fixture
@@ -25,7 +25,7 @@ def env():
 
 
 def _free(env) -> set[str]:
-    return {f.placement.name for f in env.unwrapped.fills if f.placement is not None}
+    return {p.name for p in env.unwrapped.world.free_placements()}
 
 
 def _filled(info) -> list[str]:
@@ -46,9 +46,9 @@ def test_no_grasp_and_no_press_up_the_wall_at_the_start(env):
     filled = _filled(info)
     assert filled, "the start must offer some primitive (a pivot)"
     assert not [n for n in filled if n.startswith("grasp")]
-    # a fingertip pressing the carton into the wall (side-x) or into the obstacle
-    # (side-y) cannot slide it up: both have the fingertips' friction
-    assert "side-x/lift" not in filled and "side-y/lift" not in filled
+    # a fingertip pressing the carton into the wall (face-x) or into the obstacle
+    # (face-y) cannot slide it up: both have the fingertips' friction
+    assert "side/lift" not in filled
 
 
 def test_a_pivot_makes_room_for_a_grasp(env):

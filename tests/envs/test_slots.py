@@ -10,13 +10,20 @@ import pytest
 
 from amp_gym.envs.base import _as_index, _resolve_options
 from amp_gym.envs.push_box import PushBoxTask
-from amp_gym.envs.slots import Slot, fill_slots, scaled_twist
+from amp_gym.envs.slots import Slot, fill_slots, make_slots, scaled_twist
 from amp_gym.envs.task import Motion, face_contact_flags, rotation_vector
 from amp_gym.errors import InvalidOption
+from amp_gym.sim import ObjectSpec, Placement, PlacementGroup, candidate_placements
 from tests.envs.fakes import FakeLibrary, FakePrimitive
 
 PLUS_X = Motion("+x", linear=(0.025, 0, 0))
 YAW = Motion("yaw+", angular=(0, 0, 0.26))
+SIDE = PlacementGroup("side", ("face-centre",), faces=("+x", "-x"))
+TOP = PlacementGroup("top", ("face-centre",), faces=("+z",))
+
+
+def _placement(name="face-x", face="-x", kind="face-centre"):
+    return Placement(name, np.zeros((1, 3)), np.array([[1.0, 0, 0]]), kind, face)
 
 
 def test_slot_takes_the_best_aligned_primitive_and_scores_progress_against_the_goal():
@@ -27,20 +34,22 @@ def test_slot_takes_the_best_aligned_primitive_and_scores_progress_against_the_g
             FakePrimitive("0000|c", [0, 0, 0, 0, 0, 1]),  # turn
         ]
     )
-    slots = [Slot(0, "side-x", PLUS_X), Slot(1, "side-x", YAW), Slot(2, "top", PLUS_X)]
+    slots = [Slot(0, SIDE, PLUS_X), Slot(1, SIDE, YAW), Slot(2, TOP, PLUS_X)]
     twists = {
         "+x": PLUS_X.displacement(np.array([0, 0, 0, 1.0])),
         "yaw+": YAW.displacement(np.array([0, 0, 0, 1.0])),
     }
     goal = np.array([0.0, 0.1, 0, 0, 0, 0])
-    fills = fill_slots(slots, {"side-x": lib}, {"side-x": object()}, twists, goal)
+    free = {"face-x": _placement()}
+    fills = fill_slots(slots, {"face-x": lib}, free, twists, goal)
     assert fills[0].primitive.mode == "0000|a" and fills[0].progress == pytest.approx(0.0)
     assert fills[1].primitive.mode == "0000|c"
     np.testing.assert_allclose(fills[1].unit_certificate, [0, 0, 0, 0, 0, 1])
-    assert not fills[2].filled and fills[2].progress == -math.inf  # placement not free
+    assert fills[0].placement is free["face-x"]
+    assert not fills[2].filled and fills[2].progress == -math.inf  # no top placement free
     # only the +x/+y primitive makes progress towards a +y goal
     only_b = fill_slots(
-        slots[:1], {"side-x": FakeLibrary([lib.primitives[1]])}, {"side-x": object()}, twists, goal
+        slots[:1], {"face-x": FakeLibrary([lib.primitives[1]])}, free, twists, goal
     )
     assert only_b[0].progress == pytest.approx(0.1 / math.sqrt(2))
 
@@ -50,16 +59,54 @@ def test_a_primitive_pointing_away_from_the_motion_leaves_the_slot_empty():
         [FakePrimitive("0000|a", [-1, 0, 0, 0, 0, 0]), FakePrimitive("0000|z", [0, 0, 0, 0, 0, 0])]
     )
     twists = {"+x": PLUS_X.displacement(np.array([0, 0, 0, 1.0]))}
-    (fill,) = fill_slots([Slot(0, "p", PLUS_X)], {"p": lib}, {"p": object()}, twists, np.zeros(6))
-    assert not fill.filled and fill.library is lib
+    free = {"face-x": _placement()}
+    (fill,) = fill_slots([Slot(0, SIDE, PLUS_X)], {"face-x": lib}, free, twists, np.zeros(6))
+    assert not fill.filled and fill.library is None and fill.placement is None
 
 
 def test_min_alignment_drops_weakly_aligned_primitives():
     lib = FakeLibrary([FakePrimitive("0000|a", [0.2, 1.0, 0, 0, 0, 0])])
     twists = {"+x": PLUS_X.displacement(np.array([0, 0, 0, 1.0]))}
-    args = ([Slot(0, "p", PLUS_X)], {"p": lib}, {"p": object()}, twists, np.zeros(6))
+    free = {"face-x": _placement()}
+    args = ([Slot(0, SIDE, PLUS_X)], {"face-x": lib}, free, twists, np.zeros(6))
     assert fill_slots(*args)[0].filled
     assert not fill_slots(*args, min_alignment=0.3)[0].filled
+
+
+def test_a_group_slot_takes_the_best_primitive_over_all_its_free_placements():
+    # two placements of the group, each with a partly aligned primitive; a third,
+    # better aligned one sits on a placement outside the group and must not be used
+    libs = {
+        "face-x": FakeLibrary([FakePrimitive("0000|a", [1, 0.5, 0, 0, 0, 0])]),
+        "face+x": FakeLibrary([FakePrimitive("0000|b", [1, 0.2, 0, 0, 0, 0])]),
+        "face+z": FakeLibrary([FakePrimitive("0000|c", [1, 0, 0, 0, 0, 0])]),
+    }
+    free = {
+        "face-x": _placement("face-x", "-x"),
+        "face+x": _placement("face+x", "+x"),
+        "face+z": _placement("face+z", "+z"),
+    }
+    twists = {"+x": PLUS_X.displacement(np.array([0, 0, 0, 1.0]))}
+    (fill,) = fill_slots([Slot(0, SIDE, PLUS_X)], libs, free, twists, np.zeros(6))
+    assert fill.primitive.mode == "0000|b" and fill.placement is free["face+x"]
+    assert fill.library is libs["face+x"]
+    assert fill.score == pytest.approx(0.025 / math.hypot(1, 0.2))
+    # the winner is the best over the group whatever the order of the placements
+    rev = dict(reversed(list(free.items())))
+    (again,) = fill_slots([Slot(0, SIDE, PLUS_X)], libs, rev, twists, np.zeros(6))
+    assert again.primitive is fill.primitive
+
+
+def test_make_slots_rejects_a_group_the_shape_lacks_and_duplicate_slots():
+    candidates = candidate_placements(ObjectSpec("cylinder"))
+    corners = PlacementGroup("corner", ("face-corner",))
+    with pytest.raises(InvalidOption, match="'corner' selects no placement of a cylinder"):
+        make_slots([(corners, PLUS_X)], candidates, "cylinder")
+    with pytest.raises(InvalidOption, match="more than once"):
+        make_slots([(SIDE, PLUS_X), (SIDE, PLUS_X)], candidates, "cylinder")
+    slots = make_slots([(SIDE, PLUS_X), (SIDE, YAW)], candidates, "cylinder")
+    assert [s.name for s in slots] == ["side/+x", "side/yaw+"]
+    assert [s.index for s in slots] == [0, 1]
 
 
 def test_motion_about_a_pivot_keeps_the_pivot_still_and_world_motions_turn_with_the_object():

@@ -126,7 +126,7 @@ def test_two_worlds_in_one_process_are_independent():
 @pytest.mark.sim
 def test_save_restore_reproduces_the_pose_after_stepping(world):
     world.step(10)
-    start = world.placement_targets(_placement(world, "side-x"), standoff=0.005)[0]
+    start = world.placement_targets(_placement(world, "face-x"), standoff=0.005)[0]
     world.teleport_fingertip(0, start)
     world.move_fingertip(0, start + [0.02, 0.0, 0.0])
     state = world.save_state()
@@ -164,7 +164,7 @@ def test_reset_context_returns_to_the_loaded_state(world):
 def test_fingertip_pushed_into_the_side_of_a_box_moves_it_that_way(world):
     world.step(30)
     x0 = world.object_pose()[0]
-    _push(world, "side-x", [1.0, 0.0, 0.0], distance=0.06)
+    _push(world, "face-x", [1.0, 0.0, 0.0], distance=0.06)
     moved = world.object_pose()[0] - x0
     assert moved[0] > 0.03
     assert abs(moved[1]) < 3e-3 and abs(moved[2]) < 1e-3
@@ -188,7 +188,7 @@ def test_fingertip_friction_force_on_the_object_points_along_the_drag():
         fingertips=(FingertipSpec(lateral_friction=0.3, max_force=5.0), FingertipSpec()),
     )
     with World(layout) as world:
-        top = world.placement_targets(_placement(world, "top"))[0]
+        top = world.placement_targets(_placement(world, "face+z"))[0]
         world.teleport_fingertip(0, top + [0.0, 0.0, 0.001])
         world.move_fingertip(0, top - [0.0, 0.0, 0.01])  # press with the 5 N limit
         world.step(60)
