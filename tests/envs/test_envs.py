@@ -112,7 +112,8 @@ def test_same_seed_same_episode_and_snapshots_replay():
 
 
 def test_masked_and_out_of_range_actions_are_penalised_no_ops():
-    env = gym.make("amp_gym/PushBox-v1")
+    # with fingertips slicker than the table no press-pull (top slots) is feasible
+    env = gym.make("amp_gym/PushBox-v1", fingertip_friction=0.3)
     try:
         obs, info = env.reset(seed=0)
         masked = int(np.flatnonzero(~info["action_mask"])[0])
