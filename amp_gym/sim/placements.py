@@ -49,7 +49,13 @@ import numpy as np
 
 from amp_gym.errors import InvalidOption
 from amp_gym.scene import HandContact, scene_from_dict
-from amp_gym.sim.geometry import AXIS_LABELS, CylinderGeometry, EnvironmentBox, PrismGeometry
+from amp_gym.sim.geometry import (
+    AXIS_LABELS,
+    CylinderGeometry,
+    EnvironmentBox,
+    Face,
+    PrismGeometry,
+)
 from amp_gym.sim.specs import ObjectSpec
 from amp_gym.sim.transforms import transform_points
 from amp_gym.types import FloatArray
@@ -76,8 +82,10 @@ NEAR_EDGE = 0.75
 #: A fingertip sphere must keep this gap (m) from every environment body to start there.
 PLACEMENT_CLEARANCE = 1e-3
 _CYLINDER_PATCHES = 8  # azimuths of the cylinder's side patches (every 45°)
-_INSIDE_TOL = 1e-9  # m: an antipode must lie this far inside the opposite face's polygon
-_PARALLEL_TOL = 1e-9  # |cos + 1| below this: two faces are opposite
+#: Geometric decisions of the generator: points closer than this (m) coincide, unit-vector
+#: components smaller than this are zero, faces with ``cos + 1`` below it are opposite, and
+#: an antipode must lie this far (m) inside the opposite face's polygon.
+_GEOMETRY_TOL = 1e-9
 _CACHE_SIZE = 64  # object specs whose placements are kept (a spec is frozen, so hashable)
 
 
@@ -345,7 +353,7 @@ def _prism_patches(geometry: PrismGeometry) -> tuple[list[_Patch], list[Placemen
         opposite = [
             j
             for j, other in enumerate(faces)
-            if abs(float(other.normal @ face.normal) + 1.0) < _PARALLEL_TOL
+            if abs(float(other.normal @ face.normal) + 1.0) < _GEOMETRY_TOL
         ]
         antipode = None
         if opposite and labels[k].startswith("+"):
@@ -371,7 +379,7 @@ def _cylinder_patches(geometry: CylinderGeometry) -> tuple[list[_Patch], list[Pl
     r, h = geometry.radius, geometry.half_height
     azimuths = [2.0 * math.pi * k / _CYLINDER_PATCHES for k in range(_CYLINDER_PATCHES)]
     radial = [np.array([math.cos(a), math.sin(a), 0.0]) for a in azimuths]
-    radial = [np.where(np.abs(u) < 1e-12, 0.0, u) for u in radial]
+    radial = [np.where(np.abs(u) < _GEOMETRY_TOL, 0.0, u) for u in radial]
     names = [_azimuth_label(u) for u in radial]
     patches = []
     for k, (u, label) in enumerate(zip(radial, names, strict=True)):
@@ -380,12 +388,7 @@ def _cylinder_patches(geometry: CylinderGeometry) -> tuple[list[_Patch], list[Pl
             ("face-edge", "+z", r * u + [0.0, 0.0, NEAR_EDGE * h]),
             ("face-edge", "-z", r * u - [0.0, 0.0, NEAR_EDGE * h]),
         )
-        antipode = None
-        if k < _CYLINDER_PATCHES // 2:
-
-            def antipode(p: FloatArray) -> FloatArray:
-                return np.array([-p[0], -p[1], p[2]])
-
+        antipode = _across_axis if k < _CYLINDER_PATCHES // 2 else None
         patches.append(_Patch(label, u, points, antipode))
     for sign, label in ((1.0, "+z"), (-1.0, "-z")):
         centre = np.array([0.0, 0.0, sign * h])
@@ -394,12 +397,7 @@ def _cylinder_patches(geometry: CylinderGeometry) -> tuple[list[_Patch], list[Pl
             ("face-edge", name, centre + NEAR_EDGE * r * u)
             for u, name in zip(radial, names, strict=True)
         ]
-        antipode = None
-        if sign > 0:
-
-            def antipode(p: FloatArray) -> FloatArray:
-                return np.array([p[0], p[1], -p[2]])
-
+        antipode = _across_caps if sign > 0 else None
         patches.append(_Patch(label, np.array([0.0, 0.0, sign]), tuple(points), antipode))
     edges = []
     for sign, cap in ((1.0, "+z"), (-1.0, "-z")):
@@ -411,7 +409,19 @@ def _cylinder_patches(geometry: CylinderGeometry) -> tuple[list[_Patch], list[Pl
     return patches, edges
 
 
-def _plane_antipode(normal: FloatArray, opposite) -> Callable[[FloatArray], FloatArray | None]:
+def _across_axis(p: FloatArray) -> FloatArray:
+    """The cylinder: the point opposite a side point (through the axis, same height)."""
+    return np.array([-p[0], -p[1], p[2]])
+
+
+def _across_caps(p: FloatArray) -> FloatArray:
+    """The cylinder: the point of the bottom cap under a top-cap point."""
+    return np.array([p[0], p[1], -p[2]])
+
+
+def _plane_antipode(
+    normal: FloatArray, opposite: Face
+) -> Callable[[FloatArray], FloatArray | None]:
     """Ray from a point along ``-normal`` to the opposite face; None if it misses it."""
     offset = float(opposite.vertices[0] @ opposite.normal)
     ring = opposite.vertices
@@ -422,7 +432,7 @@ def _plane_antipode(normal: FloatArray, opposite) -> Callable[[FloatArray], Floa
         q = p - t * normal
         # inside: left of every counter-clockwise side (about the outward normal)
         cross = np.cross(sides, q - ring) @ opposite.normal
-        return q if bool(np.all(cross > _INSIDE_TOL * np.linalg.norm(sides, axis=1))) else None
+        return q if bool(np.all(cross > _GEOMETRY_TOL * np.linalg.norm(sides, axis=1))) else None
 
     return antipode
 
@@ -441,7 +451,7 @@ def _label_key(label: str) -> tuple[int, ...]:
 
 
 def _has_point(points: FloatArray, x: FloatArray) -> bool:
-    return bool(np.any(np.all(np.abs(points - x) < 1e-12, axis=1)))
+    return bool(np.any(np.all(np.abs(points - x) < _GEOMETRY_TOL, axis=1)))
 
 
 def _per_finger(value: float | Sequence[float], n: int, where: str) -> FloatArray:
