@@ -111,8 +111,8 @@ class Placement:
     name: str
     points: FloatArray
     normals: FloatArray
-    kind: str = "face-centre"
-    face: str = ""
+    kind: str
+    face: str
     toward: str = ""
 
     @property
