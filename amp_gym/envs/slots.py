@@ -347,61 +347,77 @@ def fill_slots(
     Returns:
         One :class:`SlotFill` per slot, in slot order.
     """
-    ranked: dict[str, tuple[FloatArray, FloatArray, float]] = {}
-    for name, lib in libraries.items():
-        if len(lib) == 0 or name not in placements:
+    motion_index = {name: j for j, name in enumerate(motion_twists)}
+    threshold = max(min_alignment, 0.0) + _SCORE_TOL
+    ranked: dict[str, _Ranked] = {}
+    for name in placements:  # placements order: it breaks ties
+        lib = libraries.get(name)
+        if lib is None or len(lib) == 0:
             continue
         L = lib.scene.length_scale
         C = np.array([scaled_twist(p.certificate, L) for p in lib.primitives])
         norms = np.linalg.norm(C, axis=1)
         unit = np.divide(C, norms[:, None], out=np.zeros_like(C), where=norms[:, None] > 0)
-        ranked[name] = (unit, unit @ scaled_twist(goal_twist, L), L)
-    separating = {
-        name: np.array(["0" not in p.cs_mode for p in libraries[name].primitives], dtype=bool)
-        for name in ranked
+        D = np.array([scaled_twist(twist, L) for twist in motion_twists.values()])
+        sizes = np.linalg.norm(D, axis=1)  # (n_motions,)
+        ranked[name] = _Ranked(
+            unit=unit,
+            progress=unit @ scaled_twist(goal_twist, L),
+            cosines=(unit @ D.T) / np.where(sizes > 0.0, sizes, 1.0),  # (n_primitives, n_motions)
+            sizes=sizes,
+            separating=np.array(["0" not in p.cs_mode for p in lib.primitives], dtype=bool),
+        )
+    members = {
+        group: [name for name in ranked if group.contains(placements[name])]
+        for group in dict.fromkeys(slot.group for slot in slots)
     }
     fills: list[SlotFill] = []
     for slot in slots:
+        j = motion_index[slot.motion.name]
         best: tuple[float, str, int] | None = None
-        for name, placement in placements.items():
-            if name not in ranked or not slot.group.contains(placement):
-                continue
-            unit, _, L = ranked[name]
-            desired = scaled_twist(motion_twists[slot.motion.name], L)
-            size = float(np.linalg.norm(desired))
-            scores = unit @ desired
-            aligned = scores > (max(min_alignment, 0.0) + _SCORE_TOL) * size
+        for name in members[slot.group]:
+            r = ranked[name]
+            # cosines, comparable across placements (each library has its own length scale)
+            cosines = r.cosines[:, j]
+            aligned = cosines > threshold
             if slot.motion.separating:
-                aligned &= separating[name]
+                aligned &= r.separating
             if not np.any(aligned):
                 continue
-            i = int(np.argmax(np.where(aligned, scores, -np.inf)))
-            # across placements compare cosines: each library has its own length scale L
-            if best is None or scores[i] / size > best[0]:
-                best = (float(scores[i]) / size, name, i)
+            i = int(np.argmax(np.where(aligned, cosines, -np.inf)))
+            if best is None or cosines[i] > best[0]:
+                best = (float(cosines[i]), name, i)
         if best is None:
             fills.append(SlotFill(slot))
             continue
-        _, name, i = best
-        score = float(
-            ranked[name][0][i] @ scaled_twist(motion_twists[slot.motion.name], ranked[name][2])
-        )
-        unit, progress, _ = ranked[name]
+        cosine, name, i = best
+        r = ranked[name]
         fills.append(
             SlotFill(
                 slot,
                 primitive=libraries[name].primitives[i],
                 library=libraries[name],
                 placement=placements[name],
-                score=score,
-                progress=float(progress[i]),
-                unit_certificate=unit[i].copy(),
+                score=cosine * float(r.sizes[j]),
+                progress=float(r.progress[i]),
+                unit_certificate=r.unit[i].copy(),
             )
         )
     return fills
 
 
 # --------------------------------------------------------------------------- helpers
+
+
+@dataclass(frozen=True, eq=False)
+class _Ranked:
+    """One library's primitives, ranked against every motion (shapes: n_primitives rows)."""
+
+    unit: FloatArray  # (n_primitives, 6): unit certificates in [v, L w]
+    progress: FloatArray  # (n_primitives,): unit certificate · goal twist (scaled, m)
+    cosines: FloatArray  # (n_primitives, n_motions): cos(certificate, motion)
+    sizes: FloatArray  # (n_motions,): norm of each scaled motion twist (m)
+    separating: FloatArray  # (n_primitives,): bool, the cs-mode separates every contact
 
 
 def _snap(values: Any, decimals: int) -> list[float]:
