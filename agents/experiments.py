@@ -127,7 +127,7 @@ class Variant:
 
 
 _PRESS_PULL = ("top*",)  # PushBox: a fingertip on the top face (or its edges) drags the box
-_PINCH = ("pinch*",)  # PushBox: two fingertips on opposite faces (generated placements)
+_PINCH = ("grasp*",)  # PushBox: two fingertips on opposite side faces (generated grasps)
 _TOP_EDGE = ("top_edge*",)  # PivotBlock: the paper's pivot, a fingertip on the top near an edge
 _HEAVY = (
     ("3 kg box, AMP assumes 0.5 kg", {"object_mass": 3.0, "model_mass": 0.5}),
@@ -142,7 +142,7 @@ VARIANTS = (
         _PINCH,
         _HEAVY,
         "the grasp that lifted the empty box let the filled one slip; a press-pull moved it",
-        "the fixed plan is the search's plan restricted to pinch slots (two fingertips on "
+        "the fixed plan is the search's plan restricted to grasp slots (two fingertips on "
         "opposite faces) for the 0.5 kg box; at the 20 N fingertip limit and fingertip "
         "friction 0.8 a pinch holds at most 2 × 0.8 × 20 N = 32 N of weight",
         requires=_PINCH,

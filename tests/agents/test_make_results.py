@@ -277,7 +277,14 @@ def test_the_variants_are_well_formed():
         for _, kwargs in v.worlds:
             assert kwargs != v.nominal
     grasp = [v for v in ex.VARIANTS if v.figure == "Fig. 18"]
-    assert {v.plan_slots for v in grasp} == {("pinch*",), ("top*",)}
+    assert {v.plan_slots for v in grasp} == {("grasp*",), ("top*",)}
+    from fnmatch import fnmatch
+
+    from amp_gym.envs.push_box import PushBoxTask
+
+    groups = [g.name for g in PushBoxTask.placements]
+    for v in grasp:  # every plan pattern names a real PushBox slot group
+        assert all(any(fnmatch(g, pat) for g in groups) for pat in v.plan_slots), v.plan_slots
     rhomboid = [v for v in ex.VARIANTS if "rhomboid" in v.name]
     sides = {(v.nominal["goal_side"], v.plan_slots) for v in rhomboid}
     assert sides == {(1, None), (-1, None), (1, ("top_edge*",)), (-1, ("top_edge*",))}
