@@ -16,7 +16,20 @@ normal*; the contacts themselves come from the known convex geometry of both bod
    the face's four corners, and a book overhanging the table edge gives the corners of
    the part still over the table);
 4. edge-on-edge contacts (no face on either side), or a failed overlap, fall back to the
-   manifold points merged within :data:`MERGE_DISTANCE`.
+   manifold points merged within :data:`MERGE_DISTANCE`;
+5. every contact point is snapped onto the exact feature of the object it comes from
+   (:func:`snap_points`): a point within :data:`~amp_gym.tolerances.CONTACT_SNAP_TOL`
+   times the object's size of a vertex becomes that vertex, else one that close to an
+   edge is projected onto it. Normals are exact already (a face's normal in the object
+   frame, or an environment face's).
+
+Before the patches are cut, the object's pose relative to the fixed bodies is snapped to
+the exact configuration it comes from (:func:`snap_pose`): the small rigid correction
+that makes every face-on-face pair exactly coplanar (Bullet lets a resting carton sink
+~2e-5 m into the table and tilt by ~1e-4 rad), when it is within the same tolerance. A
+carton flush in a corner then has the wall's bottom edge exactly on its own bottom edge
+and the obstacle's top edge exactly parallel to it, so the scene is exactly degenerate,
+as its exact configuration is, before Alg. 1 sees it (136 cs-modes instead of 183).
 
 Every contact is in the OBJECT frame (origin at the object's centroid) with its normal
 pointing from the environment into the object (DESIGN.md). The friction coefficient of a
@@ -34,6 +47,7 @@ import numpy as np
 
 from amp_gym.scene import HandContact, Scene, default_tangent, scene_from_dict
 from amp_gym.sim.geometry import Feature, Geometry
+from amp_gym.tolerances import CONTACT_SNAP_TOL
 from amp_gym.types import FloatArray
 
 __all__ = [
@@ -44,6 +58,8 @@ __all__ = [
     "combined_friction",
     "contact_patch",
     "merge_points",
+    "snap_points",
+    "snap_pose",
     "hand_contact",
     "build_scene",
 ]
@@ -138,7 +154,129 @@ def contact_patch(
     if len(patch) == 0:
         patch, normal = points, mean_normal
     normal = normal + 0.0  # turn -0.0 components into 0.0 (cosmetic, stable output)
-    return _order(_tidy(patch), normal), normal
+    snapped = snap_points(_tidy(patch), object_geometry, f_obj)
+    return _order(_unique_rows(snapped), normal), normal
+
+
+def snap_points(
+    points: FloatArray,
+    geometry: Geometry,
+    feature: Feature | None = None,
+    tol: float = CONTACT_SNAP_TOL,
+) -> FloatArray:
+    """Move contact points onto the object's vertices and edges they lie close to.
+
+    A point within ``tol * size`` of a vertex (``size`` = the object's largest extent)
+    becomes the nearest such vertex; otherwise, within ``tol * size`` of an edge, it is
+    projected onto the nearest such edge; otherwise it is kept. Vertices and edges are
+    those of the object's faces plus ``feature`` (e.g. a cylinder's side line, which is
+    no face's edge).
+
+    Args:
+        points: Shape (n, 3), object frame (m).
+        geometry: The object's geometry (object frame).
+        feature: The support feature the points come from, or None.
+        tol: Snapping distance, relative to the object's largest extent.
+
+    Returns:
+        Shape (n, 3), object frame (m), in the order of ``points``.
+    """
+    P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(P) == 0:
+        return P
+    radius = tol * float(np.max(geometry.extents))
+    polygons = [face.vertices for face in geometry.faces]
+    if feature is not None:
+        polygons.append(feature.points)
+    V = np.vstack(polygons)  # (n_v, 3)
+    A = np.vstack([poly for poly in polygons if len(poly) >= 2])  # (n_e, 3) edge starts
+    B = np.vstack([np.roll(poly, -1, axis=0) for poly in polygons if len(poly) >= 2])
+    out = P.copy()
+    d_vertex = np.linalg.norm(P[:, None, :] - V[None, :, :], axis=2)  # (n, n_v)
+    E = B - A
+    length2 = np.maximum(np.sum(E * E, axis=1), np.finfo(np.float64).tiny)
+    t = np.clip(np.einsum("nej,ej->ne", P[:, None, :] - A[None], E) / length2, 0.0, 1.0)
+    foot = A[None] + t[:, :, None] * E[None]  # (n, n_e, 3)
+    d_edge = np.linalg.norm(P[:, None, :] - foot, axis=2)  # (n, n_e)
+    for i in range(len(P)):
+        j = int(np.argmin(d_vertex[i]))
+        if d_vertex[i, j] <= radius:
+            out[i] = V[j]
+            continue
+        j = int(np.argmin(d_edge[i]))
+        if d_edge[i, j] <= radius:
+            out[i] = foot[i, j]
+    return out
+
+
+def snap_pose(
+    object_geometry: Geometry,
+    env_geometries: Sequence[Geometry],
+    env_rotations: Sequence[FloatArray],
+    env_positions: Sequence[FloatArray],
+    normals: Sequence[FloatArray],
+    tol: float = CONTACT_SNAP_TOL,
+) -> tuple[list[FloatArray], list[FloatArray]]:
+    """Snap the object's pose relative to the touching bodies to their exact configuration.
+
+    A body touches the object face on face when both support features (along its mean
+    manifold normal, as in :func:`contact_patch`) are faces. The correction is one rigid
+    motion ``x -> Q x + c`` of every body's frame in the object frame (it undoes an error
+    of the object's pose): ``Q`` makes each such pair's normals exactly opposite (the
+    smallest rotation when the object's face normals are all parallel, else the
+    least-squares rotation of Kabsch), ``c`` the shortest translation that makes their
+    planes coincide. It is applied only when every pair then fits (normals within
+    ``tol`` rad, planes within ``tol * size``) and it moves nothing further than that
+    (rotation angle ``<= tol`` rad, ``‖c‖ <= tol * size``; ``size`` = the object's
+    largest extent, m); otherwise the poses are returned unchanged.
+
+    Args:
+        object_geometry: The object's geometry (object frame).
+        env_geometries: Each touching body's geometry (its body frame).
+        env_rotations: Each body's rotation in the object frame, shape (3, 3):
+            ``x_object = R @ x_env + t``.
+        env_positions: Each body's position ``t`` in the object frame, shape (3,) (m).
+        normals: Each body's manifold normals, shape (m_i, 3), object frame, into the object.
+        tol: Snapping tolerance: rad for rotations, relative to the object's size for
+            distances.
+
+    Returns:
+        ``(rotations, positions)``: the snapped (or unchanged) poses, same shapes.
+    """
+    rotations = [np.asarray(R, dtype=np.float64) for R in env_rotations]
+    positions = [np.asarray(t, dtype=np.float64) for t in env_positions]
+    radius = tol * float(np.max(object_geometry.extents))
+    env_normals, obj_normals, obj_points, env_points = [], [], [], []
+    for geometry, R, t, n in zip(env_geometries, rotations, positions, normals, strict=True):
+        mean = _unit(np.asarray(n, dtype=np.float64).reshape(-1, 3).sum(axis=0))
+        f_obj = object_geometry.support(-mean, SUPPORT_TOL)
+        f_env = geometry.support(R.T @ mean, SUPPORT_TOL)
+        if f_obj.kind == "face" and f_env.kind == "face":
+            assert f_obj.normal is not None and f_env.normal is not None
+            env_normals.append(R @ f_env.normal)
+            obj_normals.append(f_obj.normal)
+            obj_points.append(f_obj.points[0])
+            env_points.append(R @ f_env.points[0] + t)
+    if not env_normals:
+        return rotations, positions
+    a = np.array(env_normals)  # (n_pairs, 3): environment faces' outward normals
+    b = -np.array(obj_normals)  # (n_pairs, 3): where they must point (exact)
+    if np.all(np.linalg.norm(np.cross(b, b[0]), axis=1) <= tol):
+        Q = _aligning_rotation(a[0], b[0])
+    else:
+        # Kabsch: Q = argmin sum ||Q a_i - b_i||^2 over rotations.
+        U, _, Vt = np.linalg.svd(a.T @ b)
+        flip = np.diag([1.0, 1.0, float(np.sign(np.linalg.det(Vt.T @ U.T)))])
+        Q = Vt.T @ flip @ U.T
+    angle = math.acos(min(1.0, max(-1.0, (float(np.trace(Q)) - 1.0) / 2.0)))
+    if angle > tol or np.max(np.linalg.norm(a @ Q.T - b, axis=1)) > tol:
+        return rotations, positions
+    n_obj = np.array(obj_normals)
+    gaps = np.einsum("ij,ij->i", n_obj, np.array(obj_points) - np.array(env_points) @ Q.T)
+    c = np.linalg.lstsq(n_obj, gaps, rcond=None)[0]  # shortest c with n_i · c = gap_i
+    if np.linalg.norm(c) > radius or np.max(np.abs(n_obj @ c - gaps)) > radius:
+        return rotations, positions
+    return [Q @ R for R in rotations], [Q @ t + c for t in positions]
 
 
 def merge_points(points: FloatArray, distance: float = MERGE_DISTANCE) -> FloatArray:
@@ -247,6 +385,20 @@ def build_scene(
 
 def _unit(v: FloatArray) -> FloatArray:
     return v / np.linalg.norm(v)
+
+
+def _aligning_rotation(a: FloatArray, b: FloatArray) -> FloatArray:
+    """The smallest rotation taking unit ``a`` to unit ``b`` (not opposite), shape (3, 3)."""
+    axis = np.cross(a, b)
+    c = float(a @ b)
+    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + K + K @ K / (1.0 + c)  # Rodrigues, with sin θ K̂ = K, 1 - cos θ = s²/(1+c)
+
+
+def _unique_rows(points: FloatArray) -> FloatArray:
+    """Drop exact repeats (two corners snapped onto one vertex), keeping the first."""
+    _, first = np.unique(points, axis=0, return_index=True)
+    return points[np.sort(first)]
 
 
 def _plane_basis(normal: FloatArray) -> FloatArray:

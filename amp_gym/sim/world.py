@@ -54,6 +54,7 @@ from amp_gym.sim.contacts import (
     combined_friction,
     contact_patch,
     hand_contact,
+    snap_pose,
 )
 from amp_gym.sim.geometry import CylinderGeometry, EnvironmentBox, Geometry, box_geometry
 from amp_gym.sim.placements import (
@@ -660,8 +661,9 @@ class World:
         """Contacts between the object and the fixed bodies, from the last step.
 
         Per touching body, the contact polygon of :func:`~amp_gym.sim.contacts.contact_patch`
-        (its corners, counter-clockwise about the normal); bodies in
-        :meth:`environment_boxes` order.
+        (its corners, counter-clockwise about the normal), cut at the object's pose
+        relative to the touching bodies snapped by :func:`~amp_gym.sim.contacts.snap_pose`;
+        bodies in :meth:`environment_boxes` order.
 
         Returns:
             Contacts in the object frame, normals into the object, ``mu`` = product of the
@@ -671,7 +673,7 @@ class World:
         position, quaternion = self.object_pose()
         R_obj = rotation_matrix(quaternion)
         mu_obj = self.lateral_friction("object")
-        out: list[EnvironmentContact] = []
+        touching = []
         for body, box, geometry in self._env:
             # A = object, B = environment: contactNormalOnB points from B into A already.
             manifold = [
@@ -679,19 +681,27 @@ class World:
                 for q in p.getContactPoints(bodyA=self._object, bodyB=body, physicsClientId=cid)
                 if q[8] <= TOUCH_DISTANCE
             ]
-            if not manifold:
-                continue
-            points = inverse_transform_points(
-                np.array([q[5] for q in manifold]), position, quaternion
-            )
-            normals = np.array([q[7] for q in manifold]) @ R_obj
-            R_env = R_obj.T @ rotation_matrix(box.quaternion)
-            t_env = R_obj.T @ (box.position - position)
-            patch, normal = contact_patch(
-                self._object_geometry, geometry, R_env, t_env, points, normals
-            )
+            if manifold:
+                touching.append((box, geometry, manifold))
+        points = [
+            inverse_transform_points(np.array([q[5] for q in m]), position, quaternion)
+            for _, _, m in touching
+        ]
+        normals = [np.array([q[7] for q in m]) @ R_obj for _, _, m in touching]
+        rotations, positions = snap_pose(
+            self._object_geometry,
+            [geometry for _, geometry, _ in touching],
+            [R_obj.T @ rotation_matrix(box.quaternion) for box, _, _ in touching],
+            [R_obj.T @ (box.position - position) for box, _, _ in touching],
+            normals,
+        )
+        out: list[EnvironmentContact] = []
+        for (box, geometry, _), x, n, R_env, t_env in zip(
+            touching, points, normals, rotations, positions, strict=True
+        ):
+            patch, normal = contact_patch(self._object_geometry, geometry, R_env, t_env, x, n)
             mu = combined_friction(mu_obj, self.lateral_friction(box.name))
-            out.extend(EnvironmentContact(box.name, x, normal.copy(), mu) for x in patch)
+            out.extend(EnvironmentContact(box.name, c, normal.copy(), mu) for c in patch)
         return tuple(out)
 
     def fingertip_contact(self, i: int) -> HandContact | None:
