@@ -24,6 +24,7 @@ from amp_gym.modes.preprocess import (
     null_space,
     preprocess_rows,
     row_space,
+    zero_noise_rows,
 )
 from amp_gym.modes.signs import sign_leq, sign_vector
 from amp_gym.modes.ss_arrangement import enumerate_ss_arrangement
@@ -51,6 +52,7 @@ __all__ = [
     "sign_leq",
     # preprocessing (Alg. 6)
     "preprocess_rows",
+    "zero_noise_rows",
     "ReducedRows",
     "row_space",
     "null_space",

@@ -128,12 +128,13 @@ def _relaxed_margin(v: FloatArray, pos: FloatArray, ge: FloatArray, slack: float
         slack: The relaxation's slack on ``ge`` (absolute, v bounded by 1).
     """
     size = float(np.max(np.abs(v), initial=0.0))
-    if size == 0.0 or pos.shape[0] == 0:
-        return -np.inf
+    pos_norms = row_norms(pos)
+    if size == 0.0 or pos.shape[0] == 0 or not np.all(pos_norms > 0.0):
+        return -np.inf  # a zero row is never strictly positive
     u = v / max(size, 1.0)
     if np.any(ge @ u < -slack * row_norms(ge)):
         return -np.inf
-    return float(np.min(pos @ u / row_norms(pos)))
+    return float(np.min(pos @ u / pos_norms))
 
 
 def enumerate_cs_brute(N: FloatArray) -> Lattice:

@@ -20,6 +20,7 @@ import numpy as np
 from amp_gym.contact.rows import ContactRows, scene_rows
 from amp_gym.errors import DegenerateGeometryError, InvalidOption
 from amp_gym.modes.lattice import Lattice
+from amp_gym.modes.preprocess import zero_noise_rows
 from amp_gym.scene import Scene
 from amp_gym.types import FloatArray, ModeString
 
@@ -106,7 +107,8 @@ def enumerate_cs_modes(N: FloatArray, method: str = "hull") -> Lattice:
     """Enumerate the cs-modes: the faces of the cone ``{v : N v >= 0}``.
 
     Args:
-        N: Normal rows, shape (n_contacts, d).
+        N: Normal rows, shape (n_contacts, d); rows of norm ``<= ZERO_ROW_TOL`` times the
+            largest are zero rows (:func:`~amp_gym.modes.preprocess.zero_noise_rows`).
         method: ``"hull"`` (Alg. 1) or ``"brute"`` (oracle).
 
     Returns:
@@ -130,7 +132,9 @@ def enumerate_ss_modes(
 
     Args:
         N: Normal rows, shape (n_contacts, d).
-        T: Tangent rows, shape (n_contacts * k, d), contact-major.
+        T: Tangent rows, shape (n_contacts * k, d), contact-major. In N and in T, rows of
+            norm ``<= ZERO_ROW_TOL`` times that matrix's largest are zero rows
+            (:func:`~amp_gym.modes.preprocess.zero_noise_rows`).
         cs_mode: One character per contact, ``'0'`` or ``'+'``.
         k: Tangent rows per contact.
         method: ``"arrangement"`` (Alg. 3), ``"zonotope"`` (Alg. 2) or ``"brute"``.
@@ -203,4 +207,4 @@ def _check_rows(A: Any, name: str, d: int | None = None, n: int | None = None) -
         raise DegenerateGeometryError(f"{name}: shape {A.shape}, expected ({n}, {d})")
     if not np.all(np.isfinite(A)):
         raise DegenerateGeometryError(f"{name}: contains NaN or inf")
-    return A
+    return zero_noise_rows(A)  # Alg. 6: noise rows (relative to A's scale) are zero rows

@@ -6,6 +6,13 @@ and signs. Near-degenerate input is *snapped* here: singular values below
 ``RANK_TOL * σ_max`` are dropped and rows within ``PARALLEL_TOL`` are merged, which is the
 project's answer for noisy degenerate scenes (see :mod:`amp_gym.tolerances`).
 
+Rows given directly (the row-level API of :mod:`amp_gym.modes.enumerate`: multi-body or
+Jacobian input) can carry rows that are numerical noise, e.g. two rows of norm 3e-14,
+exact negatives of each other, where the other rows have norm ~1 (GJK output): every
+later decision is relative to a row's own norm, so such a row would read as a real
+constraint. :func:`zero_noise_rows` makes them exact zero rows first (Alg. 6's zero-row
+removal, relative to the matrix's scale), for every method alike.
+
 Also here, shared by every enumerator: :func:`split_rows` (a cs-mode's ``N_c``, ``N_s``,
 ``T_c``), :func:`project_rows` (the ss enumerators' rows ``[N_s; T_c]`` on ``Null(N_c)``)
 and :func:`face_dims` (the dimension of a face from its zero rows, the lattice rank).
@@ -23,6 +30,7 @@ from amp_gym.types import FloatArray
 __all__ = [
     "ReducedRows",
     "preprocess_rows",
+    "zero_noise_rows",
     "row_space",
     "null_space",
     "lift_affine",
@@ -278,6 +286,26 @@ class ReducedRows:
             c = reduced[target]
             out.append(c if sgn > 0 or c == "0" else ("-" if c == "+" else "+"))
         return "".join(out)
+
+
+def zero_noise_rows(A: FloatArray, tol: float = ZERO_ROW_TOL) -> FloatArray:
+    """Rows that are noise relative to the matrix's scale, set to exact zero rows.
+
+    Args:
+        A: Rows, shape (m, d).
+        tol: A row with norm ``<= tol * max_i ‖A_i‖`` is a zero row (relative).
+
+    Returns:
+        Shape (m, d): A itself when no row is noise, else a copy with those rows zeroed.
+    """
+    A = np.asarray(A, dtype=np.float64)
+    if A.shape[0] == 0:
+        return A
+    norms = np.linalg.norm(A, axis=1)
+    noise = norms <= tol * float(norms.max())
+    if not np.any(noise & (norms > 0.0)):
+        return A
+    return np.where(noise[:, None], 0.0, A)
 
 
 def preprocess_rows(
