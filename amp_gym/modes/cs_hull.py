@@ -59,6 +59,10 @@ Departures from the paper's text, fixed by DESIGN.md's "Reading the paper right"
 
 from __future__ import annotations
 
+import time
+import warnings
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
@@ -72,17 +76,68 @@ from amp_gym.modes.signs import sign_array
 from amp_gym.tolerances import INTERIOR_MARGIN, RANK_TOL
 from amp_gym.types import FloatArray
 
-__all__ = ["enumerate_cs_hull", "polar_points"]
+__all__ = [
+    "enumerate_cs_hull",
+    "polar_points",
+    "CompletionStats",
+    "COMPLETION_STATS",
+    "MAX_COMPLETION_LPS",
+]
 
 _ZERO, _PLUS = ord("0"), ord("+")
 
+#: The most existence LPs one call's completion search (:func:`_complete`) may spend. It
+#: runs only on near-degenerate input (never on exact or snapped scenes); on 300 noisy
+#: boxes of ``tests/modes`` it spent up to 462 (a budget of 256 lost faces on 5 of them).
+#: Past the budget the search stops with a ``RuntimeWarning``: the lattice may then miss
+#: faces that exist only through the existence rule's snapping (``amp_gym.tolerances``).
+MAX_COMPLETION_LPS = 1024
 
-def enumerate_cs_hull(N: FloatArray) -> Lattice:
+
+@dataclass
+class CompletionStats:
+    """Cumulative record of Alg. 1's completion search, the one non-exact path of the hull.
+
+    Attributes:
+        n_calls: :func:`enumerate_cs_hull` calls.
+        n_completions: Calls whose lattice was not certified exactly, so that the search
+            of :func:`_complete` ran.
+        n_truncated: Searches stopped by the budget (:data:`MAX_COMPLETION_LPS`).
+        n_lps: Existence LPs the searches solved.
+        n_found: Faces they added.
+        time_ms: Wall time spent in them (ms).
+    """
+
+    n_calls: int = 0
+    n_completions: int = 0
+    n_truncated: int = 0
+    n_lps: int = 0
+    n_found: int = 0
+    time_ms: float = 0.0
+
+    def snapshot(self) -> dict[str, float]:
+        """The counters as a dict (subtract two snapshots to measure a stretch of work)."""
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+    def reset(self) -> None:
+        """Set every counter to zero."""
+        for k in self.__dataclass_fields__:
+            setattr(self, k, type(getattr(self, k))())
+
+
+#: The process-wide record every :func:`enumerate_cs_hull` call adds to.
+COMPLETION_STATS = CompletionStats()
+
+
+def enumerate_cs_hull(N: FloatArray, max_completion_lps: int = MAX_COMPLETION_LPS) -> Lattice:
     """cs-modes as the face lattice of the cone ``{v : N v >= 0}`` (AMP Alg. 1).
 
     Args:
         N: Normal rows, shape (n_contacts, d); ``N v >= 0`` is non-penetration. Any
             coordinates (``enumerate_modes`` passes length-scaled rows).
+        max_completion_lps: Budget of the completion search on near-degenerate input
+            (:data:`MAX_COMPLETION_LPS`); what it spends is added to
+            :data:`COMPLETION_STATS`.
 
     Returns:
         The cs lattice: one element per face, its sign string over the rows of N
@@ -98,6 +153,8 @@ def enumerate_cs_hull(N: FloatArray) -> Lattice:
     if N.ndim != 2:
         raise DegenerateGeometryError(f"N: expected a 2-D array of rows, got shape {N.shape}")
     n, d = N.shape
+    COMPLETION_STATS.n_calls += 1
+    budget = int(max_completion_lps)
 
     # 1. Relative-interior point; rows never positive are the implicit equalities N_c.
     r, positive, bound = relative_interior_point(N, return_bound=True)
@@ -105,7 +162,7 @@ def enumerate_cs_hull(N: FloatArray) -> Lattice:
     decided = ~positive if bound <= INTERIOR_MARGIN else np.zeros(n, dtype=bool)
     while True:
         if not np.any(positive):
-            return _all_contacting(N, decided)
+            return _all_contacting(N, decided, budget)
         sep = np.flatnonzero(positive)
         con = np.flatnonzero(~positive)
 
@@ -187,7 +244,9 @@ def enumerate_cs_hull(N: FloatArray) -> Lattice:
         # 8. Near-degenerate input: the faces of the existence rule need not be those of
         #    one polytope; search around the certified faces for the rest.
         groups = [sep[reduced.row_map == g] for g in range(m)] + [np.array([i]) for i in loose]
-        contacting, points, ranks = _complete(N, groups, contacting, points, ranks, rejected)
+        contacting, points, ranks = _complete(
+            N, groups, contacting, points, ranks, rejected, budget
+        )
     return Lattice(_mode_strings(contacting), ranks, points, up)
 
 
@@ -218,7 +277,7 @@ def _mode_strings(contacting: np.ndarray) -> list[str]:
     return [raw[i * n : (i + 1) * n] for i in range(contacting.shape[0])]
 
 
-def _all_contacting(N: FloatArray, decided: np.ndarray) -> Lattice:
+def _all_contacting(N: FloatArray, decided: np.ndarray, budget: int) -> Lattice:
     """The cone is a linear subspace: one mode, every contact contacting.
 
     Unless a row can be positive by the existence rule's margin on its own (see
@@ -232,7 +291,7 @@ def _all_contacting(N: FloatArray, decided: np.ndarray) -> Lattice:
     if loose:
         groups = [np.array([i]) for i in loose]
         empty = np.zeros((0, n), dtype=bool)
-        contacting, points, ranks = _complete(N, groups, contacting, points, ranks, empty)
+        contacting, points, ranks = _complete(N, groups, contacting, points, ranks, empty, budget)
     return Lattice(_mode_strings(contacting), ranks, points)
 
 
@@ -368,6 +427,7 @@ def _complete(
     points: FloatArray,
     ranks: np.ndarray,
     rejected: np.ndarray,
+    budget: int,
 ) -> tuple[np.ndarray, FloatArray, np.ndarray]:
     """Add the faces of the existence rule one row group away from the known ones.
 
@@ -381,7 +441,8 @@ def _complete(
     face in one row group (the rows of one reduced row, which agree on every face): each
     such sign vector not yet known is certified by the existence rule's LP
     (:func:`~amp_gym.modes.interior.certify_faces`), and the search repeats from the new
-    faces until none is found.
+    faces until none is found, or until ``budget`` LPs are spent (then it warns). The
+    search is recorded in :data:`COMPLETION_STATS`.
 
     Args:
         N: Normal rows, shape (n_contacts, d).
@@ -390,14 +451,17 @@ def _complete(
         points: Their interior twists, shape (n_faces, d).
         ranks: Their ranks, shape (n_faces,).
         rejected: Contacting masks the existence rule already rejected, shape (k, n_contacts).
+        budget: The most existence LPs to spend.
 
     Returns:
         ``(contacting, points, ranks)`` with the new faces appended.
     """
+    t0 = time.perf_counter()
     n, d = N.shape
     known = {bits(c) for c in contacting} | {bits(c) for c in rejected}
     out_c, out_p, out_r = [contacting], [points], [ranks]
     frontier = contacting
+    spent, truncated = 0, False
     while frontier.shape[0]:
         fresh = []
         for c in frontier:
@@ -410,10 +474,31 @@ def _complete(
                     fresh.append(flip)
         if not fresh:
             break
-        cand = np.array(fresh, dtype=bool)
+        if spent + len(fresh) > budget:
+            fresh, truncated = fresh[: budget - spent], True
+            if not fresh:
+                break
+        spent += len(fresh)
+        cand = np.array(fresh, dtype=bool).reshape(-1, n)
         ok, pts = certify_faces(N, np.where(cand, 0, 1), np.zeros((cand.shape[0], d)))
         frontier = cand[ok]
         out_c.append(frontier)
         out_p.append(pts[ok])
         out_r.append(face_dims(N, frontier))
+        if truncated:
+            break
+    stats = COMPLETION_STATS
+    stats.n_completions += 1
+    stats.n_truncated += int(truncated)
+    stats.n_lps += spent
+    stats.n_found += sum(len(c) for c in out_c[1:])
+    stats.time_ms += 1e3 * (time.perf_counter() - t0)
+    if truncated:
+        warnings.warn(
+            f"cs_hull: the completion search on near-degenerate rows stopped after its "
+            f"budget of {budget} existence LPs (N: {n} rows); faces that exist only "
+            "through the existence rule's snapping may be missing (snap the input)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
     return np.vstack(out_c), np.vstack(out_p), np.concatenate(out_r)
