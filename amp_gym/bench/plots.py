@@ -86,11 +86,15 @@ def plot_mode_counts(rows: Sequence[BenchRow], path: str | Path) -> Path:
 
 
 def plot_autogeneration_times(rows: Sequence[BenchRow], path: str | Path) -> Path:
-    """Fig. 15: feasibility time vs contacts, full-mode uncached / cached and AMP."""
+    """Fig. 15: feasibility time vs contacts: full mode uncached / cached / bank, and AMP.
+
+    "cached" is the hot start alone (the paper's cache), "bank" adds the certificate bank.
+    """
     series = [
         ("full_uncached_ms", "full mode, no cache (Alg. 4)", "^"),
-        ("full_cached_ms", "full mode, cached (Alg. 4)", "s"),
-        ("amp_cached_ms", "AMP, cached (Alg. 5)", "o"),
+        ("full_cached_ms", "full mode, hot start (Alg. 4)", "s"),
+        ("full_bank_ms", "full mode, hot start + certificate bank", "D"),
+        ("amp_cached_ms", "AMP, hot start (Alg. 5)", "o"),
     ]
     return _scatter_figure(
         rows,

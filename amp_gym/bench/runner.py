@@ -3,14 +3,24 @@
 For every scene it measures, side by side in one run (methods interleaved per repeat so
 they share the machine's noise): cs-modes by hull (Alg. 1) and brute force; ss-modes by
 partial arrangement (Alg. 3), zonotope (Alg. 2) and brute force; the primitive library by
-AMP (Alg. 5) and full-mode (Alg. 4), with cached and uncached LPs. Brute force and the
-zonotope are skipped past a size limit (they are exponential), with a note in the row.
+AMP (Alg. 5) and full-mode (Alg. 4) with three LP set-ups (:func:`amp_columns`):
+*uncached* (a cold HiGHS model per LP), *cached* (one model hot-started from the previous
+basis, the paper's cache, certificate bank off) and *bank* (hot start plus the bank of
+verified certificates, :class:`~amp_gym.amp.CachedFeasibilitySolver`). Every timed call
+gets a fresh solver, so no state is shared across repeats or algorithms. Brute force and
+the zonotope are skipped past a size limit (they are exponential), with a note in the row.
+
+Each row also says whether the scene took a path that is not exact by construction
+(:attr:`BenchRow.non_exact`): Alg. 1's completion search on near-degenerate rows
+(:data:`~amp_gym.modes.cs_hull.COMPLETION_STATS`, with its LPs and time) or an ss
+arrangement's colouring warning.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -19,6 +29,7 @@ from typing import Any
 from amp_gym.bench.timing import interleaved_medians_ms, machine_info
 from amp_gym.contact import scene_rows
 from amp_gym.modes import ContactModes, enumerate_cs_modes, enumerate_modes, enumerate_ss_modes
+from amp_gym.modes.cs_hull import COMPLETION_STATS
 from amp_gym.scene import Scene
 
 __all__ = [
@@ -30,6 +41,7 @@ __all__ = [
     "write_results",
     "format_table",
     "TABLE_COLUMNS",
+    "LP_SETUPS",
     "summary",
 ]
 
@@ -68,11 +80,27 @@ class BenchRow:
     methods_agree: bool
     amp: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    #: Existence LPs and wall time (ms) of Alg. 1's completion search in one hull call.
+    completion_lps: int = 0
+    completion_ms: float = 0.0
+    #: Colouring warnings of the ss arrangement over the scene's cs-modes (one pass).
+    colouring_warnings: int = 0
+
+    @property
+    def non_exact(self) -> str:
+        """Which non-exact paths the scene took (empty when none), e.g. ``"hull+33LP"``."""
+        parts = []
+        if self.completion_lps:
+            parts.append(f"hull+{self.completion_lps}LP")
+        if self.colouring_warnings:
+            parts.append(f"colour×{self.colouring_warnings}")
+        return " ".join(parts)
 
     def flat(self) -> dict[str, Any]:
         """A flat mapping for CSV (AMP columns prefixed ``amp_``)."""
         out = {k: v for k, v in asdict(self).items() if k not in ("amp", "notes")}
         out.update({f"amp_{k}": v for k, v in self.amp.items()})
+        out["non_exact"] = self.non_exact
         out["notes"] = "; ".join(self.notes)
         return out
 
@@ -109,7 +137,15 @@ def bench_scene(
     if not run_zono:
         notes.append(f"zonotope skipped (> {config.zonotope_max_contacts} contacts)")
 
-    reference = enumerate_modes(scene, "hull", "arrangement")
+    before = COMPLETION_STATS.snapshot()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        reference = enumerate_modes(scene, "hull", "arrangement")
+    completion = {k: v - before[k] for k, v in COMPLETION_STATS.snapshot().items()}
+    colouring = sum(1 for w in caught if "colour" in str(w.message).lower())
+    for w in caught:  # pass on what this pass does not account for
+        if "colour" not in str(w.message).lower():
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     cs_modes = reference.cs.signs
 
     def ss_all(method: str) -> Callable[[], None]:
@@ -151,15 +187,30 @@ def bench_scene(
         methods_agree=agree,
         amp=amp,
         notes=notes,
+        completion_lps=int(completion["n_lps"]),
+        completion_ms=float(completion["time_ms"]),
+        colouring_warnings=colouring,
     )
+
+
+#: LP set-ups of :func:`amp_columns`: name -> (hot start, certificate bank).
+LP_SETUPS: dict[str, tuple[bool, bool]] = {
+    "uncached": (False, False),
+    "cached": (True, False),
+    "bank": (True, True),
+}
 
 
 def amp_columns(scene: Scene, modes: ContactModes, repeats: int) -> dict[str, Any]:
     """Measure the primitive library of a scene (its hand contacts) on enumerated modes.
 
-    Times AMP (Alg. 5) and full-mode (Alg. 4), each with cached (hot-started) and
-    uncached LPs, interleaved per repeat; counts LP solves; checks that all four give the
-    same feasible set; and times the whole library (enumeration + AMP, cached).
+    Times AMP (Alg. 5) and full-mode (Alg. 4), each with the three LP set-ups of
+    :data:`LP_SETUPS` -- ``uncached`` (cold HiGHS per LP), ``cached`` (hot start alone,
+    bank off: the paper's cache) and ``bank`` (hot start and certificate bank) --
+    interleaved per repeat, every call with a fresh solver (nothing carries over between
+    repeats or algorithms); counts LP solves (and, with the bank, how many it answered);
+    checks that all six give the same feasible set; and times the whole library
+    (enumeration + AMP with the bank, as the envs run it, the solver cache cleared first).
 
     Args:
         scene: The scene with its hand contacts.
@@ -167,42 +218,45 @@ def amp_columns(scene: Scene, modes: ContactModes, repeats: int) -> dict[str, An
         repeats: Timed rounds.
 
     Returns:
-        Columns ``amp_lp_solves``, ``full_lp_solves``, ``amp_cached_ms``,
-        ``amp_uncached_ms``, ``full_cached_ms``, ``full_uncached_ms``, ``library_ms``,
-        ``n_modes``, ``n_feasible``, ``feasible_agree``.
+        Columns ``amp_lp_solves``, ``full_lp_solves``, ``{amp,full}_{uncached,cached,
+        bank}_ms``, ``{amp,full}_bank_reused`` (LPs the bank answered without HiGHS),
+        ``library_ms``, ``n_modes``, ``n_feasible``, ``feasible_agree``.
     """
-    from amp_gym.amp import generate_primitives
+    from amp_gym.amp import SOLVER_CACHE, amp, contact_dynamics, full_mode, generate_primitives
+    from amp_gym.amp.lp import make_solver
 
+    dynamics = contact_dynamics(scene)
+    walks = {"amp": amp, "full": full_mode}
     variants = {
-        "amp_cached": ("amp", True),
-        "amp_uncached": ("amp", False),
-        "full_cached": ("full", True),
-        "full_uncached": ("full", False),
+        f"{a}_{setup}": (walk, hot, bank)
+        for a, walk in walks.items()
+        for setup, (hot, bank) in LP_SETUPS.items()
     }
-    libs = {k: generate_primitives(scene, a, c, modes) for k, (a, c) in variants.items()}
-    feasible = {k: tuple(lib.feasible_modes()) for k, lib in libs.items()}
-    times = interleaved_medians_ms(
-        {
-            k: (lambda a=a, c=c: generate_primitives(scene, a, c, modes))
-            for k, (a, c) in variants.items()
-        },
-        repeats,
-    )
-    library = interleaved_medians_ms(
-        {
-            "library": lambda: generate_primitives(
-                scene, "amp", True, None, cs_method="hull", ss_method="arrangement"
-            )
-        },
-        repeats,
-    )
+
+    def run(key: str) -> tuple[Any, Any]:
+        walk, hot, bank = variants[key]
+        solver = make_solver(dynamics, cache=hot, reuse_certificates=bank)
+        return walk(modes, solver), solver
+
+    first = {k: run(k) for k in variants}
+    feasible = {k: tuple(f.feasible_modes()) for k, (f, _) in first.items()}
+    times = interleaved_medians_ms({k: (lambda k=k: run(k)) for k in variants}, repeats)
+
+    def library() -> None:
+        SOLVER_CACHE.clear()  # a fresh solver, as on a new scene
+        generate_primitives(scene, "amp", True, None, cs_method="hull", ss_method="arrangement")
+
+    library_ms = interleaved_medians_ms({"library": library}, repeats)["library"]
+    full = first["full_cached"][0]
     return {
-        "n_modes": libs["full_cached"].n_modes,
-        "n_feasible": libs["full_cached"].n_feasible,
-        "amp_lp_solves": libs["amp_cached"].lp_solves,
-        "full_lp_solves": libs["full_cached"].lp_solves,
+        "n_modes": full.n_modes,
+        "n_feasible": full.n_feasible,
+        "amp_lp_solves": first["amp_cached"][0].lp_solves,
+        "full_lp_solves": full.lp_solves,
         **{f"{k}_ms": v for k, v in times.items()},
-        "library_ms": library["library"],
+        "amp_bank_reused": first["amp_bank"][1].n_reused,
+        "full_bank_reused": first["full_bank"][1].n_reused,
+        "library_ms": library_ms,
         "feasible_agree": len(set(feasible.values())) == 1,
     }
 
@@ -264,7 +318,9 @@ def _ratio(a: float | None, b: float | None) -> float | None:
     return None if a is None or b is None or b == 0 else a / b
 
 
-#: The printed table: (header, getter) pairs.
+#: The printed table: (header, getter) pairs. LP columns (ms, medians): "uncached" a cold
+#: HiGHS model per LP, "cached" hot start alone (bank off), "bank" hot start + certificate
+#: bank; "non-exact" names the non-exact paths a scene took (see :attr:`BenchRow.non_exact`).
 TABLE_COLUMNS: list[tuple[str, Callable[[BenchRow], Any]]] = [
     ("scene", lambda r: r.scene),
     ("contacts", lambda r: r.n_contacts),
@@ -282,25 +338,33 @@ TABLE_COLUMNS: list[tuple[str, Callable[[BenchRow], Any]]] = [
     ("full/AMP LPs", lambda r: _ratio(r.amp.get("full_lp_solves"), r.amp.get("amp_lp_solves"))),
     ("full uncached ms", lambda r: r.amp.get("full_uncached_ms")),
     ("full cached ms", lambda r: r.amp.get("full_cached_ms")),
+    ("full bank ms", lambda r: r.amp.get("full_bank_ms")),
     (
         "uncached/cached",
         lambda r: _ratio(r.amp.get("full_uncached_ms"), r.amp.get("full_cached_ms")),
     ),
-    ("AMP ms", lambda r: r.amp.get("amp_cached_ms")),
+    ("uncached/bank", lambda r: _ratio(r.amp.get("full_uncached_ms"), r.amp.get("full_bank_ms"))),
+    ("bank hits", lambda r: r.amp.get("full_bank_reused")),
+    ("AMP cached ms", lambda r: r.amp.get("amp_cached_ms")),
+    ("AMP bank ms", lambda r: r.amp.get("amp_bank_ms")),
     ("library ms", lambda r: r.amp.get("library_ms")),
+    ("non-exact", lambda r: r.non_exact or "–"),
     ("agree", lambda r: r.methods_agree and r.amp.get("feasible_agree", True)),
 ]
 
 
 def summary(rows: Sequence[BenchRow]) -> dict[str, float | None]:
-    """Medians across scenes of the quantities the paper's claims are about.
+    """Medians (and maxima) across scenes of the quantities the paper's claims are about.
 
     Args:
         rows: Benchmark rows.
 
     Returns:
-        ``cs_hull_ms``, ``ss_arrangement_ms`` (median and max), the ratios
-        zonotope/arrangement, full/AMP LP solves, uncached/cached, and ``library_ms``.
+        ``cs_hull_ms`` and ``ss_arrangement_ms`` (median and max), the ratios
+        brute/hull (>= 8 contacts), zonotope/arrangement, full/AMP LP solves,
+        uncached/cached (hot start alone) and uncached/bank (full mode), ``library_ms``,
+        and ``non_exact_share`` (fraction of scenes that took a non-exact path) with
+        ``non_exact_ms`` (the completion searches' time in one hull call per scene, summed).
     """
     import statistics
 
@@ -308,8 +372,12 @@ def summary(rows: Sequence[BenchRow]) -> dict[str, float | None]:
         vals = [v for v in values if v is not None]
         return statistics.median(vals) if vals else None
 
+    def full_ratio(r: BenchRow, setup: str) -> float | None:
+        return _ratio(r.amp.get("full_uncached_ms"), r.amp.get(f"full_{setup}_ms"))
+
     return {
         "cs_hull_ms_median": med([r.cs_hull_ms for r in rows]),
+        "cs_hull_ms_max": max((r.cs_hull_ms for r in rows), default=None),
         "cs_brute_over_hull_median_8plus": med(
             [_ratio(r.cs_brute_ms, r.cs_hull_ms) for r in rows if r.n_contacts >= 8]
         ),
@@ -321,10 +389,11 @@ def summary(rows: Sequence[BenchRow]) -> dict[str, float | None]:
         "full_over_amp_lp_solves_median": med(
             [_ratio(r.amp.get("full_lp_solves"), r.amp.get("amp_lp_solves")) for r in rows]
         ),
-        "uncached_over_cached_median": med(
-            [_ratio(r.amp.get("full_uncached_ms"), r.amp.get("full_cached_ms")) for r in rows]
-        ),
+        "uncached_over_cached_median": med([full_ratio(r, "cached") for r in rows]),
+        "uncached_over_bank_median": med([full_ratio(r, "bank") for r in rows]),
         "library_ms_median": med([r.amp.get("library_ms") for r in rows]),
+        "non_exact_share": (sum(1 for r in rows if r.non_exact) / len(rows)) if rows else None,
+        "non_exact_ms": float(sum(r.completion_ms for r in rows)),
     }
 
 
@@ -340,8 +409,16 @@ def write_results(
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    header = {"machine": machine_info(), **(extra or {})}
-    payload = {**header, "summary": summary(rows), "rows": [asdict(r) for r in rows]}
+    header = {
+        "machine": machine_info(),
+        "non_exact_scenes": {r.scene: r.non_exact for r in rows if r.non_exact},
+        **(extra or {}),
+    }
+    payload = {
+        **header,
+        "summary": summary(rows),
+        "rows": [{**asdict(r), "non_exact": r.non_exact} for r in rows],
+    }
     (out / "bench.json").write_text(json.dumps(payload, indent=1) + "\n")
     flat = [r.flat() for r in rows]
     keys: list[str] = []

@@ -12,6 +12,13 @@ and filling), ``shooting`` (closest-twist QP, single shooting, knot checks) and
 ``physics`` (fingertip tracking, release and settling). Medians over the steps are
 reported, with wall time and the process's CPU time: the CPU time of this
 single-threaded loop is what one core spends, whatever else the machine runs.
+
+Every step's scene is also checked for the paths that are not exact by construction: Alg.
+1's completion search on near-degenerate rows (:data:`~amp_gym.modes.cs_hull.
+COMPLETION_STATS`: its LPs and time), the brute-force fallback of
+:class:`~amp_gym.envs.slots.AmpRunner` (``n_fallbacks``) and the ss arrangement's colouring
+warning. Per configuration the result gives the share of steps that took one, what it
+cost (completion time; enumeration time of those steps) and which steps they were.
 """
 
 from __future__ import annotations
@@ -19,10 +26,13 @@ from __future__ import annotations
 import os
 import platform
 import time
+import warnings
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+
+from amp_gym.modes.cs_hull import COMPLETION_STATS
 
 __all__ = ["bench_env", "format_table", "STAGES", "DEFAULT_CONFIGS"]
 
@@ -56,8 +66,13 @@ def bench_env(
     Returns:
         ``{"env_id", "n_steps", "machine", "options", "same_trajectory", "configs":
         {name: {"steps_per_s", "cpu_steps_per_s", "median_ms": {stage: ms},
-        "mean_ms": {stage: ms}, "cpu_median_ms", "options"}}}``; ``steps_per_s`` is wall
-        time, ``cpu_steps_per_s`` the inverse of the mean CPU time per step.
+        "mean_ms": {stage: ms}, "cpu_median_ms", "options", "non_exact"}}}``;
+        ``steps_per_s`` is wall time, ``cpu_steps_per_s`` the inverse of the mean CPU time
+        per step; ``non_exact`` is ``{"share", "n_steps", "completion_lps",
+        "completion_ms", "fallbacks", "colouring_warnings", "enumeration_ms", "steps"}``:
+        the fraction and number of steps that took a non-exact path, their totals, the
+        enumeration time of those steps (ms), and ``"episode <seed> step <i>: <paths>"``
+        for each such step.
     """
     import gymnasium as gym
 
@@ -68,9 +83,11 @@ def bench_env(
     stages = {name: {s: [] for s in STAGES} for name in configs}
     wall = {name: [] for name in configs}
     cpu = {name: [] for name in configs}
+    odd: dict[str, list[dict[str, Any]]] = {name: [] for name in configs}
     same = True
     try:
         episode = seed
+        step_in_episode = 0
         infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
         for _ in range(n_steps):
             ends = []
@@ -81,17 +98,28 @@ def bench_env(
                     np.argmax(np.where(info["action_mask"], info["slot_progress"], -np.inf))
                 )
                 actions.append(action)
-                w0, c0 = time.perf_counter(), time.process_time()
-                _, _, terminated, truncated, infos[name] = env.step(action)
-                cpu[name].append(time.process_time() - c0)
-                wall[name].append(time.perf_counter() - w0)
+                runner = env.unwrapped.runner
+                before = (COMPLETION_STATS.snapshot(), runner.n_fallbacks)
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    w0, c0 = time.perf_counter(), time.process_time()
+                    _, _, terminated, truncated, infos[name] = env.step(action)
+                    cpu[name].append(time.process_time() - c0)
+                    wall[name].append(time.perf_counter() - w0)
                 timing = env.unwrapped.timing_ms
                 for s in STAGES:
                     stages[name][s].append(float(timing.get(s, 0.0)))
+                paths = _non_exact(before, runner.n_fallbacks, caught)
+                if paths["any"]:
+                    paths["where"] = f"episode {episode} step {step_in_episode}"
+                    paths["enumeration_ms"] = float(timing.get("enumeration", 0.0))
+                    odd[name].append(paths)
                 ends.append(terminated or truncated)
             same = same and len(set(actions)) == 1 and len(set(ends)) == 1
+            step_in_episode += 1
             if any(ends):
                 episode += 1
+                step_in_episode = 0
                 infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
     finally:
         for env in envs.values():
@@ -105,6 +133,7 @@ def bench_env(
             "median_ms": {s: float(np.median(v)) for s, v in stages[name].items()},
             "mean_ms": {s: float(np.mean(v)) for s, v in stages[name].items()},
             "options": {k: repr(v) for k, v in configs[name].items()},
+            "non_exact": _non_exact_summary(odd[name], n_steps),
         }
     return {
         "env_id": env_id,
@@ -144,7 +173,71 @@ def format_table(result: dict[str, Any]) -> str:
     lines.append(row("  CPU total", [c["cpu_median_ms"] for c in cfgs], ".2f"))
     if not result["same_trajectory"]:
         lines.append("note: the configurations took different actions (not the same trajectory)")
+    lines.append("non-exact paths (hull completion, brute-force fallback, colouring warning):")
+    for name, c in zip(names, cfgs, strict=True):
+        ne = c["non_exact"]
+        text = f"  {name}: {ne['n_steps']}/{result['n_steps']} steps ({100 * ne['share']:.0f}%)"
+        if ne["n_steps"]:
+            text += (
+                f", completion {ne['completion_lps']} LPs {ne['completion_ms']:.1f} ms, "
+                f"{ne['fallbacks']} fallbacks, {ne['colouring_warnings']} colouring warnings, "
+                f"enumeration {ne['enumeration_ms']:.1f} ms in those steps; "
+                + "; ".join(ne["steps"][:_LISTED_STEPS])
+                + (" ..." if len(ne["steps"]) > _LISTED_STEPS else "")
+            )
+        lines.append(text)
     return "\n".join(lines)
+
+
+#: Non-exact steps the table names per configuration (the JSON lists all of them).
+_LISTED_STEPS = 5
+
+
+def _non_exact(
+    before: tuple[dict[str, float], int], fallbacks: int, caught: list[warnings.WarningMessage]
+) -> dict[str, Any]:
+    """The non-exact paths one step took (and re-issue the warnings it did not account for)."""
+    stats, fallbacks_before = before
+    now = COMPLETION_STATS.snapshot()
+    colouring = 0
+    for w in caught:
+        if "colour" in str(w.message).lower():
+            colouring += 1
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    out = {
+        "completion_lps": int(now["n_lps"] - stats["n_lps"]),
+        "completion_ms": float(now["time_ms"] - stats["time_ms"]),
+        "completions": int(now["n_completions"] - stats["n_completions"]),
+        "fallbacks": int(fallbacks - fallbacks_before),
+        "colouring_warnings": colouring,
+    }
+    out["any"] = bool(out["completions"] or out["fallbacks"] or colouring)
+    return out
+
+
+def _non_exact_summary(steps: list[dict[str, Any]], n_steps: int) -> dict[str, Any]:
+    def total(key: str) -> Any:
+        return sum(s[key] for s in steps)
+
+    def label(s: dict[str, Any]) -> str:
+        parts = [
+            f"hull+{s['completion_lps']}LP" if s["completions"] else "",
+            f"fallback×{s['fallbacks']}" if s["fallbacks"] else "",
+            f"colour×{s['colouring_warnings']}" if s["colouring_warnings"] else "",
+        ]
+        return f"{s['where']}: " + " ".join(p for p in parts if p)
+
+    return {
+        "share": len(steps) / n_steps if n_steps else 0.0,
+        "n_steps": len(steps),
+        "completion_lps": total("completion_lps"),
+        "completion_ms": float(total("completion_ms")),
+        "fallbacks": total("fallbacks"),
+        "colouring_warnings": total("colouring_warnings"),
+        "enumeration_ms": float(total("enumeration_ms")),
+        "steps": [label(s) for s in steps],
+    }
 
 
 def _machine() -> str:
