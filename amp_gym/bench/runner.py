@@ -170,8 +170,11 @@ def bench_scene(
             if _mode_sets(other) != _mode_sets(reference):
                 agree = False
                 notes.append(f"{cs_method}/{ss_method} disagrees with hull/arrangement")
-    cs_t = interleaved_medians_ms(cs_fns, config.repeats)
-    ss_t = interleaved_medians_ms(ss_fns, config.repeats)
+    with warnings.catch_warnings():
+        # counted once, in the reference pass above
+        warnings.filterwarnings("ignore", message=".*colour")
+        cs_t = interleaved_medians_ms(cs_fns, config.repeats)
+        ss_t = interleaved_medians_ms(ss_fns, config.repeats)
     amp = amp_columns(scene, reference, config.repeats) if (config.amp and amp_columns) else {}
     return BenchRow(
         scene=name,
