@@ -26,7 +26,8 @@ normal*; the contacts themselves come from the known convex geometry of both bod
 Before the patches are cut, the object's pose relative to the fixed bodies is snapped to
 the exact configuration it comes from (:func:`snap_pose`): the small rigid correction
 that makes every face-on-face pair exactly coplanar (Bullet lets a resting carton sink
-~2e-5 m into the table and tilt by ~1e-4 rad), when it is within the same tolerance. A
+~2e-5 m into the table and tilt by ~1e-4 rad, and rock by ~3e-3 rad after a push), as
+small as :data:`SUPPORT_TOL`'s face-on-face decision allows. A
 carton flush in a corner then has the wall's bottom edge exactly on its own bottom edge
 and the obstacle's top edge exactly parallel to it, so the scene is exactly degenerate,
 as its exact configuration is, before Alg. 1 sees it (136 cs-modes instead of 183).
@@ -215,20 +216,22 @@ def snap_pose(
     env_rotations: Sequence[FloatArray],
     env_positions: Sequence[FloatArray],
     normals: Sequence[FloatArray],
-    tol: float = CONTACT_SNAP_TOL,
-) -> tuple[list[FloatArray], list[FloatArray]]:
+) -> tuple[list[FloatArray], list[FloatArray], list[FloatArray]]:
     """Snap the object's pose relative to the touching bodies to their exact configuration.
 
     A body touches the object face on face when both support features (along its mean
-    manifold normal, as in :func:`contact_patch`) are faces. The correction is one rigid
-    motion ``x -> Q x + c`` of every body's frame in the object frame (it undoes an error
-    of the object's pose): ``Q`` makes each such pair's normals exactly opposite (the
+    manifold normal, within :data:`SUPPORT_TOL`, as in :func:`contact_patch`) are faces;
+    :func:`contact_patch` then already takes the object's face as the contact plane and
+    its normal as exact. This makes the rest agree with that decision: one rigid motion
+    ``x -> Q x + c`` of every body's frame in the object frame (it undoes an error of the
+    object's pose) such that ``Q`` makes each such pair's normals exactly opposite (the
     smallest rotation when the object's face normals are all parallel, else the
-    least-squares rotation of Kabsch), ``c`` the shortest translation that makes their
-    planes coincide. It is applied only when every pair then fits (normals within
-    ``tol`` rad, planes within ``tol * size``) and it moves nothing further than that
-    (rotation angle ``<= tol`` rad, ``‖c‖ <= tol * size``; ``size`` = the object's
-    largest extent, m); otherwise the poses are returned unchanged.
+    least-squares rotation of Kabsch) and ``c``, the shortest translation, makes their
+    planes coincide. It is applied only when it is as small as the face-on-face decision
+    allows -- rotation angle and each pair's remaining normal error at most
+    ``SUPPORT_TOL / w`` rad (``w`` the object's smallest extent: the tilt at which a
+    face's far edge rises by ``SUPPORT_TOL``), ``‖c‖`` and each plane's remaining gap
+    at most ``SUPPORT_TOL + TOUCH_DISTANCE`` -- and otherwise the poses are unchanged.
 
     Args:
         object_geometry: The object's geometry (object frame).
@@ -237,18 +240,20 @@ def snap_pose(
             ``x_object = R @ x_env + t``.
         env_positions: Each body's position ``t`` in the object frame, shape (3,) (m).
         normals: Each body's manifold normals, shape (m_i, 3), object frame, into the object.
-        tol: Snapping tolerance: rad for rotations, relative to the object's size for
-            distances.
 
     Returns:
-        ``(rotations, positions)``: the snapped (or unchanged) poses, same shapes.
+        ``(rotations, positions, normals)``: the snapped (or unchanged) poses, and the
+        manifold normals turned with them (by ``Q``, so that each still picks the same
+        support features), same shapes.
     """
+    normals = [np.asarray(n, dtype=np.float64).reshape(-1, 3) for n in normals]
     rotations = [np.asarray(R, dtype=np.float64) for R in env_rotations]
     positions = [np.asarray(t, dtype=np.float64) for t in env_positions]
-    radius = tol * float(np.max(object_geometry.extents))
+    angle_tol = SUPPORT_TOL / float(np.min(object_geometry.extents))
+    distance_tol = SUPPORT_TOL + TOUCH_DISTANCE
     env_normals, obj_normals, obj_points, env_points = [], [], [], []
     for geometry, R, t, n in zip(env_geometries, rotations, positions, normals, strict=True):
-        mean = _unit(np.asarray(n, dtype=np.float64).reshape(-1, 3).sum(axis=0))
+        mean = _unit(n.sum(axis=0))
         f_obj = object_geometry.support(-mean, SUPPORT_TOL)
         f_env = geometry.support(R.T @ mean, SUPPORT_TOL)
         if f_obj.kind == "face" and f_env.kind == "face":
@@ -258,10 +263,10 @@ def snap_pose(
             obj_points.append(f_obj.points[0])
             env_points.append(R @ f_env.points[0] + t)
     if not env_normals:
-        return rotations, positions
+        return rotations, positions, normals
     a = np.array(env_normals)  # (n_pairs, 3): environment faces' outward normals
     b = -np.array(obj_normals)  # (n_pairs, 3): where they must point (exact)
-    if np.all(np.linalg.norm(np.cross(b, b[0]), axis=1) <= tol):
+    if np.all(np.linalg.norm(np.cross(b, b[0]), axis=1) <= angle_tol):
         Q = _aligning_rotation(a[0], b[0])
     else:
         # Kabsch: Q = argmin sum ||Q a_i - b_i||^2 over rotations.
@@ -269,14 +274,14 @@ def snap_pose(
         flip = np.diag([1.0, 1.0, float(np.sign(np.linalg.det(Vt.T @ U.T)))])
         Q = Vt.T @ flip @ U.T
     angle = math.acos(min(1.0, max(-1.0, (float(np.trace(Q)) - 1.0) / 2.0)))
-    if angle > tol or np.max(np.linalg.norm(a @ Q.T - b, axis=1)) > tol:
-        return rotations, positions
+    if angle > angle_tol or np.max(np.linalg.norm(a @ Q.T - b, axis=1)) > angle_tol:
+        return rotations, positions, normals
     n_obj = np.array(obj_normals)
     gaps = np.einsum("ij,ij->i", n_obj, np.array(obj_points) - np.array(env_points) @ Q.T)
     c = np.linalg.lstsq(n_obj, gaps, rcond=None)[0]  # shortest c with n_i · c = gap_i
-    if np.linalg.norm(c) > radius or np.max(np.abs(n_obj @ c - gaps)) > radius:
-        return rotations, positions
-    return [Q @ R for R in rotations], [Q @ t + c for t in positions]
+    if np.linalg.norm(c) > distance_tol or np.max(np.abs(n_obj @ c - gaps)) > distance_tol:
+        return rotations, positions, normals
+    return [Q @ R for R in rotations], [Q @ t + c for t in positions], [n @ Q.T for n in normals]
 
 
 def merge_points(points: FloatArray, distance: float = MERGE_DISTANCE) -> FloatArray:

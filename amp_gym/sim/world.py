@@ -688,7 +688,7 @@ class World:
             for _, _, m in touching
         ]
         normals = [np.array([q[7] for q in m]) @ R_obj for _, _, m in touching]
-        rotations, positions = snap_pose(
+        rotations, positions, normals = snap_pose(
             self._object_geometry,
             [geometry for _, geometry, _ in touching],
             [R_obj.T @ rotation_matrix(box.quaternion) for box, _, _ in touching],

@@ -67,22 +67,25 @@ def _corner_scene():
     return geometries, rotations, positions, normals
 
 
-def test_snap_pose_undoes_a_small_pose_error_exactly():
+@pytest.mark.parametrize(
+    ("angle", "shift"), [(1e-4, [1e-5, -2e-5, 1.5e-5]), (4e-3, [3e-4, -2e-4, 1e-3])]
+)
+def test_snap_pose_undoes_a_small_pose_error_exactly(angle, shift):
+    """Sinking (1e-5 m, 1e-4 rad) and rocking (1 mm, 4e-3 rad) after a push."""
     geometries, rotations, positions, normals = _corner_scene()
     # The object's pose error seen from the object: every body moved by one rigid motion.
-    Q = _rotation([0.3, -0.5, 0.8], 1e-4)
-    c = np.array([1e-5, -2e-5, 1.5e-5])
+    Q = _rotation([0.3, -0.5, 0.8], angle)
+    c = np.array(shift)
     noisy_R = [Q @ R for R in rotations]
     noisy_t = [Q @ t + c for t in positions]
     noisy_n = [n @ Q.T for n in normals]
-    R_out, t_out = snap_pose(CARTON, geometries, noisy_R, noisy_t, noisy_n)
-    for R, t, R0, t0 in zip(R_out, t_out, rotations, positions, strict=True):
+    R_out, t_out, n_out = snap_pose(CARTON, geometries, noisy_R, noisy_t, noisy_n)
+    for R, t, n, R0, t0, n0 in zip(R_out, t_out, n_out, rotations, positions, normals, strict=True):
         np.testing.assert_allclose(R, R0, atol=1e-14)
         np.testing.assert_allclose(t, t0, atol=1e-14)
+        np.testing.assert_allclose(n, n0, atol=1e-14)  # the normals turn with the bodies
     # The patches are then the exact ones: the wall's bottom edge is the carton's.
-    patch, _ = contact_patch(
-        CARTON, geometries[1], R_out[1], t_out[1], np.zeros((1, 3)), noisy_n[1]
-    )
+    patch, _ = contact_patch(CARTON, geometries[1], R_out[1], t_out[1], np.zeros((1, 3)), n_out[1])
     assert {tuple(p) for p in patch} == {
         (0.03, y, z) for y in (-0.03, 0.03) for z in (-0.075, 0.075)
     }
@@ -91,7 +94,7 @@ def test_snap_pose_undoes_a_small_pose_error_exactly():
 def test_snap_pose_with_one_face_pair_is_the_smallest_rotation():
     geometries, rotations, positions, normals = _corner_scene()
     Q = _rotation([1.0, 0.0, 0.0], 2e-4)  # tilt about x only
-    R_out, t_out = snap_pose(
+    R_out, t_out, _ = snap_pose(
         CARTON, geometries[:1], [Q @ rotations[0]], [Q @ positions[0]], [normals[0] @ Q.T]
     )
     np.testing.assert_allclose(R_out[0], rotations[0], atol=1e-14)
@@ -100,16 +103,16 @@ def test_snap_pose_with_one_face_pair_is_the_smallest_rotation():
 
 def test_snap_pose_leaves_a_large_error_alone():
     geometries, rotations, positions, normals = _corner_scene()
-    Q = _rotation([0.0, 1.0, 0.0], 10 * CONTACT_SNAP_TOL)  # tilted beyond the tolerance
+    Q = _rotation([0.0, 1.0, 0.0], 0.05)  # 3 mm over the 6 cm face: beyond SUPPORT_TOL
     noisy_R = [Q @ R for R in rotations]
     noisy_t = [Q @ t for t in positions]
-    R_out, t_out = snap_pose(CARTON, geometries, noisy_R, noisy_t, normals)
+    R_out, t_out, _ = snap_pose(CARTON, geometries, noisy_R, noisy_t, normals)
     for R, t, R0, t0 in zip(R_out, t_out, noisy_R, noisy_t, strict=True):
         np.testing.assert_array_equal(R, R0)
         np.testing.assert_array_equal(t, t0)
-    # A gap larger than the radius (the carton 1 mm off the wall) is not closed either.
-    far = [positions[0], positions[1] + [1e-3, 0, 0], positions[2]]
-    R_out, t_out = snap_pose(CARTON, geometries, rotations, far, normals)
+    # A gap beyond SUPPORT_TOL + TOUCH_DISTANCE (the carton 3 mm off the wall) neither.
+    far = [positions[0], positions[1] + [3e-3, 0, 0], positions[2]]
+    R_out, t_out, _ = snap_pose(CARTON, geometries, rotations, far, normals)
     np.testing.assert_array_equal(t_out[1], far[1])
 
 
