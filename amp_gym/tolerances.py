@@ -65,10 +65,12 @@ LP_FEAS_TOL = 1e-7
 ZERO_VECTOR_TOL = 1e-12
 
 #: A contact point read from the simulator within ``CONTACT_SNAP_TOL * size`` of a vertex
-#: (else an edge) of the object's known geometry is moved onto it (``amp_gym.sim.contacts``;
-#: ``size`` = the object's largest extent, m). Relative to that size: 3e-4 m for a 15 cm
-#: carton, 1e-4 m for a 5 cm box. It exceeds the simulator's offsets from the exact
-#: configuration (penetration and the pose error it causes, ~2e-5 m on a resting carton)
-#: and stays well below the 1 mm at which ``MERGE_DISTANCE`` already merges contacts, so a
-#: flush scene is enumerated as the exactly degenerate configuration it comes from.
+#: (else an edge) of the object's known geometry is moved onto it (``amp_gym.sim.contacts.
+#: snap_points``; ``size`` = the object's largest extent, m). Relative to that size:
+#: 3e-4 m for a 15 cm carton, 1e-4 m for a 5 cm box. It exceeds what is left of the
+#: simulator's offsets from the exact configuration once the object's pose relative to
+#: face-on-face bodies is snapped (``snap_pose``, bounded by the simulator's own
+#: ``SUPPORT_TOL``): round-off, and the ~2e-5 m of penetration where no face pair fixes
+#: the pose; and it stays well below the 1 mm at which ``MERGE_DISTANCE`` merges contacts.
+#: A flush scene is thus enumerated as the exactly degenerate configuration it comes from.
 CONTACT_SNAP_TOL = 2e-3
