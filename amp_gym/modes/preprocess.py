@@ -7,8 +7,8 @@ and signs. Near-degenerate input is *snapped* here: singular values below
 project's answer for noisy degenerate scenes (see :mod:`amp_gym.tolerances`).
 
 Rows given directly (the row-level API of :mod:`amp_gym.modes.enumerate`: multi-body or
-Jacobian input) can carry rows that are numerical noise, e.g. two rows of norm 3e-14,
-exact negatives of each other, where the other rows have norm ~1 (GJK output): every
+Jacobian input) can carry rows that are numerical noise: e.g. two rows, exact negatives
+of each other, some 1e14 times shorter than the others (GJK output on box-on-box): every
 later decision is relative to a row's own norm, so such a row would read as a real
 constraint. :func:`zero_noise_rows` makes them exact zero rows first (Alg. 6's zero-row
 removal, relative to the matrix's scale), for every method alike.
