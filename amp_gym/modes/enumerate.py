@@ -19,6 +19,7 @@ import numpy as np
 
 from amp_gym.contact.rows import ContactRows, scene_rows
 from amp_gym.errors import DegenerateGeometryError, InvalidOption
+from amp_gym.modes.cs_hull import COMPLETION_STATS
 from amp_gym.modes.lattice import Lattice
 from amp_gym.modes.preprocess import zero_noise_rows
 from amp_gym.scene import Scene
@@ -68,7 +69,10 @@ class ContactModes:
             twists in the scene frame (m/s, rad/s).
         n_contacts: Number of environment contacts.
         k: Tangent rows per contact.
-        timing_ms: Wall time of each stage (``"cs"``, ``"ss"``), in milliseconds.
+        timing_ms: Wall time of each stage (``"cs"``, ``"ss"``), in milliseconds, and
+            ``"cs_completion"``: the part of ``"cs"`` spent in Alg. 1's completion search
+            on near-degenerate rows (0 on exact input; :data:`~amp_gym.modes.cs_hull.
+            COMPLETION_STATS` counts its runs and LPs).
     """
 
     cs: Lattice
@@ -174,6 +178,7 @@ def enumerate_modes(
     cs_fn = _resolve(CS_METHODS, cs_method, "cs_method")
     ss_fn = _resolve(SS_METHODS, ss_method, "ss_method")
     rows = scene_rows(scene)
+    completion_ms = COMPLETION_STATS.time_ms
     t0 = time.perf_counter()
     cs = cs_fn(rows.N) if scene.n_contacts else _empty_cs(rows)
     t1 = time.perf_counter()
@@ -184,7 +189,11 @@ def enumerate_modes(
         ss=ss,
         n_contacts=scene.n_contacts,
         k=scene.k,
-        timing_ms={"cs": 1e3 * (t1 - t0), "ss": 1e3 * (t2 - t1)},
+        timing_ms={
+            "cs": 1e3 * (t1 - t0),
+            "ss": 1e3 * (t2 - t1),
+            "cs_completion": COMPLETION_STATS.time_ms - completion_ms,
+        },
     )
 
 

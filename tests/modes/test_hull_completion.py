@@ -53,6 +53,15 @@ def test_the_completion_stops_at_its_budget_with_a_warning():
     assert set(capped.signs) <= set(full.signs)  # sound: only faces the rule accepts
 
 
+def test_enumerate_modes_reports_the_completion_time():
+    from amp_gym.modes import enumerate_modes
+
+    exact = enumerate_modes(scene_from_dict(box_in_corner()))
+    noisy = enumerate_modes(load_scene(DATA / "noisy_box_in_corner.json"))
+    assert exact.timing_ms["cs_completion"] == 0.0
+    assert 0.0 < noisy.timing_ms["cs_completion"] <= noisy.timing_ms["cs"]
+
+
 def test_reset_zeroes_the_counters():
     enumerate_cs_hull(scene_rows(scene_from_dict(box_in_corner())).N)
     saved = COMPLETION_STATS.snapshot()
