@@ -19,7 +19,9 @@ import numpy as np
 
 from amp_gym.contact.rows import ContactRows, scene_rows
 from amp_gym.errors import DegenerateGeometryError, InvalidOption
+from amp_gym.modes.cs_hull import COMPLETION_STATS
 from amp_gym.modes.lattice import Lattice
+from amp_gym.modes.preprocess import zero_noise_rows
 from amp_gym.scene import Scene
 from amp_gym.types import FloatArray, ModeString
 
@@ -67,7 +69,10 @@ class ContactModes:
             twists in the scene frame (m/s, rad/s).
         n_contacts: Number of environment contacts.
         k: Tangent rows per contact.
-        timing_ms: Wall time of each stage (``"cs"``, ``"ss"``), in milliseconds.
+        timing_ms: Wall time of each stage (``"cs"``, ``"ss"``), in milliseconds, and
+            ``"cs_completion"``: the part of ``"cs"`` spent in Alg. 1's completion search
+            on near-degenerate rows (0 on exact input; :data:`~amp_gym.modes.cs_hull.
+            COMPLETION_STATS` counts its runs and LPs).
     """
 
     cs: Lattice
@@ -106,7 +111,8 @@ def enumerate_cs_modes(N: FloatArray, method: str = "hull") -> Lattice:
     """Enumerate the cs-modes: the faces of the cone ``{v : N v >= 0}``.
 
     Args:
-        N: Normal rows, shape (n_contacts, d).
+        N: Normal rows, shape (n_contacts, d); rows of norm ``<= ZERO_ROW_TOL`` times the
+            largest are zero rows (:func:`~amp_gym.modes.preprocess.zero_noise_rows`).
         method: ``"hull"`` (Alg. 1) or ``"brute"`` (oracle).
 
     Returns:
@@ -130,7 +136,9 @@ def enumerate_ss_modes(
 
     Args:
         N: Normal rows, shape (n_contacts, d).
-        T: Tangent rows, shape (n_contacts * k, d), contact-major.
+        T: Tangent rows, shape (n_contacts * k, d), contact-major. In N and in T, rows of
+            norm ``<= ZERO_ROW_TOL`` times that matrix's largest are zero rows
+            (:func:`~amp_gym.modes.preprocess.zero_noise_rows`).
         cs_mode: One character per contact, ``'0'`` or ``'+'``.
         k: Tangent rows per contact.
         method: ``"arrangement"`` (Alg. 3), ``"zonotope"`` (Alg. 2) or ``"brute"``.
@@ -170,6 +178,7 @@ def enumerate_modes(
     cs_fn = _resolve(CS_METHODS, cs_method, "cs_method")
     ss_fn = _resolve(SS_METHODS, ss_method, "ss_method")
     rows = scene_rows(scene)
+    completion_ms = COMPLETION_STATS.time_ms
     t0 = time.perf_counter()
     cs = cs_fn(rows.N) if scene.n_contacts else _empty_cs(rows)
     t1 = time.perf_counter()
@@ -180,7 +189,11 @@ def enumerate_modes(
         ss=ss,
         n_contacts=scene.n_contacts,
         k=scene.k,
-        timing_ms={"cs": 1e3 * (t1 - t0), "ss": 1e3 * (t2 - t1)},
+        timing_ms={
+            "cs": 1e3 * (t1 - t0),
+            "ss": 1e3 * (t2 - t1),
+            "cs_completion": COMPLETION_STATS.time_ms - completion_ms,
+        },
     )
 
 
@@ -203,4 +216,4 @@ def _check_rows(A: Any, name: str, d: int | None = None, n: int | None = None) -
         raise DegenerateGeometryError(f"{name}: shape {A.shape}, expected ({n}, {d})")
     if not np.all(np.isfinite(A)):
         raise DegenerateGeometryError(f"{name}: contains NaN or inf")
-    return A
+    return zero_noise_rows(A)  # Alg. 6: noise rows (relative to A's scale) are zero rows
