@@ -29,9 +29,10 @@ from gymnasium import spaces
 from amp_gym.envs.executor import ExecutionSettings, execute_primitive, settle
 from amp_gym.envs.slots import AmpRunner, Slot, SlotFill, fill_slots, scaled_twist
 from amp_gym.envs.task import ObservationRow, Task, face_contact_flags, rotation_vector
+from amp_gym.envs.variation import draw_parameters, resolve_randomize
 from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError
 from amp_gym.modes import CS_METHODS, SS_METHODS
-from amp_gym.sim import FingertipSpec, ObjectSpec, World
+from amp_gym.sim import FingertipSpec, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray
 
@@ -47,7 +48,7 @@ COMMON_OPTIONS: dict[str, Any] = {
     "table_friction": None,  # lateral friction of the table; None: the task's default
     "fingertip_friction": 0.8,  # lateral friction of both fingertips
     "fingertip_max_force": 20.0,  # N: force limit of each fingertip's constraint
-    "randomize": None,  # {"mass": r, "friction": r, "size": r}: uniform ×[1-r, 1+r] per reset
+    "randomize": True,  # per-reset variation: True (the task's ranges), False, {key: range}
     "model_mass": None,  # kg AMP assumes (None: the true mass) -- model-error studies (§8.4)
     "model_fingertip_friction": None,  # fingertip friction AMP assumes (None: the true one)
     "cs_method": "hull",  # cs-mode enumeration: "hull" (Alg. 1) or "brute"
@@ -59,7 +60,6 @@ COMMON_OPTIONS: dict[str, Any] = {
     "render_height": 240,  # pixels
     "render_substeps": 10,  # physics steps between frames recorded during a step (0: none)
 }
-_RANDOMIZE_KEYS = ("mass", "friction", "size")
 
 #: Reward terms (documented in every env's docstring).
 REWARD = {
@@ -151,14 +151,7 @@ class PrimitiveEnv(gym.Env):
         self.settings = _resolve_options(task_cls, options)
         self.task = task_cls(self.settings)
         s = self.settings
-        self._base_object = self._object_spec(1.0, 1.0)
-        self._fingertips = tuple(
-            FingertipSpec(
-                lateral_friction=s["fingertip_friction"], max_force=s["fingertip_max_force"]
-            )
-            for _ in range(2)
-        )
-        self._layout = self.task.layout(self._base_object, s["table_friction"], self._fingertips)
+        self._layout = self._episode_layout()
         self.world = World(self._layout)
         self.execution = ExecutionSettings(horizon=float(s["horizon"]))
         self.runner = AmpRunner(
@@ -168,17 +161,14 @@ class PrimitiveEnv(gym.Env):
             model_mass=s["model_mass"],
             model_fingertip_friction=s["model_fingertip_friction"],
         )
-        self.slots = tuple(
-            Slot(i, placement, motion)
-            for i, (placement, motion) in enumerate(self.task.slot_list())
-        )
+        self.slots = self._make_slots()
         self.slot_names = tuple(slot.name for slot in self.slots)
         self.n_slots = len(self.slots)
         known = {p.name for p in self.world.candidate_placements()}
         missing = sorted({slot.placement for slot in self.slots} - known)
         if missing:
             raise InvalidOption(
-                f"placements: {missing} are not placements of a {self._base_object.shape}"
+                f"placements: {missing} are not placements of a {self.task.object.shape}"
             )
         self._placement_names = tuple(dict.fromkeys(slot.placement for slot in self.slots))
         rows = (*COMMON_ROWS, *self.task.extra_rows())
@@ -209,7 +199,11 @@ class PrimitiveEnv(gym.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Start an episode: domain randomisation, task initialisation, AMP.
+        """Start an episode: draw the world's variation, build it, place the object, AMP.
+
+        The task's :attr:`~amp_gym.envs.task.Task.variation` is drawn first (the active
+        ranges of the ``randomize`` option, in declaration order; :attr:`parameters`),
+        then the task places the object and samples its goal.
 
         Args:
             seed: Seeds :attr:`np_random` (the only randomness source).
@@ -229,16 +223,14 @@ class PrimitiveEnv(gym.Env):
             )
         self._drop_snapshots()
         rng = self.np_random
-        mass_f, friction_f, size_f = self._randomization(rng)
-        layout = self.task.layout(
-            self._object_spec(mass_f, size_f),
-            float(self.settings["table_friction"]) * friction_f,
-            self._fingertips,
+        self.task.begin_episode(
+            draw_parameters(self.task.variation, self.settings["randomize"], rng)
         )
+        self.slots = self._make_slots()  # motions pivoting about an edge follow the size
         # A fresh simulation every episode: restoreState leaves Bullet's warm-start
         # caches as they were, so a restored start is not bit-identical to a fresh one.
-        self._layout = layout
-        self.world.load(layout)
+        self._layout = self._episode_layout()
+        self.world.load(self._layout)
         with self.world.reset_context():
             self.task.initialize_episode(self.world, rng)
         self.world.step(_RESET_SETTLE_SUBSTEPS)
@@ -467,6 +459,15 @@ class PrimitiveEnv(gym.Env):
         del self._snapshots[token]
 
     @property
+    def parameters(self) -> dict[str, float]:
+        """This episode's drawn quantities ``{key: value}`` (factors, m, rad).
+
+        Every key of the task's :attr:`~amp_gym.envs.task.Task.variation`, in its order;
+        nominal values for the ones that do not vary.
+        """
+        return dict(self.task.parameters)
+
+    @property
     def fills(self) -> tuple[SlotFill, ...]:
         """What each slot holds now (primitive, placement, library), slot order."""
         return tuple(self._fills or ())
@@ -635,36 +636,25 @@ class PrimitiveEnv(gym.Env):
         info["slot_progress"] = np.array(info["slot_progress"], dtype=np.float32, copy=True)
         return info
 
-    def _object_spec(self, mass_factor: float, size_factor: float) -> ObjectSpec:
-        s, task = self.settings, self.task
-        shape = s["object_shape"] or task.shapes[0]
-        if shape not in task.shapes:
-            hint = difflib.get_close_matches(str(shape), task.shapes, n=1)
-            more = f'; did you mean "{hint[0]}"?' if hint else ""
-            raise InvalidOption(
-                f"object_shape: expected one of {', '.join(task.shapes)} for {task.name}, "
-                f"got {shape!r}{more}"
+    def _episode_layout(self) -> Any:
+        """The layout of the task's current :attr:`~amp_gym.envs.task.Task.parameters`."""
+        s, p = self.settings, self.task.parameters
+        fingertips = tuple(
+            FingertipSpec(
+                lateral_friction=s["fingertip_friction"] * p["fingertip_friction"],
+                max_force=s["fingertip_max_force"],
             )
-        # the nominal object first (the shape's defaults filled in), then the factors: a
-        # factor must scale the shape's default size and mass too, not only given ones
-        nominal = ObjectSpec(
-            shape=shape,
-            size=s["object_size"] or task.default_size(shape),
-            mass=s["object_mass"] or task.default_mass(shape),
+            for _ in range(2)
         )
-        size = tuple(float(x) * size_factor for x in nominal.size)
-        mass = float(nominal.mass) * mass_factor
-        return ObjectSpec(
-            shape=shape, size=size, mass=mass, lateral_friction=float(s["object_friction"])
+        return self.task.layout(
+            self.task.object, s["table_friction"] * p["table_friction"], fingertips
         )
 
-    def _randomization(self, rng: np.random.Generator) -> tuple[float, float, float]:
-        spec = self.settings["randomize"] or {}
-        factors = []
-        for key in _RANDOMIZE_KEYS:
-            r = float(spec.get(key, 0.0))
-            factors.append(float(rng.uniform(1.0 - r, 1.0 + r)) if r > 0.0 else 1.0)
-        return factors[0], factors[1], factors[2]
+    def _make_slots(self) -> tuple[Slot, ...]:
+        return tuple(
+            Slot(i, placement, motion)
+            for i, (placement, motion) in enumerate(self.task.slot_list())
+        )
 
     def _snapshot(self, token: int) -> dict[str, Any]:
         if token not in self._snapshots:
@@ -703,7 +693,11 @@ def _as_index(action: Any, n: int) -> int | None:
 
 
 def _resolve_options(task_cls: type[Task], options: Mapping[str, Any]) -> dict[str, Any]:
-    """Defaults, then the task's, then the given options; validates names and values."""
+    """Defaults, then the task's, then the given options; validates names and values.
+
+    ``randomize`` comes out as the active ranges ``{key: (low, high)}``
+    (:func:`~amp_gym.envs.variation.resolve_randomize`).
+    """
     defaults = {**COMMON_OPTIONS, **task_cls.options}
     unknown = [k for k in options if k not in defaults]
     if unknown:
@@ -749,22 +743,7 @@ def _resolve_options(task_cls: type[Task], options: Mapping[str, Any]) -> dict[s
         raise InvalidOption(
             f"render_substeps: expected an integer >= 0 (physics steps), got {value!r}"
         )
-    spec = settings["randomize"]
-    if spec is not None:
-        if not isinstance(spec, Mapping):
-            raise InvalidOption(
-                f"randomize: expected a dict with keys from {_RANDOMIZE_KEYS}, got {spec!r}"
-            )
-        for key, value in spec.items():
-            if key not in _RANDOMIZE_KEYS:
-                hint = difflib.get_close_matches(str(key), _RANDOMIZE_KEYS, n=1)
-                more = f'; did you mean "{hint[0]}"?' if hint else ""
-                raise InvalidOption(
-                    f"randomize: unknown key {key!r}{more} (keys: {', '.join(_RANDOMIZE_KEYS)})"
-                )
-            r = _number(value, f"randomize[{key!r}]", minimum=0.0)
-            if r >= 1.0:
-                raise InvalidOption(f"randomize[{key!r}]: expected a spread in [0, 1), got {r}")
+    settings["randomize"] = resolve_randomize(settings["randomize"], task_cls.variation)
     task_cls.check_options(settings)
     return settings
 

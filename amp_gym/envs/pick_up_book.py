@@ -9,15 +9,18 @@ import numpy as np
 
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.task import Motion, ObservationRow, Task, rotation_vector
+from amp_gym.envs.variation import Range, object_variation
 from amp_gym.errors import InvalidOption
 from amp_gym.sim import Layout, ObjectSpec, TableSpec, World
-from amp_gym.sim.transforms import rotation_matrix
+from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
 from amp_gym.types import FloatArray
 
 __all__ = ["PickUpBookTask", "PickUpBookEnv", "lowest_height"]
 
 _TABLE_HALF = 0.4  # m: the table's +x edge is at world x = 0.4 (0.8 m table)
 _HELD_CLEARANCE = 0.02  # m: the book's lowest point above the table top to count as held
+_GOAL_OVERHANG = 0.065  # m: the goal centre is this far past "+x end at the table edge"
+_GOAL_RISE = 0.03  # m: the goal centre is this far above the resting height
 #: N: force limit of each fingertip. Holding the flat book in the pinch (7.5 cm from its
 #: centre of mass, fingers 3 cm apart) takes a friction couple of 5 mg = 19.6 N, i.e.
 #: about 17 N on the top finger and 21 N under it with the 4-sided friction cone
@@ -40,25 +43,40 @@ class PickUpBookTask(Task):
     shapes = ("book",)
     placements = ("top", "top_edge-x", "top_edge+x", "side-x", "bottom_edge+x", "pinch+x")
     table_friction = 0.3
+    # The pinch that lifts the book needs about 21 N of its 25 N at the nominal book
+    # (see _FINGERTIP_MAX_FORCE): the force grows with the mass and the length (the
+    # lever) and falls with the finger friction and the thickness (the couple's arm), so
+    # the draws keep mass <= nominal, length <= 1.05 x, thickness and the fingertip-book
+    # friction >= nominal: every drawn book can still be lifted within 25 N.
+    variation = {
+        # mass 0.24-0.4 kg; length 17-21 cm, width 12.75-17.25 cm, thickness 3-3.9 cm;
+        # table 0.24-0.36, fingertips 0.8-0.96
+        **object_variation(
+            mass=(0.6, 1.0),
+            size_x=(0.85, 1.05),
+            size_y=(0.85, 1.15),
+            size_z=(1.0, 1.3),
+            object_friction=(1.0, 1.1),
+            table_friction=(0.8, 1.2),
+            fingertip_friction=(1.0, 1.2),
+        ),
+        "x": Range(0.18, 0.26, "m", "start x of the book centre", 0.23, (-0.1, 0.28)),
+        "y": Range(-0.03, 0.03, "m", "start y of the book centre", 0.0, (-0.2, 0.2)),
+        "yaw": Range(-0.25, 0.25, "rad", "start yaw of the book", 0.0, (-0.4, 0.4)),
+    }
     options: Mapping[str, Any] = {
         "translation_step": 0.025,  # m per slide
         "lift_step": 0.03,  # m per lift
-        "start_x_range": (0.20, 0.26),  # m: the book's initial centre x (uniform)
         "fingertip_max_force": _FINGERTIP_MAX_FORCE,  # N: overrides the common 20 N
     }
 
     @classmethod
     def check_options(cls, settings: Mapping[str, Any]) -> None:
-        """Positive steps; a start range inside the table."""
+        """Positive steps."""
         for key in ("translation_step", "lift_step"):
             value = settings[key]
             if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
                 raise InvalidOption(f"{key}: expected a positive number, got {value!r}")
-        lo, hi = settings["start_x_range"]
-        if not -0.3 <= lo <= hi <= 0.3:
-            raise InvalidOption(
-                f"start_x_range: expected -0.3 <= low <= high <= 0.3 (m), got {(lo, hi)!r}"
-            )
 
     def make_motions(self) -> tuple[Motion, ...]:
         """Slides along the book's ±x and a lift along world +z off the table.
@@ -83,18 +101,22 @@ class PickUpBookTask(Task):
         )
 
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
-        """Book flat at x uniform in ``start_x_range``, y in ±3 cm; goal held above the edge."""
-        lo, hi = self.settings["start_x_range"]
-        x = float(rng.uniform(lo, hi))
-        y = float(rng.uniform(-0.03, 0.03))
+        """Book flat at the drawn pose; goal: slid along its x axis to overhang, held up.
+
+        The goal keeps the start yaw; its centre is on the book's x axis through the start
+        centre, at world x ``0.4 - half length + 6.5 cm`` (6.5 cm of overhang: room under
+        the +x edge), 3 cm above the resting height.
+        """
+        p = self.parameters
         h = world.object_geometry.half_height
-        world.set_object_pose([x, y, h], [0.0, 0.0, 0.0, 1.0])
+        q = yaw_quaternion(p["yaw"])
+        world.set_object_pose([p["x"], p["y"], h], q)
         half_length = float(world.object_geometry.extents[0]) / 2.0
-        goal_x = _TABLE_HALF - half_length + 0.065  # overhang: room under the +x edge
-        goal_z = h + 0.03
+        goal_x = _TABLE_HALF - half_length + _GOAL_OVERHANG
+        slide = (goal_x - p["x"]) / np.cos(p["yaw"])  # along the book's x axis
         self.goal = {
-            "position": np.array([goal_x, y, goal_z]),
-            "quaternion": np.array([0.0, 0.0, 0.0, 1.0]),
+            "position": np.array([goal_x, p["y"] + slide * np.sin(p["yaw"]), h + _GOAL_RISE]),
+            "quaternion": q,
         }
 
     def goal_distance(self, world: World) -> float:
@@ -151,7 +173,8 @@ class PickUpBookEnv(PrimitiveEnv):
     """Pick up a thin book: slide it over the table edge, pinch it there and lift (Fig. 16).
 
     ## Description
-    A 20 x 15 x 3 cm book (0.4 kg) lies flat on a table (friction 0.3); it is too thin to
+    A book (nominal 20 x 15 x 3 cm, 0.4 kg; drawn per episode, see Starting State) lies
+    flat on a table (friction 0.3 nominal); it is too thin to
     grasp from its sides. The library offers press-pulls (a fingertip pressing on the top
     slides it), pushes from its -x side, and -- once the +x end overhangs the table edge
     so that a fingertip fits under it -- a pinch of the +x edge (one finger on top, one
@@ -189,8 +212,27 @@ class PickUpBookEnv(PrimitiveEnv):
     (rad) between the book's orientation and the goal's (flat).
 
     ## Starting State
-    Flat, centre x uniform in ``start_x_range`` = [0.20, 0.26] m (the edge is at 0.4 m),
-    y uniform in ±3 cm, yaw 0.
+    Drawn per ``reset(seed=...)`` from ``np_random``, uniform, in this order (option
+    ``randomize``; docs/env_contract.md "Variation"):
+
+    | Key | Range | Unit | What |
+    |-----|-------|------|------|
+    | ``mass`` | [0.6, 1.0] | x nominal (0.4 kg) | book mass |
+    | ``size_x`` | [0.85, 1.05] | x nominal (20 cm) | book length (towards the edge) |
+    | ``size_y`` | [0.85, 1.15] | x nominal (15 cm) | book width |
+    | ``size_z`` | [1.0, 1.3] | x nominal (3 cm) | book thickness |
+    | ``object_friction`` | [1.0, 1.1] | x nominal (1.0) | book lateral friction |
+    | ``table_friction`` | [0.8, 1.2] | x nominal (0.3) | table lateral friction |
+    | ``fingertip_friction`` | [1.0, 1.2] | x nominal (0.8) | fingertip lateral friction |
+    | ``x`` | [0.18, 0.26] | m | start x of the centre (the table edge is at 0.4 m) |
+    | ``y`` | [-0.03, 0.03] | m | start y of the centre |
+    | ``yaw`` | [-0.25, 0.25] | rad | start yaw |
+
+    The ranges keep every book liftable within 25 N (the pinch's force grows with mass
+    and length, falls with friction and thickness). The book rests flat at that pose;
+    the goal follows from it (see ``initialize_episode``: its x axis slid to 6.5 cm of
+    overhang, 3 cm up, same yaw). ``randomize=False``: the nominal book at x = 0.23 m,
+    y = 0, yaw 0 (nothing random).
 
     ## Episode End
     Terminated: success (the book's lowest point >= 2 cm above the table, no contact
@@ -199,13 +241,16 @@ class PickUpBookEnv(PrimitiveEnv):
 
     ## Arguments
     :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``fingertip_max_force`` defaults to 25 N)
-    plus ``translation_step`` (m), ``lift_step`` (m), ``start_x_range`` ((low, high), m).
+    plus ``translation_step`` (m), ``lift_step`` (m).
 
     ## Info
     docs/env_contract.md's keys, plus ``failure``, ``diverged``, ``execution_error``,
     ``plan_knots``, ``n_env_contacts``.
 
     ## Version History
+    * v1: the book's size, mass, frictions and start pose (x, y, yaw) are drawn per
+      episode (``randomize``; the ``start_x_range`` option is now ``randomize={"x":
+      (low, high)}``); the goal keeps the start yaw.
     * v0: first version; before release: ``lift`` slots take only primitives that clear
       the table, ``goal_distance`` counts the angle to the goal, fingertips 25 N.
     """

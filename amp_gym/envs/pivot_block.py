@@ -10,15 +10,18 @@ import numpy as np
 
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.task import Motion, ObservationRow, Task, rotation_vector
+from amp_gym.envs.variation import Range, object_variation
 from amp_gym.errors import InvalidOption
 from amp_gym.sim import Geometry, Layout, ObjectSpec, TableSpec, World
-from amp_gym.sim.transforms import rotation_matrix
+from amp_gym.sim.transforms import quaternion_multiply, rotation_matrix, yaw_quaternion
 from amp_gym.types import FloatArray
 
 __all__ = ["PivotBlockTask", "PivotBlockEnv"]
 
 _SUCCESS_ANGLE = math.radians(10.0)  # rad between the block's z axis and the goal's
 _REST_SPEED = 0.02  # m/s: the block must be (nearly) at rest to count as lying
+_TABLE_HALF = 0.4  # m: the table's edges are at x, y = ±0.4 (0.8 m table)
+_TABLE_MARGIN = 0.01  # m: the lying block stays this far inside the table's edges
 
 
 class PivotBlockTask(Task):
@@ -28,6 +31,28 @@ class PivotBlockTask(Task):
     shapes = ("block", "rhomboid")
     placements = ("side-x_high", "side+x_high", "top_edge-x", "top_edge+x", "side-x", "side+x")
     table_friction = 0.8
+    variation = {
+        # mass 0.21-0.39 kg; width 4.25-5.75 cm, depth 6.8-9.2 cm, height 8.5-11.5 cm;
+        # table 0.6-1.0 (the pivot edge sticks), fingertips 0.68-0.92
+        **object_variation(
+            mass=(0.7, 1.3),
+            size_x=(0.85, 1.15),
+            size_y=(0.85, 1.15),
+            size_z=(0.85, 1.15),
+            object_friction=(0.9, 1.1),
+            table_friction=(0.75, 1.25),
+            fingertip_friction=(0.85, 1.15),
+        ),
+        "edge_distance": Range(
+            0.2,
+            0.4,
+            "m",
+            "distance from the block's centre to the table edge ahead of its goal side",
+            0.4,
+            (0.0, 0.6),
+        ),
+        "yaw": Range(-math.pi, math.pi, "rad", "start yaw of the block", 0.0),
+    }
     options: Mapping[str, Any] = {
         "rotation_step": math.radians(15.0),  # rad per step
         "translation_step": 0.025,  # m per step
@@ -72,8 +97,7 @@ class PivotBlockTask(Task):
         return (float(xs.max()), 0.0, z), (float(xs.min()), 0.0, z)
 
     def _spec(self) -> ObjectSpec:
-        shape = self.settings.get("object_shape") or self.shapes[0]
-        return ObjectSpec(shape=shape, size=self.settings.get("object_size"))
+        return self.object  # this episode's (size variation)
 
     def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
         """The block standing alone on the table."""
@@ -84,21 +108,53 @@ class PivotBlockTask(Task):
         )
 
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
-        """Block upright at the centre; goal: lying on the +x or -x side."""
-        world.set_object_pose([0.0, 0.0, world.object_geometry.half_height], [0, 0, 0, 1.0])
+        """Block upright at the drawn pose; goal: lying on the +x or -x side.
+
+        The goal side is sampled first (``goal_side`` None); the block, at yaw ``yaw``,
+        then stands ``edge_distance`` before the table edge its goal side faces (measured
+        from its centre along its ±x axis), moved back as far as needed for the block
+        lying on that side to stay 1 cm inside the table.
+        """
+        p = self.parameters
         side = self.settings["goal_side"]
         if side is None:
             side = 1 if rng.uniform() < 0.5 else -1
-        geometry = world.object_geometry  # this episode's (size randomization)
+        geometry = world.object_geometry  # this episode's (size variation)
+        q0 = yaw_quaternion(p["yaw"])
+        R0 = rotation_matrix(q0)
+        heading = side * R0[:, 0]  # world direction the block falls towards
+        start = self._start_position(heading, geometry)
+        world.set_object_pose(start, q0)
         angle = self._lying_angle(side, geometry)
-        q = np.array([0.0, math.sin(angle / 2), 0.0, math.cos(angle / 2)])
+        q = quaternion_multiply(q0, np.array([0.0, math.sin(angle / 2), 0.0, math.cos(angle / 2)]))
         edge = np.array(self._edges(geometry)[0 if side > 0 else 1])
         # lying on the side face: rotated about the bottom edge until that face is flat
         R = rotation_matrix(q)
-        position = edge - R @ edge  # x: the centre after turning about the edge
-        lowest = world.object_geometry.support(R.T @ np.array([0, 0, -1.0]), 0.0).points @ R.T
+        position = start + R0 @ edge - R @ edge  # the bottom edge stays where it was
+        lowest = geometry.support(R.T @ np.array([0, 0, -1.0]), 0.0).points @ R.T
         position[2] = -float(lowest[:, 2].min())  # resting on the side face
         self.goal = {"position": position, "quaternion": q, "side": np.array(float(side))}
+
+    def _start_position(self, heading: FloatArray, geometry: Geometry) -> FloatArray:
+        """Start centre, world (m), standing: ``edge_distance`` before the edge ahead.
+
+        Args:
+            heading: Unit horizontal direction the block falls towards, world, shape (3,).
+            geometry: The episode's geometry.
+        """
+        # distance from the table centre along the heading to the first edge |x| or |y| = 0.4
+        reach = _TABLE_HALF / float(np.max(np.abs(heading[:2])))
+        # every point of the lying block is within the diagonal of the pivot edge, which is
+        # within the width of the centre: a bound r on its distance from the start centre;
+        # a start at (reach - d) along the heading keeps a coordinate below 0.39 m if
+        # (reach - d) max|heading| + r <= 0.39
+        extents = np.asarray(geometry.extents, dtype=np.float64)
+        r = float(np.linalg.norm(extents) + extents[0])
+        d_min = reach * (1.0 - (_TABLE_HALF - _TABLE_MARGIN - r) / _TABLE_HALF)
+        distance = max(float(self.parameters["edge_distance"]), d_min)
+        position = heading * (reach - distance)
+        position[2] = geometry.half_height
+        return position
 
     def _lying_angle(self, side: int, geometry: Geometry | None = None) -> float:
         """Rotation about the object y axis (rad) that lays the ±x side face on the table.
@@ -144,14 +200,20 @@ class PivotBlockTask(Task):
     def extra_rows(self) -> tuple[ObservationRow, ...]:
         """The tilt about world y and the goal side."""
         return (
-            ObservationRow("tilt of the block's z axis towards world +x", -math.pi, math.pi, "rad"),
+            ObservationRow("tilt of the block's z axis towards its +x", -math.pi, math.pi, "rad"),
             ObservationRow("goal side (+1: lie on +x, -1: on -x)", -1.0, 1.0, "1"),
         )
 
     def extra_observation(self, world: World) -> FloatArray:
-        """Tilt (rad) and goal side."""
+        """Tilt (rad) and goal side.
+
+        The tilt is that of the block's z axis towards its heading ``h = y x e_z`` (its x
+        axis while upright; the pivot axis y stays horizontal), so that it does not
+        depend on the start yaw.
+        """
         R = rotation_matrix(world.object_pose()[1])
-        return np.array([math.atan2(R[0, 2], R[2, 2]), float(self.goal["side"])])
+        heading = np.cross(R[:, 1], np.array([0.0, 0.0, 1.0]))
+        return np.array([math.atan2(float(heading @ R[:, 2]), R[2, 2]), float(self.goal["side"])])
 
     def camera(self) -> dict[str, Any]:
         """From the front (world -y), the pivot plane."""

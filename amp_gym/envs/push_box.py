@@ -10,6 +10,7 @@ import numpy as np
 
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.task import Motion, ObservationRow, Task, wrap_angle, yaw_of
+from amp_gym.envs.variation import Range, object_variation
 from amp_gym.errors import InvalidOption
 from amp_gym.sim import Layout, ObjectSpec, TableSpec, World
 from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
@@ -29,6 +30,22 @@ class PushBoxTask(Task):
     shapes = ("box", "rhomboid")
     placements = ("side+x", "side-x", "side+y", "side-y", "top", "top_edge+x", "top_edge-x")
     table_friction = 0.4
+    variation = {
+        # mass 0.3-0.7 kg, sides 8-12 cm, height 4.8-7.2 cm (low enough not to tip in a
+        # press-pull), table 0.3-0.5, fingertips 0.68-0.92
+        **object_variation(
+            mass=(0.6, 1.4),
+            size_x=(0.8, 1.2),
+            size_y=(0.8, 1.2),
+            size_z=(0.8, 1.2),
+            object_friction=(0.9, 1.1),
+            table_friction=(0.75, 1.25),
+            fingertip_friction=(0.85, 1.15),
+        ),
+        "x": Range(-0.05, 0.05, "m", "start x of the box centre", 0.0, (-0.15, 0.15)),
+        "y": Range(-0.05, 0.05, "m", "start y of the box centre", 0.0, (-0.15, 0.15)),
+        "yaw": Range(-math.pi, math.pi, "rad", "start yaw of the box", 0.0),
+    }
     options: Mapping[str, Any] = {
         "goal_position_range": 0.15,  # m: goal offset radius (uniform in the ring 0.04..range)
         "goal_yaw_range": math.pi / 4,  # rad: goal yaw uniform in [-range, range]
@@ -75,16 +92,16 @@ class PushBoxTask(Task):
         )
 
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
-        """Box at the table centre, yaw 0; goal offset in a ring, yaw uniform."""
-        world.set_object_pose([0.0, 0.0, world.object_geometry.half_height], yaw_quaternion(0.0))
+        """Box at the drawn start pose; goal offset from it in a ring, yaw offset uniform."""
+        p = self.parameters
+        h = world.object_geometry.half_height
+        world.set_object_pose([p["x"], p["y"], h], yaw_quaternion(p["yaw"]))
         r_max = float(self.settings["goal_position_range"])
         r = math.sqrt(rng.uniform(_MIN_GOAL_DISTANCE**2, r_max**2))
         phi = rng.uniform(-math.pi, math.pi)
-        yaw = rng.uniform(-1.0, 1.0) * float(self.settings["goal_yaw_range"])
+        yaw = wrap_angle(p["yaw"] + rng.uniform(-1.0, 1.0) * float(self.settings["goal_yaw_range"]))
         self.goal = {
-            "position": np.array(
-                [r * math.cos(phi), r * math.sin(phi), world.object_geometry.half_height]
-            ),
+            "position": np.array([p["x"] + r * math.cos(phi), p["y"] + r * math.sin(phi), h]),
             "quaternion": yaw_quaternion(yaw),
             "yaw": np.array(yaw),
         }
@@ -130,8 +147,9 @@ class PushBoxEnv(PrimitiveEnv):
     """Move a box on a table to a goal position and yaw by sequencing AMP primitives.
 
     ## Description
-    A 10 x 10 x 6 cm box (0.5 kg) rests at the centre of a table (friction 0.4). Two
-    floating spherical fingertips (1 cm radius, friction 0.8, force limit 20 N) execute
+    A box (nominal 10 x 10 x 6 cm, 0.5 kg; drawn per episode, see Starting State) rests
+    near the centre of a table (friction 0.4 nominal). Two floating spherical fingertips
+    (1 cm radius, friction 0.8 nominal, force limit 20 N) execute
     the primitive the agent picks: every step, AMP (Alg. 5) runs on the contacts read from
     PyBullet for each free fingertip placement, and each slot is filled with the
     best-ranked feasible primitive for its *(placement, motion)*. Pushing from a side,
@@ -170,9 +188,24 @@ class PushBoxEnv(PrimitiveEnv):
     ``goal_distance = ‖Δxy‖ + 0.05 m × |Δyaw|``.
 
     ## Starting State
-    The box at the table centre, yaw 0, at rest. The goal is offset by a distance
-    uniform (in area) in [4 cm, ``goal_position_range`` = 15 cm] in a uniform direction,
-    with a yaw uniform in ±``goal_yaw_range`` (45°).
+    Drawn per ``reset(seed=...)`` from ``np_random``, uniform, in this order (option
+    ``randomize``; docs/env_contract.md "Variation"):
+
+    | Key | Range | Unit | What |
+    |-----|-------|------|------|
+    | ``mass`` | [0.6, 1.4] | x nominal (0.5 kg) | box mass |
+    | ``size_x``, ``size_y``, ``size_z`` | [0.8, 1.2] each | x nominal (10, 10, 6 cm) | box extents |
+    | ``object_friction`` | [0.9, 1.1] | x nominal (1.0) | box lateral friction |
+    | ``table_friction`` | [0.75, 1.25] | x nominal (0.4) | table lateral friction |
+    | ``fingertip_friction`` | [0.85, 1.15] | x nominal (0.8) | fingertip lateral friction |
+    | ``x``, ``y`` | [-0.05, 0.05] each | m | start position of the box centre |
+    | ``yaw`` | [-π, π] | rad | start yaw |
+
+    The box rests on its bottom face at that pose. Then the goal: offset from the start
+    by a distance uniform (in area) in [4 cm, ``goal_position_range`` = 15 cm] in a
+    uniform direction, its yaw the start yaw plus a turn uniform in ±``goal_yaw_range``
+    (45°). ``randomize=False``: the nominal box at the centre, yaw 0; the goal is still
+    sampled.
 
     ## Episode End
     Terminated: success (within 2 cm and 10° of the goal), the box fell off the table,
@@ -193,6 +226,8 @@ class PushBoxEnv(PrimitiveEnv):
     the executed primitive), ``n_env_contacts``.
 
     ## Version History
+    * v1: the box's size, mass, frictions and start pose are drawn per episode (the
+      goal is relative to the start); ``randomize`` is on by default.
     * v0: first version.
     """
 

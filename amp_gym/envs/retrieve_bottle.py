@@ -11,19 +11,19 @@ import numpy as np
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.pick_up_book import lowest_height
 from amp_gym.envs.task import Motion, ObservationRow, Task
+from amp_gym.envs.variation import Range, object_variation
 from amp_gym.errors import InvalidOption
 from amp_gym.sim import BoxSpec, Layout, ObjectSpec, TableSpec, World
-from amp_gym.sim.transforms import rotation_matrix
+from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
 from amp_gym.types import FloatArray
 
 __all__ = ["RetrieveBottleTask", "RetrieveBottleEnv"]
 
-# Lateral friction of the wall and the obstacle (a rubber-lined shelf; Bullet multiplies it
-# by the object's 1.0). It equals the fingertip-object friction (0.8 x 1.0), so a fingertip
-# pressing the upright carton against the wall (or the obstacle) with a normal force f_n
-# cannot slide it up: the finger's friction (<= 0.8 f_n) at best cancels the wall's
-# (0.8 f_n) and nothing is left to carry the weight.
-_ENV_FRICTION = 0.8
+# The wall and the obstacle have the fingertips' lateral friction (a rubber-lined shelf;
+# Bullet multiplies it by the object's), drawn with it: the fingertip-object friction then
+# equals the wall-object one, so a fingertip pressing the upright carton against the wall
+# (or the obstacle) with a normal force f_n cannot slide it up: the finger's friction
+# (<= mu f_n) at best cancels the wall's (mu f_n) and nothing is left to carry the weight.
 _SUCCESS_MARGIN = 0.01  # m: success once the lowest point is this close to lift_height
 
 
@@ -43,16 +43,39 @@ class RetrieveBottleTask(Task):
         "grasp_y",
     )
     table_friction = 0.8
+    variation = {
+        # mass 0.225-0.375 kg; carton 5.1-7.2 cm wide and deep, 12.75-17.25 cm tall (a
+        # cylinder's diameter takes size_x); table 0.68-0.92 (a pivot edge sticks);
+        # fingertips, wall and obstacle 0.68-0.92
+        **object_variation(
+            mass=(0.75, 1.25),
+            size_x=(0.85, 1.2),
+            size_y=(0.85, 1.2),
+            size_z=(0.85, 1.15),
+            object_friction=(0.9, 1.1),
+            table_friction=(0.85, 1.15),
+            fingertip_friction=(0.85, 1.15),
+        ),
+        "x": Range(
+            -0.1, 0.1, "m", "corner position x (the carton's start centre)", 0.0, (-0.2, 0.2)
+        ),
+        "y": Range(
+            -0.1, 0.1, "m", "corner position y (the carton's start centre)", 0.0, (-0.2, 0.2)
+        ),
+        "yaw": Range(-math.pi, math.pi, "rad", "corner (and carton) yaw", 0.0),
+        "obstacle_gap": Range(
+            0.0, 0.03, "m", "gap between the carton's +y face and the obstacle", 0.0, (0.0, 0.1)
+        ),
+    }
     options: Mapping[str, Any] = {
         "rotation_step": math.radians(15.0),  # rad per tilt
         "lift_step": 0.03,  # m per lift
         "lift_height": 0.06,  # m: the lowest point's target height above the table
-        "randomize": {"mass": 0.25},  # the carton's mass x U(0.75, 1.25) per episode
     }
 
     @classmethod
     def check_options(cls, settings: Mapping[str, Any]) -> None:
-        """Positive step sizes and lift height (``randomize`` is checked as a common option)."""
+        """Positive step sizes and lift height."""
         for key in ("rotation_step", "lift_step", "lift_height"):
             value = settings[key]
             if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
@@ -67,9 +90,7 @@ class RetrieveBottleTask(Task):
         return 0.3
 
     def _half_extents(self) -> FloatArray:
-        shape = self.settings.get("object_shape") or self.shapes[0]
-        size = self.settings.get("object_size") or self.default_size(shape)
-        return np.asarray(ObjectSpec(shape=shape, size=size).geometry().extents) / 2.0
+        return np.asarray(self.object.geometry().extents) / 2.0  # this episode's
 
     def make_motions(self) -> tuple[Motion, ...]:
         """Tilts away from the wall and from the obstacle (about bottom edges), a lift."""
@@ -82,16 +103,26 @@ class RetrieveBottleTask(Task):
         )
 
     def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
-        """The object flush in the corner of a wall (+x side) and a box (+y side)."""
+        """The object flush against a wall (its +x side), ``obstacle_gap`` from a box (+y).
+
+        The corner stands at (``x``, ``y``) turned by ``yaw``; the wall and the box have
+        the first fingertip's friction.
+        """
+        p = self.parameters
         hx, hy, _ = np.asarray(obj.geometry().extents) / 2.0
-        wall = BoxSpec(
-            "wall", (0.02, 0.4, 0.25), (hx + 0.01, 0.0, 0.125), lateral_friction=_ENV_FRICTION
-        )
-        obstacle = BoxSpec(
+        mu = fingertips[0].lateral_friction
+        R = rotation_matrix(yaw_quaternion(p["yaw"]))
+        origin = np.array([p["x"], p["y"], 0.0])
+
+        def box(name: str, size: tuple[float, float, float], centre: FloatArray) -> BoxSpec:
+            position = tuple(float(c) for c in origin + R @ np.asarray(centre))
+            return BoxSpec(name, size, position, yaw=p["yaw"], lateral_friction=mu)
+
+        wall = box("wall", (0.02, 0.4, 0.25), np.array([hx + 0.01, 0.0, 0.125]))
+        obstacle = box(
             "obstacle",
             (0.10, 0.06, 0.12),
-            (hx - 0.05, hy + 0.03, 0.06),
-            lateral_friction=_ENV_FRICTION,
+            np.array([hx - 0.05, hy + p["obstacle_gap"] + 0.03, 0.06]),
         )
         return Layout(
             object=obj,
@@ -101,12 +132,14 @@ class RetrieveBottleTask(Task):
         )
 
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
-        """Upright, flush in the corner; goal: its lowest point ``lift_height`` up."""
+        """Upright in the corner (the layout's pose); goal: its lowest point ``lift_height`` up."""
+        p = self.parameters
         h = world.object_geometry.half_height
-        world.set_object_pose([0.0, 0.0, h], [0.0, 0.0, 0.0, 1.0])
+        q = yaw_quaternion(p["yaw"])
+        world.set_object_pose([p["x"], p["y"], h], q)
         self.goal = {
-            "position": np.array([0.0, 0.0, h + float(self.settings["lift_height"])]),
-            "quaternion": np.array([0.0, 0.0, 0.0, 1.0]),
+            "position": np.array([p["x"], p["y"], h + float(self.settings["lift_height"])]),
+            "quaternion": q,
         }
 
     def goal_distance(self, world: World) -> float:
@@ -146,11 +179,12 @@ class RetrieveBottleEnv(PrimitiveEnv):
     """Retrieve an object from a corner: tilt it to make room for a grasp, then lift (Fig. 17).
 
     ## Description
-    A 6 x 6 x 15 cm carton (0.3 kg nominal; ``object_shape="cylinder"``: a 7 cm x 15 cm
-    bottle) stands flush in the corner between a wall on its +x side and a 12 cm high
-    box on its +y side: no fingertip fits behind it, so neither grasp (across x or y) is
-    free, and no single fingertip can slide it straight up -- the wall and the box have
-    the fingertips' friction (0.8), so pressing the upright carton against either and
+    A carton (nominal 6 x 6 x 15 cm, 0.3 kg; ``object_shape="cylinder"``: a 7 cm x 15 cm
+    bottle; drawn per episode, see Starting State) stands flush against a wall on its +x
+    side, next to a 12 cm high box on its +y side: with a narrow gap to the box no
+    fingertip fits behind it, so neither grasp (across x or y) is free, and no single
+    fingertip can slide it straight up -- the wall and the box have the fingertips'
+    friction (0.8 nominal), so pressing the upright carton against either and
     pushing it up is infeasible (the finger's friction at most cancels the wall's; AMP
     finds no such primitive). What is left is the paper's strategy: pivot the carton out of the corner
     (a finger pressing on its top drags the top away from the wall or the box about a
@@ -186,9 +220,26 @@ class RetrieveBottleEnv(PrimitiveEnv):
     point height)`` (m), ``lift_height`` = 6 cm: tilting earns nothing by itself.
 
     ## Starting State
-    Upright, flush against the wall and the box, at rest; the carton's mass is drawn per
-    episode, nominal x U(0.75, 1.25) (the ``randomize`` option's default here;
-    ``randomize=None`` makes the start deterministic).
+    Drawn per ``reset(seed=...)`` from ``np_random``, uniform, in this order (option
+    ``randomize``; docs/env_contract.md "Variation"):
+
+    | Key | Range | Unit | What |
+    |-----|-------|------|------|
+    | ``mass`` | [0.75, 1.25] | x nominal (0.3 kg) | carton mass |
+    | ``size_x``, ``size_y`` | [0.85, 1.2] each | x nominal (6, 6 cm) | carton width, depth (a cylinder's diameter: ``size_x``) |
+    | ``size_z`` | [0.85, 1.15] | x nominal (15 cm) | carton height |
+    | ``object_friction`` | [0.9, 1.1] | x nominal (1.0) | carton lateral friction |
+    | ``table_friction`` | [0.85, 1.15] | x nominal (0.8) | table lateral friction |
+    | ``fingertip_friction`` | [0.85, 1.15] | x nominal (0.8) | fingertips' friction, also the wall's and the box's |
+    | ``x``, ``y`` | [-0.1, 0.1] each | m | position of the corner (the carton's start centre) |
+    | ``yaw`` | [-π, π] | rad | yaw of the corner and the carton |
+    | ``obstacle_gap`` | [0, 0.03] | m | gap between the carton's +y face and the box |
+
+    The carton stands upright, flush against the wall, at rest; the goal is its start
+    pose ``lift_height`` up. A gap above about 2 cm leaves room for a fingertip behind
+    the carton (a grasp across y may be free at once); a narrower one calls for a tilt
+    first. ``randomize=False``: the nominal carton flush in the corner at the table
+    centre, yaw 0 (nothing random).
 
     ## Episode End
     Terminated: success (the lowest point within 1 cm of ``lift_height``, i.e. >= 5 cm
@@ -197,7 +248,7 @@ class RetrieveBottleEnv(PrimitiveEnv):
 
     ## Arguments
     :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``object_shape`` ``"box"`` or
-    ``"cylinder"``; ``randomize`` defaults to ``{"mass": 0.25}``) plus ``rotation_step``
+    ``"cylinder"``) plus ``rotation_step``
     (rad), ``lift_step`` (m) and ``lift_height`` (m).
 
     ## Info
@@ -205,6 +256,8 @@ class RetrieveBottleEnv(PrimitiveEnv):
     ``plan_knots``, ``n_env_contacts``.
 
     ## Version History
+    * v1: the carton's size, mass, frictions, the corner's pose and the gap to the box
+      are drawn per episode (``randomize``, on by default).
     * v0: first version (flush start, wall and box friction 0.8, 6 cm lift, mass drawn
       per episode).
     """

@@ -18,6 +18,7 @@ seconds moves the object frame by ``exp(ξ)``.
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -25,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from amp_gym.envs.variation import Range, nominal_parameters, scaled_object
+from amp_gym.errors import InvalidOption
 from amp_gym.sim import Layout, ObjectSpec, Placement, World
 from amp_gym.sim.transforms import quaternion_conjugate, quaternion_multiply, rotation_matrix
 from amp_gym.types import FloatArray
@@ -124,8 +127,14 @@ class Task:
         table_friction: Default lateral friction of the table.
         slot_pairs: ``(placement, motion name)`` pairs, or None for every combination.
         options: Task-specific options and their defaults (overridable by ``gym.make``).
+        variation: The quantities drawn per episode, in draw order
+            (:mod:`amp_gym.envs.variation`): the seven object factors plus the task's own.
         goal: The episode's goal, set by :meth:`initialize_episode`: a dict of arrays.
-        settings: The resolved env options (common and task-specific), read-only.
+        settings: The resolved env options (common and task-specific), read-only;
+            ``settings["randomize"]`` holds the active ranges ``{key: (low, high)}``.
+        parameters: This episode's drawn quantities ``{key: value}`` (every key of
+            :attr:`variation`; nominal before the first reset).
+        object: This episode's object (the nominal one scaled by :attr:`parameters`).
 
     Args:
         settings: The resolved env options.
@@ -136,12 +145,55 @@ class Task:
     placements: tuple[str, ...] = ()
     slot_pairs: tuple[tuple[str, str], ...] | None = None
     options: Mapping[str, Any] = {}
+    variation: Mapping[str, Range] = {}
     table_friction: float = 0.5
 
     def __init__(self, settings: Mapping[str, Any]) -> None:
         self.settings = dict(settings)
         self.goal: dict[str, FloatArray] = {}
+        self.parameters: dict[str, float] = nominal_parameters(self.variation)
+        self.object: ObjectSpec = scaled_object(self.nominal_object(), self.parameters)
         self.motions: tuple[Motion, ...] = self.make_motions()
+
+    def begin_episode(self, parameters: Mapping[str, float]) -> ObjectSpec:
+        """Take an episode's drawn quantities: set :attr:`parameters`, :attr:`object`, motions.
+
+        Motions that pivot about an edge follow the episode's size.
+
+        Args:
+            parameters: ``{key: value}`` for every key of :attr:`variation`.
+
+        Returns:
+            The episode's object spec.
+        """
+        self.parameters = dict(parameters)
+        self.object = scaled_object(self.nominal_object(), self.parameters)
+        self.motions = self.make_motions()
+        return self.object
+
+    def nominal_object(self) -> ObjectSpec:
+        """The object of the options, the task's defaults filled in, before any variation.
+
+        From ``object_shape``, ``object_size``, ``object_mass``, ``object_friction``.
+
+        Raises:
+            InvalidOption: A shape the task does not accept.
+        """
+        s = self.settings
+        shape = s.get("object_shape") or self.shapes[0]
+        if shape not in self.shapes:
+            hint = difflib.get_close_matches(str(shape), self.shapes, n=1)
+            more = f'; did you mean "{hint[0]}"?' if hint else ""
+            raise InvalidOption(
+                f"object_shape: expected one of {', '.join(self.shapes)} for {self.name}, "
+                f"got {shape!r}{more}"
+            )
+        return ObjectSpec(
+            shape=shape,
+            size=s.get("object_size") or self.default_size(shape),
+            mass=s.get("object_mass") or self.default_mass(shape),
+            lateral_friction=float(s.get("object_friction", 1.0)),
+        )
 
     @classmethod
     def check_options(cls, settings: Mapping[str, Any]) -> None:
@@ -172,6 +224,8 @@ class Task:
     def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
         """The world layout for an object (override).
 
+        Task-specific drawn quantities (e.g. an obstacle's gap) are in :attr:`parameters`.
+
         Args:
             obj: The object spec (shape, size, mass, friction already chosen).
             table_friction: PyBullet lateral friction of the table.
@@ -180,7 +234,11 @@ class Task:
         raise NotImplementedError
 
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
-        """Place the object and sample :attr:`goal` from ``rng`` (override)."""
+        """Place the object (at :attr:`parameters`' pose) and sample :attr:`goal` (override).
+
+        ``rng`` is the env's ``np_random``, for what the task samples beyond
+        :attr:`variation` (e.g. a goal; it stays random under ``randomize=False``).
+        """
         raise NotImplementedError
 
     def goal_pose(self, world: World) -> tuple[FloatArray, FloatArray]:
