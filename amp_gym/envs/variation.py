@@ -83,7 +83,8 @@ class Range:
         high: Upper end (``>= low``).
         unit: ``"x nominal"`` for a factor, else ``"m"``, ``"rad"``, ...
         doc: What the quantity is (one line).
-        nominal: Its value when it does not vary (1 for a factor).
+        nominal: Its value when it does not vary (1 for a factor); it need not lie in
+            ``[low, high]`` (a range may keep clear of the nominal world's edge case).
         limits: Overrides of the range must lie in ``[limits[0], limits[1]]`` (the
             problem stays solvable and inside the table).
         relative: Whether it is a factor of an option's value.
@@ -98,11 +99,12 @@ class Range:
     relative: bool = False
 
     def __post_init__(self) -> None:
-        if not self.limits[0] <= self.low <= self.nominal <= self.high <= self.limits[1]:
+        lo, hi = self.limits
+        if not (lo <= self.low <= self.high <= hi and lo <= self.nominal <= hi):
             raise ValueError(
-                f"Range {self.doc!r}: expected limits[0] <= low <= nominal <= high <= "
-                f"limits[1], got {self.limits[0]}, {self.low}, {self.nominal}, {self.high}, "
-                f"{self.limits[1]}"
+                f"Range {self.doc!r}: expected limits[0] <= low <= high <= limits[1] and the "
+                f"nominal within the limits, got {self.limits}, {self.low}, {self.high}, "
+                f"{self.nominal}"
             )
 
 

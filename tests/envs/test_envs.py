@@ -172,7 +172,7 @@ def test_options_reach_the_world():
         table_friction=0.2,
         fingertip_friction=0.5,
         object_shape="rhomboid",
-        randomize={"mass": 0.2, "friction": 0.2},
+        randomize={"mass": 0.2, "table_friction": 0.2},
         cs_method="brute",
         ss_method="brute",
     )
@@ -229,7 +229,7 @@ def test_bench_env_command_line(capsys):
 def test_randomization_scales_the_shapes_default_mass_and_size_too(env_id):
     """Without object_mass / object_size the factors apply to the task's or shape's
     defaults (they used to be silently skipped)."""
-    env = gym.make(env_id, randomize={"mass": 0.3, "size": 0.3})
+    env = gym.make(env_id, randomize={"mass": 0.3, "size_z": 0.3})
     try:
         masses, heights = set(), set()
         for seed in range(3):

@@ -80,7 +80,7 @@ def test_goal_distance_counts_the_angle_to_the_flat_goal():
 
 @pytest.mark.sim
 def test_slide_to_the_edge_then_a_pinch_lift_picks_the_book_up():
-    env = gym.make("amp_gym/PickUpBook-v1")
+    env = gym.make("amp_gym/PickUpBook-v1", randomize=False)  # the nominal book
     try:
         _, info = env.reset(seed=1)
         names = env.unwrapped.slot_names

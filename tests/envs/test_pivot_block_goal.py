@@ -61,7 +61,11 @@ def test_goal_follows_the_size_drawn_for_the_episode():
 
     import amp_gym  # noqa: F401  (registers the ids)
 
-    env = gym.make("amp_gym/PivotBlock-v1", goal_side=1, randomize={"size": 0.3})
+    env = gym.make(
+        "amp_gym/PivotBlock-v1",
+        goal_side=1,
+        randomize={"size_x": 0.3, "size_y": 0.3, "size_z": 0.3},
+    )
     task, world = env.unwrapped.task, env.unwrapped.world
     heights = set()
     for seed in range(3):

@@ -17,7 +17,7 @@ GRASPS = ("grasp_x", "grasp_y")
 
 @pytest.fixture
 def env():
-    env = gym.make(ENV_ID, randomize=None)
+    env = gym.make(ENV_ID, randomize=False)
     try:
         yield env
     finally:
@@ -81,7 +81,7 @@ def test_a_pivot_makes_room_for_a_grasp(env):
 
 
 def test_lift_height_sets_the_goal_and_is_checked():
-    env = gym.make(ENV_ID, randomize=None, lift_height=0.03)
+    env = gym.make(ENV_ID, randomize=False, lift_height=0.03)
     try:
         _, info = env.reset(seed=0)
         assert info["goal_distance"] == pytest.approx(0.03, abs=1e-3)
