@@ -224,8 +224,9 @@ class PivotBlockEnv(PrimitiveEnv):
     """Rotate a tall block onto its side by pivoting about a bottom edge (paper Fig. 19).
 
     ## Description
-    A 5 x 8 x 10 cm block (0.3 kg; height = 2 x width in the x-z plane) stands on a
-    table with friction 0.8 (high, so the pivot edge sticks). The goal is to lay it on
+    A block (nominal 5 x 8 x 10 cm, 0.3 kg: height = 2 x width in the x-z plane; drawn
+    per episode, see Starting State) stands on a table with friction 0.8 nominal (high,
+    so the pivot edge sticks). The goal is to lay it on
     its +x or -x side face (sampled per episode). The library holds pivots about a
     bottom edge pushed from near the top of a side, tipping past the balance point,
     lowering with a finger on the other side, and slides. With ``object_shape="rhomboid"``
@@ -249,7 +250,7 @@ class PivotBlockEnv(PrimitiveEnv):
 
     | Num | Observation | Min | Max | Unit |
     |-----|-------------|-----|-----|------|
-    | 17 | tilt of the block's z axis towards world +x | -π | π | rad |
+    | 17 | tilt of the block's z axis towards its heading (its +x while upright) | -π | π | rad |
     | 18 | goal side (+1: on +x, -1: on -x) | -1 | 1 | 1 |
     | 19 + 8i | slot i: mask bit | 0 | 1 | flag |
     | 20-25 + 8i | slot i: unit certificate ``[v, L w] / ‖·‖`` | -1 | 1 | object |
@@ -261,8 +262,25 @@ class PivotBlockEnv(PrimitiveEnv):
     block's height (m) × the angle between its z axis and the goal's.
 
     ## Starting State
-    The block upright at the table centre; the goal side uniform in {+x, -x} (option
-    ``goal_side`` fixes it).
+    Drawn per ``reset(seed=...)`` from ``np_random``, uniform, in this order (option
+    ``randomize``; docs/env_contract.md "Variation"):
+
+    | Key | Range | Unit | What |
+    |-----|-------|------|------|
+    | ``mass`` | [0.7, 1.3] | x nominal (0.3 kg) | block mass |
+    | ``size_x``, ``size_y``, ``size_z`` | [0.85, 1.15] each | x nominal (5, 8, 10 cm) | block extents |
+    | ``object_friction`` | [0.9, 1.1] | x nominal (1.0) | block lateral friction |
+    | ``table_friction`` | [0.75, 1.25] | x nominal (0.8) | table lateral friction (the pivot edge sticks) |
+    | ``fingertip_friction`` | [0.85, 1.15] | x nominal (0.8) | fingertip lateral friction |
+    | ``edge_distance`` | [0.2, 0.4] | m | from the block's centre to the table edge ahead of its goal side |
+    | ``yaw`` | [-π, π] | rad | start yaw |
+
+    Then the goal side, uniform in {+x, -x} of the block's own axes (option
+    ``goal_side`` fixes it). The block stands upright at yaw ``yaw``, ``edge_distance``
+    before the table edge its goal side faces (along its ±x axis), moved back as far as
+    needed for the block lying on that side to stay 1 cm inside the table. The goal:
+    the block turned about that bottom edge onto the side face. ``randomize=False``: the
+    nominal block at the table centre, yaw 0; the goal side is still sampled.
 
     ## Episode End
     Terminated: the block lies within 10° of the goal and is at rest; it fell off the
@@ -278,6 +296,9 @@ class PivotBlockEnv(PrimitiveEnv):
     ``plan_knots``, ``n_env_contacts``.
 
     ## Version History
+    * v1: the block's size, mass, frictions, yaw and distance to the table edge are
+      drawn per episode (``randomize``, on by default); the tilt observation (row 17)
+      is towards the block's own heading, not world +x.
     * v0: first version. The rhomboid's goal was first a ±π/2 turn, which leaves it on
       an edge (unreachable within 10°); it now lays the side face flat.
     """
