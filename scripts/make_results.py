@@ -119,7 +119,7 @@ _TOP_EDGE = ("top_edge*",)  # PivotBlock: the paper's pivot, a fingertip on the 
 # PivotBlock starts the same way every episode (only the goal side is random, and it is
 # fixed here), so each seed draws the mass and the frictions ×[0.8, 1.2]: 20 seeds are 20
 # different blocks, in the nominal world and the changed one alike.
-_PIVOT_SPREAD = {"randomize": {"mass": 0.2, "friction": 0.2}}
+_PIVOT_SPREAD = {"randomize": {"mass": 0.2, "table_friction": 0.2}}
 VARIANTS = (
     Variant(
         "heavy box",

@@ -65,7 +65,8 @@ class PickUpBookTask(Task):
             table_friction=(0.8, 1.2),
             fingertip_friction=(1.0, 1.2),
         ),
-        "x": Range(0.18, 0.26, "m", "start x of the book centre", 0.23, (-0.1, 0.28)),
+        # from 5 to 13 slides of 2.5 cm to the goal's overhang
+        "x": Range(0.05, 0.26, "m", "start x of the book centre", 0.23, (-0.1, 0.28)),
         "y": Range(-0.03, 0.03, "m", "start y of the book centre", 0.0, (-0.2, 0.2)),
         "yaw": Range(0.0, 0.0, "rad", "start yaw of the book", 0.0, (-0.4, 0.4)),
     }
@@ -229,7 +230,7 @@ class PickUpBookEnv(PrimitiveEnv):
     | ``object_friction`` | [1.0, 1.1] | x nominal (1.0) | book lateral friction |
     | ``table_friction`` | [0.8, 1.2] | x nominal (0.3) | table lateral friction |
     | ``fingertip_friction`` | [1.0, 1.2] | x nominal (0.8) | fingertip lateral friction |
-    | ``x`` | [0.18, 0.26] | m | start x of the centre (the table edge is at 0.4 m) |
+    | ``x`` | [0.05, 0.26] | m | start x of the centre (the table edge is at 0.4 m) |
     | ``y`` | [-0.03, 0.03] | m | start y of the centre |
     | ``yaw`` | [0, 0] (on request, e.g. ``randomize={"yaw": (-0.25, 0.25)}``) | rad | start yaw |
 
