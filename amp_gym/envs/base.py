@@ -32,7 +32,7 @@ from amp_gym.envs.task import ObservationRow, Task, face_contact_flags, rotation
 from amp_gym.envs.variation import draw_parameters, resolve_randomize
 from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError
 from amp_gym.modes import CS_METHODS, SS_METHODS
-from amp_gym.sim import FingertipSpec, World
+from amp_gym.sim import FingertipSpec, Layout, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray
 
@@ -636,7 +636,7 @@ class PrimitiveEnv(gym.Env):
         info["slot_progress"] = np.array(info["slot_progress"], dtype=np.float32, copy=True)
         return info
 
-    def _episode_layout(self) -> Any:
+    def _episode_layout(self) -> Layout:
         """The layout of the task's current :attr:`~amp_gym.envs.task.Task.parameters`."""
         s, p = self.settings, self.task.parameters
         fingertips = tuple(

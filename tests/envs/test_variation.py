@@ -294,3 +294,81 @@ def test_retrieve_bottle_gap_opens_room_behind_the_carton():
         finally:
             env.close()
     assert "grasp_y" not in free[0.0] and "grasp_y" in free[0.04]
+
+
+# ----------------------------------------------------------------- the drawn problems
+
+
+class _PoseWorld:
+    """What initialize_episode uses of a World: the geometry and the object pose."""
+
+    def __init__(self, geometry):
+        self.object_geometry = geometry
+        self.pose = None
+
+    def set_object_pose(self, position, quaternion):
+        self.pose = (np.asarray(position, dtype=float), np.asarray(quaternion, dtype=float))
+
+
+def _episodes(task_cls, n=150):
+    """(task, world) after initialize_episode for n seeds of the default variation."""
+    from amp_gym.sim import FingertipSpec
+
+    settings = _resolve_options(task_cls, {})
+    task = task_cls(settings)
+    for seed in range(n):
+        rng = np.random.default_rng(seed)
+        obj = task.begin_episode(draw_parameters(task.variation, settings["randomize"], rng))
+        layout = task.layout(obj, settings["table_friction"], (FingertipSpec(),) * 2)
+        world = _PoseWorld(obj.geometry())
+        task.initialize_episode(world, rng)
+        yield task, world, layout
+
+
+def _corners(world, position, quaternion):
+    from amp_gym.sim.transforms import rotation_matrix
+
+    return world.object_geometry.vertices @ rotation_matrix(quaternion).T + position
+
+
+_INSIDE = 0.4 - 1e-9  # m: the table's half size
+
+
+@pytest.mark.parametrize("task_cls", [PushBoxTask, PivotBlockTask], ids=lambda t: t.name)
+def test_start_and_goal_stay_on_the_table(task_cls):
+    for task, world, _ in _episodes(task_cls):
+        start = _corners(world, *world.pose)
+        goal = _corners(world, task.goal["position"], task.goal["quaternion"])
+        assert np.abs(start[:, :2]).max() < _INSIDE
+        assert np.abs(goal[:, :2]).max() < 0.39 + 1e-6  # 1 cm inside the edges
+        assert goal[:, 2].min() == pytest.approx(0.0, abs=1e-9)  # resting on the table
+
+
+def test_pick_up_book_goal_overhangs_the_edge_and_the_start_does_not():
+    for task, world, _ in _episodes(PickUpBookTask):
+        start = _corners(world, *world.pose)
+        assert start[:, 0].max() < 0.4 - 0.02  # the +x end starts on the table
+        x_end = task.goal["position"][0] + world.object_geometry.extents[0] / 2
+        assert x_end - 0.4 == pytest.approx(0.065)  # 6.5 cm of overhang at the goal
+
+
+def test_retrieve_bottle_carton_is_flush_against_the_wall_and_the_corner_on_the_table():
+    from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
+
+    gaps = []
+    for task, world, layout in _episodes(RetrieveBottleTask):
+        position, quaternion = world.pose
+        R = rotation_matrix(quaternion)
+        hx, hy, _ = np.asarray(world.object_geometry.extents) / 2
+        boxes = {b.name: b for b in layout.boxes}
+        for box in boxes.values():  # box corners inside the table
+            Rb = rotation_matrix(yaw_quaternion(box.yaw))
+            half = np.asarray(box.size) / 2
+            signs = np.array([[sx, sy, 0.0] for sx in (-1, 1) for sy in (-1, 1)])
+            assert np.abs((signs * half) @ Rb.T + box.position)[:, :2].max() < _INSIDE
+        wall = R.T @ (np.asarray(boxes["wall"].position) - position)
+        assert wall[0] - boxes["wall"].size[0] / 2 == pytest.approx(hx)  # flush
+        obstacle = R.T @ (np.asarray(boxes["obstacle"].position) - position)
+        gaps.append(obstacle[1] - boxes["obstacle"].size[1] / 2 - hy)
+        assert gaps[-1] == pytest.approx(task.parameters["obstacle_gap"])
+    assert min(gaps) < 0.005 and max(gaps) > 0.025  # flush and roomy problems both occur
