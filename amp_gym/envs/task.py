@@ -26,7 +26,13 @@ from typing import Any
 
 import numpy as np
 
-from amp_gym.envs.variation import Range, nominal_parameters, scaled_object
+from amp_gym.envs.variation import (
+    OBJECT_KEYS,
+    Range,
+    nominal_parameters,
+    object_variation,
+    scaled_object,
+)
 from amp_gym.errors import InvalidOption
 from amp_gym.sim import Layout, ObjectSpec, Placement, World
 from amp_gym.sim.transforms import quaternion_conjugate, quaternion_multiply, rotation_matrix
@@ -128,7 +134,8 @@ class Task:
         slot_pairs: ``(placement, motion name)`` pairs, or None for every combination.
         options: Task-specific options and their defaults (overridable by ``gym.make``).
         variation: The quantities drawn per episode, in draw order
-            (:mod:`amp_gym.envs.variation`): the seven object factors plus the task's own.
+            (:mod:`amp_gym.envs.variation`): the seven object factors plus the task's own
+            (the base class: the seven fixed at 1, nothing varies).
         goal: The episode's goal, set by :meth:`initialize_episode`: a dict of arrays.
         settings: The resolved env options (common and task-specific), read-only;
             ``settings["randomize"]`` holds the active ranges ``{key: (low, high)}``.
@@ -145,7 +152,7 @@ class Task:
     placements: tuple[str, ...] = ()
     slot_pairs: tuple[tuple[str, str], ...] | None = None
     options: Mapping[str, Any] = {}
-    variation: Mapping[str, Range] = {}
+    variation: Mapping[str, Range] = object_variation(**dict.fromkeys(OBJECT_KEYS, (1.0, 1.0)))
     table_friction: float = 0.5
 
     def __init__(self, settings: Mapping[str, Any]) -> None:
