@@ -32,13 +32,17 @@ class PivotBlockTask(Task):
     placements = ("side-x_high", "side+x_high", "top_edge-x", "top_edge+x", "side-x", "side+x")
     table_friction = 0.8
     variation = {
-        # mass 0.21-0.39 kg; width 4.25-5.75 cm, depth 6.8-9.2 cm, height 8.5-11.5 cm;
-        # table 0.6-1.0 (the pivot edge sticks), fingertips 0.68-0.92
+        # mass 0.21-0.39 kg; width 4.5-5.5 cm, depth 7.2-8.8 cm, height 9-11 cm; table
+        # 0.6-1.0 (the pivot edge sticks), fingertips 0.68-0.92. The size decides whether
+        # the slot that lowers a tipped block is filled at all (e.g. depth x 0.88 at
+        # nominal otherwise: after the first pivot no slot is; x 0.95: two are): search
+        # (48 nodes) solved 6/10 seeds at ±15 %, 8/12 at ±10 %, 10/12 at ±5 %, 6/6 with
+        # the nominal size and everything else drawn (before issue 11's slot changes).
         **object_variation(
             mass=(0.7, 1.3),
-            size_x=(0.85, 1.15),
-            size_y=(0.85, 1.15),
-            size_z=(0.85, 1.15),
+            size_x=(0.9, 1.1),
+            size_y=(0.9, 1.1),
+            size_z=(0.9, 1.1),
             object_friction=(0.9, 1.1),
             table_friction=(0.75, 1.25),
             fingertip_friction=(0.85, 1.15),
@@ -268,7 +272,7 @@ class PivotBlockEnv(PrimitiveEnv):
     | Key | Range | Unit | What |
     |-----|-------|------|------|
     | ``mass`` | [0.7, 1.3] | x nominal (0.3 kg) | block mass |
-    | ``size_x``, ``size_y``, ``size_z`` | [0.85, 1.15] each | x nominal (5, 8, 10 cm) | block extents |
+    | ``size_x``, ``size_y``, ``size_z`` | [0.9, 1.1] each | x nominal (5, 8, 10 cm) | block extents |
     | ``object_friction`` | [0.9, 1.1] | x nominal (1.0) | block lateral friction |
     | ``table_friction`` | [0.75, 1.25] | x nominal (0.8) | table lateral friction (the pivot edge sticks) |
     | ``fingertip_friction`` | [0.85, 1.15] | x nominal (0.8) | fingertip lateral friction |
