@@ -5,8 +5,16 @@
 the world, enumerates the environment contact modes once, runs AMP (Alg. 5) for every
 free placement the task uses, fills the action slots (:mod:`amp_gym.envs.slots`) and, on
 an action, executes the slot's primitive (:mod:`amp_gym.envs.executor`). It implements
-docs/env_contract.md: ``Discrete(n_slots)`` actions, ``action_masks()``, the documented
-info keys, and ``save_state`` / ``restore_state`` / ``remove_state`` snapshots.
+docs/env_contract.md: ``Discrete(n_slots)`` actions (the primitive slots, then the
+release action, :data:`RELEASE_SLOT`), ``action_masks()``, the documented info keys, and
+``save_state`` / ``restore_state`` / ``remove_state`` snapshots.
+
+What the fingers do after a primitive is physics and reads no goal: they keep holding
+exactly when the object could not rest on its environment contacts alone at the pose it
+reached (Problem 7.1 with no hand contacts, every contact sticking: the quasi-static
+model AMP itself uses; :meth:`PrimitiveEnv.stands_alone`), unless the task forces a
+choice for the cs-mode (:meth:`Task.release_after <amp_gym.envs.task.Task.release_after>`).
+The release action opens held fingers at any time. Nothing is tried and undone.
 
 Options come as keyword arguments of ``gym.make`` (the table in :data:`COMMON_OPTIONS`
 and each task's own); an unknown option raises :class:`~amp_gym.errors.InvalidOption`
@@ -26,7 +34,13 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from amp_gym.envs.executor import ExecutionSettings, execute_primitive, settle
+from amp_gym.amp import contact_dynamics, solve_feasibility
+from amp_gym.envs.executor import (
+    ExecutionSettings,
+    execute_primitive,
+    release_fingertips,
+    settle,
+)
 from amp_gym.envs.slots import AmpRunner, Slot, SlotFill, fill_slots, scaled_twist
 from amp_gym.envs.task import ObservationRow, Task, face_contact_flags, rotation_vector
 from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError
@@ -35,7 +49,12 @@ from amp_gym.sim import FingertipSpec, ObjectSpec, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray
 
-__all__ = ["PrimitiveEnv", "COMMON_OPTIONS", "COMMON_ROWS", "SLOT_ROWS", "REWARD"]
+__all__ = ["PrimitiveEnv", "COMMON_OPTIONS", "COMMON_ROWS", "SLOT_ROWS", "REWARD", "RELEASE_SLOT"]
+
+#: Name of the last action slot: open the holding fingers (park them) and let the physics
+#: go on. Valid (mask True) exactly while fingertips hold the object; its
+#: ``slot_progress`` is 0 then (no planned motion), ``-inf`` otherwise.
+RELEASE_SLOT = "held/release"
 
 #: Options every env accepts (``gym.make(id, **options)``), with their defaults. ``None``
 #: means "the task's (or the simulator's) value".
@@ -172,8 +191,9 @@ class PrimitiveEnv(gym.Env):
             Slot(i, placement, motion)
             for i, (placement, motion) in enumerate(self.task.slot_list())
         )
-        self.slot_names = tuple(slot.name for slot in self.slots)
-        self.n_slots = len(self.slots)
+        self.slot_names = (*(slot.name for slot in self.slots), RELEASE_SLOT)
+        self.n_slots = len(self.slots) + 1
+        self.release_action = self.n_slots - 1
         known = {p.name for p in self.world.candidate_placements()}
         missing = sorted({slot.placement for slot in self.slots} - known)
         if missing:
@@ -268,7 +288,9 @@ class PrimitiveEnv(gym.Env):
         self._n_steps += 1
         self._frames = []
         index = _as_index(action, self.n_slots)
-        fill = self._fills[index] if index is not None else None
+        if index == self.release_action and self._holding is not None:
+            return self._release_step(t0)
+        fill = self._fills[index] if index is not None and index < len(self._fills) else None
         step_info: dict[str, Any] = {
             "primitive": "",
             "placement": "",
@@ -308,8 +330,7 @@ class PrimitiveEnv(gym.Env):
                 fingers=fingers,
                 in_contact=in_contact,
                 handover=handover,
-                release=self.task.release_after(fill.primitive.cs_mode),
-                accept_release=self._accept_release(),
+                release=self._release_rule(fill.primitive.cs_mode),
                 on_substep=self._frame_hook(),
             )
             if result.executed or not in_contact:
@@ -343,6 +364,47 @@ class PrimitiveEnv(gym.Env):
         timing.update(self.runner.timing_ms)
         timing["total"] = 1e3 * (time.perf_counter() - t0)
         self.timing_ms = timing
+        if not step_info["diverged"]:
+            self._record_final_frame()
+        return self._obs.copy(), float(reward), terminated, False, self._public_info()
+
+    def _release_step(self, t0: float) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """The release action: the holding fingertips back off and park; physics goes on."""
+        assert self._holding is not None
+        name, tips = self._holding
+        placement = {p.name: p for p in self.world.candidate_placements()}[name]
+        step_info: dict[str, Any] = {
+            "primitive": "release",
+            "placement": name,
+            "certificate": np.zeros(6),
+            "primitive_feasible": True,
+            "invalid_action": False,
+            "diverged": False,
+            "plan_knots": 0,
+            "execution_error": "",
+        }
+        reward = -REWARD["step"]
+        terminated = False
+        try:
+            release_fingertips(self.world, tips, placement, self.execution, self._frame_hook())
+            self._holding = None
+            self._refresh()
+        except (SimulationError, SceneError) as exc:
+            step_info["diverged"] = True
+            step_info["execution_error"] = str(exc).splitlines()[0]
+        if step_info["diverged"]:
+            reward -= REWARD["diverged"]
+            terminated = True
+            self._info = {**self._info, **step_info, "is_success": False}
+        else:
+            distance = float(self._info["goal_distance"])
+            reward += REWARD["progress"] * (self._distance - distance)
+            self._distance = distance
+            if self._info["is_success"]:
+                reward += REWARD["success"]
+            terminated = bool(self._info["is_success"]) or bool(self._info["failure"])
+            self._info = {**self._info, **step_info}
+        self.timing_ms = {**self.runner.timing_ms, "total": 1e3 * (time.perf_counter() - t0)}
         if not step_info["diverged"]:
             self._record_final_frame()
         return self._obs.copy(), float(reward), terminated, False, self._public_info()
@@ -412,10 +474,28 @@ class PrimitiveEnv(gym.Env):
     # ------------------------------------------------------------------ contract
 
     def action_masks(self) -> np.ndarray:
-        """Bool, shape (n_slots,): the slots holding a feasible primitive now."""
+        """Bool, shape (n_slots,): the filled slots now, then the release action.
+
+        The release action's bit is True while fingertips hold the object.
+        """
         if self._fills is None:
             return np.zeros(self.n_slots, dtype=bool)
-        return np.array([f.filled for f in self._fills], dtype=bool)
+        return np.array([*(f.filled for f in self._fills), self._holding is not None])
+
+    def stands_alone(self) -> bool:
+        """Whether the object can rest on its environment contacts alone, now.
+
+        Problem 7.1 (AMP's quasi-static model) for the scene read from the world without
+        hand contacts, in the mode where every environment contact sticks: some contact
+        forces in the friction cones balance gravity. False without environment
+        contacts. Reads no goal.
+        """
+        scene = self.runner.read_scene(self.world)
+        if scene.n_contacts == 0:
+            return False
+        dynamics = contact_dynamics(scene)
+        cs = "0" * scene.n_contacts
+        return bool(solve_feasibility(dynamics, cs, "0" * (scene.k * scene.n_contacts)).feasible)
 
     def save_state(self) -> int:
         """Snapshot the whole env (physics, step count, goal, RNG, slots); returns a token.
@@ -512,8 +592,6 @@ class PrimitiveEnv(gym.Env):
 
         def record() -> None:
             now = self.world.time
-            if now < self._frame_time:  # a trial release was undone: time went back
-                self._frame_time = now
             if now - self._frame_time >= interval:
                 self._frames.append(self._render_frame())
                 self._frame_time = now
@@ -532,15 +610,14 @@ class PrimitiveEnv(gym.Env):
 
     # ------------------------------------------------------------------ internals
 
-    def _accept_release(self) -> Any:
-        """A trial release that moved the object is kept if it ends closer to the goal."""
-        before = float(self.task.goal_distance(self.world))
+    def _release_rule(self, cs_mode: str) -> bool | Callable[[], bool]:
+        """Whether the fingers let go after a primitive of this cs-mode.
 
-        def accept() -> bool:
-            task, world = self.task, self.world
-            return not task.is_failure(world) and task.goal_distance(world) < before - 1e-3
-
-        return accept
+        The task's forced choice, else the physical default rule: let go iff
+        :meth:`stands_alone` at the end of the hold.
+        """
+        forced = self.task.release_after(cs_mode)
+        return self.stands_alone if forced is None else bool(forced)
 
     def _finger_plan(self, placement: Any) -> tuple[list[int], bool, tuple[int, ...]]:
         """Which fingertips execute a placement: ``(fingers, in_contact, handover)``.
@@ -590,7 +667,8 @@ class PrimitiveEnv(gym.Env):
         self.runner.timing_ms["contacts"] += 1e3 * (t_free - t0)
         self.runner.timing_ms["slots"] = 1e3 * (t2 - t1)
         self._obs = self._observation(scene, goal_twist)
-        progress = np.array([f.progress for f in self._fills], dtype=np.float32)
+        release = 0.0 if self._holding is not None else -np.inf
+        progress = np.array([*(f.progress for f in self._fills), release], dtype=np.float32)
         self._info = {
             "action_mask": self.action_masks(),
             "slot_progress": progress,
@@ -625,6 +703,7 @@ class PrimitiveEnv(gym.Env):
         for f in self._fills or ():
             cosine = f.progress / goal_size if f.filled and goal_size > 0.0 else 0.0
             per_slot.append([float(f.filled), *f.unit_certificate, cosine])
+        per_slot.append([float(self._holding is not None), *np.zeros(6), 0.0])  # release
         obs = np.concatenate([common, np.array(per_slot, dtype=np.float64).reshape(-1)])
         obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
         return np.clip(obs.astype(np.float32), self._obs_low, self._obs_high)

@@ -12,10 +12,11 @@ desired object displacement:
    each contact normal), moved into contact (``press_depth`` inside the surface, so the
    force-limited constraints press), then driven along the waypoints -- sticking contact
    points moving with the planned object -- one target per physics step;
-4. they back off along the normals and park -- on a trial: if the object then moves
-   (it would fall back from a partial pivot, or drop from a lift), the release is
-   undone and the fingers keep holding; the env continues from the held contact or
-   hands over to the other fingertip at the next primitive. Then the physics settles.
+4. they back off along the normals and park, or keep holding, as the caller decided
+   (``release``: a bool, or a rule asked once at the end of the hold that reads the
+   world and must not change it). Nothing is tried and undone: whatever the fingers do
+   is physics. A held object is let go later by :func:`release_fingertips` (the env's
+   release action). Then the physics settles.
 
 What the object actually does is physics, not the plan: :class:`ExecutionResult` gives
 both poses.
@@ -39,11 +40,18 @@ from amp_gym.sim import Placement, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray, Twist
 
-__all__ = ["ExecutionSettings", "ExecutionResult", "execute_primitive", "pose_matrix"]
+__all__ = [
+    "ExecutionSettings",
+    "ExecutionResult",
+    "execute_primitive",
+    "pose_matrix",
+    "release_fingertips",
+]
 
 _SAME_GRAVITY = 1e-9  # knots whose object-frame gravity differs by less (relative) share a check
 _PARK_HEIGHT = 1.0  # m above the table: idle fingertips are out of every task's reach
 _PARK_SPACING = 0.1  # m between idle fingertips (world y)
+_SPEED_NOISE = 1e-5  # m/s: a rise in speed below this is read-out noise, not a start
 
 
 @dataclass(frozen=True)
@@ -63,11 +71,7 @@ class ExecutionSettings:
         max_settle_substeps: Physics steps after the primitive, at most (the object
             settles when slower than ``settle_speed``).
         settle_speed: Object speed (m/s, and rad/s times 0.05 m) counted as at rest.
-        release_check_substeps: Physics steps of a trial release.
         substeps_per_target: Physics steps per fingertip target update while tracking.
-        release_motion: The object may move this far (m) in a trial release ...
-        release_turn: ... and turn this much (rad), and must end slower than twice
-            ``settle_speed``; otherwise the release is undone.
     """
 
     horizon: float = 0.25
@@ -80,10 +84,7 @@ class ExecutionSettings:
     settle_substeps: int = 6
     max_settle_substeps: int = 120
     settle_speed: float = 0.01
-    release_check_substeps: int = 20
     substeps_per_target: int = 2
-    release_motion: float = 0.005
-    release_turn: float = 0.05
 
 
 @dataclass(frozen=True, eq=False)
@@ -202,8 +203,7 @@ def execute_primitive(
     fingers: Sequence[int] | None = None,
     in_contact: bool = False,
     handover: Sequence[int] = (),
-    release: bool | None = None,
-    accept_release: Callable[[], bool] | None = None,
+    release: bool | Callable[[], bool] = True,
     on_substep: Callable[[], None] | None = None,
 ) -> ExecutionResult:
     """Plan a primitive and execute it with the fingertips while stepping physics.
@@ -220,15 +220,12 @@ def execute_primitive(
             teleport and approach.
         handover: Fingertips that hold the object now and are parked only once the new
             fingers touch it (a regrasp); every other unused fingertip is parked first.
-        release: True: back off and park at the end; False: keep holding; None: let go
-            only if the object then stays put (a trial release: the object may move
-            less than ``release_motion``), or if it comes to rest where
-            ``accept_release()`` is True (e.g. closer to the goal); else the state
-            before the release is restored.
-        accept_release: Judges a trial release whose object moved, once it rests.
+        release: True: back off and park at the end; False: keep holding; a callable:
+            asked once after the hold (True: let go); it may read the world and must not
+            change it.
         on_substep: Called after each physics advance of the approach, the tracking, the
-            hold and the final settling (e.g. to record video frames); not during the
-            release, whose trial may be undone. It must not change the simulation.
+            hold, the release and the final settling (e.g. to record video frames). It
+            must not change the simulation.
 
     Returns:
         The :class:`ExecutionResult`.
@@ -290,11 +287,9 @@ def execute_primitive(
             n_steps += settings.hold_substeps
             if on_substep is not None:
                 on_substep()
-        if release is None or release:
-            n_release, released = _release(
-                world, tips, normals[-1], settings, release is None, accept_release
-            )
-            n_steps += n_release
+        released = bool(release()) if callable(release) else bool(release)
+        if released:
+            n_steps += _back_off(world, tips, normals[-1], settings, on_substep)
     else:
         released = not in_contact
     n_steps += _settle(world, settings, on_substep)
@@ -318,6 +313,35 @@ def settle(world: World, settings: ExecutionSettings | None = None) -> int:
     return _settle(world, settings or ExecutionSettings())
 
 
+def release_fingertips(
+    world: World,
+    tips: Sequence[int],
+    placement: Placement,
+    settings: ExecutionSettings | None = None,
+    on_substep: Callable[[], None] | None = None,
+) -> int:
+    """Open the fingers: the holding fingertips back off along their normals and park.
+
+    The object is then left to the physics (it may fall back or drop) until it settles;
+    nothing is judged or undone.
+
+    Args:
+        world: The world.
+        tips: The holding fingertips, finger j of ``placement`` is ``tips[j]``.
+        placement: The held placement (object frame).
+        settings: Execution settings (defaults when None).
+        on_substep: Called after each physics advance (must not change the simulation).
+
+    Returns:
+        Physics steps taken.
+    """
+    settings = settings or ExecutionSettings()
+    R = rotation_matrix(world.object_pose()[1])
+    normals = np.asarray(placement.normals, dtype=np.float64).reshape(-1, 3) @ R.T
+    n = _back_off(world, tips, normals[: len(tips)], settings, on_substep)
+    return n + _settle(world, settings, on_substep)
+
+
 # --------------------------------------------------------------------------- helpers
 
 
@@ -331,73 +355,67 @@ def _park_position(j: int) -> FloatArray:
     return np.array([0.0, _PARK_SPACING * j, _PARK_HEIGHT])
 
 
-def _release(
+def _back_off(
     world: World,
     tips: Sequence[int],
     normals: FloatArray,
     settings: ExecutionSettings,
-    trial: bool,
-    accept: Callable[[], bool] | None = None,
-) -> tuple[int, bool]:
-    """Back off along the normals and park; on a trial, undo it if the object moves.
+    on_substep: Callable[[], None] | None = None,
+) -> int:
+    """Back the fingertips off along their contact normals, then park them.
+
+    Args:
+        world: The world.
+        tips: Fingertip indices.
+        normals: Inward contact normals (into the object), shape (len(tips), 3), world.
+        settings: Execution settings (``release_substeps``, ``press_depth``, ``standoff``).
+        on_substep: Called after each physics step (must not change the simulation).
 
     Returns:
-        ``(physics steps taken, released)``.
+        Physics steps taken.
     """
-    state = world.save_state() if trial else None
-    before = pose_matrix(*world.object_pose())
-    end = np.array([world.fingertip_target(j) for j in tips])
+    end = np.array([world.fingertip_target(j) for j in tips]).reshape(-1, 3)
     n = 0
     for s in range(1, settings.release_substeps + 1):
         back = (settings.press_depth + settings.standoff) * s / settings.release_substeps
         _drive(world, tips, end - back * normals)
         world.step(1)
         n += 1
+        if on_substep is not None:
+            on_substep()
     for j in tips:
         world.teleport_fingertip(j, _park_position(j))
-    if state is None:
-        return n, True
-    try:
-        world.step(settings.release_check_substeps)
-        n += settings.release_check_substeps
-        after = pose_matrix(*world.object_pose())
-        moved = float(np.linalg.norm(after[:3, 3] - before[:3, 3]))
-        turned = float(
-            np.arccos(np.clip((np.trace(before[:3, :3].T @ after[:3, :3]) - 1) / 2, -1, 1))
-        )
-        linear, angular = world.object_velocity()
-        speed = float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
-        still = speed <= 2.0 * settings.settle_speed
-        if still and moved <= settings.release_motion and turned <= settings.release_turn:
-            return n, True
-        if accept is not None:
-            n += _settle(world, settings)
-            linear, angular = world.object_velocity()
-            speed = float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
-            if speed <= 2.0 * settings.settle_speed and accept():
-                return n, True
-        world.restore_state(state)  # it would fall back or drop: keep holding
-        return n, False
-    finally:
-        world.remove_state(state)
+    return n
 
 
 def _settle(
     world: World, settings: ExecutionSettings, on_substep: Callable[[], None] | None = None
 ) -> int:
+    """Step until the object rests: slower than ``settle_speed`` and not speeding up.
+
+    "Not speeding up" matters right after a release: an object let go at rest starts to
+    fall or tip slowly (near its balance angle), and its speed alone would say "at rest".
+    """
     n = 0
+    previous = _speed(world)
     if settings.settle_substeps:
         world.step(settings.settle_substeps)
         n += settings.settle_substeps
         if on_substep is not None:
             on_substep()
     while n < settings.max_settle_substeps:
-        linear, angular = world.object_velocity()
-        speed = float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
-        if speed < settings.settle_speed:
+        speed = _speed(world)
+        if speed < settings.settle_speed and speed <= previous + _SPEED_NOISE:
             break
+        previous = speed
         world.step(4)
         n += 4
         if on_substep is not None:
             on_substep()
     return n
+
+
+def _speed(world: World) -> float:
+    """The object's speed: m/s plus rad/s times 0.05 m."""
+    linear, angular = world.object_velocity()
+    return float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))

@@ -158,11 +158,11 @@ class PickUpBookEnv(PrimitiveEnv):
     underneath) that can lift it. The fingertips' force limit defaults to 25 N here:
     holding the flat book by that edge takes about 21 N on the lower finger (a friction
     couple against the book's weight 7.5 cm away, 4-sided friction cone), so with the
-    common 20 N no pure lift is feasible. After a lift the fingers keep holding (a trial
-    release would drop it).
+    common 20 N no pure lift is feasible. After a lift the fingers keep holding (the book
+    cannot rest on the table alone from there).
 
     ## Action Space
-    ``Discrete(18)``: slot ``i = 3 p + m`` pairs placement ``p`` of (``top``,
+    ``Discrete(19)``: slot ``i = 3 p + m`` pairs placement ``p`` of (``top``,
     ``top_edge-x``, ``top_edge+x``, ``side-x``, ``bottom_edge+x``, ``pinch+x``) with motion
     ``m`` of (``+x``, ``-x``: slide 2.5 cm along the book's x axis; ``lift``: 3 cm along
     world +z). ``bottom_edge+x`` and ``pinch+x`` are masked until the overhang frees them.
@@ -170,8 +170,14 @@ class PickUpBookEnv(PrimitiveEnv):
     every contact (``Motion.separating``): a lever that keeps an edge or a corner down
     never fills it.
 
+    The last slot, ``18`` (``held/release``), opens the fingers: the holding
+    fingertips back off and park and the physics goes on (the object may fall back
+    or drop). It is valid exactly while fingertips hold the object. After a
+    primitive the fingers keep holding exactly when the object could not rest on
+    its environment contacts alone (AMP's quasi-static model; no goal is read).
+
     ## Observation Space
-    ``Box(float32, (163,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
+    ``Box(float32, (171,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
     then:
 
     | Num | Observation | Min | Max | Unit |
@@ -181,6 +187,8 @@ class PickUpBookEnv(PrimitiveEnv):
     | 19 + 8i | slot i: mask bit | 0 | 1 | flag |
     | 20-25 + 8i | slot i: unit certificate ``[v, L w] / ‖·‖`` | -1 | 1 | object |
     | 26 + 8i | slot i: cos(certificate, twist to the goal) | -1 | 1 | 1 |
+
+    Slot 18 (release): mask bit = fingertips hold the object; certificate and cosine 0.
 
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step (``- 0.1``

@@ -172,15 +172,21 @@ class PivotBlockEnv(PrimitiveEnv):
     (with the lean) or π/2 + 0.3 rad onto -x (against it).
 
     ## Action Space
-    ``Discrete(24)``: slot ``i = 4 p + m`` pairs placement ``p`` of (``side-x_high``,
+    ``Discrete(25)``: slot ``i = 4 p + m`` pairs placement ``p`` of (``side-x_high``,
     ``side+x_high``, ``top_edge-x``, ``top_edge+x``, ``side-x``, ``side+x``) with motion
     ``m`` of (``pivot+x``: rotate by ``rotation_step`` = 15° about the bottom +x edge,
     top towards +x; ``pivot-x``: the mirror; ``+x``, ``-x``: slide 2.5 cm along the
     block's x axis). Masked / out-of-range actions are no-ops with
     ``info["invalid_action"] = True``.
 
+    The last slot, ``24`` (``held/release``), opens the fingers: the holding
+    fingertips back off and park and the physics goes on (the object may fall back
+    or drop). It is valid exactly while fingertips hold the object. After a
+    primitive the fingers keep holding exactly when the object could not rest on
+    its environment contacts alone (AMP's quasi-static model; no goal is read).
+
     ## Observation Space
-    ``Box(float32, (211,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`
+    ``Box(float32, (219,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`
     (goal position error in world and object frames (m), rotation vector to the goal
     (world, rad), goal_distance (m), number of environment contacts, six face-contact
     flags), then:
@@ -192,6 +198,8 @@ class PivotBlockEnv(PrimitiveEnv):
     | 19 + 8i | slot i: mask bit | 0 | 1 | flag |
     | 20-25 + 8i | slot i: unit certificate ``[v, L w] / ‖·‖`` | -1 | 1 | object |
     | 26 + 8i | slot i: cos(certificate, twist to the goal) | -1 | 1 | 1 |
+
+    Slot 24 (release): mask bit = fingertips hold the object; certificate and cosine 0.
 
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step

@@ -139,15 +139,21 @@ class PushBoxEnv(PrimitiveEnv):
     library, as AMP finds them.
 
     ## Action Space
-    ``Discrete(42)``: slot ``i = 6 p + m`` pairs placement ``p`` of (``side+x``,
+    ``Discrete(43)``: slot ``i = 6 p + m`` pairs placement ``p`` of (``side+x``,
     ``side-x``, ``side+y``, ``side-y``, ``top``, ``top_edge+x``, ``top_edge-x``) with
     motion ``m`` of (``+x``, ``-x``, ``+y``, ``-y`` by ``translation_step`` = 2.5 cm along
     the box's own axes; ``yaw+``, ``yaw-`` by ``rotation_step`` = 15° about its z axis).
     ``env.unwrapped.action_masks()`` / ``info["action_mask"]`` tell the filled slots; a
     masked or out-of-range action is a no-op with ``info["invalid_action"] = True``.
 
+    The last slot, ``42`` (``held/release``), opens the fingers: the holding
+    fingertips back off and park and the physics goes on (the object may fall back
+    or drop). It is valid exactly while fingertips hold the object. After a
+    primitive the fingers keep holding exactly when the object could not rest on
+    its environment contacts alone (AMP's quasi-static model; no goal is read).
+
     ## Observation Space
-    ``Box(float32, (354,))``:
+    ``Box(float32, (362,))``:
 
     | Num | Observation | Min | Max | Frame, unit |
     |-----|-------------|-----|-----|-------------|
@@ -161,6 +167,8 @@ class PushBoxEnv(PrimitiveEnv):
     | 18 + 8i | slot i: mask bit | 0 | 1 | flag |
     | 19-24 + 8i | slot i: unit certificate twist ``[v, L w] / ‖·‖`` (0 if empty) | -1 | 1 | object |
     | 25 + 8i | slot i: cos(certificate, twist to the goal) (0 if empty) | -1 | 1 | 1 |
+
+    Slot 42 (release): mask bit = fingertips hold the object; certificate and cosine 0.
 
     ``L`` is the scene's length scale (largest contact distance from the centroid, m).
 

@@ -157,19 +157,25 @@ class RetrieveBottleEnv(PrimitiveEnv):
     bottom edge, or a finger high on its -x side wedges it against the wall), which opens
     room for the fingertips; once a grasp is free, it lifts the carton. Which pivots work,
     how far, and whether the carton stays tilted when the finger lets go is physics: a
-    finger keeps holding when letting go would drop the carton back (the executor's
-    trial release), and a pose that only a finger holds can leave no feasible slot at
+    finger keeps holding when the carton could not rest on the environment alone
+    (the env's quasi-static rule; the release slot lets go), and a pose that only a finger holds can leave no feasible slot at
     all. Table friction 0.8 (a pivot edge sticks).
 
     ## Action Space
-    ``Discrete(24)``: slot ``i = 3 p + m`` pairs placement ``p`` of (``top``,
+    ``Discrete(25)``: slot ``i = 3 p + m`` pairs placement ``p`` of (``top``,
     ``top_edge-x``, ``top_edge+x``, ``side-x``, ``side-y``, ``side-x_high``, ``grasp_x``,
     ``grasp_y``) with motion ``m`` of (``tilt-x``: rotate 15° about the bottom -x edge,
     top away from the wall; ``tilt-y``: 15° about the bottom -y edge, away from the box;
     ``lift``: 3 cm along world +z).
 
+    The last slot, ``24`` (``held/release``), opens the fingers: the holding
+    fingertips back off and park and the physics goes on (the object may fall back
+    or drop). It is valid exactly while fingertips hold the object. After a
+    primitive the fingers keep holding exactly when the object could not rest on
+    its environment contacts alone (AMP's quasi-static model; no goal is read).
+
     ## Observation Space
-    ``Box(float32, (211,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
+    ``Box(float32, (219,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
     then:
 
     | Num | Observation | Min | Max | Unit |
@@ -179,6 +185,8 @@ class RetrieveBottleEnv(PrimitiveEnv):
     | 19 + 8i | slot i: mask bit | 0 | 1 | flag |
     | 20-25 + 8i | slot i: unit certificate ``[v, L w] / ‖·‖`` | -1 | 1 | object |
     | 26 + 8i | slot i: cos(certificate, twist to the goal) | -1 | 1 | 1 |
+
+    Slot 24 (release): mask bit = fingertips hold the object; certificate and cosine 0.
 
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step (``- 0.1``

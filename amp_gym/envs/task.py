@@ -212,10 +212,14 @@ class Task:
         return True
 
     def release_after(self, cs_mode: str) -> bool | None:
-        """Whether the fingertips let go after a primitive with this cs-mode.
+        """Whether the fingertips let go after a primitive with this cs-mode (override).
 
-        None (the default): a trial release -- let go only if the object then stays put
-        (:func:`~amp_gym.envs.executor.execute_primitive`); True / False force it.
+        None (the default): the env's physical rule -- keep holding exactly when the
+        object cannot rest on its environment contacts alone at the pose it reached
+        (:meth:`PrimitiveEnv.stands_alone <amp_gym.envs.base.PrimitiveEnv.stands_alone>`).
+        True / False force letting go / holding for this cs-mode; a task may force only
+        what the physics of the mode motivates (e.g. a lift must hold), never from the
+        goal.
         """
         return None
 

@@ -194,9 +194,10 @@ def test_subproc_vec_env_with_two_envs():
     try:
         venv.seed(0)
         obs = venv.reset()
-        assert obs.shape == (2, 354)
+        shape = gym.make("amp_gym/PushBox-v1").observation_space.shape
+        assert obs.shape == (2, *shape)
         obs, rewards, dones, infos = venv.step(np.array([0, 1]))
-        assert obs.shape == (2, 354) and len(infos) == 2
+        assert obs.shape == (2, *shape) and len(infos) == 2
     finally:
         venv.close()
 
