@@ -63,3 +63,17 @@ LP_FEAS_TOL = 1e-7
 #: A unit vector has zero length when its input norm is ``<= ZERO_VECTOR_TOL`` (absolute,
 #: in the input's units: scene files give normals in arbitrary positive scale).
 ZERO_VECTOR_TOL = 1e-12
+
+#: Single shooting, the knots after the start (``amp_gym.control.consistency``): a moved
+#: row of the mode counts as ``0`` when ``|row · v| <= KNOT_SIGN_TOL * ‖row‖ * ‖v‖`` and
+#: as strictly signed beyond it. Coarser than ``SIGN_TOL``: the held twist comes from a QP
+#: solved to HiGHS's primal feasibility tolerance (1e-7, absolute, in m/s), about 1e-6 of
+#: a primitive's twist, so ``SIGN_TOL`` would read its equalities as broken.
+KNOT_SIGN_TOL = 1e-4
+
+#: Single shooting: a contacting contact stays on its face while its gap to the face's
+#: plane and its distance outside the face's polygon are at most ``KNOT_GAP_TOL * L``
+#: (``L`` the scene's length scale); a separating one penetrates below ``-KNOT_GAP_TOL * L``.
+#: The scenes' points are snapped to 1e-6 m and the plans are exact rigid motions, so a
+#: contact that stays on its surface is within about 1e-5 of ``L``.
+KNOT_GAP_TOL = 1e-3

@@ -2,8 +2,10 @@
 
 A primitive is executed by holding one body twist for a horizon: the object pose is
 integrated in closed form (``T(t) = T_0 exp(t ξ)``, the twist in the object frame), the
-quasi-static feasibility of the mode is checked at every knot (gravity turns in the object
-frame as the object turns), and the plan stops at the first infeasible knot. Sticking
+mode is checked at every knot after the start with the environment moved consistently
+(:class:`~amp_gym.control.consistency.ModeAlongPlan`: contacts fixed in the world move in
+the object frame, the contact set must not change, the twist must realize the mode and
+Problem 7.1 must be feasible), and the plan stops at the first failing knot. Sticking
 fingertips move with their contact points, which gives their waypoints.
 """
 
@@ -65,7 +67,10 @@ class ShootingPlan:
         poses: World-from-object transforms at the knots, shape (n_knots + 1, 4, 4).
         finger_points: World positions of the hand contact points at the knots,
             shape (n_knots + 1, n_hand, 3) (m): the sticking fingertips' waypoints.
-        n_feasible: Number of leading knots at which the mode is quasi-statically feasible.
+        n_feasible: Number of leading knots at which the mode holds (the start counts).
+        cut: Whether a knot failed. With refinement the failing knot is replaced by the
+            cut point (the latest time found at which the mode still holds), which then
+            counts as feasible.
     """
 
     twist: Twist
@@ -73,16 +78,19 @@ class ShootingPlan:
     poses: FloatArray
     finger_points: FloatArray
     n_feasible: int
+    cut: bool = False
 
     @property
     def feasible(self) -> bool:
-        """Whether the mode stayed feasible at every knot."""
-        return self.n_feasible == self.times.shape[0]
+        """Whether the mode held at every knot of the full horizon."""
+        return not self.cut and self.n_feasible == self.times.shape[0]
 
     def truncated(self) -> ShootingPlan:
         """The plan up to its last feasible knot (at least the start)."""
         n = max(self.n_feasible, 1)
-        return ShootingPlan(self.twist, self.times[:n], self.poses[:n], self.finger_points[:n], n)
+        return ShootingPlan(
+            self.twist, self.times[:n], self.poses[:n], self.finger_points[:n], n, self.cut
+        )
 
 
 def single_shoot(
@@ -92,6 +100,7 @@ def single_shoot(
     n_knots: int,
     hand_points: FloatArray,
     feasible_at: Callable[[FloatArray], bool] | None = None,
+    refine: int = 0,
 ) -> ShootingPlan:
     """Integrate a held twist and check the mode at every knot.
 
@@ -101,8 +110,15 @@ def single_shoot(
         horizon: Duration (s), > 0.
         n_knots: Number of intervals, >= 1.
         hand_points: Hand contact points, shape (n_hand, 3), object frame (m).
-        feasible_at: Called with the world-from-object rotation (3, 3) at each knot; returns
-            whether the mode is quasi-statically feasible there. None skips the check.
+        feasible_at: Called at each knot after the start, in order, with the object's
+            motion since the start, shape (4, 4) (the knot's object frame in the start
+            object frame, ``exp(t ξ)``); returns whether the mode holds there (e.g. a
+            :class:`~amp_gym.control.consistency.ModeAlongPlan`). The start is the state
+            the caller judged. None skips the check.
+        refine: Bisection steps in the interval before the first failing knot: that knot
+            is replaced by the latest time found at which ``feasible_at`` holds (the plan
+            then ends where the mode stops holding, within ``interval / 2**refine``,
+            rather than at the knot before). 0: cut at the knot.
 
     Returns:
         The :class:`ShootingPlan`.
@@ -117,9 +133,10 @@ def single_shoot(
         raise DegenerateGeometryError(
             f"pose, twist: expected shapes (4, 4) and (6,), got {pose.shape}, {twist.shape}"
         )
-    if not (horizon > 0 and n_knots >= 1):
+    if not (horizon > 0 and n_knots >= 1 and refine >= 0):
         raise DegenerateGeometryError(
-            f"horizon, n_knots: expected > 0 and >= 1, got {horizon}, {n_knots}"
+            f"horizon, n_knots, refine: expected > 0, >= 1 and >= 0, got {horizon}, "
+            f"{n_knots}, {refine}"
         )
     if not (
         np.all(np.isfinite(pose))
@@ -129,16 +146,29 @@ def single_shoot(
         raise DegenerateGeometryError("pose, twist, hand_points: contain NaN or inf")
     times = np.linspace(0.0, horizon, n_knots + 1)
     step = se3_exp(twist, horizon / n_knots)
-    poses = np.empty((n_knots + 1, 4, 4))
-    poses[0] = pose
+    motions = np.empty((n_knots + 1, 4, 4))
+    motions[0] = np.eye(4)
     for i in range(n_knots):
-        poses[i + 1] = poses[i] @ step
+        motions[i + 1] = motions[i] @ step
+    poses = pose @ motions
+    n_feasible, cut = n_knots + 1, False
+    if feasible_at is not None:
+        for i in range(1, n_knots + 1):
+            if feasible_at(motions[i]):
+                continue
+            n_feasible, cut = i, True
+            lo, hi = float(times[i - 1]), float(times[i])
+            for _ in range(refine):
+                mid = 0.5 * (lo + hi)
+                if feasible_at(se3_exp(twist, mid)):
+                    lo = mid
+                else:
+                    hi = mid
+            if lo > times[i - 1]:
+                times[i], motions[i] = lo, se3_exp(twist, lo)
+                poses[i] = pose @ motions[i]
+                n_feasible = i + 1
+            break
     homogeneous = np.hstack([hand_points, np.ones((hand_points.shape[0], 1))])
     fingers = np.einsum("kij,nj->kni", poses, homogeneous)[..., :3]
-    n_feasible = n_knots + 1
-    if feasible_at is not None:
-        for i in range(n_knots + 1):
-            if not feasible_at(poses[i, :3, :3]):
-                n_feasible = i
-                break
-    return ShootingPlan(twist, times, poses, fingers, n_feasible)
+    return ShootingPlan(twist, times, poses, fingers, n_feasible, cut)

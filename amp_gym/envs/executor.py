@@ -5,9 +5,12 @@ desired object displacement:
 
 1. the held body twist is the twist of the mode closest to the desired one
    (:func:`~amp_gym.control.closest_twist_in_mode`, a HiGHS QP);
-2. single shooting integrates the object pose over the horizon and checks Problem 7.1
-   for the mode at every knot with gravity rotated into the object frame of that knot;
-   the plan stops at the first infeasible knot (:func:`~amp_gym.control.single_shoot`);
+2. single shooting integrates the object pose over the horizon and checks the mode at
+   every knot with the environment moved consistently (:class:`~amp_gym.control.ModeAlongPlan`):
+   contacts fixed in the world move in the object frame, each contacting contact must
+   stay on its face (the faces' extents come from the world's geometry,
+   :func:`contact_tracks`), the twist must realize the mode and Problem 7.1 must be
+   feasible; the plan stops at the first failing knot (:func:`~amp_gym.control.single_shoot`);
 3. the fingertips are teleported to pre-contact (``standoff`` outside the object along
    each contact normal), moved into contact (``press_depth`` inside the surface, so the
    force-limited constraints press), then driven along the waypoints -- sticking contact
@@ -24,19 +27,24 @@ both poses.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from amp_gym.amp import Primitive, contact_dynamics, solve_feasibility
+from amp_gym.amp import Primitive
 from amp_gym.contact import scene_rows
-from amp_gym.control import ShootingPlan, closest_twist_in_mode, single_shoot
+from amp_gym.control import (
+    ContactTrack,
+    ModeAlongPlan,
+    ShootingPlan,
+    closest_twist_in_mode,
+    single_shoot,
+)
 from amp_gym.envs.slots import snap_gravity
 from amp_gym.scene import Scene
-from amp_gym.sim import Placement, World
+from amp_gym.sim import EnvironmentBox, Placement, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray, Twist
 
@@ -48,7 +56,8 @@ __all__ = [
     "release_fingertips",
 ]
 
-_SAME_GRAVITY = 1e-9  # knots whose object-frame gravity differs by less (relative) share a check
+_VERTEX_MATCH = 1e-5  # m: a contact point this close to an object vertex is that vertex
+_SAME_DIRECTION = 0.999  # cosine: a face whose normal is this close to a contact's holds it
 _PARK_HEIGHT = 1.0  # m above the table: idle fingertips are out of every task's reach
 _PARK_SPACING = 0.1  # m between idle fingertips (world y)
 _SPEED_NOISE = 1e-5  # m/s: a rise in speed below this is read-out noise, not a start
@@ -60,7 +69,10 @@ class ExecutionSettings:
 
     Attributes:
         horizon: Duration (s) of the held twist for the full desired displacement.
-        n_knots: Shooting intervals (feasibility checked at each of the n_knots + 1 knots).
+        n_knots: Shooting intervals (the mode checked at each knot after the start).
+        cut_refinement: Bisection steps locating where the mode stops holding inside
+            the first failing interval (the plan ends there, not at the knot before: a
+            book pushed to the table edge reaches it).
         press_depth: How far (m) inside the surface the fingertip targets are: the
             constraint presses with up to its force limit.
         standoff: Pre-contact gap (m) along the outward contact normal.
@@ -76,6 +88,7 @@ class ExecutionSettings:
 
     horizon: float = 0.25
     n_knots: int = 5
+    cut_refinement: int = 8
     press_depth: float = 0.002
     standoff: float = 0.005
     approach_substeps: int = 10
@@ -158,38 +171,72 @@ def plan_primitive(
     twist = closest_twist_in_mode(
         rows, primitive.cs_mode, primitive.ss_mode, desired, primitive.certificate
     )
-    g = float(np.linalg.norm(scene.gravity))
     position, quaternion = world.object_pose()
-    R0 = rotation_matrix(quaternion)
-    down = np.array([0.0, 0.0, -g])
-    # Problem 7.1 at a knot depends on the pose only through gravity in the object frame:
-    # knots with the same object-frame gravity (e.g. any turn about the vertical) share
-    # one answer. The current knot is feasible (AMP said so).
-    # Gravity is snapped to the grid of the scenes AMP sees (slots.snap_gravity), so a
-    # knot is judged as AMP would judge the scene there -- and read-out noise far below
-    # the grid (a 1e-6 rad roll of a book held in a two-finger pinch, whose axis resists
-    # no moment) cannot flip the answer the current knot got.
-    checked: list[FloatArray] = [snap_gravity(R0.T @ down)]
-
-    def feasible_at(R: FloatArray) -> bool:
-        gravity = snap_gravity(R.T @ down)
-        if any(float(np.max(np.abs(gravity - h))) <= _SAME_GRAVITY * g for h in checked):
-            return True
-        dynamics = contact_dynamics(dataclasses.replace(scene, gravity=gravity))
-        ok = solve_feasibility(dynamics, primitive.cs_mode, primitive.ss_mode).feasible
-        if ok:
-            checked.append(gravity)
-        return ok
-
+    check = ModeAlongPlan(
+        scene,
+        primitive.cs_mode,
+        primitive.ss_mode,
+        twist,
+        contact_tracks(world, scene),
+        gravity_snap=snap_gravity,
+    )
     plan = single_shoot(
         pose_matrix(position, quaternion),
         twist,
         settings.horizon,
         settings.n_knots,
         placement.points,
-        feasible_at,
+        check,
+        refine=settings.cut_refinement,
     )
     return twist, plan.truncated()
+
+
+def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...] | None:
+    """What the world knows of each environment contact's geometry, for the knot check.
+
+    For each contact of ``scene`` (the world's environment contacts, same order): whether
+    its point is a vertex of the object, the environment face it lies on (the face of the
+    touching fixed box whose outward normal is the contact normal; corners in the object
+    frame now) and the object face it lies on (outward normal opposite to the contact
+    normal).
+
+    Args:
+        world: The world, in the state ``scene`` was read from.
+        scene: The scene (object frame), e.g. a library's.
+
+    Returns:
+        One :class:`~amp_gym.control.ContactTrack` per environment contact; None when
+        the world's contacts do not match the scene's (then every contact is followed
+        as an object point on an unbounded face).
+    """
+    contacts = world.environment_contacts()
+    if len(contacts) != scene.n_contacts:
+        return None
+    position, quaternion = world.object_pose()
+    R = rotation_matrix(quaternion)
+    geometry = world.object_geometry
+    vertices = np.asarray(getattr(geometry, "vertices", np.zeros((0, 3)))).reshape(-1, 3)
+    boxes = {box.name: box for box in world.environment_boxes()}
+    tracks = []
+    for contact, c in zip(contacts, scene.contacts, strict=True):
+        vertex = bool(
+            vertices.shape[0]
+            and float(np.min(np.linalg.norm(vertices - c.point, axis=1))) <= _VERTEX_MATCH
+        )
+        env_face = None
+        box = boxes.get(contact.body)
+        if box is not None:
+            corners = _box_face(box, R @ c.normal)
+            if corners is not None:
+                env_face = (corners - position) @ R  # world -> object frame now
+        object_face = None
+        for face in geometry.faces:
+            if float(face.normal @ -c.normal) >= _SAME_DIRECTION:
+                object_face = np.asarray(face.vertices, dtype=np.float64)
+                break
+        tracks.append(ContactTrack(vertex, env_face, object_face))
+    return tuple(tracks)
 
 
 def execute_primitive(
@@ -343,6 +390,22 @@ def release_fingertips(
 
 
 # --------------------------------------------------------------------------- helpers
+
+
+def _box_face(box: EnvironmentBox, normal: FloatArray) -> FloatArray | None:
+    """Corners (4, 3), world, of the box face whose outward normal is ``normal`` (world)."""
+    Rb = rotation_matrix(box.quaternion)
+    h = np.asarray(box.half_extents, dtype=np.float64)
+    local = Rb.T @ np.asarray(normal, dtype=np.float64)
+    axis = int(np.argmax(np.abs(local)))
+    if abs(float(local[axis])) < _SAME_DIRECTION:
+        return None
+    a, b = (i for i in range(3) if i != axis)
+    corners = np.zeros((4, 3))
+    for j, (sa, sb) in enumerate(((-1, -1), (1, -1), (1, 1), (-1, 1))):
+        corners[j, axis] = np.sign(local[axis]) * h[axis]
+        corners[j, a], corners[j, b] = sa * h[a], sb * h[b]
+    return box.position + corners @ Rb.T
 
 
 def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:

@@ -77,9 +77,11 @@ def test_single_shoot_fingers_move_with_the_object_and_stop_at_infeasible_knot()
         1.0,
         10,
         np.zeros((1, 3)),
-        feasible_at=lambda R: calls.append(R) or len(calls) <= 4,
+        feasible_at=lambda G: calls.append(G) or len(calls) <= 3,
     )
+    # knots 1-3 pass, knot 4 fails: the start and 3 knots are kept
     assert plan2.n_feasible == 4 and not plan2.feasible and plan2.truncated().times.shape == (4,)
+    np.testing.assert_allclose(calls[0], se3_exp(twist, 0.1), atol=1e-12)  # motion since start
 
 
 @pytest.mark.parametrize(

@@ -86,10 +86,14 @@ def test_slide_to_the_edge_then_a_pinch_lift_picks_the_book_up():
         names = env.unwrapped.slot_names
         lift = names.index("pinch+x/lift")
         assert not info["action_mask"][lift]  # no finger fits under the book yet
-        for _ in range(4):
+        pushes = 0
+        while not info["action_mask"][lift] and pushes < 6:
+            # a push is cut where the book's front corners reach the table edge, the next
+            # one slides it on over the edge
             _, _, terminated, _, info = env.step(names.index("side-x/+x"))
             assert not terminated
-        assert info["action_mask"][lift]
+            pushes += 1
+        assert info["action_mask"][lift] and pushes >= 4
         fill = env.unwrapped.fills[lift]
         assert set(fill.primitive.cs_mode) == {"+"}  # AMP: a pure lift off the table
         _, reward, terminated, _, info = env.step(lift)

@@ -1,0 +1,358 @@
+"""A contact mode along a plan: environment contacts followed knot by knot (consistent shooting).
+
+Single shooting holds one body twist ``ξ`` (object frame) and checks the mode at every
+knot. The check must move the *environment* with the plan, not only gravity: the table is
+fixed in the world, so in the object frame its contacts move. Each environment contact is
+one of two kinds (:class:`ContactTrack`):
+
+- a point **of the object** on an environment face (a box corner on the table): the point
+  is fixed in the object frame; the face, hence the normal, is fixed in the world and
+  turns in the object frame (a pivoting block sees the table normal rotate);
+- a point **of the environment** under an object face (the table edge under an
+  overhanging book): the point is fixed in the world and moves in the object frame; the
+  normal is the object face's and stays fixed in the object frame.
+
+At knot ``k`` (the object frame moved by ``G_k = exp(t_k ξ)`` from the start) every
+contacting contact must stay on its surface: on the face's plane (gap within
+:data:`~amp_gym.tolerances.KNOT_GAP_TOL`) and inside its polygon (the extents the
+simulator passes in as data); otherwise the contact set changes there (a book corner sliding
+past the table edge) and the plan is cut. A contact on the boundary of both faces (a
+book corner exactly at the table edge) may continue as either kind: the first that stays on
+its surface is kept. Separating contacts must not penetrate. Then the held twist must
+realize the mode in the moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs, under
+:data:`~amp_gym.tolerances.KNOT_SIGN_TOL`) and Problem 7.1 must be feasible for the moved
+scene (contacts, gravity; the sticking hand contacts move with the object).
+
+The friction pyramid's tangent axes stay attached to the object (the start tangent,
+projected onto the moved tangent plane): AMP reads every scene in the object frame, so
+that is the pyramid it will use there; a box sliding and turning about a corner keeps
+its ss-mode.
+
+The same check runs in the world frame (``frame="world"``: every vector of the knot's
+scene and the twist mapped by the knot's pose); the answers agree, which the tests check
+on random plans. Pure numpy and HiGHS: no simulator here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from amp_gym.amp import contact_dynamics, solve_feasibility
+from amp_gym.contact import scene_rows
+from amp_gym.control.twist import mode_cone
+from amp_gym.errors import DegenerateGeometryError
+from amp_gym.scene import Contact, HandContact, Scene, default_tangent
+from amp_gym.tolerances import KNOT_GAP_TOL, KNOT_SIGN_TOL, ZERO_VECTOR_TOL
+from amp_gym.types import FloatArray, ModeString, Twist
+
+__all__ = ["ContactTrack", "ModeAlongPlan", "twist_in_frame"]
+
+_OBJECT = "object"  # the contact point is a point of the object
+_WORLD = "world"  # the contact point is a point of the environment
+
+
+@dataclass(frozen=True, eq=False)
+class ContactTrack:
+    """What the simulator knows about one environment contact's geometry.
+
+    Attributes:
+        on_object_vertex: The contact point is a vertex of the object (a corner on an
+            environment face). Otherwise it is a point of the environment under an object
+            face (an edge or corner of a fixed body), or where an object edge crosses an
+            environment edge.
+        environment_face: The environment face the contact lies on: its corners, shape
+            (m, 3), in the object frame at the start of the plan (the face is fixed in the
+            world); None: unbounded.
+        object_face: The object face the contact lies on: its corners, shape (m, 3),
+            object frame (the face moves with the object); None: unknown.
+    """
+
+    on_object_vertex: bool = True
+    environment_face: FloatArray | None = None
+    object_face: FloatArray | None = None
+
+    def kinds(self, point: FloatArray, normal: FloatArray, tol: float) -> tuple[str, ...]:
+        """The ways the contact at ``point`` (start object frame) may continue, best first.
+
+        Always as a point of the object on the environment face; also as a point of the
+        environment on the object face when the point lies on the environment face's
+        boundary (an edge or corner of the fixed body, within ``tol``, m) and the object
+        face is known. A vertex continues with the object first, any other point with
+        the environment first.
+        """
+        on_edge = self.object_face is not None and (
+            self.environment_face is None or not _inside(point, self.environment_face, normal, -tol)
+        )
+        if not on_edge:
+            return (_OBJECT,)
+        return (_OBJECT, _WORLD) if self.on_object_vertex else (_WORLD, _OBJECT)
+
+
+class ModeAlongPlan:
+    """Checks a contact mode at successive knots of a plan, following its contacts.
+
+    Call it on the knots in order: a knot that holds commits which kind each contact
+    continues as; a failing knot changes nothing, so a caller may then look for the cut
+    between the last good knot and the failing one.
+
+    Args:
+        scene: The scene at the start of the plan (object frame), with the hand contacts.
+        cs: cs-mode, one character per environment contact.
+        ss: ss-mode, k characters per contacting contact.
+        twist: The held body twist, shape (6,), object frame (m/s, rad/s).
+        tracks: One :class:`ContactTrack` per environment contact; None: every contact
+            is an object point on an unbounded face.
+        frame: ``"object"`` (the knot's object frame) or ``"world"``: where the knot's
+            scene is expressed for the velocity and force checks.
+        pose: World-from-object transform at the start, shape (4, 4); used with
+            ``frame="world"`` (default identity).
+        gravity_snap: Maps the knot's object-frame gravity (3,) to the grid of the scenes
+            AMP judges (the env's ``snap_gravity``), so that a knot is judged as AMP would
+            judge the scene there: solver noise in the twist far below the grid (a 1e-6
+            rad roll of a book held in a two-finger pinch, whose axis resists no moment)
+            cannot fail a knot. None: exact gravity.
+
+    Attributes:
+        last_failure: Why the last call returned False (``""`` after a True).
+
+    Raises:
+        DegenerateGeometryError: A 3D scene is needed; tracks must match the contacts;
+            unknown frame.
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        cs: ModeString,
+        ss: ModeString,
+        twist: Twist,
+        tracks: Sequence[ContactTrack] | None = None,
+        frame: str = "object",
+        pose: FloatArray | None = None,
+        gravity_snap: Callable[[FloatArray], FloatArray] | None = None,
+    ) -> None:
+        if scene.dim != 3:
+            raise DegenerateGeometryError(f"scene.dim: consistent shooting is 3D, got {scene.dim}")
+        tracks = tuple(tracks) if tracks is not None else (ContactTrack(),) * scene.n_contacts
+        if len(tracks) != scene.n_contacts or len(cs) != scene.n_contacts:
+            raise DegenerateGeometryError(
+                f"tracks, cs: expected {scene.n_contacts} entries each (one per environment "
+                f"contact), got {len(tracks)} and {len(cs)}"
+            )
+        if frame not in (_OBJECT, _WORLD):
+            raise DegenerateGeometryError(f"frame: expected 'object' or 'world', got {frame!r}")
+        self.scene, self.cs, self.ss, self.frame = scene, cs, ss, frame
+        self.twist = np.asarray(twist, dtype=np.float64)
+        self.pose = np.eye(4) if pose is None else np.asarray(pose, dtype=np.float64)
+        self.tracks = tracks
+        self.gravity_snap = gravity_snap
+        self._gap_tol = KNOT_GAP_TOL * scene.length_scale
+        self._kinds = [
+            list(t.kinds(c.point, c.normal, self._gap_tol))
+            for t, c in zip(tracks, scene.contacts, strict=True)
+        ]
+        self._pending: list[list[str]] = []
+        self._answers: dict[bytes, bool] = {}
+        self.last_failure = ""
+
+    def __call__(self, motion: FloatArray) -> bool:
+        """Whether the mode holds at a knot.
+
+        Args:
+            motion: The object frame at the knot in the start object frame, shape (4, 4)
+                (``exp(t ξ)``).
+
+        Returns:
+            True when the contact set is unchanged, the twist realizes the mode in the
+            moved rows and Problem 7.1 is feasible there.
+        """
+        moved = self.knot_scene(motion)
+        if moved is None:
+            return False
+        scene, twist = moved
+        kinds = self._pending
+        rows = scene_rows(scene)
+        A_eq, A_ge = mode_cone(rows, self.cs, self.ss)
+        v = twist.copy()
+        v[3:] *= rows.length_scale  # the rows' scaled coordinates
+        size = float(np.linalg.norm(v))
+        if A_eq.shape[0]:
+            eq = np.abs(A_eq @ v) > KNOT_SIGN_TOL * np.linalg.norm(A_eq, axis=1) * size
+            if np.any(eq):
+                self.last_failure = "velocity: a contacting or sticking row is not 0"
+                return False
+        if A_ge.shape[0]:
+            ge = A_ge @ v <= KNOT_SIGN_TOL * np.linalg.norm(A_ge, axis=1) * size
+            if np.any(ge):
+                self.last_failure = "velocity: a separating or sliding row lost its sign"
+                return False
+        key = _scene_key(scene)
+        if key not in self._answers:
+            dynamics = contact_dynamics(scene)
+            self._answers[key] = solve_feasibility(dynamics, self.cs, self.ss).feasible
+        if not self._answers[key]:
+            self.last_failure = "force: Problem 7.1 is infeasible"
+            return False
+        self.last_failure = ""
+        self._kinds = kinds
+        return True
+
+    def knot_scene(self, motion: FloatArray) -> tuple[Scene, Twist] | None:
+        """The scene and the twist at a knot, in :attr:`frame`; None if the contact set changed.
+
+        Args:
+            motion: The object frame at the knot in the start object frame, shape (4, 4).
+
+        Returns:
+            ``(scene, twist)``: the moved scene (environment and hand contacts, centre of
+            mass, gravity) and the held twist, both in the knot's object frame or the
+            world; None (with :attr:`last_failure` set) when a contacting contact left
+            its surface or a separating one would penetrate. Commits nothing.
+        """
+        G = np.asarray(motion, dtype=np.float64)
+        R, t = G[:3, :3], G[:3, 3]
+        contacts: list[Contact] = []
+        self._pending = []
+        for i, (c, track, mode) in enumerate(
+            zip(self.scene.contacts, self.tracks, self.cs, strict=True)
+        ):
+            kinds = list(self._kinds[i])
+            while kinds:
+                point, normal, tangent, gap, face = _follow(c, track, kinds[0], R, t)
+                ok = gap >= -self._gap_tol
+                if mode == "0":
+                    ok = ok and gap <= self._gap_tol
+                    ok = ok and (face is None or _inside(point, face[0], face[1], self._gap_tol))
+                if ok:
+                    break
+                kinds.pop(0)
+            if not kinds:
+                what = "left its surface" if mode == "0" else "would penetrate"
+                self.last_failure = f"contact set: environment contact {i} {what}"
+                return None
+            self._pending.append(kinds)
+            contacts.append(Contact(point=point, normal=normal, tangent=tangent, mu=c.mu))
+        hands = tuple(self.scene.hand_contacts)  # sticking: fixed in the object frame
+        gravity = R.T @ self.scene.gravity
+        if self.gravity_snap is not None:
+            gravity = np.asarray(self.gravity_snap(gravity), dtype=np.float64)
+        scene = Scene(
+            name=self.scene.name,
+            dim=3,
+            k=self.scene.k,
+            contacts=tuple(contacts),
+            hand_contacts=hands,
+            mass=self.scene.mass,
+            com=self.scene.com,
+            gravity=gravity,
+        )
+        if self.frame == _OBJECT:
+            return scene, self.twist.copy()
+        T = self.pose @ G  # world from the knot's object frame
+        return _to_frame(scene, T), twist_in_frame(self.twist, T)
+
+
+def twist_in_frame(twist: Twist, pose: FloatArray) -> Twist:
+    """A body twist expressed in another frame (the adjoint map).
+
+    Args:
+        twist: ``[v, w]``, shape (6,), object frame: velocity of the object point at the
+            object origin and the angular velocity.
+        pose: The object frame in the new frame, shape (4, 4).
+
+    Returns:
+        ``[v', w']``, shape (6,), new frame: velocity of the object point at the new
+        frame's origin (``R v + p × R w``) and ``R w``.
+    """
+    R, p = pose[:3, :3], pose[:3, 3]
+    w = R @ twist[3:]
+    return np.concatenate([R @ twist[:3] + np.cross(p, w), w])
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _follow(
+    contact: Contact, track: ContactTrack, kind: str, R: FloatArray, t: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, float, tuple[FloatArray, FloatArray] | None]:
+    """One contact at a knot: point, normal, tangent (knot object frame), gap, face.
+
+    The face is ``(corners, plane normal)`` in the knot's object frame, or None.
+    """
+    p0, n0, t0 = contact.point, contact.normal, contact.tangent
+    if kind == _OBJECT:
+        # fixed in the object; the environment's plane (p0, n0) is fixed in the world
+        x = R @ p0 + t  # the point in the start frame
+        gap = float((x - p0) @ n0)
+        normal = R.T @ n0
+        tangent = _project_tangent(t0, normal)
+        face = None
+        if track.environment_face is not None:
+            face = ((np.asarray(track.environment_face) - t) @ R, normal)
+        return p0.copy(), normal, tangent, gap, face
+    # fixed in the world: in the knot's object frame it is R^T (p0 - t); the object face
+    # through p0 with inward normal n0 moves with the object
+    point = R.T @ (p0 - t)
+    gap = float(-(point - p0) @ n0)
+    assert track.object_face is not None
+    return point, n0.copy(), t0.copy(), gap, (np.asarray(track.object_face), n0)
+
+
+def _project_tangent(tangent: FloatArray, normal: FloatArray) -> FloatArray:
+    """The object-fixed tangent projected onto the plane of a moved normal, unit length."""
+    t = tangent - (tangent @ normal) * normal
+    size = float(np.linalg.norm(t))
+    return t / size if size > ZERO_VECTOR_TOL else default_tangent(normal)
+
+
+def _inside(point: FloatArray, corners: FloatArray, normal: FloatArray, tol: float) -> bool:
+    """Whether a point projects into a convex polygon (within ``tol``, m).
+
+    The corners may wind either way about ``normal``.
+    """
+    corners = np.asarray(corners, dtype=np.float64).reshape(-1, 3)
+    m = corners.shape[0]
+    if m < 3:
+        return True
+    edges = np.roll(corners, -1, axis=0) - corners
+    # outward in-plane normals of the edges (for one winding), then fix the winding
+    outward = np.cross(edges, normal)
+    centre = corners.mean(axis=0)
+    sign = np.sign(np.einsum("ij,ij->i", outward, corners - centre) + 0.0)
+    sign[sign == 0.0] = 1.0
+    lengths = np.linalg.norm(outward, axis=1)
+    lengths[lengths == 0.0] = 1.0
+    distance = np.einsum("ij,ij->i", outward, point - corners) * sign / lengths
+    return bool(np.all(distance <= tol))
+
+
+def _to_frame(scene: Scene, pose: FloatArray) -> Scene:
+    """A scene's vectors mapped by a rigid transform (points by the pose, directions by R)."""
+    R, p = pose[:3, :3], pose[:3, 3]
+
+    def moved(c: Contact) -> dict[str, object]:
+        return {"point": R @ c.point + p, "normal": R @ c.normal, "tangent": R @ c.tangent}
+
+    return Scene(
+        name=scene.name,
+        dim=3,
+        k=scene.k,
+        contacts=tuple(Contact(**moved(c), mu=c.mu) for c in scene.contacts),
+        hand_contacts=tuple(
+            HandContact(**moved(h), mu=h.mu, max_normal_force=h.max_normal_force)
+            for h in scene.hand_contacts
+        ),
+        mass=scene.mass,
+        com=R @ scene.com + p,
+        gravity=R @ scene.gravity,
+    )
+
+
+def _scene_key(scene: Scene) -> bytes:
+    parts = [np.concatenate([c.point, c.normal, c.tangent]) for c in scene.contacts]
+    parts += [np.concatenate([h.point, h.normal, h.tangent]) for h in scene.hand_contacts]
+    parts.append(np.asarray(scene.gravity, dtype=np.float64))
+    return np.concatenate(parts).tobytes() if parts else b""

@@ -1,0 +1,240 @@
+"""Consistent single shooting: environment contacts move with the plan, contact-set cuts."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from amp_gym.amp import contact_dynamics, solve_feasibility
+from amp_gym.control import ContactTrack, ModeAlongPlan, se3_exp, single_shoot, twist_in_frame
+from amp_gym.errors import DegenerateGeometryError
+from amp_gym.modes.signs import sign_vector
+from amp_gym.scene import Scene, scene_from_dict
+from amp_gym.sim.transforms import rotation_matrix
+from amp_gym.tolerances import KNOT_GAP_TOL
+
+HALF = 0.05  # m: half width of the block's square base
+
+
+def block(mu_finger=0.3, mu_table=0.4, height=0.2, finger_z=0.08, hands=None) -> Scene:
+    """A 0.1 x 0.1 x height block (1 kg) on a table, corners 0, 1 on the +x bottom edge."""
+    corners = [(HALF, -HALF), (HALF, HALF), (-HALF, HALF), (-HALF, -HALF)]
+    contacts = [
+        {"point": [x, y, -height / 2], "normal": [0, 0, 1], "mu": mu_table} for x, y in corners
+    ]
+    if hands is None:  # one finger on the -x side face, pushing +x
+        hands = [{"point": [-HALF, 0, finger_z], "normal": [1, 0, 0], "mu": mu_finger}]
+    return scene_from_dict(
+        {"name": "block", "dim": 3, "contacts": contacts, "hand_contacts": hands, "mass": 1.0}
+    )
+
+
+def pivot_twist(height=0.2, rate=1.0) -> np.ndarray:
+    """Rotation about the +x bottom edge, top towards +x (rad/s)."""
+    w = np.array([0.0, rate, 0.0])
+    edge = np.array([HALF, 0.0, -height / 2])
+    return np.concatenate([-np.cross(w, edge), w])
+
+
+def test_pivot_at_3_degrees_is_feasible_once_the_table_turns_in_the_object_frame():
+    """The issue's case: ``00++|0000``, side finger μ 0.3, table μ 0.4, 3° tilt."""
+    scene, twist = block(), pivot_twist()
+    assert solve_feasibility(contact_dynamics(scene), "00++", "0000").feasible  # the start
+    motion = se3_exp(twist, math.radians(3.0))
+    check = ModeAlongPlan(scene, "00++", "0000", twist)
+    assert check(motion), check.last_failure
+    # the old check rotated only gravity: a block on a tilted table, which says no
+    tilted = dataclasses.replace(scene, gravity=motion[:3, :3].T @ scene.gravity)
+    assert not solve_feasibility(contact_dynamics(tilted), "00++", "0000").feasible
+    # past the balance angle (atan(0.5) = 26.6°) a pushing finger cannot hold it
+    late = ModeAlongPlan(scene, "00++", "0000", twist)
+    assert not late(se3_exp(twist, math.radians(29.0)))
+    assert late.last_failure.startswith("force")
+
+
+def test_moved_scene_of_a_pivot_turns_the_table_normal_and_lifts_the_far_corners():
+    scene, twist = block(), pivot_twist()
+    angle = math.radians(10.0)
+    moved, v = ModeAlongPlan(scene, "00++", "0000", twist).knot_scene(se3_exp(twist, angle))
+    np.testing.assert_array_equal(v, twist)
+    for c0, c in zip(scene.contacts, moved.contacts, strict=True):
+        np.testing.assert_allclose(c.point, c0.point, atol=1e-15)  # points of the object
+        # the world's +z seen from the object, turned by -angle about y
+        np.testing.assert_allclose(c.normal, [-math.sin(angle), 0, math.cos(angle)], atol=1e-12)
+        assert c.tangent @ c.normal == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(moved.gravity, -9.81 * moved.contacts[0].normal, atol=1e-12)
+
+
+def _book_scene(points, hands=True) -> Scene:
+    contacts = [{"point": list(p), "normal": [0, 0, 1], "mu": 0.3} for p in points]
+    hand = [{"point": [-0.1, 0, 0], "normal": [1, 0, 0], "mu": 0.8}] if hands else []
+    return scene_from_dict(
+        {"name": "book", "dim": 3, "contacts": contacts, "hand_contacts": hand, "mass": 0.4}
+    )
+
+
+BOOK_BOTTOM = np.array(
+    [[-0.1, -0.075, -0.015], [0.1, -0.075, -0.015], [0.1, 0.075, -0.015], [-0.1, 0.075, -0.015]]
+)
+
+
+def _table_top(edge_x: float) -> np.ndarray:
+    """The table top (object frame at the start): x from -0.5 to the edge, z = -0.015."""
+    return np.array(
+        [[-0.5, -0.4, -0.015], [edge_x, -0.4, -0.015], [edge_x, 0.4, -0.015], [-0.5, 0.4, -0.015]]
+    )
+
+
+def test_a_book_sliding_past_the_table_edge_is_cut_where_its_corners_leave_the_table():
+    scene = _book_scene(BOOK_BOTTOM)
+    tracks = [ContactTrack(True, _table_top(0.13), BOOK_BOTTOM)] * 4
+    twist = np.array([0.1, 0, 0, 0, 0, 0])  # +x, 1 cm per knot below
+    # default tangents for n = +z: t_x = +y, t_y = -x, so sliding +x reads "0-"
+    check = ModeAlongPlan(scene, "0000", "0-0-0-0-", twist, tracks)
+    plan = single_shoot(np.eye(4), twist, 1.0, 10, np.zeros((1, 3)), check)
+    # the +x corners reach the edge (x = 0.13) after 3 cm: knots 0-3 hold, knot 4 is cut
+    assert plan.n_feasible == 4, check.last_failure
+    assert check.last_failure == "contact set: environment contact 1 left its surface"
+    assert plan.cut and not plan.feasible
+    # refined, the plan ends where the corners reach the edge (x = 0.135: after 0.35 s)
+    tracks = [ContactTrack(True, _table_top(0.135), BOOK_BOTTOM)] * 4
+    check = ModeAlongPlan(scene, "0000", "0-0-0-0-", twist, tracks)
+    plan = single_shoot(np.eye(4), twist, 1.0, 10, np.zeros((1, 3)), check, refine=12)
+    assert plan.n_feasible == 5 and plan.cut and plan.times.shape == (11,)
+    slack = KNOT_GAP_TOL * scene.length_scale / 0.1  # s: the corner may overhang by tol
+    assert 0.35 <= plan.times[4] <= 0.35 + slack + 1e-3
+    np.testing.assert_allclose(plan.poses[4][:3, 3], [0.1 * plan.times[4], 0, 0], atol=1e-12)
+    assert plan.truncated().times[-1] == plan.times[4]
+    # without the face's extents the same plan runs to the end
+    unbounded = ModeAlongPlan(scene, "0000", "0-0-0-0-", twist)
+    assert single_shoot(np.eye(4), twist, 1.0, 10, np.zeros((1, 3)), unbounded).feasible
+
+
+def test_an_overhanging_book_keeps_sliding_on_the_table_edge_until_its_back_leaves():
+    """Patch points on the table edge are points of the table (fixed in the world)."""
+    edge = 0.05
+    points = [
+        [-0.1, -0.075, -0.015],
+        [edge, -0.075, -0.015],
+        [edge, 0.075, -0.015],
+        [-0.1, 0.075, -0.015],
+    ]
+    scene = _book_scene(points)
+    table = _table_top(edge)
+    tracks = [
+        ContactTrack(True, table, BOOK_BOTTOM),
+        ContactTrack(False, table, BOOK_BOTTOM),  # where the book's sides cross the edge
+        ContactTrack(False, table, BOOK_BOTTOM),
+        ContactTrack(True, table, BOOK_BOTTOM),
+    ]
+    twist = np.array([0.1, 0, 0, 0, 0, 0])
+    check = ModeAlongPlan(scene, "0000", "0-0-0-0-", twist, tracks)
+    # the contact set: the back corners (x = -0.1) reach the edge after 15 cm
+    for d in np.arange(0.01, 0.155, 0.01):
+        moved, _ = check.knot_scene(se3_exp(twist, d / 0.1))
+        np.testing.assert_allclose(moved.contacts[1].point, [edge - d, -0.075, -0.015])
+        np.testing.assert_allclose(moved.contacts[0].point, points[0])
+    assert check.knot_scene(se3_exp(twist, 1.6)) is None
+    assert check.last_failure == "contact set: environment contact 0 left its surface"
+    # the forces: once the centroid passes the edge (5 cm) the book tips, Problem 7.1 says
+    check = ModeAlongPlan(scene, "0000", "0-0-0-0-", twist, tracks)
+    plan = single_shoot(np.eye(4), twist, 1.0, 10, np.zeros((1, 3)), check)
+    assert plan.n_feasible == 6 and check.last_failure.startswith("force")
+
+
+def test_a_sliding_twist_that_turns_the_table_normal_breaks_the_contacting_rows():
+    """Rolling the block about an axis off its contacts lifts one side at once."""
+    scene = block()
+    twist = np.array([0.0, 0.0, 0.0, 0.0, 0.5, 0.0])  # about y through the centroid
+    check = ModeAlongPlan(scene, "0000", "0" * 8, twist)
+    assert check.knot_scene(se3_exp(twist, 1e-3)) is None or not check(se3_exp(twist, 1e-3))
+
+
+def _random_plan(rng):
+    """A box scene, a start pose and a twist of one of three families (pivot, slide, lift)."""
+    height = rng.uniform(0.05, 0.3)
+    finger_z = rng.uniform(-height / 2, height / 2)
+    hands = [
+        {"point": [-HALF, 0, finger_z], "normal": [1, 0, 0], "mu": rng.uniform(0.1, 1.0)},
+        {"point": [HALF, 0, finger_z], "normal": [-1, 0, 0], "mu": rng.uniform(0.1, 1.0)},
+    ]
+    scene = block(mu_table=rng.uniform(0.1, 1.0), height=height, hands=hands)
+    family = rng.integers(3)
+    if family == 0:
+        twist = pivot_twist(height, rng.uniform(0.2, 2.0))
+    elif family == 1:
+        twist = np.array([*rng.normal(size=2) * 0.1, 0.0, 0.0, 0.0, rng.normal()])
+    else:
+        twist = np.array([*rng.normal(size=2) * 0.05, rng.uniform(0.05, 0.2), 0, 0, 0])
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    angle = rng.uniform(0, math.pi)
+    q = np.array([*np.sin(angle / 2) * axis, math.cos(angle / 2)])
+    pose = np.eye(4)
+    pose[:3, :3] = rotation_matrix(q)
+    pose[:3, 3] = rng.normal(size=3) * 0.3
+    return scene, twist, pose
+
+
+def _mode(scene: Scene, twist: np.ndarray) -> tuple[str, str]:
+    from amp_gym.contact import scene_rows
+
+    rows = scene_rows(scene)
+    v = twist.copy()
+    v[3:] *= rows.length_scale
+    cs = sign_vector(rows.N, v)
+    contacting = [i for i, c in enumerate(cs) if c == "0"]
+    T = rows.T.reshape(scene.n_contacts, rows.k, -1)[contacting].reshape(-1, v.size)
+    return cs, sign_vector(T, v)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_world_frame_and_the_moved_object_frame_agree(seed):
+    rng = np.random.default_rng(seed)
+    scene, twist, pose = _random_plan(rng)
+    cs, ss = _mode(scene, twist)
+    extent = rng.uniform(0.06, 0.3)  # the table top may end near the box
+    table = np.array([[-1, -1, 0], [extent, -1, 0], [extent, 1, 0], [-1, 1, 0]], float)
+    table[:, 2] = scene.contacts[0].point[2]
+    tracks = [ContactTrack(True, table, None)] * scene.n_contacts
+    obj = ModeAlongPlan(scene, cs, ss, twist, tracks)
+    world = ModeAlongPlan(scene, cs, ss, twist, tracks, frame="world", pose=pose)
+    for t in np.sort(rng.uniform(0.0, 0.5, size=4)):
+        motion = se3_exp(twist, float(t))
+        a, b = obj.knot_scene(motion), world.knot_scene(motion)
+        assert (a is None) == (b is None)
+        if a is not None:
+            (sa, va), (sb, vb) = a, b
+            for ca, cb in zip(sa.contacts, sb.contacts, strict=True):
+                # the normal velocity of the contact point: a scalar, frame-free
+                speed_a = ca.normal @ (va[:3] + np.cross(va[3:], ca.point))
+                speed_b = cb.normal @ (vb[:3] + np.cross(vb[3:], cb.point))
+                assert speed_a == pytest.approx(speed_b, abs=1e-12)
+            fa = solve_feasibility(contact_dynamics(sa), cs, ss).feasible
+            fb = solve_feasibility(contact_dynamics(sb), cs, ss).feasible
+            assert fa == fb
+        assert obj(motion) == world(motion)
+        assert obj.last_failure == world.last_failure
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_twist_in_frame_gives_every_material_point_the_same_velocity(seed):
+    rng = np.random.default_rng(seed)
+    twist = rng.normal(size=6)
+    _, _, pose = _random_plan(rng)
+    point = rng.normal(size=3)  # object frame
+    body = twist[:3] + np.cross(twist[3:], point)
+    moved = twist_in_frame(twist, pose)
+    x = pose[:3, :3] @ point + pose[:3, 3]
+    np.testing.assert_allclose(moved[:3] + np.cross(moved[3:], x), pose[:3, :3] @ body, atol=1e-12)
+
+
+def test_bad_input_names_the_field():
+    scene = block()
+    with pytest.raises(DegenerateGeometryError, match="tracks"):
+        ModeAlongPlan(scene, "0000", "0" * 8, np.zeros(6), [ContactTrack()])
+    with pytest.raises(DegenerateGeometryError, match="frame"):
+        ModeAlongPlan(scene, "0000", "0" * 8, np.zeros(6), frame="table")
