@@ -238,3 +238,21 @@ def test_bad_input_names_the_field():
         ModeAlongPlan(scene, "0000", "0" * 8, np.zeros(6), [ContactTrack()])
     with pytest.raises(DegenerateGeometryError, match="frame"):
         ModeAlongPlan(scene, "0000", "0" * 8, np.zeros(6), frame="table")
+
+
+def test_gravity_snap_keeps_solver_noise_from_failing_a_pinch_lift():
+    """Two point fingertips pinching a book's edge resist no moment about their axis, so a
+    1e-6 rad roll fails the lift -- unless gravity is judged on AMP's grid, as AMP would."""
+    fingers = [
+        {"point": [0.075, 0, 0.015], "normal": [0, 0, -1], "mu": 0.8, "max_normal_force": 25},
+        {"point": [0.075, 0, -0.015], "normal": [0, 0, 1], "mu": 0.8, "max_normal_force": 25},
+    ]
+    scene = scene_from_dict(
+        {"name": "pinch", "dim": 3, "contacts": [], "hand_contacts": fingers, "mass": 0.4}
+    )
+    assert solve_feasibility(contact_dynamics(scene), "", "").feasible
+    twist = np.array([0.0, 0.0, 0.1, 4e-6, 0.0, 0.0])  # a lift with a roll of 1e-6 rad
+    motion = se3_exp(twist, 0.25)
+    assert not ModeAlongPlan(scene, "", "", twist)(motion)
+    grid = ModeAlongPlan(scene, "", "", twist, gravity_snap=lambda g: np.round(g / 9.81, 4) * 9.81)
+    assert grid(motion)
