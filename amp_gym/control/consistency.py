@@ -155,7 +155,7 @@ class ModeAlongPlan:
             for t, c in zip(tracks, scene.contacts, strict=True)
         ]
         self._pending: list[list[str]] = []
-        self._answers: dict[bytes, bool] = {}
+        self._answers: dict[bytes, str] = {}  # moved scene -> "" or the failure
         self.last_failure = ""
 
     def __call__(self, motion: FloatArray) -> bool:
@@ -174,6 +174,17 @@ class ModeAlongPlan:
             return False
         scene, twist = moved
         kinds = self._pending
+        key = _scene_key(scene) + twist.tobytes()
+        if key not in self._answers:
+            self._answers[key] = self._judge(scene, twist)
+        self.last_failure = self._answers[key]
+        if self.last_failure:
+            return False
+        self._kinds = kinds
+        return True
+
+    def _judge(self, scene: Scene, twist: Twist) -> str:
+        """Velocity rows, then Problem 7.1, at a moved scene: ``""`` or why it fails."""
         rows = scene_rows(scene)
         A_eq, A_ge = mode_cone(rows, self.cs, self.ss)
         v = twist.copy()
@@ -182,23 +193,14 @@ class ModeAlongPlan:
         if A_eq.shape[0]:
             eq = np.abs(A_eq @ v) > KNOT_SIGN_TOL * np.linalg.norm(A_eq, axis=1) * size
             if np.any(eq):
-                self.last_failure = "velocity: a contacting or sticking row is not 0"
-                return False
+                return "velocity: a contacting or sticking row is not 0"
         if A_ge.shape[0]:
             ge = A_ge @ v <= KNOT_SIGN_TOL * np.linalg.norm(A_ge, axis=1) * size
             if np.any(ge):
-                self.last_failure = "velocity: a separating or sliding row lost its sign"
-                return False
-        key = _scene_key(scene)
-        if key not in self._answers:
-            dynamics = contact_dynamics(scene)
-            self._answers[key] = solve_feasibility(dynamics, self.cs, self.ss).feasible
-        if not self._answers[key]:
-            self.last_failure = "force: Problem 7.1 is infeasible"
-            return False
-        self.last_failure = ""
-        self._kinds = kinds
-        return True
+                return "velocity: a separating or sliding row lost its sign"
+        if not solve_feasibility(contact_dynamics(scene), self.cs, self.ss).feasible:
+            return "force: Problem 7.1 is infeasible"
+        return ""
 
     def knot_scene(self, motion: FloatArray) -> tuple[Scene, Twist] | None:
         """The scene and the twist at a knot, in :attr:`frame`; None if the contact set changed.
@@ -354,5 +356,5 @@ def _to_frame(scene: Scene, pose: FloatArray) -> Scene:
 def _scene_key(scene: Scene) -> bytes:
     parts = [np.concatenate([c.point, c.normal, c.tangent]) for c in scene.contacts]
     parts += [np.concatenate([h.point, h.normal, h.tangent]) for h in scene.hand_contacts]
-    parts.append(np.asarray(scene.gravity, dtype=np.float64))
+    parts.append(np.concatenate([scene.gravity, scene.com]).astype(np.float64))
     return np.concatenate(parts).tobytes() if parts else b""

@@ -44,7 +44,7 @@ from amp_gym.control import (
 )
 from amp_gym.envs.slots import snap_gravity
 from amp_gym.scene import Scene
-from amp_gym.sim import EnvironmentBox, Placement, World
+from amp_gym.sim import TOUCH_DISTANCE, EnvironmentBox, Placement, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray, Twist
 
@@ -88,7 +88,7 @@ class ExecutionSettings:
 
     horizon: float = 0.25
     n_knots: int = 5
-    cut_refinement: int = 8
+    cut_refinement: int = 5
     press_depth: float = 0.002
     standoff: float = 0.005
     approach_substeps: int = 10
@@ -192,44 +192,43 @@ def plan_primitive(
     return twist, plan.truncated()
 
 
-def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...] | None:
+def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
     """What the world knows of each environment contact's geometry, for the knot check.
 
-    For each contact of ``scene`` (the world's environment contacts, same order): whether
-    its point is a vertex of the object, the environment face it lies on (the face of the
-    touching fixed box whose outward normal is the contact normal; corners in the object
-    frame now) and the object face it lies on (outward normal opposite to the contact
-    normal).
+    For each environment contact of ``scene``: whether its point is a vertex of the
+    object, the environment face it lies on (a face of a fixed box whose outward normal is
+    the contact normal and whose plane and extent hold the point, within
+    ``TOUCH_DISTANCE``; corners in the object frame now) and the object face it lies on
+    (outward normal opposite to the contact normal). Geometry only: no contact query.
 
     Args:
         world: The world, in the state ``scene`` was read from.
         scene: The scene (object frame), e.g. a library's.
 
     Returns:
-        One :class:`~amp_gym.control.ContactTrack` per environment contact; None when
-        the world's contacts do not match the scene's (then every contact is followed
-        as an object point on an unbounded face).
+        One :class:`~amp_gym.control.ContactTrack` per environment contact (a face not
+        found is None: unbounded).
     """
-    contacts = world.environment_contacts()
-    if len(contacts) != scene.n_contacts:
-        return None
     position, quaternion = world.object_pose()
     R = rotation_matrix(quaternion)
     geometry = world.object_geometry
     vertices = np.asarray(getattr(geometry, "vertices", np.zeros((0, 3)))).reshape(-1, 3)
-    boxes = {box.name: box for box in world.environment_boxes()}
+    boxes = world.environment_boxes()
     tracks = []
-    for contact, c in zip(contacts, scene.contacts, strict=True):
+    for c in scene.contacts:
         vertex = bool(
             vertices.shape[0]
             and float(np.min(np.linalg.norm(vertices - c.point, axis=1))) <= _VERTEX_MATCH
         )
+        x, normal = R @ c.point + position, R @ c.normal  # world
         env_face = None
-        box = boxes.get(contact.body)
-        if box is not None:
-            corners = _box_face(box, R @ c.normal)
-            if corners is not None:
+        for box in boxes:
+            corners = _box_face(box, normal)
+            if corners is None or abs(float((x - corners[0]) @ normal)) > TOUCH_DISTANCE:
+                continue
+            if _on_face(x, corners, normal):
                 env_face = (corners - position) @ R  # world -> object frame now
+                break
         object_face = None
         for face in geometry.faces:
             if float(face.normal @ -c.normal) >= _SAME_DIRECTION:
@@ -406,6 +405,17 @@ def _box_face(box: EnvironmentBox, normal: FloatArray) -> FloatArray | None:
         corners[j, axis] = np.sign(local[axis]) * h[axis]
         corners[j, a], corners[j, b] = sa * h[a], sb * h[b]
     return box.position + corners @ Rb.T
+
+
+def _on_face(point: FloatArray, corners: FloatArray, normal: FloatArray) -> bool:
+    """Whether a world point lies over a box face (4 corners, in order), within TOUCH_DISTANCE."""
+    centre = corners.mean(axis=0)
+    for a, b in zip(corners, np.roll(corners, -1, axis=0), strict=True):
+        outward = np.cross(b - a, normal)
+        outward *= np.sign(outward @ (a - centre)) / np.linalg.norm(outward)
+        if float((point - a) @ outward) > TOUCH_DISTANCE:
+            return False
+    return True
 
 
 def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:
