@@ -302,7 +302,6 @@ class PrimitiveEnv(gym.Env):
             "execution_error": "",
         }
         reward = -REWARD["step"]
-        terminated = False
         timing: dict[str, float] = {}
         if step_info["invalid_action"]:
             reward -= REWARD["invalid"]
@@ -348,6 +347,12 @@ class PrimitiveEnv(gym.Env):
             except (SimulationError, SceneError) as inner:
                 step_info["diverged"] = True
                 step_info["execution_error"] = str(inner).splitlines()[0]
+        return self._finish_step(step_info, reward, timing, t0)
+
+    def _finish_step(
+        self, step_info: dict[str, Any], reward: float, timing: dict[str, float], t0: float
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Reward, termination, info, timing and the final frame of an executed step."""
         if step_info["diverged"]:
             reward -= REWARD["diverged"]
             terminated = True
@@ -383,31 +388,17 @@ class PrimitiveEnv(gym.Env):
             "plan_knots": 0,
             "execution_error": "",
         }
-        reward = -REWARD["step"]
-        terminated = False
+        timing: dict[str, float] = {}
+        t1 = time.perf_counter()
         try:
             release_fingertips(self.world, tips, placement, self.execution, self._frame_hook())
+            timing["physics"] = 1e3 * (time.perf_counter() - t1)
             self._holding = None
             self._refresh()
         except (SimulationError, SceneError) as exc:
             step_info["diverged"] = True
             step_info["execution_error"] = str(exc).splitlines()[0]
-        if step_info["diverged"]:
-            reward -= REWARD["diverged"]
-            terminated = True
-            self._info = {**self._info, **step_info, "is_success": False}
-        else:
-            distance = float(self._info["goal_distance"])
-            reward += REWARD["progress"] * (self._distance - distance)
-            self._distance = distance
-            if self._info["is_success"]:
-                reward += REWARD["success"]
-            terminated = bool(self._info["is_success"]) or bool(self._info["failure"])
-            self._info = {**self._info, **step_info}
-        self.timing_ms = {**self.runner.timing_ms, "total": 1e3 * (time.perf_counter() - t0)}
-        if not step_info["diverged"]:
-            self._record_final_frame()
-        return self._obs.copy(), float(reward), terminated, False, self._public_info()
+        return self._finish_step(step_info, -REWARD["step"], timing, t0)
 
     def render(self) -> np.ndarray | None:
         """An RGB frame (``"rgb_array"``) or a window update (``"human"``); None otherwise.
