@@ -77,3 +77,10 @@ KNOT_SIGN_TOL = 1e-4
 #: The scenes' points are snapped to 1e-6 m and the plans are exact rigid motions, so a
 #: contact that stays on its surface is within about 1e-5 of ``L``.
 KNOT_GAP_TOL = 1e-3
+
+#: Single shooting: knots whose moved scenes (points in m, unit normals and tangents,
+#: gravity in m/s², the twist in m/s and rad/s) agree to within this, absolute, share one
+#: verdict. Far below every tolerance that decides a verdict (``SIGN_TOL``,
+#: ``LP_FEAS_TOL``), it only absorbs round-off: a QP twist's 1e-18 rad/s of stray turn
+#: makes every knot of a translation a new scene to the last bit.
+KNOT_SAME_SCENE = 1e-12

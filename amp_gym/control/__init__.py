@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
-from amp_gym.control.consistency import ContactTrack, ModeAlongPlan, twist_in_frame
+from amp_gym.control.consistency import (
+    ContactTrack,
+    ModeAlongPlan,
+    inside_polygon,
+    twist_in_frame,
+)
 from amp_gym.control.shooting import ShootingPlan, se3_exp, single_shoot
 from amp_gym.control.twist import closest_twist_in_mode, mode_cone
 
@@ -11,6 +16,7 @@ __all__ = [
     "mode_cone",
     "ContactTrack",
     "ModeAlongPlan",
+    "inside_polygon",
     "twist_in_frame",
     "ShootingPlan",
     "se3_exp",

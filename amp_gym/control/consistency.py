@@ -45,10 +45,10 @@ from amp_gym.contact import scene_rows
 from amp_gym.control.twist import mode_cone
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.scene import Contact, HandContact, Scene, default_tangent
-from amp_gym.tolerances import KNOT_GAP_TOL, KNOT_SIGN_TOL, ZERO_VECTOR_TOL
+from amp_gym.tolerances import KNOT_GAP_TOL, KNOT_SAME_SCENE, KNOT_SIGN_TOL, ZERO_VECTOR_TOL
 from amp_gym.types import FloatArray, ModeString, Twist
 
-__all__ = ["ContactTrack", "ModeAlongPlan", "twist_in_frame"]
+__all__ = ["ContactTrack", "ModeAlongPlan", "inside_polygon", "twist_in_frame"]
 
 _OBJECT = "object"  # the contact point is a point of the object
 _WORLD = "world"  # the contact point is a point of the environment
@@ -84,7 +84,8 @@ class ContactTrack:
         the environment first.
         """
         on_edge = self.object_face is not None and (
-            self.environment_face is None or not _inside(point, self.environment_face, normal, -tol)
+            self.environment_face is None
+            or not inside_polygon(point, self.environment_face, normal, -tol)
         )
         if not on_edge:
             return (_OBJECT,)
@@ -174,7 +175,7 @@ class ModeAlongPlan:
             return False
         scene, twist = moved
         kinds = self._pending
-        key = _scene_key(scene) + twist.tobytes()
+        key = _scene_key(scene) + (np.round(twist / KNOT_SAME_SCENE) + 0.0).tobytes()
         if key not in self._answers:
             self._answers[key] = self._judge(scene, twist)
         self.last_failure = self._answers[key]
@@ -227,7 +228,9 @@ class ModeAlongPlan:
                 ok = gap >= -self._gap_tol
                 if mode == "0":
                     ok = ok and gap <= self._gap_tol
-                    ok = ok and (face is None or _inside(point, face[0], face[1], self._gap_tol))
+                    ok = ok and (
+                        face is None or inside_polygon(point, face[0], face[1], self._gap_tol)
+                    )
                 if ok:
                     break
                 kinds.pop(0)
@@ -310,24 +313,39 @@ def _project_tangent(tangent: FloatArray, normal: FloatArray) -> FloatArray:
     return t / size if size > ZERO_VECTOR_TOL else default_tangent(normal)
 
 
-def _inside(point: FloatArray, corners: FloatArray, normal: FloatArray, tol: float) -> bool:
-    """Whether a point projects into a convex polygon (within ``tol``, m).
+def inside_polygon(point: FloatArray, corners: FloatArray, normal: FloatArray, tol: float) -> bool:
+    """Whether a point projects into a convex polygon, within ``tol``.
 
-    The corners may wind either way about ``normal``.
+    Args:
+        point: Shape (3,) (m).
+        corners: The polygon's corners in order, shape (m, 3), either winding about
+            ``normal``, same frame.
+        normal: The polygon's plane normal, shape (3,), unit.
+        tol: Allowed distance (m) outside an edge; negative: inside by at least ``-tol``.
+
+    Returns:
+        Whether the point's distance outside every edge line is at most ``tol``
+        (fewer than 3 corners: True).
     """
     corners = np.asarray(corners, dtype=np.float64).reshape(-1, 3)
-    m = corners.shape[0]
-    if m < 3:
+    if corners.shape[0] < 3:
         return True
     edges = np.roll(corners, -1, axis=0) - corners
-    # outward in-plane normals of the edges (for one winding), then fix the winding
-    outward = np.cross(edges, normal)
-    centre = corners.mean(axis=0)
-    sign = np.sign(np.einsum("ij,ij->i", outward, corners - centre) + 0.0)
-    sign[sign == 0.0] = 1.0
-    lengths = np.linalg.norm(outward, axis=1)
+    # in-plane normals of the edges, edge x normal (outward for one winding)
+    n = np.asarray(normal, dtype=np.float64)
+    outward = np.stack(
+        [
+            edges[:, 1] * n[2] - edges[:, 2] * n[1],
+            edges[:, 2] * n[0] - edges[:, 0] * n[2],
+            edges[:, 0] * n[1] - edges[:, 1] * n[0],
+        ],
+        axis=1,
+    )
+    lengths = np.sqrt(np.einsum("ij,ij->i", outward, outward))
     lengths[lengths == 0.0] = 1.0
-    distance = np.einsum("ij,ij->i", outward, point - corners) * sign / lengths
+    if float(np.einsum("ij,ij->", outward, corners - corners.mean(axis=0))) < 0.0:
+        outward = -outward  # the other winding
+    distance = np.einsum("ij,ij->i", outward, point - corners) / lengths
     return bool(np.all(distance <= tol))
 
 
@@ -354,7 +372,8 @@ def _to_frame(scene: Scene, pose: FloatArray) -> Scene:
 
 
 def _scene_key(scene: Scene) -> bytes:
+    """The moved scene on the :data:`~amp_gym.tolerances.KNOT_SAME_SCENE` grid."""
     parts = [np.concatenate([c.point, c.normal, c.tangent]) for c in scene.contacts]
     parts += [np.concatenate([h.point, h.normal, h.tangent]) for h in scene.hand_contacts]
     parts.append(np.concatenate([scene.gravity, scene.com]).astype(np.float64))
-    return np.concatenate(parts).tobytes() if parts else b""
+    return (np.round(np.concatenate(parts) / KNOT_SAME_SCENE) + 0.0).tobytes()

@@ -40,6 +40,7 @@ from amp_gym.control import (
     ModeAlongPlan,
     ShootingPlan,
     closest_twist_in_mode,
+    inside_polygon,
     single_shoot,
 )
 from amp_gym.envs.slots import snap_gravity
@@ -226,7 +227,7 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
             corners = _box_face(box, normal)
             if corners is None or abs(float((x - corners[0]) @ normal)) > TOUCH_DISTANCE:
                 continue
-            if _on_face(x, corners, normal):
+            if inside_polygon(x, corners, normal, TOUCH_DISTANCE):
                 env_face = (corners - position) @ R  # world -> object frame now
                 break
         object_face = None
@@ -405,17 +406,6 @@ def _box_face(box: EnvironmentBox, normal: FloatArray) -> FloatArray | None:
         corners[j, axis] = np.sign(local[axis]) * h[axis]
         corners[j, a], corners[j, b] = sa * h[a], sb * h[b]
     return box.position + corners @ Rb.T
-
-
-def _on_face(point: FloatArray, corners: FloatArray, normal: FloatArray) -> bool:
-    """Whether a world point lies over a box face (4 corners, in order), within TOUCH_DISTANCE."""
-    centre = corners.mean(axis=0)
-    for a, b in zip(corners, np.roll(corners, -1, axis=0), strict=True):
-        outward = np.cross(b - a, normal)
-        outward *= np.sign(outward @ (a - centre)) / np.linalg.norm(outward)
-        if float((point - a) @ outward) > TOUCH_DISTANCE:
-            return False
-    return True
 
 
 def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:

@@ -256,3 +256,28 @@ def test_gravity_snap_keeps_solver_noise_from_failing_a_pinch_lift():
     assert not ModeAlongPlan(scene, "", "", twist)(motion)
     grid = ModeAlongPlan(scene, "", "", twist, gravity_snap=lambda g: np.round(g / 9.81, 4) * 9.81)
     assert grid(motion)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_inside_polygon_matches_the_distance_to_a_random_convex_polygon(seed):
+    """Regular polygons: inside iff the in-plane distance from the centre, along each edge's
+    normal, is at most the apothem (+ tol); either winding; the off-plane part is ignored."""
+    from amp_gym.control import inside_polygon
+
+    rng = np.random.default_rng(seed)
+    m, radius = int(rng.integers(3, 8)), rng.uniform(0.05, 0.5)
+    angles = np.arange(m) * 2 * math.pi / m + rng.uniform(0, 1)
+    flat = np.stack([radius * np.cos(angles), radius * np.sin(angles), np.zeros(m)], axis=1)
+    _, _, pose = _random_plan(rng)
+    R, t = pose[:3, :3], pose[:3, 3]
+    corners, normal = flat @ R.T + t, R[:, 2]
+    apothem = radius * math.cos(math.pi / m)
+    mids = (angles + math.pi / m)[None, :]
+    for _ in range(50):
+        p = rng.uniform(-1.5 * radius, 1.5 * radius, size=2)
+        outside = float(np.max(p[0] * np.cos(mids) + p[1] * np.sin(mids))) - apothem
+        x = R @ np.array([*p, rng.normal() * 0.1]) + t
+        for tol in (0.0, 0.01, -0.01):
+            if abs(outside - tol) > 1e-9:
+                assert inside_polygon(x, corners, normal, tol) == (outside <= tol)
+                assert inside_polygon(x, corners[::-1], normal, tol) == (outside <= tol)
