@@ -95,6 +95,8 @@ class ContactTrack:
 class ModeAlongPlan:
     """Checks a contact mode at successive knots of a plan, following its contacts.
 
+    The start must be where the mode is feasible (AMP's answer, with the held twist from
+    the closest-twist QP): knots whose moved scene is the start's are not judged again.
     Call it on the knots in order: a knot that holds commits which kind each contact
     continues as; a failing knot changes nothing, so a caller may then look for the cut
     between the last good knot and the failing one.
@@ -158,6 +160,12 @@ class ModeAlongPlan:
         self._pending: list[list[str]] = []
         self._answers: dict[bytes, str] = {}  # moved scene -> "" or the failure
         self.last_failure = ""
+        # the start is the scene AMP judged feasible, and the twist realizes the mode
+        # there (the QP): knots whose moved scene is the start's (any translation, turns
+        # about a table normal) need no second look
+        start = self.knot_scene(np.eye(4))
+        if start is not None:
+            self._answers[self._key(*start)] = ""
 
     def __call__(self, motion: FloatArray) -> bool:
         """Whether the mode holds at a knot.
@@ -175,7 +183,7 @@ class ModeAlongPlan:
             return False
         scene, twist = moved
         kinds = self._pending
-        key = _scene_key(scene) + (np.round(twist / KNOT_SAME_SCENE) + 0.0).tobytes()
+        key = self._key(scene, twist)
         if key not in self._answers:
             self._answers[key] = self._judge(scene, twist)
         self.last_failure = self._answers[key]
@@ -183,6 +191,10 @@ class ModeAlongPlan:
             return False
         self._kinds = kinds
         return True
+
+    @staticmethod
+    def _key(scene: Scene, twist: Twist) -> bytes:
+        return _scene_key(scene) + (np.round(twist / KNOT_SAME_SCENE) + 0.0).tobytes()
 
     def _judge(self, scene: Scene, twist: Twist) -> str:
         """Velocity rows, then Problem 7.1, at a moved scene: ``""`` or why it fails."""

@@ -191,7 +191,7 @@ def _mode(scene: Scene, twist: np.ndarray) -> tuple[str, str]:
     return cs, sign_vector(T, v)
 
 
-@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("seed", range(16))
 def test_the_world_frame_and_the_moved_object_frame_agree(seed):
     rng = np.random.default_rng(seed)
     scene, twist, pose = _random_plan(rng)
@@ -202,6 +202,8 @@ def test_the_world_frame_and_the_moved_object_frame_agree(seed):
     tracks = [ContactTrack(True, table, None)] * scene.n_contacts
     obj = ModeAlongPlan(scene, cs, ss, twist, tracks)
     world = ModeAlongPlan(scene, cs, ss, twist, tracks, frame="world", pose=pose)
+    # a plan starts where AMP found the mode feasible (the object frame trusts its start)
+    start = solve_feasibility(contact_dynamics(scene), cs, ss).feasible
     for t in np.sort(rng.uniform(0.0, 0.5, size=4)):
         motion = se3_exp(twist, float(t))
         a, b = obj.knot_scene(motion), world.knot_scene(motion)
@@ -216,8 +218,9 @@ def test_the_world_frame_and_the_moved_object_frame_agree(seed):
             fa = solve_feasibility(contact_dynamics(sa), cs, ss).feasible
             fb = solve_feasibility(contact_dynamics(sb), cs, ss).feasible
             assert fa == fb
-        assert obj(motion) == world(motion)
-        assert obj.last_failure == world.last_failure
+        if start:
+            assert obj(motion) == world(motion)
+            assert obj.last_failure == world.last_failure
 
 
 @pytest.mark.parametrize("seed", range(5))
