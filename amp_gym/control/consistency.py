@@ -157,6 +157,15 @@ class ModeAlongPlan:
             list(t.kinds(c.point, c.normal, self._gap_tol))
             for t, c in zip(tracks, scene.contacts, strict=True)
         ]
+        # each contact's faces as edge planes, in the face's frame: the environment face
+        # in the start frame (fixed in the world), the object face in the object frame
+        self._faces = [
+            {
+                kind: None if corners is None else _edge_planes(corners, c.normal)
+                for kind, corners in ((_OBJECT, t.environment_face), (_WORLD, t.object_face))
+            }
+            for t, c in zip(tracks, scene.contacts, strict=True)
+        ]
         self._pending: list[list[str]] = []
         self._answers: dict[bytes, str] = {}  # moved scene -> "" or the failure
         self.last_failure = ""
@@ -231,18 +240,15 @@ class ModeAlongPlan:
         R, t = G[:3, :3], G[:3, 3]
         contacts: list[Contact] = []
         self._pending = []
-        for i, (c, track, mode) in enumerate(
-            zip(self.scene.contacts, self.tracks, self.cs, strict=True)
-        ):
+        for i, (c, mode) in enumerate(zip(self.scene.contacts, self.cs, strict=True)):
             kinds = list(self._kinds[i])
             while kinds:
-                point, normal, tangent, gap, face = _follow(c, track, kinds[0], R, t)
+                point, normal, tangent, gap, on_face = _follow(c, kinds[0], R, t)
                 ok = gap >= -self._gap_tol
                 if mode == "0":
+                    face = self._faces[i][kinds[0]]
                     ok = ok and gap <= self._gap_tol
-                    ok = ok and (
-                        face is None or inside_polygon(point, face[0], face[1], self._gap_tol)
-                    )
+                    ok = ok and (face is None or _outside(on_face, face) <= self._gap_tol)
                 if ok:
                     break
                 kinds.pop(0)
@@ -293,11 +299,14 @@ def twist_in_frame(twist: Twist, pose: FloatArray) -> Twist:
 
 
 def _follow(
-    contact: Contact, track: ContactTrack, kind: str, R: FloatArray, t: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray, float, tuple[FloatArray, FloatArray] | None]:
-    """One contact at a knot: point, normal, tangent (knot object frame), gap, face.
+    contact: Contact, kind: str, R: FloatArray, t: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, float, FloatArray]:
+    """One contact at a knot.
 
-    The face is ``(corners, plane normal)`` in the knot's object frame, or None.
+    Returns:
+        Point, normal and tangent in the knot's object frame, the gap to the face's plane
+        (m, positive: apart), and the point in its face's frame (the start frame for an
+        environment face, the object frame for an object face).
     """
     p0, n0, t0 = contact.point, contact.normal, contact.tangent
     if kind == _OBJECT:
@@ -305,17 +314,12 @@ def _follow(
         x = R @ p0 + t  # the point in the start frame
         gap = float((x - p0) @ n0)
         normal = R.T @ n0
-        tangent = _project_tangent(t0, normal)
-        face = None
-        if track.environment_face is not None:
-            face = ((np.asarray(track.environment_face) - t) @ R, normal)
-        return p0.copy(), normal, tangent, gap, face
+        return p0.copy(), normal, _project_tangent(t0, normal), gap, x
     # fixed in the world: in the knot's object frame it is R^T (p0 - t); the object face
     # through p0 with inward normal n0 moves with the object
     point = R.T @ (p0 - t)
     gap = float(-(point - p0) @ n0)
-    assert track.object_face is not None
-    return point, n0.copy(), t0.copy(), gap, (np.asarray(track.object_face), n0)
+    return point, n0.copy(), t0.copy(), gap, point
 
 
 def _project_tangent(tangent: FloatArray, normal: FloatArray) -> FloatArray:
@@ -339,9 +343,20 @@ def inside_polygon(point: FloatArray, corners: FloatArray, normal: FloatArray, t
         Whether the point's distance outside every edge line is at most ``tol``
         (fewer than 3 corners: True).
     """
+    planes = _edge_planes(corners, normal)
+    return planes is None or _outside(point, planes) <= tol
+
+
+def _edge_planes(corners: FloatArray, normal: FloatArray) -> tuple[FloatArray, FloatArray] | None:
+    """A convex polygon's edges as outward unit in-plane normals and offsets.
+
+    Returns:
+        ``(U, b)``, shapes (m, 3) and (m,): a point's distance outside is
+        ``max(U p - b)``; None below 3 corners.
+    """
     corners = np.asarray(corners, dtype=np.float64).reshape(-1, 3)
     if corners.shape[0] < 3:
-        return True
+        return None
     edges = np.roll(corners, -1, axis=0) - corners
     # in-plane normals of the edges, edge x normal (outward for one winding)
     n = np.asarray(normal, dtype=np.float64)
@@ -357,8 +372,14 @@ def inside_polygon(point: FloatArray, corners: FloatArray, normal: FloatArray, t
     lengths[lengths == 0.0] = 1.0
     if float(np.einsum("ij,ij->", outward, corners - corners.mean(axis=0))) < 0.0:
         outward = -outward  # the other winding
-    distance = np.einsum("ij,ij->i", outward, point - corners) / lengths
-    return bool(np.all(distance <= tol))
+    unit = outward / lengths[:, None]
+    return unit, np.einsum("ij,ij->i", unit, corners)
+
+
+def _outside(point: FloatArray, planes: tuple[FloatArray, FloatArray]) -> float:
+    """Distance (m) of a point outside a polygon's edge lines (negative: inside)."""
+    unit, offsets = planes
+    return float(np.max(unit @ point - offsets))
 
 
 def _to_frame(scene: Scene, pose: FloatArray) -> Scene:
