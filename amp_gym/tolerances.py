@@ -65,10 +65,11 @@ LP_FEAS_TOL = 1e-7
 ZERO_VECTOR_TOL = 1e-12
 
 #: Single shooting, the knots after the start (``amp_gym.control.consistency``): a moved
-#: row of the mode counts as ``0`` when ``|row · v| <= KNOT_SIGN_TOL * ‖row‖ * ‖v‖`` and
-#: as strictly signed beyond it. Coarser than ``SIGN_TOL``: the held twist comes from a QP
-#: solved to HiGHS's primal feasibility tolerance (1e-7, absolute, in m/s), about 1e-6 of
-#: a primitive's twist, so ``SIGN_TOL`` would read its equalities as broken.
+#: row of the mode breaks it when it is beyond ``KNOT_SIGN_TOL * ‖row‖ * ‖v‖`` on the
+#: wrong side: a ``0`` row beyond it in either direction, a ``+`` row below minus it (a
+#: ``-`` row above it). Coarser than ``SIGN_TOL``: the held twist comes from a QP solved
+#: to HiGHS's primal feasibility tolerance (1e-7, absolute, in m/s), about 1e-6 of a
+#: primitive's twist, and its strict rows may start with margins of that order.
 KNOT_SIGN_TOL = 1e-4
 
 #: Single shooting: a contacting contact stays on its face while its gap to the face's

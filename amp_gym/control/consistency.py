@@ -19,8 +19,13 @@ simulator passes in as data); otherwise the contact set changes there (a book co
 past the table edge) and the plan is cut. A contact on the boundary of both faces (a
 book corner exactly at the table edge) may continue as either kind: the first that stays on
 its surface is kept. Separating contacts must not penetrate. Then the held twist must
-realize the mode in the moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs, under
-:data:`~amp_gym.tolerances.KNOT_SIGN_TOL`) and Problem 7.1 must be feasible for the moved
+realize the mode in the moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs): a row
+fails when it is beyond its tolerance on the wrong side (a zero row clearly non-zero, a
+signed row clearly of the other sign). The tolerance is the larger of
+:data:`~amp_gym.tolerances.KNOT_SIGN_TOL` (solver noise) and, given the knot interval, the
+speed that would move the contact by the gap tolerance within one interval: a constant
+twist that drifts off a surface at second order (a corner pivoting about a tilted axis
+while another slides up a wall) is cut where its drift shows, not at once and Problem 7.1 must be feasible for the moved
 scene (contacts, gravity; the sticking hand contacts move with the object).
 
 The friction pyramid's tangent axes stay attached to the object (the start tangent,
@@ -112,6 +117,8 @@ class ModeAlongPlan:
             scene is expressed for the velocity and force checks.
         pose: World-from-object transform at the start, shape (4, 4); used with
             ``frame="world"`` (default identity).
+        interval: The time (s) between knots; None: only solver noise is tolerated in the
+            velocity rows.
         gravity_snap: Maps the knot's object-frame gravity (3,) to the grid of the scenes
             AMP judges (the env's ``snap_gravity``), so that a knot is judged as AMP would
             judge the scene there: solver noise in the twist far below the grid (a 1e-6
@@ -135,6 +142,7 @@ class ModeAlongPlan:
         tracks: Sequence[ContactTrack] | None = None,
         frame: str = "object",
         pose: FloatArray | None = None,
+        interval: float | None = None,
         gravity_snap: Callable[[FloatArray], FloatArray] | None = None,
     ) -> None:
         if scene.dim != 3:
@@ -153,6 +161,7 @@ class ModeAlongPlan:
         self.tracks = tracks
         self.gravity_snap = gravity_snap
         self._gap_tol = KNOT_GAP_TOL * scene.length_scale
+        self._drift = 0.0 if interval is None else self._gap_tol / float(interval)  # m/s
         self._kinds = [
             list(t.kinds(c.point, c.normal, self._gap_tol))
             for t, c in zip(tracks, scene.contacts, strict=True)
@@ -211,13 +220,13 @@ class ModeAlongPlan:
         A_eq, A_ge = mode_cone(rows, self.cs, self.ss)
         v = twist.copy()
         v[3:] *= rows.length_scale  # the rows' scaled coordinates
-        size = float(np.linalg.norm(v))
+        tol = max(KNOT_SIGN_TOL * float(np.linalg.norm(v)), self._drift)  # m/s per unit row
         if A_eq.shape[0]:
-            eq = np.abs(A_eq @ v) > KNOT_SIGN_TOL * np.linalg.norm(A_eq, axis=1) * size
+            eq = np.abs(A_eq @ v) > tol * np.linalg.norm(A_eq, axis=1)
             if np.any(eq):
                 return "velocity: a contacting or sticking row is not 0"
         if A_ge.shape[0]:
-            ge = A_ge @ v <= KNOT_SIGN_TOL * np.linalg.norm(A_ge, axis=1) * size
+            ge = A_ge @ v < -tol * np.linalg.norm(A_ge, axis=1)
             if np.any(ge):
                 return "velocity: a separating or sliding row lost its sign"
         if not solve_feasibility(contact_dynamics(scene), self.cs, self.ss).feasible:

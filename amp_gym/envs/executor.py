@@ -57,7 +57,6 @@ __all__ = [
     "release_fingertips",
 ]
 
-_VERTEX_MATCH = 1e-5  # m: a contact point this close to an object vertex is that vertex
 _SAME_DIRECTION = 0.999  # cosine: a face whose normal is this close to a contact's holds it
 _PARK_HEIGHT = 1.0  # m above the table: idle fingertips are out of every task's reach
 _PARK_SPACING = 0.1  # m between idle fingertips (world y)
@@ -179,6 +178,7 @@ def plan_primitive(
         primitive.ss_mode,
         twist,
         contact_tracks(world, scene),
+        interval=settings.horizon / settings.n_knots,
         gravity_snap=snap_gravity,
     )
     plan = single_shoot(
@@ -197,7 +197,8 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
     """What the world knows of each environment contact's geometry, for the knot check.
 
     For each environment contact of ``scene``: whether its point is a vertex of the
-    object, the environment face it lies on (a face of a fixed box whose outward normal is
+    object (within ``TOUCH_DISTANCE``: patch corners clipped by a fixed body's extent lie
+    that close to the corner they stand for), the environment face it lies on (a face of a fixed box whose outward normal is
     the contact normal and whose plane and extent hold the point, within
     ``TOUCH_DISTANCE``; corners in the object frame now) and the object face it lies on
     (outward normal opposite to the contact normal). Geometry only: no contact query.
@@ -219,7 +220,7 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
     for c in scene.contacts:
         vertex = bool(
             vertices.shape[0]
-            and float(np.min(np.linalg.norm(vertices - c.point, axis=1))) <= _VERTEX_MATCH
+            and float(np.min(np.linalg.norm(vertices - c.point, axis=1))) <= TOUCH_DISTANCE
         )
         x, normal = R @ c.point + position, R @ c.normal  # world
         env_face = None

@@ -284,3 +284,37 @@ def test_inside_polygon_matches_the_distance_to_a_random_convex_polygon(seed):
             if abs(outside - tol) > 1e-9:
                 assert inside_polygon(x, corners, normal, tol) == (outside <= tol)
                 assert inside_polygon(x, corners[::-1], normal, tol) == (outside <= tol)
+
+
+def test_a_second_order_drift_is_cut_where_it_shows_not_at_once():
+    """A corner pivots about a horizontal diagonal while the opposite corner slides up a
+    wall: the wall normal turns in the object frame, so the sliding corner drifts off the
+    wall at second order. With the knot interval given, the velocity tolerance is the
+    drift that moves it by the gap tolerance within one interval."""
+    table, wall = [-HALF, -HALF, -0.1], [HALF, HALF, -0.1]
+    scene = scene_from_dict(
+        {
+            "name": "wedge",
+            "dim": 3,
+            "contacts": [
+                {"point": table, "normal": [0, 0, 1], "mu": 0.8},
+                {"point": wall, "normal": [-1, 0, 0], "mu": 0.8},
+            ],
+            "hand_contacts": [{"point": [-HALF, 0, 0.1], "normal": [1, 0, 0], "mu": 0.8}],
+        }
+    )
+    w = np.array([0.4, -0.4, 0.0])
+    twist = np.concatenate([-np.cross(w, table), w])
+    cs, ss = _mode(scene, twist)
+    assert cs == "00" and ss[:2] == "00"  # the table corner sticks, the wall corner slides
+    early = se3_exp(twist, 0.01)
+    strict = ModeAlongPlan(scene, cs, ss, twist)
+    assert strict.knot_scene(early) is not None and not strict(early)
+    assert strict.last_failure.startswith("velocity")
+    # (this made-up scene need not be feasible in force: only the velocity verdicts count)
+    lenient = ModeAlongPlan(scene, cs, ss, twist, interval=0.05)
+    lenient(early)
+    assert not lenient.last_failure.startswith("velocity"), lenient.last_failure
+    late = ModeAlongPlan(scene, cs, ss, twist, interval=0.05)
+    assert not late(se3_exp(twist, 1.5))  # 0.6 rad later the drift shows
+    assert late.last_failure.startswith(("velocity", "contact set")), late.last_failure
