@@ -74,3 +74,25 @@ ZERO_VECTOR_TOL = 1e-12
 #: the pose; and it stays well below the 1 mm at which ``MERGE_DISTANCE`` merges contacts.
 #: A flush scene is thus enumerated as the exactly degenerate configuration it comes from.
 CONTACT_SNAP_TOL = 2e-3
+
+#: Single shooting, the knots after the start (``amp_gym.control.consistency``): a moved
+#: row of the mode breaks it when it is beyond ``KNOT_SIGN_TOL * ‖row‖ * ‖v‖`` on the
+#: wrong side: a ``0`` row beyond it in either direction, a ``+`` row below minus it (a
+#: ``-`` row above it). Coarser than ``SIGN_TOL``: the held twist comes from a QP solved
+#: to HiGHS's primal feasibility tolerance (1e-7, absolute, in m/s), about 1e-6 of a
+#: primitive's twist, and its strict rows may start with margins of that order.
+KNOT_SIGN_TOL = 1e-4
+
+#: Single shooting: a contacting contact stays on its face while its gap to the face's
+#: plane and its distance outside the face's polygon are at most ``KNOT_GAP_TOL * L``
+#: (``L`` the scene's length scale); a separating one penetrates below ``-KNOT_GAP_TOL * L``.
+#: The scenes' points are snapped to 1e-6 m and the plans are exact rigid motions, so a
+#: contact that stays on its surface is within about 1e-5 of ``L``.
+KNOT_GAP_TOL = 1e-3
+
+#: Single shooting: knots whose moved scenes (points in m, unit normals and tangents,
+#: gravity in m/s², the twist in m/s and rad/s) agree to within this, absolute, share one
+#: verdict. Far below every tolerance that decides a verdict (``SIGN_TOL``,
+#: ``LP_FEAS_TOL``), it only absorbs round-off: a QP twist's 1e-18 rad/s of stray turn
+#: makes every knot of a translation a new scene to the last bit.
+KNOT_SAME_SCENE = 1e-12

@@ -5,17 +5,21 @@ desired object displacement:
 
 1. the held body twist is the twist of the mode closest to the desired one
    (:func:`~amp_gym.control.closest_twist_in_mode`, a HiGHS QP);
-2. single shooting integrates the object pose over the horizon and checks Problem 7.1
-   for the mode at every knot with gravity rotated into the object frame of that knot;
-   the plan stops at the first infeasible knot (:func:`~amp_gym.control.single_shoot`);
+2. single shooting integrates the object pose over the horizon and checks the mode at
+   every knot with the environment moved consistently (:class:`~amp_gym.control.ModeAlongPlan`):
+   contacts fixed in the world move in the object frame, each contacting contact must
+   stay on its face (the faces' extents come from the world's geometry,
+   :func:`contact_tracks`), the twist must realize the mode and Problem 7.1 must be
+   feasible; the plan stops at the first failing knot (:func:`~amp_gym.control.single_shoot`);
 3. the fingertips are teleported to pre-contact (``standoff`` outside the object along
    each contact normal), moved into contact (``press_depth`` inside the surface, so the
    force-limited constraints press), then driven along the waypoints -- sticking contact
    points moving with the planned object -- one target per physics step;
-4. they back off along the normals and park -- on a trial: if the object then moves
-   (it would fall back from a partial pivot, or drop from a lift), the release is
-   undone and the fingers keep holding; the env continues from the held contact or
-   hands over to the other fingertip at the next primitive. Then the physics settles.
+4. they back off along the normals and park, or keep holding, as the caller decided
+   (``release``: a bool, or a rule asked once at the end of the hold that reads the
+   world and must not change it). Nothing is tried and undone: whatever the fingers do
+   is physics. A held object is let go later by :func:`release_fingertips` (the env's
+   release action). Then the physics settles.
 
 What the object actually does is physics, not the plan: :class:`ExecutionResult` gives
 both poses.
@@ -23,27 +27,40 @@ both poses.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from amp_gym.amp import Primitive, contact_dynamics, solve_feasibility
+from amp_gym.amp import Primitive
 from amp_gym.contact import scene_rows
-from amp_gym.control import ShootingPlan, closest_twist_in_mode, single_shoot
+from amp_gym.control import (
+    ContactTrack,
+    ModeAlongPlan,
+    ShootingPlan,
+    closest_twist_in_mode,
+    inside_polygon,
+    single_shoot,
+)
 from amp_gym.envs.slots import snap_gravity
 from amp_gym.scene import Scene
-from amp_gym.sim import Placement, World
+from amp_gym.sim import TOUCH_DISTANCE, EnvironmentBox, Placement, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray, Twist
 
-__all__ = ["ExecutionSettings", "ExecutionResult", "execute_primitive", "pose_matrix"]
+__all__ = [
+    "ExecutionSettings",
+    "ExecutionResult",
+    "execute_primitive",
+    "pose_matrix",
+    "release_fingertips",
+]
 
-_SAME_GRAVITY = 1e-9  # knots whose object-frame gravity differs by less (relative) share a check
+_SAME_DIRECTION = 0.999  # cosine: a face whose normal is this close to a contact's holds it
 _PARK_HEIGHT = 1.0  # m above the table: idle fingertips are out of every task's reach
 _PARK_SPACING = 0.1  # m between idle fingertips (world y)
+_SPEED_NOISE = 1e-5  # m/s: a rise in speed below this is read-out noise, not a start
 
 
 @dataclass(frozen=True)
@@ -52,7 +69,10 @@ class ExecutionSettings:
 
     Attributes:
         horizon: Duration (s) of the held twist for the full desired displacement.
-        n_knots: Shooting intervals (feasibility checked at each of the n_knots + 1 knots).
+        n_knots: Shooting intervals (the mode checked at each knot after the start).
+        cut_refinement: Bisection steps locating where the mode stops holding inside
+            the first failing interval (the plan ends there, not at the knot before: a
+            book pushed to the table edge reaches it).
         press_depth: How far (m) inside the surface the fingertip targets are: the
             constraint presses with up to its force limit.
         standoff: Pre-contact gap (m) along the outward contact normal.
@@ -63,15 +83,12 @@ class ExecutionSettings:
         max_settle_substeps: Physics steps after the primitive, at most (the object
             settles when slower than ``settle_speed``).
         settle_speed: Object speed (m/s, and rad/s times 0.05 m) counted as at rest.
-        release_check_substeps: Physics steps of a trial release.
         substeps_per_target: Physics steps per fingertip target update while tracking.
-        release_motion: The object may move this far (m) in a trial release ...
-        release_turn: ... and turn this much (rad), and must end slower than twice
-            ``settle_speed``; otherwise the release is undone.
     """
 
     horizon: float = 0.25
     n_knots: int = 5
+    cut_refinement: int = 5
     press_depth: float = 0.002
     standoff: float = 0.005
     approach_substeps: int = 10
@@ -80,10 +97,7 @@ class ExecutionSettings:
     settle_substeps: int = 6
     max_settle_substeps: int = 120
     settle_speed: float = 0.01
-    release_check_substeps: int = 20
     substeps_per_target: int = 2
-    release_motion: float = 0.005
-    release_turn: float = 0.05
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,38 +171,73 @@ def plan_primitive(
     twist = closest_twist_in_mode(
         rows, primitive.cs_mode, primitive.ss_mode, desired, primitive.certificate
     )
-    g = float(np.linalg.norm(scene.gravity))
     position, quaternion = world.object_pose()
-    R0 = rotation_matrix(quaternion)
-    down = np.array([0.0, 0.0, -g])
-    # Problem 7.1 at a knot depends on the pose only through gravity in the object frame:
-    # knots with the same object-frame gravity (e.g. any turn about the vertical) share
-    # one answer. The current knot is feasible (AMP said so).
-    # Gravity is snapped to the grid of the scenes AMP sees (slots.snap_gravity), so a
-    # knot is judged as AMP would judge the scene there -- and read-out noise far below
-    # the grid (a 1e-6 rad roll of a book held in a two-finger pinch, whose axis resists
-    # no moment) cannot flip the answer the current knot got.
-    checked: list[FloatArray] = [snap_gravity(R0.T @ down)]
-
-    def feasible_at(R: FloatArray) -> bool:
-        gravity = snap_gravity(R.T @ down)
-        if any(float(np.max(np.abs(gravity - h))) <= _SAME_GRAVITY * g for h in checked):
-            return True
-        dynamics = contact_dynamics(dataclasses.replace(scene, gravity=gravity))
-        ok = solve_feasibility(dynamics, primitive.cs_mode, primitive.ss_mode).feasible
-        if ok:
-            checked.append(gravity)
-        return ok
-
+    check = ModeAlongPlan(
+        scene,
+        primitive.cs_mode,
+        primitive.ss_mode,
+        twist,
+        contact_tracks(world, scene),
+        interval=settings.horizon / settings.n_knots,
+        gravity_snap=snap_gravity,
+    )
     plan = single_shoot(
         pose_matrix(position, quaternion),
         twist,
         settings.horizon,
         settings.n_knots,
         placement.points,
-        feasible_at,
+        check,
+        refine=settings.cut_refinement,
     )
     return twist, plan.truncated()
+
+
+def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
+    """What the world knows of each environment contact's geometry, for the knot check.
+
+    For each environment contact of ``scene``: whether its point is a vertex of the
+    object (within ``TOUCH_DISTANCE``: patch corners clipped by a fixed body's extent lie
+    that close to the corner they stand for), the environment face it lies on (a face of a fixed box whose outward normal is
+    the contact normal and whose plane and extent hold the point, within
+    ``TOUCH_DISTANCE``; corners in the object frame now) and the object face it lies on
+    (outward normal opposite to the contact normal). Geometry only: no contact query.
+
+    Args:
+        world: The world, in the state ``scene`` was read from.
+        scene: The scene (object frame), e.g. a library's.
+
+    Returns:
+        One :class:`~amp_gym.control.ContactTrack` per environment contact (a face not
+        found is None: unbounded).
+    """
+    position, quaternion = world.object_pose()
+    R = rotation_matrix(quaternion)
+    geometry = world.object_geometry
+    vertices = np.asarray(getattr(geometry, "vertices", np.zeros((0, 3)))).reshape(-1, 3)
+    boxes = world.environment_boxes()
+    tracks = []
+    for c in scene.contacts:
+        vertex = bool(
+            vertices.shape[0]
+            and float(np.min(np.linalg.norm(vertices - c.point, axis=1))) <= TOUCH_DISTANCE
+        )
+        x, normal = R @ c.point + position, R @ c.normal  # world
+        env_face = None
+        for box in boxes:
+            corners = _box_face(box, normal)
+            if corners is None or abs(float((x - corners[0]) @ normal)) > TOUCH_DISTANCE:
+                continue
+            if inside_polygon(x, corners, normal, TOUCH_DISTANCE):
+                env_face = (corners - position) @ R  # world -> object frame now
+                break
+        object_face = None
+        for face in geometry.faces:
+            if float(face.normal @ -c.normal) >= _SAME_DIRECTION:
+                object_face = np.asarray(face.vertices, dtype=np.float64)
+                break
+        tracks.append(ContactTrack(vertex, env_face, object_face))
+    return tuple(tracks)
 
 
 def execute_primitive(
@@ -202,8 +251,7 @@ def execute_primitive(
     fingers: Sequence[int] | None = None,
     in_contact: bool = False,
     handover: Sequence[int] = (),
-    release: bool | None = None,
-    accept_release: Callable[[], bool] | None = None,
+    release: bool | Callable[[], bool] = True,
     on_substep: Callable[[], None] | None = None,
 ) -> ExecutionResult:
     """Plan a primitive and execute it with the fingertips while stepping physics.
@@ -220,15 +268,12 @@ def execute_primitive(
             teleport and approach.
         handover: Fingertips that hold the object now and are parked only once the new
             fingers touch it (a regrasp); every other unused fingertip is parked first.
-        release: True: back off and park at the end; False: keep holding; None: let go
-            only if the object then stays put (a trial release: the object may move
-            less than ``release_motion``), or if it comes to rest where
-            ``accept_release()`` is True (e.g. closer to the goal); else the state
-            before the release is restored.
-        accept_release: Judges a trial release whose object moved, once it rests.
+        release: True: back off and park at the end; False: keep holding; a callable:
+            asked once after the hold (True: let go); it may read the world and must not
+            change it.
         on_substep: Called after each physics advance of the approach, the tracking, the
-            hold and the final settling (e.g. to record video frames); not during the
-            release, whose trial may be undone. It must not change the simulation.
+            hold, the release and the final settling (e.g. to record video frames). It
+            must not change the simulation.
 
     Returns:
         The :class:`ExecutionResult`.
@@ -290,11 +335,9 @@ def execute_primitive(
             n_steps += settings.hold_substeps
             if on_substep is not None:
                 on_substep()
-        if release is None or release:
-            n_release, released = _release(
-                world, tips, normals[-1], settings, release is None, accept_release
-            )
-            n_steps += n_release
+        released = bool(release()) if callable(release) else bool(release)
+        if released:
+            n_steps += _back_off(world, tips, normals[-1], settings, on_substep)
     else:
         released = not in_contact
     n_steps += _settle(world, settings, on_substep)
@@ -318,7 +361,52 @@ def settle(world: World, settings: ExecutionSettings | None = None) -> int:
     return _settle(world, settings or ExecutionSettings())
 
 
+def release_fingertips(
+    world: World,
+    tips: Sequence[int],
+    placement: Placement,
+    settings: ExecutionSettings | None = None,
+    on_substep: Callable[[], None] | None = None,
+) -> int:
+    """Open the fingers: the holding fingertips back off along their normals and park.
+
+    The object is then left to the physics (it may fall back or drop) until it settles;
+    nothing is judged or undone.
+
+    Args:
+        world: The world.
+        tips: The holding fingertips, finger j of ``placement`` is ``tips[j]``.
+        placement: The held placement (object frame).
+        settings: Execution settings (defaults when None).
+        on_substep: Called after each physics advance (must not change the simulation).
+
+    Returns:
+        Physics steps taken.
+    """
+    settings = settings or ExecutionSettings()
+    R = rotation_matrix(world.object_pose()[1])
+    normals = np.asarray(placement.normals, dtype=np.float64).reshape(-1, 3) @ R.T
+    n = _back_off(world, tips, normals[: len(tips)], settings, on_substep)
+    return n + _settle(world, settings, on_substep)
+
+
 # --------------------------------------------------------------------------- helpers
+
+
+def _box_face(box: EnvironmentBox, normal: FloatArray) -> FloatArray | None:
+    """Corners (4, 3), world, of the box face whose outward normal is ``normal`` (world)."""
+    Rb = rotation_matrix(box.quaternion)
+    h = np.asarray(box.half_extents, dtype=np.float64)
+    local = Rb.T @ np.asarray(normal, dtype=np.float64)
+    axis = int(np.argmax(np.abs(local)))
+    if abs(float(local[axis])) < _SAME_DIRECTION:
+        return None
+    a, b = (i for i in range(3) if i != axis)
+    corners = np.zeros((4, 3))
+    for j, (sa, sb) in enumerate(((-1, -1), (1, -1), (1, 1), (-1, 1))):
+        corners[j, axis] = np.sign(local[axis]) * h[axis]
+        corners[j, a], corners[j, b] = sa * h[a], sb * h[b]
+    return box.position + corners @ Rb.T
 
 
 def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:
@@ -331,73 +419,67 @@ def _park_position(j: int) -> FloatArray:
     return np.array([0.0, _PARK_SPACING * j, _PARK_HEIGHT])
 
 
-def _release(
+def _back_off(
     world: World,
     tips: Sequence[int],
     normals: FloatArray,
     settings: ExecutionSettings,
-    trial: bool,
-    accept: Callable[[], bool] | None = None,
-) -> tuple[int, bool]:
-    """Back off along the normals and park; on a trial, undo it if the object moves.
+    on_substep: Callable[[], None] | None = None,
+) -> int:
+    """Back the fingertips off along their contact normals, then park them.
+
+    Args:
+        world: The world.
+        tips: Fingertip indices.
+        normals: Inward contact normals (into the object), shape (len(tips), 3), world.
+        settings: Execution settings (``release_substeps``, ``press_depth``, ``standoff``).
+        on_substep: Called after each physics step (must not change the simulation).
 
     Returns:
-        ``(physics steps taken, released)``.
+        Physics steps taken.
     """
-    state = world.save_state() if trial else None
-    before = pose_matrix(*world.object_pose())
-    end = np.array([world.fingertip_target(j) for j in tips])
+    end = np.array([world.fingertip_target(j) for j in tips]).reshape(-1, 3)
     n = 0
     for s in range(1, settings.release_substeps + 1):
         back = (settings.press_depth + settings.standoff) * s / settings.release_substeps
         _drive(world, tips, end - back * normals)
         world.step(1)
         n += 1
+        if on_substep is not None:
+            on_substep()
     for j in tips:
         world.teleport_fingertip(j, _park_position(j))
-    if state is None:
-        return n, True
-    try:
-        world.step(settings.release_check_substeps)
-        n += settings.release_check_substeps
-        after = pose_matrix(*world.object_pose())
-        moved = float(np.linalg.norm(after[:3, 3] - before[:3, 3]))
-        turned = float(
-            np.arccos(np.clip((np.trace(before[:3, :3].T @ after[:3, :3]) - 1) / 2, -1, 1))
-        )
-        linear, angular = world.object_velocity()
-        speed = float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
-        still = speed <= 2.0 * settings.settle_speed
-        if still and moved <= settings.release_motion and turned <= settings.release_turn:
-            return n, True
-        if accept is not None:
-            n += _settle(world, settings)
-            linear, angular = world.object_velocity()
-            speed = float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
-            if speed <= 2.0 * settings.settle_speed and accept():
-                return n, True
-        world.restore_state(state)  # it would fall back or drop: keep holding
-        return n, False
-    finally:
-        world.remove_state(state)
+    return n
 
 
 def _settle(
     world: World, settings: ExecutionSettings, on_substep: Callable[[], None] | None = None
 ) -> int:
+    """Step until the object rests: slower than ``settle_speed`` and not speeding up.
+
+    "Not speeding up" matters right after a release: an object let go at rest starts to
+    fall or tip slowly (near its balance angle), and its speed alone would say "at rest".
+    """
     n = 0
+    previous = _speed(world)
     if settings.settle_substeps:
         world.step(settings.settle_substeps)
         n += settings.settle_substeps
         if on_substep is not None:
             on_substep()
     while n < settings.max_settle_substeps:
-        linear, angular = world.object_velocity()
-        speed = float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
-        if speed < settings.settle_speed:
+        speed = _speed(world)
+        if speed < settings.settle_speed and speed <= previous + _SPEED_NOISE:
             break
+        previous = speed
         world.step(4)
         n += 4
         if on_substep is not None:
             on_substep()
     return n
+
+
+def _speed(world: World) -> float:
+    """The object's speed: m/s plus rad/s times 0.05 m."""
+    linear, angular = world.object_velocity()
+    return float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))

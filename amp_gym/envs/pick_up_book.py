@@ -193,11 +193,11 @@ class PickUpBookEnv(PrimitiveEnv):
     underneath) that can lift it. The fingertips' force limit defaults to 25 N here:
     holding the flat book by that edge takes about 21 N on the lower finger (a friction
     couple against the book's weight 7.5 cm away, 4-sided friction cone), so with the
-    common 20 N no pure lift is feasible. After a lift the fingers keep holding (a trial
-    release would drop it).
+    common 20 N no pure lift is feasible. After a lift the fingers keep holding (the book
+    cannot rest on the table alone from there).
 
     ## Action Space
-    ``Discrete(15)``: slot ``i = 3 g + m`` pairs placement group ``g`` of (``top``: the
+    ``Discrete(16)``: slot ``i = 3 g + m`` pairs placement group ``g`` of (``top``: the
     top face's centre, ``face+z``; ``top_edge``: the top face towards its ±x edges,
     ``face+z@±x``; ``side``: the ±x side faces' centres; ``under``: the bottom face
     towards its ±x edges, ``face-z@±x``; ``pinch``: one finger on top and one underneath
@@ -211,8 +211,14 @@ class PickUpBookEnv(PrimitiveEnv):
     every contact (``Motion.separating``): a lever that keeps an edge or a corner down
     never fills it.
 
+    The last slot, ``15`` (``held/release``), opens the fingers: the holding
+    fingertips back off and park and the physics goes on (the object may fall back
+    or drop). It is valid exactly while fingertips hold the object. After a
+    primitive the fingers keep holding exactly when the object could not rest on
+    its environment contacts alone (AMP's quasi-static model; no goal is read).
+
     ## Observation Space
-    ``Box(float32, (139,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
+    ``Box(float32, (147,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`,
     then:
 
     | Num | Observation | Min | Max | Unit |
@@ -222,6 +228,8 @@ class PickUpBookEnv(PrimitiveEnv):
     | 19 + 8i | slot i: mask bit | 0 | 1 | flag |
     | 20-25 + 8i | slot i: unit certificate ``[v, L w] / ‖·‖`` | -1 | 1 | object |
     | 26 + 8i | slot i: cos(certificate, twist to the goal) | -1 | 1 | 1 |
+
+    Slot 15 (release): mask bit = fingertips hold the object; certificate and cosine 0.
 
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step (``- 0.1``
