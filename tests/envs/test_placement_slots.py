@@ -22,7 +22,7 @@ _OLD_PUSH_BOX = ("face+x", "face-x", "face+y", "face-y", "face+z", "face+z@+x", 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_slot_meanings_stay_fixed_across_resets_of_different_sizes(env_id):
-    env = gym.make(env_id, randomize={"size": 0.3})
+    env = gym.make(env_id)  # the default variation draws the size per reset
     try:
         u = env.unwrapped
         names = u.slot_names
