@@ -144,6 +144,7 @@ def generate_primitives(
     cs_method: str | None = None,
     ss_method: str | None = None,
     extra_wrench: FloatArray | None = None,
+    lp_backend: str = "highs",
 ) -> PrimitiveLibrary:
     """Generate the primitive library of a scene with its hand contacts.
 
@@ -160,13 +161,16 @@ def generate_primitives(
         ss_method: ss enumeration method when ``modes`` is None (same default rule).
         extra_wrench: Optional extra wrench on the object, shape (d,): force (N), moment
             about the scene origin (N·m), scene frame.
+        lp_backend: With ``cache``: ``"highs"`` (the reference), or ``"daqp"`` to ask DAQP
+            first and HiGHS only when DAQP's answer fails its check (same flags, faster;
+            :class:`~amp_gym.amp.CachedFeasibilitySolver`).
 
     Returns:
         The :class:`PrimitiveLibrary`.
 
     Raises:
-        InvalidOption: Unknown algorithm or enumeration method, or ``modes`` that do not
-            belong to the scene's contacts.
+        InvalidOption: Unknown algorithm, enumeration method or LP back end (``"daqp"``
+            needs ``cache``), or ``modes`` that do not belong to the scene's contacts.
         SolverError: HiGHS failed on a mode.
     """
     walk = _algorithm(algorithm)
@@ -179,9 +183,11 @@ def generate_primitives(
         enumeration_ms = 0.0
     t1 = time.perf_counter()
     if cache:
-        solver: FeasibilitySolver = SOLVER_CACHE.get(scene, extra_wrench)
+        solver: FeasibilitySolver = SOLVER_CACHE.get(scene, extra_wrench, lp_backend=lp_backend)
     else:
-        solver = make_solver(contact_dynamics(scene, extra_wrench), cache=False)
+        solver = make_solver(
+            contact_dynamics(scene, extra_wrench), cache=False, lp_backend=lp_backend
+        )
     feasibility = walk(modes, solver)
     primitives = tuple(
         _primitive(scene, modes, feasibility, m) for m in feasibility.feasible_modes()
@@ -213,6 +219,7 @@ def generate_libraries(
     cs_method: str | None = None,
     ss_method: str | None = None,
     extra_wrench: FloatArray | None = None,
+    lp_backend: str = "highs",
 ) -> list[PrimitiveLibrary]:
     """One library per candidate hand-contact set, enumerating the environment modes once.
 
@@ -227,6 +234,7 @@ def generate_libraries(
         cs_method: cs enumeration method when ``modes`` is None.
         ss_method: ss enumeration method when ``modes`` is None.
         extra_wrench: Optional extra wrench on the object, shape (d,).
+        lp_backend: ``"highs"`` or ``"daqp"`` (see :func:`generate_primitives`).
 
     Returns:
         The libraries, in the order of ``hand_contact_sets``; the enumeration time is
@@ -249,6 +257,7 @@ def generate_libraries(
             cache,
             modes,
             extra_wrench=extra_wrench,
+            lp_backend=lp_backend,
         )
         if i == 0 and enumeration_ms:
             lib.timing_ms["enumeration"] = enumeration_ms

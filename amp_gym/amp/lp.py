@@ -23,23 +23,33 @@ LP ``min ‖B^T λ + w_ext‖_∞`` (always feasible; its optimum decides, and i
 Farkas certificate to check); each re-solve counts in ``n_cold_fallbacks``. Only when all
 of them fail does :class:`~amp_gym.errors.SolverError` reach the caller.
 
+The cached solver can also ask DAQP first (``lp_backend="daqp"``, the env's choice): a
+dense dual active-set QP solver in C that answers these tiny problems several times faster
+than a HiGHS hot start. It does not solve Problem 7.1 as an LP but projects the right-hand
+side onto the polar of the mode's cone (:class:`_ConeProjection`), whose solution is either
+a ``λ`` or a Farkas ray; both are held to the checks above, and an answer that fails them
+goes to HiGHS, which stays the reference (the tests compare the two mode by mode).
+
 Scenes are treated as immutable (they are frozen value objects): mutating a scene's
 arrays in place after a solver was built for it leaves that solver stale.
 """
 
 from __future__ import annotations
 
+import math
+import operator
 import time
 from collections import OrderedDict, deque
 from dataclasses import dataclass
 from typing import Any
 
+import daqp
 import highspy
 import numpy as np
 
 from amp_gym.amp.dynamics import ContactDynamics, contact_dynamics
 from amp_gym.bitsets import bits
-from amp_gym.errors import SolverError
+from amp_gym.errors import InvalidOption, SolverError
 from amp_gym.highs import INF, new_highs
 from amp_gym.scene import Scene
 from amp_gym.tolerances import LP_FEAS_TOL
@@ -54,7 +64,11 @@ __all__ = [
     "solve_feasibility",
     "SolverCache",
     "SOLVER_CACHE",
+    "LP_BACKENDS",
 ]
+
+#: LP back ends of the cached solver: HiGHS alone, or DAQP first with HiGHS behind it.
+LP_BACKENDS = ("highs", "daqp")
 
 _OPTIMAL = highspy.HighsModelStatus.kOptimal
 _INFEASIBLE = highspy.HighsModelStatus.kInfeasible
@@ -110,6 +124,7 @@ class FeasibilitySolver:
         self._A_values = self._A_T.reshape(-1)  # column-wise values for HiGHS
         self._row_lower = np.concatenate([-dynamics.w_ext, np.full(limit.shape, -INF)])
         self._row_upper = np.concatenate([-dynamics.w_ext, limit])
+        self._rhs: list[float] = self._row_upper.tolist()
         # (z = ±Aᵀy, tol) of the last verified Farkas ray: see _certifies_infeasible
         self._ray: tuple[FloatArray, float] | None = None
 
@@ -291,19 +306,20 @@ class FeasibilitySolver:
         """The mode-independent part of the check: ``(z, tol)`` of the valid orientation."""
         if y.shape[0] != self._A.shape[0]:
             return None
-        y_norm = float(np.abs(y).sum())
-        if not np.isfinite(y_norm) or y_norm == 0.0:
+        ys = y.tolist()  # m = d + n_limited <= ~10 numbers: plain floats beat numpy calls
+        y_norm = sum(map(abs, ys))
+        if not math.isfinite(y_norm) or y_norm == 0.0:
             return None
         tol = LP_FEAS_TOL * y_norm
         d = self.dynamics.d
-        eq = float(y[:d] @ self._row_upper[:d])
-        hand = y[d:]
-        limit = self._row_upper[d:]
-        if float(hand.max(initial=-INF)) <= tol:  # y itself
-            if eq + float(np.minimum(hand, 0.0) @ limit) > tol:
+        eq = sum(map(operator.mul, ys[:d], self._rhs[:d]))
+        hand = ys[d:]
+        limit = self._rhs[d:]
+        if max(hand, default=-INF) <= tol:  # y itself
+            if eq + sum(min(h, 0.0) * f for h, f in zip(hand, limit, strict=True)) > tol:
                 return self._A_T @ y, tol
-        if float(hand.min(initial=INF)) >= -tol:  # -y
-            if -eq - float(np.maximum(hand, 0.0) @ limit) > tol:
+        if min(hand, default=INF) >= -tol:  # -y
+            if -eq - sum(max(h, 0.0) * f for h, f in zip(hand, limit, strict=True)) > tol:
                 return -(self._A_T @ y), tol
         return None
 
@@ -339,21 +355,44 @@ class CachedFeasibilitySolver(FeasibilitySolver):
     that are not comparable with the one a certificate came from. Such answers count as
     solves, and in ``n_reused``; they are as verified as any other.
 
+    With ``lp_backend="daqp"`` a mode the bank does not answer goes to DAQP first
+    (:class:`_ConeProjection`, one workspace per solver whose constraint bounds change
+    between modes as the HiGHS column bounds do); its answer, verified like any other,
+    counts in ``n_daqp``, and one that fails its check goes on to the HiGHS hot start
+    (``n_daqp_unverified``).
+
     Args:
         dynamics: The dynamics.
         reuse_certificates: Check the banked certificates before each hot start.
+        lp_backend: ``"highs"`` or ``"daqp"`` (:data:`LP_BACKENDS`).
+
+    Raises:
+        InvalidOption: Unknown ``lp_backend``.
     """
 
     cached = True
 
-    def __init__(self, dynamics: ContactDynamics, reuse_certificates: bool = True) -> None:
+    def __init__(
+        self,
+        dynamics: ContactDynamics,
+        reuse_certificates: bool = True,
+        lp_backend: str = "highs",
+    ) -> None:
         super().__init__(dynamics)
         self.reuse_certificates = reuse_certificates
+        self.lp_backend = _check_backend(lp_backend)
         self.n_reused = 0
+        self.n_daqp = 0
+        self.n_daqp_unverified = 0
         self._h: highspy.Highs | None = None
         self._upper = np.zeros(dynamics.n_gen)
         self._lower = np.zeros(dynamics.n_gen)
         self._bank = _CertificateBank()
+        self._projection = (
+            _ConeProjection(self._A_T, self._row_upper, dynamics.d)
+            if lp_backend == "daqp"
+            else None
+        )
 
     def _solve(self, upper: FloatArray, what: str) -> FeasibilityResult:
         if self.reuse_certificates:
@@ -361,6 +400,24 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             if reused is not None:
                 self.n_reused += 1
                 return reused
+        result = None
+        if self._projection is not None:
+            result = self._projected(upper)
+            if result is None:
+                self.n_daqp_unverified += 1
+            else:
+                self.n_daqp += 1
+        if result is None:
+            result = self._hot_start(upper, what)
+        if self.reuse_certificates:
+            if result.feasible and result.forces is not None:
+                self._bank.add_forces(result.forces / self.dynamics.force_scale)
+            elif not result.feasible and self._ray is not None:
+                self._bank.add_ray(*self._ray)
+        return result
+
+    def _hot_start(self, upper: FloatArray, what: str) -> FeasibilityResult:
+        """Solve in the kept HiGHS model from its last basis, re-solving what fails."""
         if self._h is None:
             self._h = self._fresh_model(upper)
             self._upper = upper
@@ -384,11 +441,27 @@ class CachedFeasibilitySolver(FeasibilitySolver):
                 result = self._fallback(upper, what, h)
             else:
                 result = FeasibilityResult(result.feasible, result.forces, result.violation, True)
-        if result.feasible and result.forces is not None:
-            self._bank.add_forces(result.forces / self.dynamics.force_scale)
-        elif not result.feasible and self._ray is not None:
-            self._bank.add_ray(*self._ray)
         return result
+
+    def _projected(self, upper: FloatArray) -> FeasibilityResult | None:
+        """DAQP's answer if it passes the same checks as a HiGHS answer, else None.
+
+        ``y*`` near 0 claims feasibility (the residual of ``λ`` is ``y*``), otherwise
+        infeasibility; only the claimed answer is checked.
+        """
+        assert self._projection is not None
+        free = upper == INF
+        y = self._projection.solve(free)
+        if y is None:
+            return None
+        if float(np.abs(y).max()) <= LP_FEAS_TOL:
+            lam = self._projection.forces(free)
+            violation = self.dynamics.violation(lam)
+            if violation <= LP_FEAS_TOL:
+                return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
+        elif self._certifies_infeasible(y, upper):
+            return FeasibilityResult(False, None)
+        return None
 
     def _reuse(self, upper: FloatArray) -> FeasibilityResult | None:
         free = upper == INF
@@ -400,6 +473,77 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             return FeasibilityResult(False, None)
         return None
 
+
+class _ConeProjection:
+    """Problem 7.1 of one mode as the projection onto a polar cone, solved by DAQP.
+
+    Write the rows as ``M x = c`` with ``x = [λ_free, s] >= 0``: ``M = [[B_f^T, 0],
+    [S_f, I]]`` (``s`` the slacks of the hand rows) and ``c = [-w_ext, F_max]``. Let
+    ``K = cone(M)`` and ``K° = {y : M^T y <= 0}`` its polar. Moreau's decomposition
+    ``c = Π_K(c) + Π_K°(c)`` with ``Π_K(c) ⟂ Π_K°(c)`` gives both answers from one strictly
+    convex QP in the ``m = d + n_limited`` row variables::
+
+        y* = argmin ½‖y - c‖²   s.t.   M^T y <= 0
+
+    If the mode is feasible, ``c ∈ K``, ``y* = 0`` and the QP's multipliers ``μ >= 0``
+    satisfy ``M μ = c - y* = c``: ``λ = μ`` on the free columns. If not, ``y* ≠ 0`` is a
+    Farkas ray: ``M^T y* <= 0`` and ``y*ᵀc = ‖y*‖² > 0``. Neither is trusted: the caller
+    holds ``λ`` and ``y*`` to the checks of a HiGHS answer.
+
+    Inactive generators get the constraint bound ``+DAQP_INF`` (the constraint is dropped),
+    so between modes only the bounds change, in one DAQP workspace.
+
+    Args:
+        A_T: The rows' matrix transposed, shape (n_gen, m): column m of Problem 7.1 is
+            row m here.
+        row_upper: ``c``, shape (m,): ``[-w_ext, F_max]`` (scaled).
+        d: Number of equality rows (the twist dimension); the other rows are hand rows.
+    """
+
+    def __init__(self, A_T: FloatArray, row_upper: FloatArray, d: int) -> None:
+        self._n_gen, m = A_T.shape
+        slack = np.eye(m)[d:]  # the slack columns: y_h <= 0 on the hand rows
+        constraints = np.ascontiguousarray(np.vstack([A_T, slack]))
+        self._upper = np.zeros(constraints.shape[0])
+        self._mu: FloatArray = np.zeros(constraints.shape[0])
+        self._model = daqp.Model()
+        self._model.settings = {"primal_tol": _DAQP_PRIMAL_TOL}
+        self._model.setup(
+            np.eye(m),
+            -np.asarray(row_upper, dtype=np.float64),
+            constraints,
+            self._upper.copy(),
+            np.full(constraints.shape[0], -_DAQP_INF),
+        )
+
+    def solve(self, free: np.ndarray) -> FloatArray | None:
+        """``y*`` for the mode whose free generators are ``free``, or None.
+
+        Args:
+            free: Boolean mask, shape (n_gen,): generators the mode leaves active.
+
+        Returns:
+            ``y*``, shape (m,); None when DAQP does not report an optimum.
+        """
+        upper = self._upper
+        upper[: self._n_gen] = np.where(free, 0.0, _DAQP_INF)
+        self._model.update(bupper=upper)
+        y, _, exitflag, info = self._model.solve()
+        if exitflag != 1:
+            return None
+        self._mu = info["lam"]
+        return np.asarray(y, dtype=np.float64)
+
+    def forces(self, free: np.ndarray) -> FloatArray:
+        """``λ`` of the last :meth:`solve` (scaled), shape (n_gen,): ``μ`` on ``free``, else 0."""
+        mu = np.asarray(self._mu, dtype=np.float64)[: self._n_gen]
+        return np.where(free, np.maximum(mu, 0.0), 0.0)
+
+
+#: DAQP's infinite bound (constraints bounded by it are dropped) and the primal tolerance
+#: asked of its projection (well below LP_FEAS_TOL, which the answer is then checked to).
+_DAQP_INF = 1e30
+_DAQP_PRIMAL_TOL = 1e-10
 
 #: Certificates of each kind a :class:`CachedFeasibilitySolver` banks (the latest ones).
 BANK_SIZE = 256
@@ -441,7 +585,10 @@ class _CertificateBank:
 
 
 def make_solver(
-    dynamics: ContactDynamics, cache: bool = True, reuse_certificates: bool = True
+    dynamics: ContactDynamics,
+    cache: bool = True,
+    reuse_certificates: bool = True,
+    lp_backend: str = "highs",
 ) -> FeasibilitySolver:
     """A cached (hot-starting) or uncached solver for one (scene, hand contacts).
 
@@ -449,10 +596,27 @@ def make_solver(
         dynamics: The dynamics.
         cache: Keep one model and hot-start (True) or build a model per mode (False).
         reuse_certificates: Cached only: check the last ``λ`` / Farkas ray first.
+        lp_backend: Cached only: ``"highs"``, or ``"daqp"`` to ask DAQP before HiGHS.
+
+    Raises:
+        InvalidOption: Unknown ``lp_backend``, or ``"daqp"`` without ``cache``.
     """
+    _check_backend(lp_backend)
     if cache:
-        return CachedFeasibilitySolver(dynamics, reuse_certificates)
+        return CachedFeasibilitySolver(dynamics, reuse_certificates, lp_backend)
+    if lp_backend != "highs":
+        raise InvalidOption(
+            f"lp_backend: {lp_backend!r} needs the cached solver (the uncached one is HiGHS)"
+        )
     return UncachedFeasibilitySolver(dynamics)
+
+
+def _check_backend(lp_backend: str) -> str:
+    if lp_backend not in LP_BACKENDS:
+        raise InvalidOption(
+            f"lp_backend: unknown LP back end {lp_backend!r} (choose from {', '.join(LP_BACKENDS)})"
+        )
+    return lp_backend
 
 
 class SolverCache:
@@ -487,6 +651,7 @@ class SolverCache:
         scene: Scene,
         extra_wrench: FloatArray | None = None,
         reuse_certificates: bool = True,
+        lp_backend: str = "highs",
     ) -> CachedFeasibilitySolver:
         """The cached solver of a scene with its hand contacts (built on first use).
 
@@ -494,6 +659,10 @@ class SolverCache:
             scene: The scene.
             extra_wrench: Optional extra wrench, shape (d,) (part of the key).
             reuse_certificates: For a solver built here (see :class:`CachedFeasibilitySolver`).
+            lp_backend: For a solver built here (part of the key).
+
+        Raises:
+            InvalidOption: Unknown ``lp_backend``.
         """
         extra = None if extra_wrench is None else np.asarray(extra_wrench, dtype=np.float64)
         key = (
@@ -505,12 +674,15 @@ class SolverCache:
             np.asarray(scene.gravity, dtype=np.float64).tobytes(),
             None if extra is None else extra.tobytes(),
             reuse_certificates,
+            _check_backend(lp_backend),
         )
         entry = self._entries.get(key)
         if entry is not None:
             self._entries.move_to_end(key)
             return entry[1]
-        solver = CachedFeasibilitySolver(contact_dynamics(scene, extra), reuse_certificates)
+        solver = CachedFeasibilitySolver(
+            contact_dynamics(scene, extra), reuse_certificates, lp_backend
+        )
         self._entries[key] = (scene, solver)
         while len(self._entries) > self.max_size:
             self._entries.popitem(last=False)

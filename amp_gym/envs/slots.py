@@ -109,6 +109,9 @@ class AmpRunner:
         model_mass: Mass (kg) AMP assumes, or None for the simulator's.
         model_fingertip_friction: Fingertip lateral friction AMP assumes, or None for the
             simulator's (the contact's coefficient is its product with the object's).
+        lp_backend: Problem 7.1 back end (:func:`~amp_gym.amp.generate_primitives`):
+            ``"daqp"`` (DAQP first, HiGHS when its answer fails its check) or ``"highs"``;
+            the flags are the same, DAQP is faster.
 
     Attributes:
         timing_ms: Time of the last :meth:`run` per stage: ``"contacts"`` (reading the
@@ -127,8 +130,10 @@ class AmpRunner:
         cache: bool = False,
         model_mass: float | None = None,
         model_fingertip_friction: float | None = None,
+        lp_backend: str = "daqp",
     ) -> None:
         self.cs_method = cs_method
+        self.lp_backend = lp_backend
         self.ss_method = ss_method
         self.cache = cache
         self.model_mass = model_mass
@@ -202,7 +207,9 @@ class AmpRunner:
             else:
                 todo.append(i)
         if todo:
-            fresh = generate_libraries(scene, [hands[i] for i in todo], modes=modes)
+            fresh = generate_libraries(
+                scene, [hands[i] for i in todo], modes=modes, lp_backend=self.lp_backend
+            )
             for i, lib in zip(todo, fresh, strict=True):
                 libraries[placements[i].name] = lib
                 if self.cache:
