@@ -29,6 +29,11 @@ and 2-faces in the role of edges:
   rows), interior points (the sum of the unit extreme rays, lifted back to twists) and
   covers.
 
+A cs-mode whose tangent rows all vanish on ``Null(N_c)`` or merge into separating rows
+(every reduced row a halfspace: the box in a corner, where no contact can slide) has one
+ss-mode, the interior of the cone; it is read off directly (:func:`_cone_interior`, interior
+point the normalized sum of the unit reduced rows), without building the arrangement.
+
 Numerics. Rays are coloured against the unit reduced rows with ``SIGN_TOL`` relative to
 *them* (a ray within that of ``h`` lies on it), so the arrangement cuts by every hyperplane
 of the reduced geometry: the hyperplanes are the ones whose independence the existence rule
@@ -102,6 +107,11 @@ def enumerate_ss_arrangement(
     if np.any(R.row_map[:n_s] < 0):
         # A separating row vanishes on Null(N_c): N_s v > 0 is impossible.
         return _empty(d)
+    if np.all(R.one_sided):
+        # Every tangent row vanished or merged into a halfspace: no arrangement to build.
+        lattice = _cone_interior(R, proj.B, proj.A, N_c, n_s, tol)
+        if lattice is not None:
+            return lattice
     arrangement = PartialArrangement(R.rows, R.one_sided, tol=tol)
     if arrangement.n_inconsistent:
         warnings.warn(
@@ -385,25 +395,87 @@ class PartialArrangement:
         if not faces:
             return _empty(d)
         S = self.sign_matrix(faces)  # (n_faces, m_reduced)
-        signs = R.original_sign_matrix(S)  # (n_faces, n_s + m)
-        lift = R.basis.T @ B.T  # (r, d): reduced point -> twist
-        points = self.interior_points(faces) @ lift  # (n_faces, d)
-        space = B if N_c.shape[0] else None  # B = I without contacting contacts
-        ok, points = certify_faces(A, signs, points, A_zero=N_c, space=space)
-        lineality = d0 - self.dim_space
-        ranks = [self.face_dim[f] + lineality for f in faces]
-        up: list[list[int]] | None = None  # None: the order's covers (faces were dropped)
-        if np.all(ok):
-            index = {f: i for i, f in enumerate(faces)}
-            up = [[] for _ in faces]
-            for i, f in enumerate(faces):
-                for F in self.face_down[f]:
-                    if F in index:
-                        up[index[F]].append(i)
-        else:
-            keep = np.flatnonzero(ok)
-            signs, points, ranks = signs[keep], points[keep], [ranks[i] for i in keep]
-        return Lattice(sign_strings(signs[:, n_s:]), ranks, points, up)
+        points = self.interior_points(faces)  # (n_faces, r)
+        ranks = [self.face_dim[f] + d0 - self.dim_space for f in faces]
+        index = {f: i for i, f in enumerate(faces)}
+        up: list[list[int]] = [[] for _ in faces]
+        for i, f in enumerate(faces):
+            for F in self.face_down[f]:
+                if F in index:
+                    up[index[F]].append(i)
+        return _certified_lattice(R, B, A, N_c, n_s, S, points, ranks, up)
+
+
+def _cone_interior(
+    R: ReducedRows, B: FloatArray, A: FloatArray, N_c: FloatArray, n_s: int, tol: float
+) -> Lattice | None:
+    """The ss lattice when every reduced row is a halfspace (no tangent row cuts the cone).
+
+    The arrangement is then the cone ``{x : R x >= 0}`` alone, and the only face with every
+    halfspace ``+`` is its interior: one ss-mode, whose tangent signs are those the rows
+    merged with (0 for the rows that vanished), of dimension ``d0``. The interior point is
+    the normalized sum of the unit reduced rows when it is strictly inside (it is for the
+    near-orthogonal walls of a corner, where this case arises); the existence rule then
+    decides as for any face. None when that point is not inside (the caller builds the
+    arrangement instead).
+
+    Args:
+        R: Alg. 6's reduction of the projected rows (all one-sided).
+        B: Basis of ``Null(N_c)``, shape (d, d0).
+        A: The input rows ``[N_s; T_c]``, shape (n_s + m, d).
+        N_c: Contacting normal rows, shape (n_c, d).
+        n_s: Number of leading input rows that are separating normals.
+        tol: The colouring's relative sign tolerance.
+
+    Returns:
+        The one-mode (or, if it does not exist, empty) ss lattice, or None.
+    """
+    x = R.rows.sum(axis=0)  # shape (r,); r = 0: the cone is {0} plus the lineality
+    size = float(np.sqrt(x @ x))
+    if R.rows.shape[0] and not np.all(R.rows @ x > tol * size):
+        return None
+    points = (x / size if size > 0.0 else x)[None, :]
+    signs = np.ones((1, R.rows.shape[0]), dtype=np.int8)
+    return _certified_lattice(R, B, A, N_c, n_s, signs, points, [B.shape[1]], [[]])
+
+
+def _certified_lattice(
+    R: ReducedRows,
+    B: FloatArray,
+    A: FloatArray,
+    N_c: FloatArray,
+    n_s: int,
+    S: np.ndarray,
+    points: FloatArray,
+    ranks: list[int],
+    up: list[list[int]],
+) -> Lattice:
+    """Candidate faces in reduced coordinates -> the ss lattice of the faces that exist.
+
+    Args:
+        R: The preprocessing the reduced rows came from.
+        B: Basis of ``Null(N_c)``, shape (d, d0).
+        A: The input rows ``[N_s; T_c]``, shape (n_s + m, d).
+        N_c: Contacting normal rows, shape (n_c, d).
+        n_s: Number of leading input rows that are separating normals.
+        S: The faces' signs over the reduced rows, shape (n_faces, m_reduced).
+        points: Their interior points in reduced coordinates, shape (n_faces, r).
+        ranks: Their dimensions in twist space.
+        up: Their covers (indices into the faces).
+
+    Returns:
+        The lattice of the faces :func:`~amp_gym.modes.interior.certify_faces` keeps; the
+        covers are those of the sign-vector order among them when a face was dropped.
+    """
+    signs = R.original_sign_matrix(S)  # (n_faces, n_s + m)
+    lift = R.basis.T @ B.T  # (r, d): reduced point -> twist
+    twists = points @ lift  # (n_faces, d)
+    space = B if N_c.shape[0] else None  # B = I without contacting contacts
+    ok, twists = certify_faces(A, signs, twists, A_zero=N_c, space=space)
+    if np.all(ok):
+        return Lattice(sign_strings(signs[:, n_s:]), ranks, twists, up)
+    keep = np.flatnonzero(ok)
+    return Lattice(sign_strings(signs[keep, n_s:]), [ranks[i] for i in keep], twists[keep], None)
 
 
 def _empty(d: int) -> Lattice:
