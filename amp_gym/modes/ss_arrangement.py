@@ -43,6 +43,11 @@ tolerance against the *input* row instead, ``SIGN_TOL ‖a‖ / ‖h‖``, would
 shortens to a few ``INTERIOR_MARGIN`` of its length then gets a tolerance of some per cent,
 its hyperplane no longer cuts, and the faces on it are lost: a box flush against two
 walls.) Near-degenerate input snaps in Alg. 6 (rank, parallel rows) and in the colouring.
+An insertion whose colouring no arrangement realizes (the row passes within the tolerance
+of some rays of a face it cuts, so that the face has a facet "on" the row and rays strictly
+on both sides) is coloured again with a finer tolerance, down to ``1e-12``: the slivers
+this splits off are at most ``SIGN_TOL`` thin, below ``INTERIOR_MARGIN``, and the existence
+rule drops them.
 Sign vectors are tracked combinatorially (a new face inherits its parent's signs), never
 re-derived numerically, so every face's sign vector is consistent with the incidences.
 Which faces are modes is the project's one existence rule,
@@ -70,6 +75,9 @@ from amp_gym.types import FloatArray
 __all__ = ["enumerate_ss_arrangement", "PartialArrangement"]
 
 _RED = 2  # colour of a face cut by the inserted hyperplane (the others are -1, 0, +1)
+#: Finest colouring tolerance an insertion refines to (relative; unit rows and rays): far
+#: above round-off on the rays, far below ``INTERIOR_MARGIN``.
+_FINEST_TOL = 1e-12
 
 
 def enumerate_ss_arrangement(
@@ -161,10 +169,15 @@ class PartialArrangement:
         #: Ids of the faces of the current arrangement.
         self.active: list[int] = []
         #: Insertions whose colouring no arrangement realizes (a cut face with a facet in
-        #: the new hyperplane, or a cut 2-face with more than two rays): the input is
-        #: within the tolerance of a degeneracy in a way the snapping did not resolve.
-        #: 0 on every input the tests cover; the enumerator warns when it is not.
+        #: the new hyperplane, or a cut 2-face with more than two rays) even at the finest
+        #: tolerance :meth:`insert` refines to; the enumerator warns when it is not 0. At
+        #: ``SIGN_TOL`` this happens within the tolerance of a degeneracy (boxes flush
+        #: against planes with a simulator's offsets); refining resolved every such case
+        #: the tests cover (``tests/modes/test_ss_colouring.py``), so it has not been seen
+        #: to be non-zero since.
         self.n_inconsistent = 0
+        #: Insertions that refined their colouring tolerance to become realizable.
+        self.n_refined = 0
         basis = _independent_rows(self.rows, self.one_sided, r)
         if len(basis) != r:
             raise ValueError(f"rows: rank {len(basis)} < {r} columns; preprocess them first")
@@ -245,24 +258,22 @@ class PartialArrangement:
             )
         self.active = list(range(total))
 
-    def insert(self, j: int) -> None:
-        """Insert row j (Edelsbrunner's update; a halfspace drops its negative side).
+    def _colour(
+        self, X: FloatArray, h: FloatArray, tol: float
+    ) -> tuple[int, int, list[int], list[int]]:
+        """Colour the rays and the active faces by the sign of ``h`` (tolerance ``tol``).
 
-        Args:
-            j: Index of the row in ``rows``.
+        Returns:
+            ``(P, M, col, red)``: bitsets of the rays strictly on the ``+`` and ``-``
+            side, the colour of every face (-1, 0, +1 or ``_RED``; 0 for inactive ones),
+            and the red (cut) faces.
         """
-        h = self.rows[j]
-        sided = bool(self.one_sided[j])
-        X = self.rays
-        values = X @ h
-        s = sign_array(X, h, float(self.tol[j]))
+        s = sign_array(X, h, tol)
         P = bits(s > 0)
         M = bits(s < 0)
-        bit = 1 << j
-        rays, dim, pos, neg, down = self._face_lists()
+        rays = self.face_rays
         col = [0] * len(rays)
         red: list[int] = []
-        keep: list[int] = []
         for f in self.active:
             rf = rays[f]
             if rf & P:
@@ -271,15 +282,58 @@ class PartialArrangement:
                     red.append(f)
                 else:
                     col[f] = 1
-                    pos[f] |= bit
-                keep.append(f)
             elif rf & M:
                 col[f] = -1
+        return P, M, col, red
+
+    def _realizable(self, red: list[int], col: list[int], P: int, M: int) -> bool:
+        """Whether an arrangement can colour its faces so (the checks of :meth:`insert`).
+
+        A cut 2-face is spanned by exactly two rays, one on each side, and no facet of a
+        cut face lies in the hyperplane.
+        """
+        rays, dim, down = self.face_rays, self.face_dim, self.face_down
+        for f in red:
+            a = rays[f]
+            if dim[f] == 2 and not (_one_bit(a & P) and _one_bit(a & M) and a == a & (P | M)):
+                return False
+            if any(col[F] == 0 for F in down[f]):
+                return False
+        return True
+
+    def insert(self, j: int) -> None:
+        """Insert row j (Edelsbrunner's update; a halfspace drops its negative side).
+
+        The rays are coloured at the row's tolerance, or, when no arrangement realizes
+        that colouring, at a finer one (a hundredth each time, down to ``1e-12``).
+
+        Args:
+            j: Index of the row in ``rows``.
+        """
+        h = self.rows[j]
+        sided = bool(self.one_sided[j])
+        X = self.rays
+        values = X @ h
+        tol = float(self.tol[j])
+        while True:
+            P, M, col, red = self._colour(X, h, tol)
+            if not red or tol <= _FINEST_TOL or self._realizable(red, col, P, M):
+                break
+            # h passes within the tolerance of some rays of a face it cuts: colour finer
+            tol = max(1e-2 * tol, _FINEST_TOL)
+            self.n_refined += 1
+        bit = 1 << j
+        rays, dim, pos, neg, down = self._face_lists()
+        keep: list[int] = []
+        for f in self.active:
+            c = col[f]
+            if c == 1:
+                pos[f] |= bit
+            elif c == -1:
                 neg[f] |= bit
-                if not sided:
-                    keep.append(f)
-            else:
-                keep.append(f)
+                if sided:
+                    continue
+            keep.append(f)
         if not red:
             self.active = keep
             return
@@ -476,6 +530,10 @@ def _certified_lattice(
         return Lattice(sign_strings(signs[:, n_s:]), ranks, twists, up)
     keep = np.flatnonzero(ok)
     return Lattice(sign_strings(signs[keep, n_s:]), [ranks[i] for i in keep], twists[keep], None)
+
+
+def _one_bit(x: int) -> bool:
+    return x != 0 and x & (x - 1) == 0
 
 
 def _empty(d: int) -> Lattice:

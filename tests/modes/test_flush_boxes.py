@@ -231,7 +231,8 @@ def test_simulator_offsets_give_self_consistent_lattices(scene_dict, data):
     # raises and every lattice holds together.
     rows = scene_rows(scene_from_dict(scene_dict))
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the arrangement may warn about its colouring
+        # the arrangement's colouring warning is a failure (tests/modes/test_ss_colouring.py)
+        warnings.filterwarnings("error", message=".*coloured the arrangement inconsistently")
         lat = enumerate_cs_hull(rows.N)
         check_cs(lat, rows.N)
         for m in data.draw(st.lists(st.sampled_from(lat.signs), min_size=1, max_size=3)):
