@@ -147,7 +147,7 @@ def amp_ss(
             _set_children_feasible(L_ss, u, state, lam)
         else:
             _set_parents_infeasible(L_ss, u, state)
-    flags = {L_ss.signs[i]: bool(state[i]) for i in range(n)}
+    flags = dict(zip(L_ss.signs, map(bool, state), strict=True))
     forces = {
         f"{cs_mode}|{L_ss.signs[i]}": lam[i]  # type: ignore[misc]
         for i in range(n)

@@ -388,6 +388,7 @@ class CachedFeasibilitySolver(FeasibilitySolver):
         self._upper = np.zeros(dynamics.n_gen)
         self._lower = np.zeros(dynamics.n_gen)
         self._bank = _CertificateBank()
+        self._all_columns = (1 << dynamics.n_gen) - 1  # bit set of every generator
         self._projection = (
             _ConeProjection(self._A_T, self._row_upper, dynamics.d)
             if lp_backend == "daqp"
@@ -464,12 +465,12 @@ class CachedFeasibilitySolver(FeasibilitySolver):
         return None
 
     def _reuse(self, upper: FloatArray) -> FeasibilityResult | None:
-        free = upper == INF
-        lam = self._bank.forces_for(bits(~free))
+        free = bits(upper == INF)
+        lam = self._bank.forces_for(self._all_columns & ~free)
         if lam is not None:
             scale = self.dynamics.force_scale
             return FeasibilityResult(True, lam * scale, self.dynamics.violation(lam))
-        if self._bank.certifies(bits(free)):
+        if self._bank.certifies(free):
             return FeasibilityResult(False, None)
         return None
 
