@@ -107,3 +107,26 @@ def test_bad_back_end_is_a_clear_error():
         make_solver(dyn, cache=False, lp_backend="daqp")
     with pytest.raises(InvalidOption, match="lp_backend"):
         generate_primitives(box_scene(), lp_backend="nope")
+
+
+def test_env_runner_uses_daqp_and_equals_highs_on_the_env_scene():
+    import gymnasium as gym
+
+    import amp_gym  # noqa: F401  (registers the env ids)
+
+    env = gym.make("amp_gym/PushBox-v1")
+    try:
+        env.reset(seed=0)
+        base = env.unwrapped
+        runner = base.runner
+        assert runner.lp_backend == "daqp"  # the env's default
+        world = base.world
+        free = list(world.free_placements(tuple(world.candidate_placements())))
+        _, _, fast = runner.run(world, free)
+        runner.lp_backend = "highs"
+        _, _, reference = runner.run(world, free)
+    finally:
+        env.close()
+    assert fast.keys() == reference.keys() and fast
+    for name in fast:
+        assert fast[name].feasible_modes() == reference[name].feasible_modes()
