@@ -124,6 +124,7 @@ def amp_ss(
         full mode -> ``λ`` (N) for the feasible ones; the full modes solved by LP, in order.
     """
     n = len(L_ss)
+    signs, up = L_ss.signs, L_ss.up
     state: list[bool | None] = [None] * n
     lam: list[FloatArray | None] = [None] * n
     solved: list[ModeString] = []
@@ -135,24 +136,20 @@ def amp_ss(
     while queue:
         u = queue.popleft()
         if state[u] is None:  # Unknown-Feasibility(u)
-            result = solver.solve(cs_mode, L_ss.signs[u])
-            solved.append(f"{cs_mode}|{L_ss.signs[u]}")
+            result = solver.solve(cs_mode, signs[u])
+            solved.append(f"{cs_mode}|{signs[u]}")
             state[u] = result.feasible
             lam[u] = result.forces
         if state[u]:
-            for v in L_ss.up[u]:
+            for v in up[u]:
                 if not visited[v]:
                     queue.appendleft(v)  # Push-Front: depth-first upward
                     visited[v] = True
             _set_children_feasible(L_ss, u, state, lam)
         else:
             _set_parents_infeasible(L_ss, u, state)
-    flags = dict(zip(L_ss.signs, map(bool, state), strict=True))
-    forces = {
-        f"{cs_mode}|{L_ss.signs[i]}": lam[i]  # type: ignore[misc]
-        for i in range(n)
-        if state[i] and lam[i] is not None
-    }
+    flags = dict(zip(signs, map(bool, state), strict=True))
+    forces = {f"{cs_mode}|{signs[i]}": x for i, x in enumerate(lam) if x is not None and state[i]}
     return flags, forces, solved
 
 
@@ -166,10 +163,10 @@ def _all_sticking(L_ss: Lattice) -> int | None:
 
 def _set_parents_infeasible(lattice: Lattice, u: int, state: list[bool | None]) -> None:
     """Mark every unknown mode above ``u`` infeasible (Prop. 7.2)."""
+    up = lattice.up
     queue = deque([u])
     while queue:
-        w = queue.popleft()
-        for v in lattice.up[w]:
+        for v in up[queue.popleft()]:
             if state[v] is None:
                 state[v] = False
                 queue.append(v)
@@ -179,10 +176,10 @@ def _set_children_feasible(
     lattice: Lattice, u: int, state: list[bool | None], lam: list[FloatArray | None]
 ) -> None:
     """Mark every unknown mode below ``u`` feasible, with ``u``'s ``λ`` (Prop. 7.2)."""
+    down = lattice.down
     queue = deque([u])
     while queue:
-        w = queue.popleft()
-        for v in lattice.down[w]:
+        for v in down[queue.popleft()]:
             if state[v] is None:
                 state[v] = True
                 lam[v] = lam[u]
