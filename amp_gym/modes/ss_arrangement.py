@@ -47,7 +47,11 @@ An insertion whose colouring no arrangement realizes (the row passes within the 
 of some rays of a face it cuts, so that the face has a facet "on" the row and rays strictly
 on both sides) is coloured again with a finer tolerance, down to ``1e-12``: the slivers
 this splits off are at most ``SIGN_TOL`` thin, below ``INTERIOR_MARGIN``, and the existence
-rule drops them.
+rule drops them. On boxes flush against planes with a simulator's offsets (the RetrieveBottle
+scenes) this makes every such cs-mode equal the brute force (11 of 2,560 cs-modes of 100
+drawn scenes needed it); with normal noise of 1e-5 to 1e-3 added, 62 of 9,394 needed it and
+2 of those still differ from the brute force on faces thinner than the tolerances make well
+defined (the colouring used to warn on all 62, with the same 2 differences).
 Sign vectors are tracked combinatorially (a new face inherits its parent's signs), never
 re-derived numerically, so every face's sign vector is consistent with the incidences.
 Which faces are modes is the project's one existence rule,
@@ -173,8 +177,8 @@ class PartialArrangement:
         #: tolerance :meth:`insert` refines to; the enumerator warns when it is not 0. At
         #: ``SIGN_TOL`` this happens within the tolerance of a degeneracy (boxes flush
         #: against planes with a simulator's offsets); refining resolved every such case
-        #: the tests cover (``tests/modes/test_ss_colouring.py``), so it has not been seen
-        #: to be non-zero since.
+        #: seen (module docstring; ``tests/modes/test_ss_colouring.py``), so it has not
+        #: been non-zero since.
         self.n_inconsistent = 0
         #: Insertions that refined their colouring tolerance to become realizable.
         self.n_refined = 0
