@@ -10,6 +10,7 @@ hold the covering relations (rank ± 1).
 
 from __future__ import annotations
 
+import copy
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 
@@ -141,7 +142,15 @@ class Lattice:
         Args:
             fn: Maps shape (n_modes, d) to shape (n_modes, d') (e.g. unit conversion).
         """
-        return Lattice(self._signs, self._ranks, fn(np.array(self._points)), self._up)
+        points = np.asarray(fn(np.array(self._points)), dtype=np.float64)
+        if points.ndim != 2 or points.shape[0] != len(self):
+            raise ValueError(
+                f"Lattice.map_points: fn returned shape {points.shape}, expected ({len(self)}, d')"
+            )
+        out = copy.copy(self)  # the structure (tuples, read-only ranks) is shared
+        out._points = points
+        out._points.setflags(write=False)
+        return out
 
     # ------------------------------------------------------------------ structure
     def elements_of_rank(self, r: int) -> list[int]:
