@@ -297,11 +297,13 @@ class PartialArrangement:
         cut face lies in the hyperplane.
         """
         rays, dim, down = self.face_rays, self.face_dim, self.face_down
+        on_h = ((1 << self.n_rays) - 1) & ~(P | M)  # the rays coloured 0
         for f in red:
             a = rays[f]
-            if dim[f] == 2 and not (_one_bit(a & P) and _one_bit(a & M) and a == a & (P | M)):
+            if dim[f] == 2 and not (_one_bit(a & P) and _one_bit(a & M) and not a & on_h):
                 return False
-            if any(col[F] == 0 for F in down[f]):
+            # a facet in h has all its rays (a subset of f's) on h
+            if a & on_h and any(col[F] == 0 for F in down[f]):
                 return False
         return True
 
