@@ -29,6 +29,11 @@ and 2-faces in the role of edges:
   rows), interior points (the sum of the unit extreme rays, lifted back to twists) and
   covers.
 
+A cs-mode whose tangent rows all vanish on ``Null(N_c)`` or merge into separating rows
+(every reduced row a halfspace: the box in a corner, where no contact can slide) has one
+ss-mode, the interior of the cone; it is read off directly (:func:`_cone_interior`, interior
+point the normalized sum of the unit reduced rows), without building the arrangement.
+
 Numerics. Rays are coloured against the unit reduced rows with ``SIGN_TOL`` relative to
 *them* (a ray within that of ``h`` lies on it), so the arrangement cuts by every hyperplane
 of the reduced geometry: the hyperplanes are the ones whose independence the existence rule
@@ -38,6 +43,15 @@ tolerance against the *input* row instead, ``SIGN_TOL ‖a‖ / ‖h‖``, would
 shortens to a few ``INTERIOR_MARGIN`` of its length then gets a tolerance of some per cent,
 its hyperplane no longer cuts, and the faces on it are lost: a box flush against two
 walls.) Near-degenerate input snaps in Alg. 6 (rank, parallel rows) and in the colouring.
+An insertion whose colouring no arrangement realizes (the row passes within the tolerance
+of some rays of a face it cuts, so that the face has a facet "on" the row and rays strictly
+on both sides) is coloured again with a finer tolerance, down to ``1e-12``: the slivers
+this splits off are at most ``SIGN_TOL`` thin, below ``INTERIOR_MARGIN``, and the existence
+rule drops them. On boxes flush against planes with a simulator's offsets (the RetrieveBottle
+scenes) this makes every such cs-mode equal the brute force (11 of 2,560 cs-modes of 100
+drawn scenes needed it); with normal noise of 1e-5 to 1e-3 added, 62 of 9,394 needed it and
+2 of those still differ from the brute force on faces thinner than the tolerances make well
+defined (the colouring used to warn on all 62, with the same 2 differences).
 Sign vectors are tracked combinatorially (a new face inherits its parent's signs), never
 re-derived numerically, so every face's sign vector is consistent with the incidences.
 Which faces are modes is the project's one existence rule,
@@ -65,6 +79,9 @@ from amp_gym.types import FloatArray
 __all__ = ["enumerate_ss_arrangement", "PartialArrangement"]
 
 _RED = 2  # colour of a face cut by the inserted hyperplane (the others are -1, 0, +1)
+#: Finest colouring tolerance an insertion refines to (relative; unit rows and rays): far
+#: above round-off on the rays, far below ``INTERIOR_MARGIN``.
+_FINEST_TOL = 1e-12
 
 
 def enumerate_ss_arrangement(
@@ -102,6 +119,11 @@ def enumerate_ss_arrangement(
     if np.any(R.row_map[:n_s] < 0):
         # A separating row vanishes on Null(N_c): N_s v > 0 is impossible.
         return _empty(d)
+    if np.all(R.one_sided):
+        # Every tangent row vanished or merged into a halfspace: no arrangement to build.
+        lattice = _cone_interior(R, proj.B, proj.A, N_c, n_s, tol)
+        if lattice is not None:
+            return lattice
     arrangement = PartialArrangement(R.rows, R.one_sided, tol=tol)
     if arrangement.n_inconsistent:
         warnings.warn(
@@ -151,10 +173,15 @@ class PartialArrangement:
         #: Ids of the faces of the current arrangement.
         self.active: list[int] = []
         #: Insertions whose colouring no arrangement realizes (a cut face with a facet in
-        #: the new hyperplane, or a cut 2-face with more than two rays): the input is
-        #: within the tolerance of a degeneracy in a way the snapping did not resolve.
-        #: 0 on every input the tests cover; the enumerator warns when it is not.
+        #: the new hyperplane, or a cut 2-face with more than two rays) even at the finest
+        #: tolerance :meth:`insert` refines to; the enumerator warns when it is not 0. At
+        #: ``SIGN_TOL`` this happens within the tolerance of a degeneracy (boxes flush
+        #: against planes with a simulator's offsets); refining resolved every such case
+        #: seen (module docstring; ``tests/modes/test_ss_colouring.py``), so it has not
+        #: been non-zero since.
         self.n_inconsistent = 0
+        #: Insertions that refined their colouring tolerance to become realizable.
+        self.n_refined = 0
         basis = _independent_rows(self.rows, self.one_sided, r)
         if len(basis) != r:
             raise ValueError(f"rows: rank {len(basis)} < {r} columns; preprocess them first")
@@ -235,24 +262,22 @@ class PartialArrangement:
             )
         self.active = list(range(total))
 
-    def insert(self, j: int) -> None:
-        """Insert row j (Edelsbrunner's update; a halfspace drops its negative side).
+    def _colour(
+        self, X: FloatArray, h: FloatArray, tol: float
+    ) -> tuple[int, int, list[int], list[int]]:
+        """Colour the rays and the active faces by the sign of ``h`` (tolerance ``tol``).
 
-        Args:
-            j: Index of the row in ``rows``.
+        Returns:
+            ``(P, M, col, red)``: bitsets of the rays strictly on the ``+`` and ``-``
+            side, the colour of every face (-1, 0, +1 or ``_RED``; 0 for inactive ones),
+            and the red (cut) faces.
         """
-        h = self.rows[j]
-        sided = bool(self.one_sided[j])
-        X = self.rays
-        values = X @ h
-        s = sign_array(X, h, float(self.tol[j]))
+        s = sign_array(X, h, tol)
         P = bits(s > 0)
         M = bits(s < 0)
-        bit = 1 << j
-        rays, dim, pos, neg, down = self._face_lists()
+        rays = self.face_rays
         col = [0] * len(rays)
         red: list[int] = []
-        keep: list[int] = []
         for f in self.active:
             rf = rays[f]
             if rf & P:
@@ -261,15 +286,60 @@ class PartialArrangement:
                     red.append(f)
                 else:
                     col[f] = 1
-                    pos[f] |= bit
-                keep.append(f)
             elif rf & M:
                 col[f] = -1
+        return P, M, col, red
+
+    def _realizable(self, red: list[int], col: list[int], P: int, M: int) -> bool:
+        """Whether an arrangement can colour its faces so (the checks of :meth:`insert`).
+
+        A cut 2-face is spanned by exactly two rays, one on each side, and no facet of a
+        cut face lies in the hyperplane.
+        """
+        rays, dim, down = self.face_rays, self.face_dim, self.face_down
+        on_h = ((1 << self.n_rays) - 1) & ~(P | M)  # the rays coloured 0
+        for f in red:
+            a = rays[f]
+            if dim[f] == 2 and not (_one_bit(a & P) and _one_bit(a & M) and not a & on_h):
+                return False
+            # a facet in h has all its rays (a subset of f's) on h
+            if a & on_h and any(col[F] == 0 for F in down[f]):
+                return False
+        return True
+
+    def insert(self, j: int) -> None:
+        """Insert row j (Edelsbrunner's update; a halfspace drops its negative side).
+
+        The rays are coloured at the row's tolerance, or, when no arrangement realizes
+        that colouring, at a finer one (a hundredth each time, down to ``1e-12``).
+
+        Args:
+            j: Index of the row in ``rows``.
+        """
+        h = self.rows[j]
+        sided = bool(self.one_sided[j])
+        X = self.rays
+        values = X @ h
+        tol = float(self.tol[j])
+        while True:
+            P, M, col, red = self._colour(X, h, tol)
+            if not red or tol <= _FINEST_TOL or self._realizable(red, col, P, M):
+                break
+            # h passes within the tolerance of some rays of a face it cuts: colour finer
+            tol = max(1e-2 * tol, _FINEST_TOL)
+            self.n_refined += 1
+        bit = 1 << j
+        rays, dim, pos, neg, down = self._face_lists()
+        keep: list[int] = []
+        for f in self.active:
+            c = col[f]
+            if c == 1:
+                pos[f] |= bit
+            elif c == -1:
                 neg[f] |= bit
-                if not sided:
-                    keep.append(f)
-            else:
-                keep.append(f)
+                if sided:
+                    continue
+            keep.append(f)
         if not red:
             self.active = keep
             return
@@ -385,25 +455,91 @@ class PartialArrangement:
         if not faces:
             return _empty(d)
         S = self.sign_matrix(faces)  # (n_faces, m_reduced)
-        signs = R.original_sign_matrix(S)  # (n_faces, n_s + m)
-        lift = R.basis.T @ B.T  # (r, d): reduced point -> twist
-        points = self.interior_points(faces) @ lift  # (n_faces, d)
-        space = B if N_c.shape[0] else None  # B = I without contacting contacts
-        ok, points = certify_faces(A, signs, points, A_zero=N_c, space=space)
-        lineality = d0 - self.dim_space
-        ranks = [self.face_dim[f] + lineality for f in faces]
-        up: list[list[int]] | None = None  # None: the order's covers (faces were dropped)
-        if np.all(ok):
-            index = {f: i for i, f in enumerate(faces)}
-            up = [[] for _ in faces]
-            for i, f in enumerate(faces):
-                for F in self.face_down[f]:
-                    if F in index:
-                        up[index[F]].append(i)
-        else:
-            keep = np.flatnonzero(ok)
-            signs, points, ranks = signs[keep], points[keep], [ranks[i] for i in keep]
-        return Lattice(sign_strings(signs[:, n_s:]), ranks, points, up)
+        points = self.interior_points(faces)  # (n_faces, r)
+        ranks = [self.face_dim[f] + d0 - self.dim_space for f in faces]
+        index = {f: i for i, f in enumerate(faces)}
+        up: list[list[int]] = [[] for _ in faces]
+        for i, f in enumerate(faces):
+            for F in self.face_down[f]:
+                if F in index:
+                    up[index[F]].append(i)
+        return _certified_lattice(R, B, A, N_c, n_s, S, points, ranks, up)
+
+
+def _cone_interior(
+    R: ReducedRows, B: FloatArray, A: FloatArray, N_c: FloatArray, n_s: int, tol: float
+) -> Lattice | None:
+    """The ss lattice when every reduced row is a halfspace (no tangent row cuts the cone).
+
+    The arrangement is then the cone ``{x : R x >= 0}`` alone, and the only face with every
+    halfspace ``+`` is its interior: one ss-mode, whose tangent signs are those the rows
+    merged with (0 for the rows that vanished), of dimension ``d0``. The interior point is
+    the normalized sum of the unit reduced rows when it is strictly inside (it is for the
+    near-orthogonal walls of a corner, where this case arises); the existence rule then
+    decides as for any face. None when that point is not inside (the caller builds the
+    arrangement instead).
+
+    Args:
+        R: Alg. 6's reduction of the projected rows (all one-sided).
+        B: Basis of ``Null(N_c)``, shape (d, d0).
+        A: The input rows ``[N_s; T_c]``, shape (n_s + m, d).
+        N_c: Contacting normal rows, shape (n_c, d).
+        n_s: Number of leading input rows that are separating normals.
+        tol: The colouring's relative sign tolerance.
+
+    Returns:
+        The one-mode (or, if it does not exist, empty) ss lattice, or None.
+    """
+    x = R.rows.sum(axis=0)  # shape (r,); r = 0: the cone is {0} plus the lineality
+    size = float(np.sqrt(x @ x))
+    if R.rows.shape[0] and not np.all(R.rows @ x > tol * size):
+        return None
+    points = (x / size if size > 0.0 else x)[None, :]
+    signs = np.ones((1, R.rows.shape[0]), dtype=np.int8)
+    return _certified_lattice(R, B, A, N_c, n_s, signs, points, [B.shape[1]], [[]])
+
+
+def _certified_lattice(
+    R: ReducedRows,
+    B: FloatArray,
+    A: FloatArray,
+    N_c: FloatArray,
+    n_s: int,
+    S: np.ndarray,
+    points: FloatArray,
+    ranks: list[int],
+    up: list[list[int]],
+) -> Lattice:
+    """Candidate faces in reduced coordinates -> the ss lattice of the faces that exist.
+
+    Args:
+        R: The preprocessing the reduced rows came from.
+        B: Basis of ``Null(N_c)``, shape (d, d0).
+        A: The input rows ``[N_s; T_c]``, shape (n_s + m, d).
+        N_c: Contacting normal rows, shape (n_c, d).
+        n_s: Number of leading input rows that are separating normals.
+        S: The faces' signs over the reduced rows, shape (n_faces, m_reduced).
+        points: Their interior points in reduced coordinates, shape (n_faces, r).
+        ranks: Their dimensions in twist space.
+        up: Their covers (indices into the faces).
+
+    Returns:
+        The lattice of the faces :func:`~amp_gym.modes.interior.certify_faces` keeps; the
+        covers are those of the sign-vector order among them when a face was dropped.
+    """
+    signs = R.original_sign_matrix(S)  # (n_faces, n_s + m)
+    lift = R.basis.T @ B.T  # (r, d): reduced point -> twist
+    twists = points @ lift  # (n_faces, d)
+    space = B if N_c.shape[0] else None  # B = I without contacting contacts
+    ok, twists = certify_faces(A, signs, twists, A_zero=N_c, space=space)
+    if np.all(ok):
+        return Lattice(sign_strings(signs[:, n_s:]), ranks, twists, up)
+    keep = np.flatnonzero(ok)
+    return Lattice(sign_strings(signs[keep, n_s:]), [ranks[i] for i in keep], twists[keep], None)
+
+
+def _one_bit(x: int) -> bool:
+    return x != 0 and x & (x - 1) == 0
 
 
 def _empty(d: int) -> Lattice:
