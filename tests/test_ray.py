@@ -23,7 +23,10 @@ ray = pytest.importorskip("ray")
 pytestmark = [pytest.mark.ray, pytest.mark.sim]
 
 ENV_ID = "amp_gym/PushBox-v1"
-_TIMING_KEYS = {"agent_s", "env_s", "time_per_step_ms", "agent_ms_per_step", "env_ms_per_step"}
+_TIMING_KEYS = {
+    "agent_s", "env_s", "time_per_step_ms", "agent_ms_per_step", "env_ms_per_step", "wall_s",
+    "created_utc",  # provenance: when the report was made
+}
 _DASHBOARD_PORT = 8265
 
 

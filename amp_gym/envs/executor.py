@@ -58,6 +58,7 @@ __all__ = [
 ]
 
 _SAME_DIRECTION = 0.999  # cosine: a face whose normal is this close to a contact's holds it
+_REST_CHECKS = 4  # speed checks in a row (4 physics steps apart) that must find the object at rest
 _PARK_HEIGHT = 1.0  # m above the table: idle fingertips are out of every task's reach
 _PARK_SPACING = 0.1  # m between idle fingertips (world y)
 _SPEED_NOISE = 1e-5  # m/s: a rise in speed below this is read-out noise, not a start
@@ -95,7 +96,7 @@ class ExecutionSettings:
     hold_substeps: int = 3
     release_substeps: int = 3
     settle_substeps: int = 6
-    max_settle_substeps: int = 120
+    max_settle_substeps: int = 480  # 2 s at 240 Hz: a block let go at 20° falls back upright
     settle_speed: float = 0.01
     substeps_per_target: int = 2
 
@@ -459,8 +460,12 @@ def _settle(
 
     "Not speeding up" matters right after a release: an object let go at rest starts to
     fall or tip slowly (near its balance angle), and its speed alone would say "at rest".
+    Both must hold at :data:`_REST_CHECKS` checks in a row (16 physics steps, 67 ms at
+    240 Hz): a block that falls back and rocks is slow for an instant at the top of each
+    rebound, and one instant would stop the settling mid-swing.
     """
     n = 0
+    calm = 0  # consecutive checks at rest
     previous = _speed(world)
     if settings.settle_substeps:
         world.step(settings.settle_substeps)
@@ -469,7 +474,8 @@ def _settle(
             on_substep()
     while n < settings.max_settle_substeps:
         speed = _speed(world)
-        if speed < settings.settle_speed and speed <= previous + _SPEED_NOISE:
+        calm = calm + 1 if speed < settings.settle_speed and speed <= previous + _SPEED_NOISE else 0
+        if calm >= _REST_CHECKS:
             break
         previous = speed
         world.step(4)

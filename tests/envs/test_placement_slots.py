@@ -67,7 +67,7 @@ def _yaw_fill(env, names):
 
 def test_low_fingertip_friction_push_box_can_turn_with_off_centre_pushes():
     """Fingertip friction 0.3 < the table's 0.4: the old placements cannot turn the box."""
-    env = gym.make("amp_gym/PushBox-v1", fingertip_friction=0.3, randomize=None)
+    env = gym.make("amp_gym/PushBox-v1", fingertip_friction=0.3, randomize=False)
     try:
         _, info = env.reset(seed=0)
         assert not _yaw_fill(env, _OLD_PUSH_BOX).filled

@@ -293,7 +293,7 @@ def test_retrieve_bottle_gap_opens_room_behind_the_carton():
             assert obstacle.position[1] - 0.03 - hy == pytest.approx(gap)
         finally:
             env.close()
-    assert "grasp_y" not in free[0.0] and "grasp_y" in free[0.04]
+    assert "grasp+y" not in free[0.0] and "grasp+y" in free[0.04]
 
 
 # ----------------------------------------------------------------- the drawn problems

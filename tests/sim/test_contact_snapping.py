@@ -123,7 +123,7 @@ def test_retrieve_bottle_start_scene_is_the_exact_flush_corner():
     import amp_gym  # noqa: F401
     from amp_gym.modes import enumerate_modes
 
-    env = gym.make("amp_gym/RetrieveBottle-v1", randomize=None)
+    env = gym.make("amp_gym/RetrieveBottle-v1", randomize=False)
     try:
         env.reset(seed=0)
         scene = env.unwrapped.world.scene(hand_contacts=())
