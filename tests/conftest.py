@@ -1,4 +1,8 @@
-"""Fixtures shared by the whole test suite: the reference cases of ../shared/cases."""
+"""Fixtures shared by the whole test suite: the reference cases of ``tests/data/cases``.
+
+The cases are copies of the project's public convention cases (see that folder's README);
+they live in the repository so that no test reads outside it and none is skipped.
+"""
 
 from __future__ import annotations
 
@@ -8,25 +12,26 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-SHARED_CASES = REPO.parent / "shared" / "cases"
+CASES = REPO / "tests" / "data" / "cases"
 
 
-def shared_case_names() -> list[str]:
-    """Names of the reference scenes (empty when ../shared is not beside the repo)."""
-    return sorted(p.stem for p in SHARED_CASES.glob("*.json"))
+def case_names() -> list[str]:
+    """Names of the reference scenes (``CASES/<name>.json``); never empty."""
+    names = sorted(p.stem for p in CASES.glob("*.json"))
+    if not names:
+        raise FileNotFoundError(f"no reference cases in {CASES}")
+    return names
 
 
 def load_expected(name: str) -> dict:
     """The independently computed mode sets of a reference scene."""
-    return json.loads((SHARED_CASES / "expected" / f"{name}.modes.json").read_text())
+    return json.loads((CASES / "expected" / f"{name}.modes.json").read_text())
 
 
-@pytest.fixture(
-    params=shared_case_names() or [pytest.param(None, marks=pytest.mark.skip("no ../shared/cases"))]
-)
-def shared_case(request):
+@pytest.fixture(params=case_names())
+def reference_case(request):
     """(scene, expected) for each reference scene."""
     from amp_gym.scene import load_scene
 
     name = request.param
-    return load_scene(SHARED_CASES / f"{name}.json"), load_expected(name)
+    return load_scene(CASES / f"{name}.json"), load_expected(name)

@@ -9,18 +9,17 @@ import sys
 import pytest
 
 from amp_gym.cli import main
-from tests.conftest import SHARED_CASES, shared_case_names
+from tests.conftest import CASES
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "amp_gym", *args], capture_output=True, text=True)
 
 
-@pytest.mark.skipif(not shared_case_names(), reason="no ../shared/cases")
 def test_modes_json_is_clean_stdout_in_a_subprocess():
     out = run_cli(
         "modes",
-        str(SHARED_CASES / "single_contact_tilted.json"),
+        str(CASES / "single_contact_tilted.json"),
         "--cs-method",
         "brute",
         "--ss-method",

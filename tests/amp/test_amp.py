@@ -11,10 +11,10 @@ from amp_gym.amp import amp, contact_dynamics, full_mode, generate_primitives, m
 from amp_gym.modes import enumerate_modes
 from amp_gym.scene import scene_from_dict, scene_to_dict
 from tests.amp.helpers import box_dict, check_certificates, check_monotone, modes_of
-from tests.conftest import SHARED_CASES, shared_case_names
+from tests.conftest import CASES, case_names
 
-# Fingertips placed on the shared scenes' objects (unit cube / prism around the origin).
-SHARED_HANDS = {
+# Fingertips placed on the reference scenes' objects (unit cube / prism around the origin).
+REFERENCE_HANDS = {
     "block_ground_wall_2d": [
         [{"point": [0.5, 0.0], "normal": [-1, 0], "mu": 0.8}],
         [
@@ -35,19 +35,19 @@ DEFAULT_HANDS = [
 ]
 
 
-def shared_scenes_with_hands():
+def reference_scenes_with_hands():
     import json
 
     out = []
-    for name in shared_case_names():
-        data = json.loads((SHARED_CASES / f"{name}.json").read_text())
-        for hands in SHARED_HANDS.get(name, DEFAULT_HANDS):
+    for name in case_names():
+        data = json.loads((CASES / f"{name}.json").read_text())
+        for hands in REFERENCE_HANDS.get(name, DEFAULT_HANDS):
             out.append(pytest.param(dict(data, hand_contacts=hands), id=f"{name}-{len(hands)}h"))
     return out
 
 
-@pytest.mark.parametrize("data", shared_scenes_with_hands())
-def test_amp_equals_full_mode_on_the_shared_scenes(data):
+@pytest.mark.parametrize("data", reference_scenes_with_hands())
+def test_amp_equals_full_mode_on_the_reference_scenes(data):
     scene = scene_from_dict(data)
     modes = modes_of(scene)
     results = {
@@ -163,7 +163,7 @@ def pool_scene(name):
                 {"point": [0.5, -0.5], "normal": [0, 1]},
             ],
         }
-    return json.loads((SHARED_CASES / f"{name}.json").read_text())
+    return json.loads((CASES / f"{name}.json").read_text())
 
 
 def grid(lo: float, hi: float) -> st.SearchStrategy[float]:
@@ -206,7 +206,7 @@ def random_scenes(draw):
 def test_amp_equals_full_mode_on_random_scenes(scene):
     """AMP (cached) == full mode (cached) == AMP (uncached: a fresh model per LP).
 
-    Full mode uncached is compared on the shared scenes above; here the cheaper AMP
+    Full mode uncached is compared on the reference scenes above; here the cheaper AMP
     uncached run carries the cached-vs-uncached check (HiGHS #3294)."""
     modes = modes_of(scene)
     a = generate_primitives(scene, "amp", cache=True, modes=modes)

@@ -146,14 +146,52 @@ def test_committed_files_are_exactly_the_registry():
     assert sorted(p.stem for p in SCENE_DIR.glob("*.json")) == sorted(NAMES)
 
 
+#: Absolute difference (m, or unitless for normals) below which a committed scene's number
+#: equals its generator's: the rounding of one trigonometric evaluation, not a geometry.
+FILE_ATOL = 1e-15
+
+
+def _assert_json_close(a, b, where: str) -> None:
+    """``a == b`` as parsed JSON, except that numbers may differ by ``FILE_ATOL``."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        assert list(a) == list(b), f"{where}: keys {list(a)} != {list(b)}"
+        for key in a:
+            _assert_json_close(a[key], b[key], f"{where}.{key}")
+    elif isinstance(a, list) and isinstance(b, list):
+        assert len(a) == len(b), f"{where}: length {len(a)} != {len(b)}"
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            _assert_json_close(x, y, f"{where}[{i}]")
+    elif isinstance(a, float | int) and isinstance(b, float | int) and not isinstance(a, bool):
+        assert type(a) is type(b) and abs(a - b) <= FILE_ATOL, f"{where}: {a!r} != {b!r}"
+    else:
+        assert a == b, f"{where}: {a!r} != {b!r}"
+
+
+def test_json_close_tolerates_float_rounding_only():
+    _assert_json_close({"p": [0.0, 1.0], "n": "x"}, {"p": [2.4e-17, 1.0], "n": "x"}, "")
+    for other in (
+        {"p": [1e-9, 1.0], "n": "x"},
+        {"p": [0.0, 1.0], "n": "y"},
+        {"p": [0.0], "n": "x"},
+        {"n": "x", "p": [0.0, 1.0]},
+        {"p": [0, 1.0], "n": "x"},
+    ):
+        with pytest.raises(AssertionError):
+            _assert_json_close({"p": [0.0, 1.0], "n": "x"}, other, "")
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_committed_file_loads_and_equals_generator(name, tmp_path):
     path = SCENE_DIR / f"{name}.json"
     loaded = load_scene(path)
     generated = benchmark_scene(name)
     dump_scene(generated, tmp_path / "generated.json")
-    assert path.read_text() == (tmp_path / "generated.json").read_text(), (
-        f"{path.name} differs from its generator: run `python -m amp_gym.bench.scenes`"
+    # Same fields, strings and layout; numbers equal up to the last bits of a float (the
+    # generator's trigonometry may give 2.4e-17 where the committed file has 0.0).
+    _assert_json_close(
+        json.loads(path.read_text()),
+        json.loads((tmp_path / "generated.json").read_text()),
+        f"{path.name} differs from its generator (run `python -m amp_gym.bench.scenes`) at ",
     )
     assert loaded.name == name
     for a, b in zip(
@@ -161,8 +199,8 @@ def test_committed_file_loads_and_equals_generator(name, tmp_path):
         (*generated.contacts, *generated.hand_contacts),
         strict=True,
     ):
-        np.testing.assert_allclose(a.point, b.point, rtol=0, atol=1e-15)
-        np.testing.assert_allclose(a.normal, b.normal, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(a.point, b.point, rtol=0, atol=FILE_ATOL)
+        np.testing.assert_allclose(a.normal, b.normal, rtol=0, atol=FILE_ATOL)
 
 
 def test_committed_readme_equals_generator():

@@ -1,4 +1,4 @@
-"""Hypothesis strategies for random scenes, and the reference cases of ../shared/cases.
+"""Hypothesis strategies for random scenes, and the reference cases of tests/data/cases.
 
 Other test modules import these (``from tests.modes.conftest import scenes``):
 
@@ -19,9 +19,8 @@ Other test modules import these (``from tests.modes.conftest import scenes``):
   simulator's offsets (1e-5 to 1e-3 of the box) to the points and noise to the normals.
 - :func:`partition_rows`, :func:`ranks_of` and :func:`check_ss_points` are the ss
   enumerators' shared test helpers (a cs-mode's rows, ``{sign: rank}``, interior points).
-- :func:`shared_cases` lists ``../shared/cases/*.json`` (beside the repo) with their
-  expected answers; :func:`shared_case_params` wraps them for ``parametrize`` and skips
-  when ``../shared`` is absent.
+- :func:`reference_cases` lists ``tests/data/cases/*.json`` with their expected answers;
+  :func:`reference_case_params` wraps them for ``parametrize``.
 
 Coordinates come from coarse grids (or floats rounded to 3 decimals), so degenerate
 configurations are exact and near-degenerate ones stay far from the tolerances.
@@ -30,7 +29,6 @@ configurations are exact and near-degenerate ones stay far from the tolerances.
 from __future__ import annotations
 
 import itertools
-import json
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -42,10 +40,7 @@ from amp_gym.bench.scenes import box_against_planes
 from amp_gym.modes import sign_vector
 from amp_gym.scene import Scene, load_scene, scene_from_dict, scene_to_dict
 from amp_gym.tolerances import INTERIOR_MARGIN
-
-REPO = Path(__file__).resolve().parents[2]
-SHARED = REPO.parent / "shared"
-SHARED_CASES = SHARED / "cases"
+from tests.conftest import CASES, case_names, load_expected
 
 #: The kinds of random scene :func:`random_scene_dicts` draws.
 SCENE_KINDS = ("random", "faces", "parallel", "duplicates")
@@ -57,8 +52,8 @@ _ROUNDED = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False).map(lambd
 # --------------------------------------------------------------------------- reference cases
 
 
-class SharedCase(NamedTuple):
-    """A reference scene of ``../shared/cases`` and its independently computed answer."""
+class ReferenceCase(NamedTuple):
+    """A reference scene of ``tests/data/cases`` and its independently computed answer."""
 
     name: str
     path: Path
@@ -69,21 +64,14 @@ class SharedCase(NamedTuple):
         return load_scene(self.path)
 
 
-def shared_cases() -> list[SharedCase]:
-    """The reference scenes with their expected ``*.modes.json`` (empty when absent)."""
-    out = []
-    for path in sorted(SHARED_CASES.glob("*.json")):
-        expected = SHARED_CASES / "expected" / f"{path.stem}.modes.json"
-        out.append(SharedCase(path.stem, path, json.loads(expected.read_text())))
-    return out
+def reference_cases() -> list[ReferenceCase]:
+    """The reference scenes with their expected ``*.modes.json``."""
+    return [ReferenceCase(n, CASES / f"{n}.json", load_expected(n)) for n in case_names()]
 
 
-def shared_case_params() -> list[Any]:
-    """``shared_cases()`` as ``pytest.param``s with ids; one skipped param when absent."""
-    cases = shared_cases()
-    if not cases:
-        return [pytest.param(None, marks=pytest.mark.skip(reason=f"no {SHARED_CASES}"))]
-    return [pytest.param(c, id=c.name) for c in cases]
+def reference_case_params() -> list[Any]:
+    """``reference_cases()`` as ``pytest.param``s with ids."""
+    return [pytest.param(c, id=c.name) for c in reference_cases()]
 
 
 # --------------------------------------------------------------------------- fixed scenes

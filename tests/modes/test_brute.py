@@ -9,8 +9,8 @@ from amp_gym.modes import enumerate_cs_brute, enumerate_modes, enumerate_ss_brut
 from amp_gym.scene import scene_from_dict
 
 
-def test_reproduces_the_reference_cases(shared_case):
-    scene, expected = shared_case
+def test_reproduces_the_reference_cases(reference_case):
+    scene, expected = reference_case
     modes = enumerate_modes(scene, cs_method="brute", ss_method="brute")
     assert modes.n_cs == expected["n_cs"]
     assert modes.n_ss_total == expected["n_ss_total"]
@@ -25,8 +25,8 @@ def test_single_contact_k2_counts():
     assert modes.n_cs == 2 and modes.n_ss_total == 10 and len(modes.ss["0"]) == 9
 
 
-def test_interior_points_realize_their_signs_and_ranks_are_dimensions(shared_case):
-    scene, _ = shared_case
+def test_interior_points_realize_their_signs_and_ranks_are_dimensions(reference_case):
+    scene, _ = reference_case
     rows = scene_rows(scene)
     cs = enumerate_cs_brute(rows.N)
     for sign, v, r in zip(cs.signs, cs.interior_points, cs.ranks, strict=True):

@@ -20,9 +20,9 @@ from tests.modes.conftest import (
     box_in_corner,
     move_scene,
     random_scene_dicts,
+    reference_case_params,
     rigid_motions,
     scenes,
-    shared_case_params,
 )
 
 SETTINGS = settings(max_examples=200, deadline=None, derandomize=True)
@@ -82,7 +82,7 @@ def check_lattice(lat: Lattice, N: np.ndarray) -> None:
 # --------------------------------------------------------------------------- oracle
 
 
-@pytest.mark.parametrize("case", shared_case_params())
+@pytest.mark.parametrize("case", reference_case_params())
 def test_reproduces_the_reference_cases(case):
     scene = case.scene()
     N = scene_rows(scene).N

@@ -41,7 +41,7 @@ from amp_gym.modes import (
 )
 from amp_gym.modes.ss_arrangement import enumerate_ss_arrangement
 from amp_gym.scene import Scene, load_scene, scene_from_dict, scene_to_dict
-from tests.modes.conftest import box_in_corner, shared_cases
+from tests.modes.conftest import box_in_corner, reference_cases
 
 #: Relative noise levels below the snapping tolerance (the degenerate answer must stand).
 SMALL_NOISE = (1e-9, 1e-7)
@@ -85,7 +85,7 @@ def _planar_box_in_corner() -> dict[str, Any]:
 
 
 def _degenerate_scenes() -> dict[str, dict[str, Any]]:
-    out = {c.name: scene_to_dict(c.scene()) for c in shared_cases()}
+    out = {c.name: scene_to_dict(c.scene()) for c in reference_cases()}
     out["box_on_table"] = _box_on_table()
     out["duplicates"] = _duplicate_contacts()
     out["box_in_corner_2"] = box_in_corner(per_wall=2)
@@ -254,9 +254,9 @@ def test_large_noise_every_scene_and_seed_agrees_with_brute(name):
             assert modes == dict(zip(brute.signs, (int(r) for r in brute.ranks), strict=True)), cs
 
 
-def test_load_scene_roundtrip_is_used_for_shared_cases():
-    # The shared cases enter SCENES through scene_to_dict; their modes are the expected ones.
-    for case in shared_cases():
+def test_load_scene_roundtrip_is_used_for_reference_cases():
+    # The reference cases enter SCENES through scene_to_dict; their modes are the expected ones.
+    for case in reference_cases():
         got = _unperturbed(case.name)
         assert {cs: sorted(m) for cs, m in got.items()} == {
             cs: sorted(ss) for cs, ss in case.expected["ss_modes"].items()

@@ -2,7 +2,7 @@
 
 What is checked, for every cs-mode tested:
 
-- the ss-mode set (and ranks, covers) equals ``../shared/cases/expected`` and the brute force;
+- the ss-mode set (and ranks, covers) equals ``tests/data/cases/expected`` and the brute force;
 - every interior point v realizes exactly its sign vector over ``T_c`` (with margin),
   ``N_c v = 0`` and ``N_s v > 0``;
 - the lattice is graded (covers go up one rank; they are exactly the covers of the
@@ -62,7 +62,7 @@ from tests.modes.conftest import (
     partition_rows,
     random_scene_dicts,
     ranks_of,
-    shared_case_params,
+    reference_case_params,
 )
 
 #: Most tangent rows of a cs-mode for which the random tests ask the brute force.
@@ -117,8 +117,8 @@ def _reverse_ss(sign, k):
 # --------------------------------------------------------------------------- reference cases
 
 
-@pytest.mark.parametrize("case", shared_case_params())
-def test_shared_cases_match_expected_and_brute(case):
+@pytest.mark.parametrize("case", reference_case_params())
+def test_reference_cases_match_expected_and_brute(case):
     scene = case.scene()
     rows = scene_rows(scene)
     for cs, expected in case.expected["ss_modes"].items():
@@ -129,8 +129,8 @@ def test_shared_cases_match_expected_and_brute(case):
         assert _covers(lattice) == _covers(brute), cs
 
 
-@pytest.mark.parametrize("case", shared_case_params())
-def test_shared_cases_lattice_properties(case):
+@pytest.mark.parametrize("case", reference_case_params())
+def test_reference_cases_lattice_properties(case):
     scene = case.scene()
     rows = scene_rows(scene)
     for cs in case.expected["cs_modes"]:
@@ -138,8 +138,8 @@ def test_shared_cases_lattice_properties(case):
         check_lattice(rows.N, rows.T, cs, rows.k, lattice)
 
 
-@pytest.mark.parametrize("case", shared_case_params())
-def test_shared_cases_through_enumerate_modes(case):
+@pytest.mark.parametrize("case", reference_case_params())
+def test_reference_cases_through_enumerate_modes(case):
     modes = enumerate_modes(case.scene(), cs_method="brute", ss_method="arrangement")
     assert modes.n_cs == case.expected["n_cs"]
     assert modes.n_ss_total == case.expected["n_ss_total"]

@@ -56,11 +56,11 @@ def check_lattice(N, T, cs, k, lattice):
     assert lattice.euler_characteristic() == (-1) ** d0
 
 
-# --------------------------------------------------------------------------- shared cases
+# --------------------------------------------------------------------------- reference cases
 
 
-def test_shared_cases_match_expected_and_brute(shared_case):
-    scene, expected = shared_case
+def test_reference_cases_match_expected_and_brute(reference_case):
+    scene, expected = reference_case
     modes = enumerate_modes(scene, cs_method="brute", ss_method="zonotope")
     assert modes.n_ss_total == expected["n_ss_total"]
     assert modes.to_dict()["ss_modes"] == {
@@ -73,8 +73,8 @@ def test_shared_cases_match_expected_and_brute(shared_case):
         check_lattice(rows.N, rows.T, cs, rows.k, zono)
 
 
-def test_dispatch_by_name(shared_case):
-    scene, expected = shared_case
+def test_dispatch_by_name(reference_case):
+    scene, expected = reference_case
     rows = scene_rows(scene)
     cs = max(expected["ss_modes"], key=lambda m: len(expected["ss_modes"][m]))
     lat = enumerate_ss_modes(rows.N, rows.T, cs, rows.k, method="zonotope")

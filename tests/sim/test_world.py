@@ -66,7 +66,7 @@ def test_box_resting_on_table_gives_its_four_bottom_corners(world):
 
 @pytest.mark.sim
 def test_box_on_table_read_from_pybullet_has_the_box_on_table_modes(world):
-    """Same counts as ../shared/cases/box_on_table_rotated (n_cs = 10, n_ss_total = 196)."""
+    """Same counts as tests/data/cases/box_on_table_rotated (n_cs = 10, n_ss_total = 196)."""
     from amp_gym.modes import enumerate_modes
 
     world.step(240)
