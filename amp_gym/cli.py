@@ -15,7 +15,7 @@ from typing import Any, NoReturn
 
 from amp_gym.errors import AmpGymError
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "check_env_id"]
 
 
 class _Parser(argparse.ArgumentParser):
@@ -24,6 +24,54 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         sys.stderr.write(f"amp-gym: error: {message}\n")
         raise SystemExit(2)
+
+
+def check_env_id(env_id: str) -> str:
+    """Check, without making it, that ``env_id`` names an amp_gym env.
+
+    An amp_gym env is one whose class offers ``action_masks()`` over primitive slots
+    (docs/env_contract.md); an env id whose entry point is a factory function is accepted
+    unchecked.
+
+    Args:
+        env_id: A registered id (``amp_gym/PushBox-v1``) or ``module:Id``.
+
+    Returns:
+        ``env_id``, unchanged.
+
+    Raises:
+        InvalidOption: Unknown or deprecated id (Gymnasium's message, with its suggestion),
+            a module that cannot be imported, or an env that is not an amp_gym env (e.g.
+            ``CartPole-v1``).
+    """
+    import importlib
+
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    import amp_gym
+    from amp_gym.errors import InvalidOption
+
+    amp_gym.register_envs()  # registers only what is missing (gymnasium may come later)
+    module, _, name = env_id.rpartition(":")
+    if module:
+        try:
+            importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            raise InvalidOption(f"--env {env_id!r}: cannot import module {module!r}") from exc
+    try:
+        spec = gym.spec(name)
+    except gym.error.Error as exc:
+        raise InvalidOption(f"--env: {exc}") from exc
+    entry = spec.entry_point
+    creator = load_env_creator(entry) if isinstance(entry, str) else entry
+    if isinstance(creator, type) and not callable(getattr(creator, "action_masks", None)):
+        raise InvalidOption(
+            f"--env {env_id!r}: not an amp_gym env (no action_masks() over primitive slots); "
+            "try amp_gym/PushBox-v1, amp_gym/PivotBlock-v1, amp_gym/PickUpBook-v1 or "
+            "amp_gym/RetrieveBottle-v1"
+        )
+    return env_id
 
 
 def _add_method_options(p: argparse.ArgumentParser) -> None:
@@ -36,7 +84,7 @@ def _add_method_options(p: argparse.ArgumentParser) -> None:
 
 def _add_modes(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("modes", help="enumerate the contact modes of a scene file")
-    p.add_argument("scene", help="scene file (JSON, DESIGN.md format)")
+    p.add_argument("scene", help="scene file (JSON; format: docs/scene_format.md)")
     _add_method_options(p)
     p.set_defaults(run=_run_modes)
 
@@ -51,7 +99,7 @@ def _run_modes(args: argparse.Namespace) -> dict[str, Any]:
 
 def _add_primitives(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("primitives", help="the feasible manipulation primitives of a scene file")
-    p.add_argument("scene", help="scene file (JSON, DESIGN.md format), with its hand contacts")
+    p.add_argument("scene", help="scene file (JSON; format: docs/scene_format.md), with its hand contacts")
     p.add_argument("--algorithm", default="amp", choices=["amp", "full"])
     p.add_argument("--no-cache", action="store_true", help="build a fresh LP model per mode")
     _add_method_options(p)
@@ -164,7 +212,7 @@ def _positive_int(text: str) -> int:
 def _add_rollout(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "rollout",
-        help="evaluate an agent on an env: success rate (95% CI), return, steps, primitives used",
+        help="evaluate an agent on an env: success rate (95%% CI), return, steps, primitives used",
         description="JSON on stdout (and in --json PATH); a markdown table on stderr.",
     )
     p.add_argument("--env", required=True, help="env id, e.g. amp_gym/PushBox-v1")
@@ -188,6 +236,7 @@ def _run_rollout(args: argparse.Namespace) -> dict[str, Any]:
     from amp_gym.errors import InvalidOption
     from amp_gym.rollout import parse_env_kwargs, run_rollouts
 
+    check_env_id(args.env)
     if args.agent.endswith(".zip") and not Path(args.agent).is_file():
         raise InvalidOption(f"--agent: model file {args.agent!r} does not exist")
     report = run_rollouts(
@@ -229,6 +278,7 @@ def _run_bench_env(args: argparse.Namespace) -> dict[str, Any] | int:
 
     if args.steps < 1:
         raise InvalidOption(f"--steps: expected a positive integer, got {args.steps}")
+    check_env_id(args.env)
     configs = dict(DEFAULT_CONFIGS)
     if args.no_cache:
         configs = {k: v for k, v in configs.items() if not v["amp_cache"]}

@@ -151,13 +151,18 @@ def load_scene(path: str | Path) -> Scene:
         The validated scene.
 
     Raises:
-        SceneError: The file is missing, is not JSON, or is not a valid scene.
+        SceneError: The file is missing or unreadable, is not UTF-8 text, is not JSON, or
+            is not a valid scene.
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise SceneError(f"{path}: cannot read scene file ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise SceneError(
+            f"{path}: not a UTF-8 text file (byte {exc.start}: {exc.object[exc.start]:#04x})"
+        ) from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:

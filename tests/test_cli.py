@@ -58,3 +58,86 @@ def test_usage_errors_exit_2_with_one_line():
     assert out.stderr.strip().count("\n") == 0 and "invalid choice" in out.stderr
     out = run_cli("frobnicate")
     assert out.returncode == 2 and out.stderr.strip().count("\n") == 0
+
+
+def _subcommands() -> list[str]:
+    import argparse
+
+    from amp_gym.cli import build_parser
+
+    (sub,) = (a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return sorted(sub.choices)
+
+
+def test_subcommands_are_the_documented_ones():
+    assert _subcommands() == ["bench", "bench-env", "modes", "primitives", "rollout"]
+
+
+@pytest.mark.parametrize("command", [[], *([c] for c in _subcommands())])
+def test_help_of_every_subcommand_prints_usage_and_exits_0(command, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main([*command, "--help"])
+    assert exit_.value.code == 0
+    captured = capsys.readouterr()
+    assert captured.out.startswith("usage: amp-gym") and captured.err == ""
+    assert "Traceback" not in captured.out
+
+
+def test_help_in_a_subprocess():
+    for args in (["--help"], ["-h"], ["rollout", "--help"]):
+        out = run_cli(*args)
+        assert out.returncode == 0 and out.stdout.startswith("usage: amp-gym"), out.stderr
+    assert "95% CI" in run_cli("--help").stdout
+
+
+def _assert_one_line_exit_2(code: int, capsys, *fragments: str) -> None:
+    assert code == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("amp-gym: error: "), captured.err
+    for fragment in fragments:
+        assert fragment in lines[0]
+
+
+@pytest.mark.parametrize(
+    ("env_id", "fragment"),
+    [
+        ("amp_gym/Nope-v1", "doesn't exist"),
+        ("amp_gym/PushBox-v0", "amp_gym/PushBox-v1"),
+        ("CartPole-v1", "not an amp_gym env"),
+        ("no_such_module_xyz:Foo-v0", "cannot import module 'no_such_module_xyz'"),
+    ],
+)
+@pytest.mark.parametrize(
+    "command", [["bench-env", "--steps", "1"], ["rollout", "--episodes", "1", "--quiet"]]
+)
+def test_bad_env_ids_exit_2_with_one_line(command, env_id, fragment, capsys):
+    _assert_one_line_exit_2(main([*command, "--env", env_id]), capsys, "--env", fragment)
+
+
+def test_check_env_id_accepts_every_registered_amp_gym_env():
+    import gymnasium as gym
+
+    from amp_gym.cli import check_env_id
+
+    ids = [i for i in gym.registry if i.startswith("amp_gym/") and gym.spec(i).version == 1]
+    assert len(ids) == 4
+    for env_id in ids:
+        assert check_env_id(env_id) == env_id
+
+
+@pytest.mark.parametrize("command", ["modes", "primitives"])
+@pytest.mark.parametrize(
+    ("make", "fragment"),
+    [
+        (lambda p: p.write_bytes(b'{"dim": 3, \xff\xfe}'), "not a UTF-8 text file (byte 11: 0xff)"),
+        (lambda p: p.mkdir(), "cannot read scene file"),
+        (lambda p: None, "cannot read scene file"),
+    ],
+    ids=["binary", "directory", "missing"],
+)
+def test_unreadable_scene_files_exit_2_with_one_line(tmp_path, capsys, command, make, fragment):
+    path = tmp_path / "scene.json"
+    make(path)
+    _assert_one_line_exit_2(main([command, str(path)]), capsys, str(path), fragment)
