@@ -199,6 +199,9 @@ class PrimitiveEnv(gym.Env):
         self._next_token = 0
         self._figure: Any = None
         self.timing_ms: dict[str, float] = {}
+        #: Steps whose planning raised an AmpGymError (a no-op) since the env was made;
+        #: neither reset nor restore_state rewinds it. ``info["n_planning_errors"]``.
+        self.n_planning_errors = 0
         self.render_camera: dict[str, Any] = {}
         self._camera: dict[str, Any] = dict(self.task.camera())
         self._frames: list[np.ndarray] = []
@@ -278,6 +281,7 @@ class PrimitiveEnv(gym.Env):
             "diverged": False,
             "plan_knots": 0,
             "execution_error": "",
+            "n_planning_errors": self.n_planning_errors,
         }
         reward = -REWARD["step"]
         terminated = False
@@ -322,6 +326,13 @@ class PrimitiveEnv(gym.Env):
             step_info["execution_error"] = str(exc).splitlines()[0]
         except AmpGymError as exc:  # planning failed (solver, geometry): nothing moved
             step_info["execution_error"] = str(exc).splitlines()[0]
+            self.n_planning_errors += 1
+            step_info["n_planning_errors"] = self.n_planning_errors
+            if self.n_planning_errors == 1:  # once per env; info counts the rest
+                gym.logger.warn(
+                    f"{type(self).__name__}: planning a step failed, executed as a no-op "
+                    f"(counted in info['n_planning_errors']): {step_info['execution_error']}"
+                )
             try:
                 self._refresh()
             except (SimulationError, SceneError) as inner:

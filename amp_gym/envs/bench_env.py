@@ -56,8 +56,9 @@ def bench_env(
     Returns:
         ``{"env_id", "n_steps", "machine", "options", "same_trajectory", "configs":
         {name: {"steps_per_s", "cpu_steps_per_s", "median_ms": {stage: ms},
-        "mean_ms": {stage: ms}, "cpu_median_ms", "options"}}}``; ``steps_per_s`` is wall
-        time, ``cpu_steps_per_s`` the inverse of the mean CPU time per step.
+        "mean_ms": {stage: ms}, "cpu_median_ms", "options", "planning_errors"}}}``;
+        ``steps_per_s`` is wall time, ``cpu_steps_per_s`` the inverse of the mean CPU time
+        per step, ``planning_errors`` the steps whose planning failed (no-ops).
     """
     import gymnasium as gym
 
@@ -93,6 +94,8 @@ def bench_env(
             if any(ends):
                 episode += 1
                 infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
+        # steps whose planning failed (executed as no-ops; the env warns once)
+        errors = {name: int(env.unwrapped.n_planning_errors) for name, env in envs.items()}
     finally:
         for env in envs.values():
             env.close()
@@ -105,6 +108,7 @@ def bench_env(
             "median_ms": {s: float(np.median(v)) for s, v in stages[name].items()},
             "mean_ms": {s: float(np.mean(v)) for s, v in stages[name].items()},
             "options": {k: repr(v) for k, v in configs[name].items()},
+            "planning_errors": errors[name],
         }
     return {
         "env_id": env_id,
@@ -142,6 +146,9 @@ def format_table(result: dict[str, Any]) -> str:
     for s in STAGES:
         lines.append(row(f"  {s}", [c["median_ms"][s] for c in cfgs], ".2f"))
     lines.append(row("  CPU total", [c["cpu_median_ms"] for c in cfgs], ".2f"))
+    lines.append(
+        f"{'planning errors':<14}" + "".join(f"{c['planning_errors']:>{width + 2}d}" for c in cfgs)
+    )
     if not result["same_trajectory"]:
         lines.append("note: the configurations took different actions (not the same trajectory)")
     return "\n".join(lines)
