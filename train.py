@@ -6,9 +6,17 @@
 
 Flag names follow rl-baselines3-zoo (``--algo --env -n/--n-timesteps --seed --n-envs
 --vec-env --eval-freq --eval-episodes --n-eval-envs --env-kwargs -params -f``). The output
-folder receives ``model.zip``, ``best_model.zip`` (best periodic evaluation),
-``evaluations.npz``, ``learning_curve.png``, ``eval.md`` / ``eval.json`` (a held-out
+folder (default ``runs/ALGO_ENV_sSEED``, e.g. ``runs/maskable_ppo_PushBox-v1_s0``; a new
+``…-2``, ``…-3`` when that one already holds files) receives ``model.zip``,
+``best_model.zip`` (best periodic evaluation), ``evaluations.npz``, ``monitor/*.monitor.csv``
+(training episodes), ``learning_curve.png``, ``eval.md`` / ``eval.json`` (a held-out
 evaluation of the final model with the rollout tool), ``rollout.gif`` and ``config.json``.
+
+Every argument is checked (env id, env keywords, hyper-parameters) before anything is
+written; a previous run's files are never deleted: an explicit ``-f`` folder that already
+holds files is an error unless ``--overwrite`` is given. Progress goes to stderr (a bar on a
+terminal, a line every 10% or minute otherwise), the summary JSON to stdout, and the last
+lines on stderr list the files written.
 """
 
 from __future__ import annotations
@@ -35,6 +43,19 @@ DEFAULT_N_ENVS = 2
 _N_EVALS = 5  # periodic evaluations in a run when --eval-freq is not given
 _EVAL_SEED_OFFSET = 1_000  # periodic-evaluation envs use seeds seed + 1000, ...
 _FINAL_SEED_OFFSET = 10_000  # the final evaluation table uses seeds seed + 10000, ...
+_LOG_EVERY_S = 60.0  # without a terminal, a progress line at least this often (and every 10%)
+
+#: What a run writes into its folder (deleted first by --overwrite, nothing else is).
+OUTPUT_FILES = {
+    "model.zip": "the final model (amp-gym rollout --agent PATH)",
+    "best_model.zip": "the model of the best periodic evaluation",
+    "evaluations.npz": "periodic evaluations (SB3 EvalCallback)",
+    "learning_curve.png": "training and evaluation returns and success rates",
+    "eval.md": "held-out evaluation of the final model (table)",
+    "eval.json": "held-out evaluation of the final model (JSON)",
+    "rollout.gif": "the first held-out episode",
+    "config.json": "arguments, hyper-parameters, summary, versions",
+}
 
 
 def _ppo_params() -> dict[str, Any]:
@@ -159,11 +180,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--log-folder",
         dest="out",
         default=None,
-        help="output folder (default: runs/ALGO_ENV_sSEED)",
+        help="output folder (default: runs/ALGO_ENV_sSEED, or a new runs/ALGO_ENV_sSEED-N "
+        "when that one holds files)",
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="reuse an output folder that holds a run: its monitor CSVs and train.py outputs "
+        "are deleted first (other files are kept)",
     )
     p.add_argument("--device", default="cpu", help="torch device")
     p.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar or progress lines")
     p.add_argument("--no-gif", action="store_true", help="do not write rollout.gif")
     p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (0, 1, 2)")
     return p
@@ -179,7 +207,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except AmpGymError as exc:
         sys.stderr.write(f"train.py: error: {str(exc).splitlines()[0]}\n")
         return 2
-    print(json.dumps(result["summary"], indent=1))
+    print(json.dumps(result["summary"], indent=1), flush=True)
+    out = Path(result["summary"]["out"])
+    lines = [f"train.py: wrote {out}{'/' if str(out)[-1:] != '/' else ''}"]
+    for name in result["summary"]["files"]:
+        lines.append(f"  {name:<22} {OUTPUT_FILES.get(name, 'training episodes (Monitor)')}")
+    sys.stderr.write("\n".join(lines) + "\n")
     return 0
 
 
@@ -206,17 +239,27 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+    from amp_gym.cli import check_env_id
     from amp_gym.rollout import make_env, run_rollouts
 
     torch.set_num_threads(max(args.torch_threads, 1))
-    env_name = args.env.split(":")[-1].split("/")[-1]
-    out = Path(args.out or f"runs/{args.algo}_{env_name}_s{args.seed}")
+    # Everything is checked before the disk is touched: env id, env keywords, parameters.
+    check_env_id(args.env)
+    hyper = {**HYPERPARAMS[args.algo], **args.hyperparams}
+    probe = make_env(args.env, args.env_kwargs)  # in-process: a bad keyword fails here
+    try:
+        policy = "MultiInputPolicy" if _is_dict_space(probe.observation_space) else "MlpPolicy"
+        _make_model(cls, policy, DummyVecEnv([lambda: probe]), args, hyper)
+    finally:
+        probe.close()
+    out = _output_folder(args)
+
     out.mkdir(parents=True, exist_ok=True)
     monitor_dir = out / "monitor"
-    for old in monitor_dir.glob("*.monitor.csv"):
-        old.unlink()
+    if args.overwrite:  # only what a run writes; _output_folder refused a full folder otherwise
+        for old in [*monitor_dir.glob("*.monitor.csv"), *(out / n for n in OUTPUT_FILES)]:
+            old.unlink(missing_ok=True)
 
-    make_env(args.env, args.env_kwargs).close()  # fail fast, in-process, on a bad id or kwarg
     env_fn = functools.partial(make_env, args.env, dict(args.env_kwargs))
     vec_cls = SubprocVecEnv if (args.n_envs > 1 and args.vec_env == "subproc") else DummyVecEnv
     monitor_kwargs = {"info_keywords": ("is_success",)}
@@ -228,15 +271,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         monitor_dir=str(monitor_dir),
         monitor_kwargs=monitor_kwargs,
     )
-    hyper = {**HYPERPARAMS[args.algo], **args.hyperparams}
-    policy = "MultiInputPolicy" if _is_dict_space(train_env.observation_space) else "MlpPolicy"
-    try:
-        model = cls(
-            policy, train_env, seed=args.seed, verbose=args.verbose, device=args.device, **hyper
-        )
-    except TypeError as exc:
-        train_env.close()
-        raise InvalidOption(f"-params: {exc}") from exc
+    model = _make_model(cls, policy, train_env, args, hyper)
+    total = _real_total(model, args.timesteps)
 
     callbacks = []
     eval_env = None
@@ -265,11 +301,17 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
 
     # SB3 warns when the eval VecEnv type differs from the training one (it is fine here).
     warnings.filterwarnings("ignore", message="Training and eval env are not of the same type")
+    if not args.no_progress:
+        callbacks.append(_progress_callback(total, "train", tty=sys.stderr.isatty()))
+        rounded = (
+            "" if total == args.timesteps else f" ({args.timesteps:,} rounded up to whole rollouts)"
+        )
+        sys.stderr.write(
+            f"train.py: {args.algo} on {args.env}, {total:,} env steps{rounded} → {out}\n"
+        )
     t0 = time.perf_counter()
     try:
-        model.learn(
-            total_timesteps=args.timesteps, callback=callbacks, progress_bar=not args.no_progress
-        )
+        model.learn(total_timesteps=args.timesteps, callback=callbacks)
     finally:
         train_s = time.perf_counter() - t0
         train_env.close()
@@ -285,6 +327,11 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     if args.final_episodes > 0:
         agent = SB3Agent(model, deterministic=True)
         agent.name = args.algo  # type: ignore[misc]
+        if not args.no_progress:
+            sys.stderr.write(
+                f"train.py: final evaluation, {args.final_episodes} held-out episodes "
+                f"(seeds {args.seed + _FINAL_SEED_OFFSET}…)\n"
+            )
         report = run_rollouts(
             args.env,
             agent,
@@ -292,7 +339,13 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
             seed=args.seed + _FINAL_SEED_OFFSET,
             env_kwargs=args.env_kwargs,
             gif_path=None if args.no_gif else out / "rollout.gif",
+            progress=not args.no_progress and sys.stderr.isatty(),
         )
+        if not args.no_progress:
+            sys.stderr.write(
+                f"train.py: final evaluation done in {time.perf_counter() - t1:.0f} s, "
+                f"{report.n_successes}/{report.n_episodes} successes\n"
+            )
     eval_s = time.perf_counter() - t1
 
     summary = {
@@ -321,10 +374,129 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         "versions": _versions(),
         "command": "python train.py " + " ".join(sys.argv[1:]),
     }
-    (out / "config.json").write_text(json.dumps(config, indent=1, default=str) + "\n")
     if report is not None:
         _write_eval_table(out, report, summary)
+    summary["files"] = [
+        *(n for n in OUTPUT_FILES if n == "config.json" or (out / n).is_file()),
+        *(str(p.relative_to(out)) for p in sorted(monitor_dir.glob("*.monitor.csv"))),
+    ]
+    (out / "config.json").write_text(json.dumps(config, indent=1, default=str) + "\n")
     return config
+
+
+def _make_model(cls: type, policy: str, venv: Any, args: argparse.Namespace, hyper: dict) -> Any:
+    """The SB3 model; a parameter it rejects is an InvalidOption naming ``-params``."""
+    from amp_gym.errors import InvalidOption
+
+    try:
+        return cls(policy, venv, seed=args.seed, verbose=args.verbose, device=args.device, **hyper)
+    except (TypeError, ValueError, AssertionError) as exc:
+        venv.close()
+        raise InvalidOption(f"-params: {str(exc).strip() or type(exc).__name__}") from exc
+
+
+def _output_folder(args: argparse.Namespace) -> Path:
+    """Where the run goes, checked before anything is written.
+
+    ``-f`` as given (refused if it holds files, unless --overwrite), else the first of
+    ``runs/ALGO_ENV_sSEED``, ``…-2``, ``…-3`` that is empty or absent.
+    """
+    from amp_gym.errors import InvalidOption
+
+    def holds_files(path: Path) -> bool:
+        return path.is_dir() and any(path.iterdir())
+
+    if args.out:
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise InvalidOption(f"-f: {out} exists and is not a folder")
+        if holds_files(out) and not args.overwrite:
+            raise InvalidOption(
+                f"-f: {out} already holds files (a previous run?); pass --overwrite to replace "
+                "its run, or choose another folder"
+            )
+        return out
+    env_name = args.env.split(":")[-1].split("/")[-1]
+    base = Path("runs") / f"{args.algo}_{env_name}_s{args.seed}"
+    out, n = base, 2
+    while holds_files(out) and not args.overwrite:
+        out, n = base.with_name(f"{base.name}-{n}"), n + 1
+    if out.exists() and not out.is_dir():
+        raise InvalidOption(f"output folder {out} exists and is not a folder; pass -f")
+    return out
+
+
+def _real_total(model: Any, timesteps: int) -> int:
+    """The env steps (all envs together) ``model.learn(timesteps)`` will run.
+
+    SB3 finishes its last rollout (on-policy: ``n_steps`` per env) or train-frequency
+    chunk (off-policy), so the budget rounds up to a whole one.
+    """
+    from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+    from stable_baselines3.common.type_aliases import TrainFrequencyUnit
+
+    if isinstance(model, OnPolicyAlgorithm):
+        chunk = model.n_steps * model.n_envs
+    elif getattr(model, "train_freq", None) is not None and (
+        model.train_freq.unit == TrainFrequencyUnit.STEP
+    ):
+        chunk = model.train_freq.frequency * model.n_envs
+    else:  # episodes: not known in advance (the progress total then grows)
+        chunk = model.n_envs
+    return -(-timesteps // chunk) * chunk
+
+
+def _progress_callback(total: int, desc: str, tty: bool) -> Any:
+    """An SB3 callback showing env steps done out of ``total`` at the true mean rate.
+
+    The rate is env steps per second since training started (the summary's
+    ``env_steps_per_s``, evaluations included), not a recent burst. On a terminal it is a
+    tqdm bar on stderr; otherwise (stderr logged to a file) a line on stderr every 10% of
+    the total and at least every minute.
+
+    Args:
+        total: The env steps the run will take (:func:`_real_total`).
+        desc: Label of the bar or lines.
+        tty: Whether stderr is a terminal.
+    """
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Progress(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.t0 = self.last_line = time.perf_counter()
+            self.next_tenth = 1
+            self.bar = None
+            if tty:
+                from tqdm.auto import tqdm
+
+                self.bar = tqdm(total=total, desc=desc, unit="step", smoothing=0)
+
+        def _on_step(self) -> bool:
+            n = int(self.model.num_timesteps)
+            if self.bar is not None:
+                self.bar.total = max(self.bar.total, n)
+                self.bar.update(n - self.bar.n)
+                return True
+            now = time.perf_counter()
+            if n >= self.next_tenth * total / 10 or now - self.last_line >= _LOG_EVERY_S:
+                self.last_line = now
+                while self.next_tenth * total / 10 <= n:
+                    self.next_tenth += 1
+                elapsed = now - self.t0
+                rate = n / elapsed if elapsed > 0 else float("nan")
+                left = max(total - n, 0) / rate if rate > 0 else float("nan")
+                sys.stderr.write(
+                    f"{desc}: {n:,}/{total:,} env steps ({100 * n / total:.0f}%), "
+                    f"{rate:.1f} env steps/s, {elapsed:.0f} s elapsed, ~{left:.0f} s left\n"
+                )
+                sys.stderr.flush()
+            return True
+
+        def _on_training_end(self) -> None:
+            if self.bar is not None:
+                self.bar.close()
+
+    return Progress()
 
 
 def plot_learning_curve(run_dir: Path, png: Path, title: str = "") -> dict[str, Any]:

@@ -398,7 +398,7 @@ def _train(env_id: str, run_dir: Path, timesteps: int, n_envs: int) -> dict[str,
         "--algo", "maskable_ppo", "--env", env_id, "--timesteps", str(timesteps),
         "--n-envs", str(n_envs), "--seed", "0", "-f", str(run_dir), "--no-progress",
         "--eval-freq", str(max(timesteps // 10, 1)), "--eval-episodes", "10",
-        "--final-episodes", "0",
+        "--final-episodes", "0", "--overwrite",  # retrains into run_dir
     ]  # fmt: skip
     config = train.train(train.build_parser().parse_args(argv))
     return config["summary"]
