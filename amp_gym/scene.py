@@ -1,4 +1,4 @@
-"""The scene file format: load, validate and dump (DESIGN.md, "Scene file").
+"""The scene file format: load, validate and dump (docs/scene_format.md).
 
 A scene is one rigid object with its environment contacts and optional hand (fingertip)
 contacts, all expressed in one frame, the *scene frame*. Validation is strict: a scene
@@ -145,7 +145,7 @@ def load_scene(path: str | Path) -> Scene:
     """Load and validate a scene file.
 
     Args:
-        path: A JSON file in the format of DESIGN.md.
+        path: A JSON file in the format of docs/scene_format.md.
 
     Returns:
         The validated scene.
@@ -174,7 +174,7 @@ def scene_from_dict(data: Any) -> Scene:
     """Validate a scene given as a mapping (the parsed JSON of a scene file).
 
     Normals are normalized; a given tangent is projected onto the contact's tangent plane
-    and normalized; a missing tangent is derived as DESIGN.md fixes it.
+    and normalized; a missing tangent is derived as docs/scene_format.md fixes it.
 
     Args:
         data: The scene mapping.
@@ -326,7 +326,7 @@ def _contact(data: Any, where: str, dim: int, *, hand: bool) -> Contact:
 
 
 def default_tangent(normal: FloatArray) -> FloatArray:
-    """Return DESIGN.md's default first tangent axis for a unit normal.
+    """Return the default first tangent axis (docs/scene_format.md) for a unit normal.
 
     Args:
         normal: Unit normal, shape (2,) or (3,).

@@ -5,7 +5,7 @@ rollout tool can be tested in milliseconds. Slot ``i`` is a fixed pair
 ``"<placement>/<motion>"``: push the point from one face in one of 8 compass directions by
 ``step_size`` metres. At every step a random subset of slots (drawn from ``np_random``) is
 empty, as an AMP library would be, and slots that would leave the arena or cross the wall are
-empty too. ``gym.make("tests.agents.fake_env:FakeReach-v0")`` imports this module and makes it.
+empty too. ``gym.make("tests.agents.fake_env:FakeReach-v1")`` imports this module and makes it.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from gymnasium import spaces
 
 __all__ = ["FakeReachEnv", "ENV_ID", "MAX_EPISODE_STEPS"]
 
-ENV_ID = "FakeReach-v0"
+ENV_ID = "FakeReach-v1"
 MAX_EPISODE_STEPS = 40
 _MOTIONS = ("+x", "+x+y", "+y", "-x+y", "-x", "-x-y", "-y", "+x-y")
 _PLACEMENTS = ("west", "southwest", "south", "southeast", "east", "northeast", "north", "northwest")

@@ -187,14 +187,14 @@ def test_default_folder_is_new_progress_is_logged_and_files_are_listed(
     import json
 
     monkeypatch.chdir(tmp_path)
-    first = tmp_path / "runs" / "maskable_ppo_FakeReach-v0_s0"
+    first = tmp_path / "runs" / "maskable_ppo_FakeReach-v1_s0"
     first.mkdir(parents=True)
     (first / "notes.txt").write_text("mine")
     assert _train_main(*TINY) == 0
     captured = capsys.readouterr()
     summary = json.loads(captured.out)  # stdout is the summary JSON only
-    out = tmp_path / "runs" / "maskable_ppo_FakeReach-v0_s0-2"
-    assert summary["out"] == "runs/maskable_ppo_FakeReach-v0_s0-2" and out.is_dir()
+    out = tmp_path / "runs" / "maskable_ppo_FakeReach-v1_s0-2"
+    assert summary["out"] == "runs/maskable_ppo_FakeReach-v1_s0-2" and out.is_dir()
     assert (first / "notes.txt").read_text() == "mine" and sorted(first.iterdir()) == [
         first / "notes.txt"
     ]
@@ -207,7 +207,7 @@ def test_default_folder_is_new_progress_is_logged_and_files_are_listed(
     assert all("/64 env steps" in ln for ln in progress)
     assert any(ln.startswith("train.py: final evaluation, 1 held-out episodes") for ln in err)
     # The last lines list the files written, each of which exists.
-    start = err.index("train.py: wrote runs/maskable_ppo_FakeReach-v0_s0-2/")
+    start = err.index("train.py: wrote runs/maskable_ppo_FakeReach-v1_s0-2/")
     listed = [ln.split()[0] for ln in err[start + 1 :]]
     assert listed == summary["files"]
     assert set(listed) == {
