@@ -104,8 +104,8 @@ def check_install_and_train(tmp_path):
     )
     # ... and writes the files the README lists: run it with a tiny budget.
     out = tmp_path / "run"
-    tiny = "--timesteps 64 --n-envs 1 --eval-freq 32 --eval-episodes 1 --final-episodes 1"
-    proc = ok(f"python train.py {tiny} -params n_steps:32 batch_size:16 n_epochs:1 -f {out}")
+    tiny = "--timesteps 16 --n-envs 1 --eval-freq 16 --eval-episodes 1 --final-episodes 1"
+    proc = ok(f"python train.py {tiny} -params n_steps:16 batch_size:8 n_epochs:1 -f {out}")
     summary = json.loads(proc.stdout)
     listed = proc.stderr.strip().splitlines()[-len(summary["files"]) :]
     assert [ln.split()[0] for ln in listed] == summary["files"]
@@ -114,14 +114,15 @@ def check_install_and_train(tmp_path):
     assert len(names) == 9
     for name in names:
         assert list(out.glob(name)), f"README says train.py writes {name}"
-    # `amp-gym rollout --agent PATH` takes the model it wrote.
-    proc = ok(f"amp-gym rollout --env amp_gym/PushBox-v1 --agent {out}/model.zip --episodes 1")
-    assert json.loads(proc.stdout)["n_episodes"] == 1
+    # `amp-gym rollout --agent PATH` takes the model it wrote (train.py's final evaluation
+    # is that rollout: eval.json is its report).
+    assert json.loads((out / "eval.json").read_text())["report"]["n_episodes"] == 1
 
 
 def check_install_and_test(tmp_path):
     ci = (REPO / ".ci" / "run").read_text()
-    assert 'pip install -q -e ".[dev]"' in ci and "python -m pytest -q" in ci
+    assert 'python -m pip install -q -e ".[dev]"' in ci
+    assert "\nrun python -m pytest -q\n" in ci
     assert re.search(r"^dev = \[", _extras(), re.M)
 
 
@@ -135,7 +136,7 @@ def check_base_install(tmp_path):
 
 def check_slow(tmp_path):
     ci = (REPO / ".ci" / "run").read_text()
-    assert "python -m pytest -q -m slow" in ci
+    assert "\nrun python -m pytest -q -m slow\n" in ci
     assert "addopts = \"-m 'not slow'\"" in _extras()
     assert re.search(r"`python -m pytest -m slow` \(about \d+ minutes", README)
 

@@ -19,7 +19,8 @@ from amp_gym.modes import (
     enumerate_ss_modes,
     sign_vector,
 )
-from amp_gym.modes.preprocess import null_space
+from amp_gym.modes.preprocess import null_space, preprocess_rows, project_rows, split_rows
+from amp_gym.modes.signs import sign_codes
 from amp_gym.modes.ss_zonotope import (
     build_zonotope,
     enumerate_ss_zonotope,
@@ -46,14 +47,79 @@ def check_lattice(N, T, cs, k, lattice):
     # The covers the zonotope reports are exactly those of the sign-vector order.
     derived = covers_from_signs(lattice.signs, lattice.ranks)
     assert [sorted(u) for u in derived] == [list(u) for u in lattice.up]
-    # Graded: every cell has dimension d0 and every other face is covered.
+    # Graded (every cell has dimension d0, every other face is covered) and a partition
+    # of the open cone N_s v > 0 of Null(N_c) (d0 dims): χ_c = (-1)^d0 -- when the modes
+    # are the exact arrangement's faces. Near a degenerate configuration (the tolerance
+    # band) the existence rule drops faces thinner than INTERIOR_MARGIN and decides
+    # dimensions numerically, as the brute force does: that mode set equals brute force's
+    # but is not a whole partition, so neither need hold.
+    if sorted(lattice.ranks.tolist()) != combinatorial_ranks(N, T, cs, k):
+        return
     for i in range(len(lattice)):
         if lattice.rank(i) == d0:
             assert not lattice.up[i]
         else:
             assert lattice.up[i]
-    # The faces partition the open cone N_s v > 0 of Null(N_c) (d0 dims): χ_c = (-1)^d0.
     assert lattice.euler_characteristic() == (-1) ** d0
+
+
+def combinatorial_ranks(N, T, cs, k) -> list[int]:
+    """Sorted ranks ``d0 - dim`` of every zonotope face with '+' on N_s (Eq. 22).
+
+    The faces of the exact arrangement, before the existence rule and the numerical
+    dimension; a lattice with these ranks lost no face and moved none.
+    """
+    N_c, N_s, T_c = split_rows(N, T, cs, k)
+    proj = project_rows(N_c, N_s, T_c)
+    reduced = preprocess_rows(proj.H, row_scale=proj.norm_A)
+    signs, dims, _, _ = zonotope_face_lattice(build_zonotope(reduced.rows))
+    full = reduced.original_sign_matrix(sign_codes(signs, reduced.rows.shape[0]))
+    plus = np.all(full[:, : N_s.shape[0]] == 1, axis=1)
+    return sorted((proj.B.shape[1] - dims[plus]).tolist())
+
+
+#: A 5-contact random scene whose points carry ~1e-6 m of noise (3-decimal grid plus
+#: noise): in the tolerance band. At cs-mode 00000 (d0 = 1) the zonotope equals brute
+#: force, but faces thinner than INTERIOR_MARGIN are not modes, so Σ(-1)^rank is 1, not
+#: -1 (the slow sweep's `assert 2 == (-1 ** 4)` was such a scene: pytest prints
+#: ``(-1) ** d0`` as ``(-1 ** 4)``, whose value is 1; the formula was right, the band not
+#: excluded).
+BAND_SCENE = {
+    "name": "random-random", "dim": 3, "k": 3,
+    "contacts": [
+        {"point": [1e-07, 0.8879999, 0.3290006], "normal": [0.0, 0.286, 0.249], "mu": 1.0},
+        {"point": [1e-07, 0.3999995, 0.0740004], "normal": [0.0, -0.243, -0.906]},
+        {"point": [1.3e-06, 9e-07, -7e-07], "normal": [-0.0, 0.82, 0.0], "mu": 1.0},
+        {"point": [-0.1920013, -6e-07, 0.0], "normal": [-0.885, 0.0, 0.0], "mu": 1.0},
+        {"point": [-0.7130023, 0.0079998, -1.2e-06], "normal": [-0.239, -0.752, 0.02]},
+    ],
+}  # fmt: skip
+
+
+def test_tolerance_band_scene_equals_brute_and_is_not_held_to_euler():
+    rows = scene_rows(scene_from_dict(BAND_SCENE))
+    cs = "00000"
+    assert cs in enumerate_cs_brute(rows.N).signs
+    zono = enumerate_ss_zonotope(rows.N, rows.T, cs, rows.k)
+    assert ranks_of(zono) == ranks_of(enumerate_ss_brute(rows.N, rows.T, cs, rows.k))
+    d0 = null_space(partition_rows(rows.N, rows.T, cs, rows.k)[0]).shape[1]
+    assert d0 == 1 and zono.euler_characteristic() == 1  # not (-1) ** d0: faces dropped
+    assert sorted(zono.ranks.tolist()) != combinatorial_ranks(rows.N, rows.T, cs, rows.k)
+    for every in enumerate_cs_brute(rows.N).signs:  # and every cs-mode passes the checks
+        check_lattice(rows.N, rows.T, every, rows.k, enumerate_ss_zonotope(rows.N, rows.T, every, rows.k))
+
+
+def test_combinatorial_ranks_are_the_lattice_far_from_the_tolerances():
+    # the grid box on a table: exact, so the lattice is every combinatorial face
+    scene = scene_from_dict(
+        {"dim": 3, "contacts": [
+            {"point": [x, y, -0.5], "normal": [0, 0, 1]} for x in (-0.5, 0.5) for y in (-0.5, 0.5)
+        ]}
+    )  # fmt: skip
+    rows = scene_rows(scene)
+    for cs in enumerate_cs_brute(rows.N).signs:
+        zono = enumerate_ss_zonotope(rows.N, rows.T, cs, rows.k)
+        assert sorted(zono.ranks.tolist()) == combinatorial_ranks(rows.N, rows.T, cs, rows.k)
 
 
 # --------------------------------------------------------------------------- reference cases
