@@ -138,7 +138,7 @@ def check_slow(tmp_path):
     ci = (REPO / ".ci" / "run").read_text()
     assert "\nrun python -m pytest -q -m slow\n" in ci
     assert "addopts = \"-m 'not slow'\"" in _extras()
-    assert re.search(r"`python -m pytest -m slow` \(about \d+ minutes", README)
+    assert re.search(r"`python -m pytest -m slow` \(about \d+ minutes", README.replace("\n", " "))
 
 
 def check_help(command: str) -> Callable:
