@@ -122,7 +122,7 @@ def check_install_and_train(tmp_path):
 def check_install_and_test(tmp_path):
     ci = (REPO / ".ci" / "run").read_text()
     assert 'python -m pip install -q -e ".[dev]"' in ci
-    assert "\nrun python -m pytest -q\n" in ci
+    assert "\nrun fast python -m pytest -q &\n" in ci
     assert re.search(r"^dev = \[", _extras(), re.M)
 
 
@@ -136,7 +136,7 @@ def check_base_install(tmp_path):
 
 def check_slow(tmp_path):
     ci = (REPO / ".ci" / "run").read_text()
-    assert "\nrun python -m pytest -q -m slow\n" in ci
+    assert "\nrun slow python -m pytest -q -m slow &\n" in ci
     assert "addopts = \"-m 'not slow'\"" in _extras()
     assert re.search(r"`python -m pytest -m slow` \(about \d+ minutes", README.replace("\n", " "))
 
