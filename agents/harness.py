@@ -470,6 +470,7 @@ def _train(cell: Cell, runs: Path) -> dict[str, Any]:
         "--n-envs", str(t["n_envs"]), "--seed", str(cell.train_seed), "-f", str(out),
         "--no-progress", "--no-gif", "--eval-freq", str(t["eval_freq"]),
         "--eval-episodes", str(t["eval_episodes"]), "--final-episodes", "0",
+        "--overwrite",  # a re-run cell (no valid record) retrains into its own folder
     ]  # fmt: skip
     config = trainer.train(trainer.build_parser().parse_args(argv))
     curve = trainer.learning_curve_data(out)

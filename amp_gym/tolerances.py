@@ -96,3 +96,16 @@ KNOT_GAP_TOL = 1e-3
 #: ``LP_FEAS_TOL``), it only absorbs round-off: a QP twist's 1e-18 rad/s of stray turn
 #: makes every knot of a translation a new scene to the last bit.
 KNOT_SAME_SCENE = 1e-12
+
+#: Alg. 3 colouring: an insertion whose colouring no arrangement realizes is coloured
+#: again at ``COLOURING_REFINE`` times its tolerance, down to ``COLOURING_FINEST_TOL``
+#: (relative; unit rows and rays): far above round-off on the rays, far below
+#: ``INTERIOR_MARGIN`` (``amp_gym.modes.ss_arrangement``).
+COLOURING_REFINE = 1e-2
+#: The finest of those colouring tolerances (relative, as ``SIGN_TOL``).
+COLOURING_FINEST_TOL = 1e-12
+
+#: DAQP fast path of Problem 7.1 (``amp_gym.amp.lp``): the primal tolerance asked of its
+#: projection, absolute in the scaled LP's units; well below ``LP_FEAS_TOL``, to which
+#: every answer is then verified.
+DAQP_PRIMAL_TOL = 1e-10

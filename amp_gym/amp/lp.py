@@ -52,7 +52,7 @@ from amp_gym.bitsets import bits
 from amp_gym.errors import InvalidOption, SolverError
 from amp_gym.highs import INF, new_highs
 from amp_gym.scene import Scene
-from amp_gym.tolerances import LP_FEAS_TOL
+from amp_gym.tolerances import DAQP_PRIMAL_TOL, LP_FEAS_TOL
 from amp_gym.types import FloatArray, ModeString
 
 __all__ = [
@@ -508,7 +508,7 @@ class _ConeProjection:
         self._upper = np.zeros(constraints.shape[0])
         self._mu: FloatArray = np.zeros(constraints.shape[0])
         self._model = daqp.Model()
-        self._model.settings = {"primal_tol": _DAQP_PRIMAL_TOL}
+        self._model.settings = {"primal_tol": DAQP_PRIMAL_TOL}
         self._model.setup(
             np.eye(m),
             -np.asarray(row_upper, dtype=np.float64),
@@ -541,10 +541,8 @@ class _ConeProjection:
         return np.where(free, np.maximum(mu, 0.0), 0.0)
 
 
-#: DAQP's infinite bound (constraints bounded by it are dropped) and the primal tolerance
-#: asked of its projection (well below LP_FEAS_TOL, which the answer is then checked to).
+#: DAQP's infinite bound (constraints bounded by it are dropped).
 _DAQP_INF = 1e30
-_DAQP_PRIMAL_TOL = 1e-10
 
 #: Certificates of each kind a :class:`CachedFeasibilitySolver` banks (the latest ones).
 BANK_SIZE = 256

@@ -66,13 +66,14 @@ def bench_env(
     Returns:
         ``{"env_id", "n_steps", "machine", "options", "same_trajectory", "configs":
         {name: {"steps_per_s", "cpu_steps_per_s", "median_ms": {stage: ms},
-        "mean_ms": {stage: ms}, "cpu_median_ms", "options", "non_exact"}}}``;
-        ``steps_per_s`` is wall time, ``cpu_steps_per_s`` the inverse of the mean CPU time
-        per step; ``non_exact`` is ``{"share", "n_steps", "completion_lps",
-        "completion_ms", "fallbacks", "colouring_warnings", "enumeration_ms", "steps"}``:
-        the fraction and number of steps that took a non-exact path, their totals, the
-        enumeration time of those steps (ms), and ``"episode <seed> step <i>: <paths>"``
-        for each such step.
+        "mean_ms": {stage: ms}, "cpu_median_ms", "options", "non_exact",
+        "planning_errors"}}}``; ``steps_per_s`` is wall time, ``cpu_steps_per_s`` the
+        inverse of the mean CPU time per step; ``non_exact`` is ``{"share", "n_steps",
+        "completion_lps", "completion_ms", "fallbacks", "colouring_warnings",
+        "enumeration_ms", "steps"}``: the fraction and number of steps that took a
+        non-exact path, their totals, the enumeration time of those steps (ms), and
+        ``"episode <seed> step <i>: <paths>"`` for each such step; ``planning_errors`` the
+        steps whose planning failed (no-ops).
     """
     import gymnasium as gym
 
@@ -121,6 +122,8 @@ def bench_env(
                 episode += 1
                 step_in_episode = 0
                 infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
+        # steps whose planning failed (executed as no-ops; the env warns once)
+        errors = {name: int(env.unwrapped.n_planning_errors) for name, env in envs.items()}
     finally:
         for env in envs.values():
             env.close()
@@ -134,6 +137,7 @@ def bench_env(
             "mean_ms": {s: float(np.mean(v)) for s, v in stages[name].items()},
             "options": {k: repr(v) for k, v in configs[name].items()},
             "non_exact": _non_exact_summary(odd[name], n_steps),
+            "planning_errors": errors[name],
         }
     return {
         "env_id": env_id,
@@ -171,6 +175,9 @@ def format_table(result: dict[str, Any]) -> str:
     for s in STAGES:
         lines.append(row(f"  {s}", [c["median_ms"][s] for c in cfgs], ".2f"))
     lines.append(row("  CPU total", [c["cpu_median_ms"] for c in cfgs], ".2f"))
+    lines.append(
+        f"{'planning errors':<14}" + "".join(f"{c['planning_errors']:>{width + 2}d}" for c in cfgs)
+    )
     if not result["same_trajectory"]:
         lines.append("note: the configurations took different actions (not the same trajectory)")
     lines.append("non-exact paths (hull completion, brute-force fallback, colouring warning):")

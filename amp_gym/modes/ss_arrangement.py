@@ -45,11 +45,11 @@ its hyperplane no longer cuts, and the faces on it are lost: a box flush against
 walls.) Near-degenerate input snaps in Alg. 6 (rank, parallel rows) and in the colouring.
 An insertion whose colouring no arrangement realizes (the row passes within the tolerance
 of some rays of a face it cuts, so that the face has a facet "on" the row and rays strictly
-on both sides) is coloured again with a finer tolerance, down to ``1e-12``: the slivers
+on both sides) is coloured again with a finer tolerance, down to ``COLOURING_FINEST_TOL``: the slivers
 this splits off are at most ``SIGN_TOL`` thin, below ``INTERIOR_MARGIN``, and the existence
 rule drops them. On boxes flush against planes with a simulator's offsets (the RetrieveBottle
 scenes) this makes every such cs-mode equal the brute force (11 of 2,560 cs-modes of 100
-drawn scenes needed it); with normal noise of 1e-5 to 1e-3 added, 62 of 9,394 needed it and
+drawn scenes needed it); with normal noise added (the noisy boxes of tests/modes), 62 of 9,394 needed it and
 2 of those still differ from the brute force on faces thinner than the tolerances make well
 defined (the colouring used to warn on all 62, with the same 2 differences).
 Sign vectors are tracked combinatorially (a new face inherits its parent's signs), never
@@ -73,15 +73,12 @@ from amp_gym.modes.interior import certify_faces
 from amp_gym.modes.lattice import Lattice
 from amp_gym.modes.preprocess import ReducedRows, preprocess_rows, project_rows, split_rows
 from amp_gym.modes.signs import sign_array, sign_strings
-from amp_gym.tolerances import RANK_TOL, SIGN_TOL
+from amp_gym.tolerances import COLOURING_FINEST_TOL, COLOURING_REFINE, RANK_TOL, SIGN_TOL
 from amp_gym.types import FloatArray
 
 __all__ = ["enumerate_ss_arrangement", "PartialArrangement"]
 
 _RED = 2  # colour of a face cut by the inserted hyperplane (the others are -1, 0, +1)
-#: Finest colouring tolerance an insertion refines to (relative; unit rows and rays): far
-#: above round-off on the rays, far below ``INTERIOR_MARGIN``.
-_FINEST_TOL = 1e-12
 
 
 def enumerate_ss_arrangement(
@@ -311,7 +308,8 @@ class PartialArrangement:
         """Insert row j (Edelsbrunner's update; a halfspace drops its negative side).
 
         The rays are coloured at the row's tolerance, or, when no arrangement realizes
-        that colouring, at a finer one (a hundredth each time, down to ``1e-12``).
+        that colouring, at a finer one (``COLOURING_REFINE`` times each time, down to
+        ``COLOURING_FINEST_TOL``).
 
         Args:
             j: Index of the row in ``rows``.
@@ -323,10 +321,10 @@ class PartialArrangement:
         tol = float(self.tol[j])
         while True:
             P, M, col, red = self._colour(X, h, tol)
-            if not red or tol <= _FINEST_TOL or self._realizable(red, col, P, M):
+            if not red or tol <= COLOURING_FINEST_TOL or self._realizable(red, col, P, M):
                 break
             # h passes within the tolerance of some rays of a face it cuts: colour finer
-            tol = max(1e-2 * tol, _FINEST_TOL)
+            tol = max(COLOURING_REFINE * tol, COLOURING_FINEST_TOL)
             self.n_refined += 1
         bit = 1 << j
         rays, dim, pos, neg, down = self._face_lists()

@@ -61,6 +61,6 @@ def test_unrealizable_colouring_at_the_finest_tolerance_still_warns(monkeypatch)
     """If refining cannot help (here: forced off), the enumerator says so."""
     case = CASES[0]
     rows = scene_rows(scene_from_dict(case["scene"]))
-    monkeypatch.setattr(ss_arrangement, "_FINEST_TOL", ss_arrangement.SIGN_TOL)
+    monkeypatch.setattr(ss_arrangement, "COLOURING_FINEST_TOL", ss_arrangement.SIGN_TOL)
     with pytest.warns(UserWarning, match="coloured the arrangement inconsistently"):
         enumerate_ss_arrangement(rows.N, rows.T, case["cs_modes"][0], rows.k)
