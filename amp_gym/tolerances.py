@@ -42,6 +42,15 @@ RANK_TOL = 1e-6
 #: when ``‖a + b‖ <= PARALLEL_TOL``); rows are normalized first, so this is relative.
 PARALLEL_TOL = 1e-6
 
+#: A contact mode with no strict row (every contact contacting and sticking) has the linear
+#: subspace ``V`` as its velocity set and is ranked for a desired twist ``d`` by the
+#: projection ``P_V d`` (``amp_gym.amp.subspace``); it has no twist aligned with ``d`` (ranks
+#: 0, leaves the slot empty) when ``‖P_V d‖ <= SUBSPACE_ALIGN_TOL * ‖d‖``. Relative to the
+#: velocity scale ``‖d‖`` (scaled coordinates ``[v, L w]``), at the level of ``SIGN_TOL``:
+#: a part of ``d`` in ``V`` that small is the round-off of a ``d`` orthogonal to ``V`` (a
+#: slide along a pivot edge) or of rows snapped to ``V``'s complement (``RANK_TOL``).
+SUBSPACE_ALIGN_TOL = 1e-6
+
 #: A row is a zero row when its norm is ``<= ZERO_ROW_TOL`` times the largest row norm.
 ZERO_ROW_TOL = 1e-9
 

@@ -33,6 +33,7 @@ from amp_gym.amp.lp import (
     solve_feasibility,
 )
 from amp_gym.amp.primitive import Primitive, describe_mode
+from amp_gym.amp.subspace import is_subspace_mode, ranking_twists, velocity_subspace
 
 __all__ = [
     # library (entry points)
@@ -47,6 +48,10 @@ __all__ = [
     "rank_by_sign_distance",
     "velocity_score",
     "sign_distance",
+    # modes whose velocity set is a subspace (ranked by P_V d)
+    "is_subspace_mode",
+    "velocity_subspace",
+    "ranking_twists",
     # lattice walks
     "amp",
     "amp_ss",

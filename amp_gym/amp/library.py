@@ -7,11 +7,12 @@ AMP (Alg. 5) or the full-mode baseline (Alg. 4), and returns the feasible modes 
 contacts (AMP §7: hand contacts are sticking and do not constrain the object's twist), so
 :func:`generate_libraries` enumerates them once for several candidate hand-contact sets.
 
-Ranking (AMP §7): by the dot product of a primitive's certificate twist with a desired
-object twist, and by the Manhattan distance between the desired twist's sign vector and
-the primitive's mode. Both compare twists in the length-scaled coordinates ``[v, L w]``
-of :func:`~amp_gym.contact.scene_rows` (m/s for every component), so that linear and
-angular parts weigh alike whatever the scene's units.
+Ranking (AMP §7): by the dot product of a primitive's certificate twist (for a mode
+without strict rows, the projection of the desired twist onto its velocity subspace:
+:mod:`amp_gym.amp.subspace`) with a desired object twist, and by the Manhattan distance
+between the desired twist's sign vector and the primitive's mode. Both compare twists in
+the length-scaled coordinates ``[v, L w]`` of :func:`~amp_gym.contact.scene_rows` (m/s for
+every component), so that linear and angular parts weigh alike whatever the scene's units.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from amp_gym.amp.feasibility import ModeFeasibility
 from amp_gym.amp.full_mode import full_mode
 from amp_gym.amp.lp import SOLVER_CACHE, FeasibilitySolver, make_solver
 from amp_gym.amp.primitive import Primitive
+from amp_gym.amp.subspace import is_subspace_mode, ranking_twists, velocity_subspace
 from amp_gym.contact import scene_rows
 from amp_gym.errors import DegenerateGeometryError, InvalidOption
 from amp_gym.modes import ContactModes, enumerate_modes, sign_vector
@@ -261,12 +263,15 @@ def generate_libraries(
 
 
 def velocity_score(primitive: Primitive, desired: Twist, scene: Scene) -> float:
-    """Dot product of the unit certificate with a desired twist (AMP §7).
+    """Dot product of the unit ranking twist with a desired twist (AMP §7).
 
-    Both twists are compared in the scaled coordinates ``[v, L w]``; the certificate is
-    normalized (its magnitude is arbitrary), the desired twist is not, so the score is the
-    component of the desired twist along the primitive's motion (m/s). A certificate of
-    zero (a mode with no motion, e.g. all sticking) scores 0.
+    The ranking twist is the certificate, or for a mode without strict rows (all
+    contacts sticking) the projection ``P_V d`` of the desired twist onto its velocity
+    subspace (:mod:`amp_gym.amp.subspace`). Both twists are compared in the scaled
+    coordinates ``[v, L w]``; the ranking twist is normalized (its magnitude is
+    arbitrary), the desired twist is not, so the score is the component of the desired
+    twist along the primitive's motion (m/s). A mode with no motion (``V = {0}``, or a
+    desired twist orthogonal to ``V``) scores 0.
 
     Args:
         primitive: The primitive.
@@ -278,8 +283,7 @@ def velocity_score(primitive: Primitive, desired: Twist, scene: Scene) -> float:
     """
     c = _scaled(primitive.certificate, scene)
     v = _scaled(_check_twist(desired, scene), scene)
-    norm = float(np.linalg.norm(c))
-    return float(c @ v) / norm if norm > 0.0 else 0.0
+    return float(ranking_twists(c[None], [primitive.subspace], v[None])[0, 0] @ v)
 
 
 def sign_distance(primitive: Primitive, desired: Twist, scene: Scene) -> int:
@@ -361,6 +365,7 @@ def _primitive(
         raise KeyError(f"no contact mode {mode!r} in scene {scene.name!r}")
     lattice = modes.ss[cs]
     i = lattice.index(ss)
+    subspace = velocity_subspace(scene_rows(scene), cs, ss) if is_subspace_mode(cs, ss) else None
     return Primitive(
         cs_mode=cs,
         ss_mode=ss,
@@ -370,6 +375,7 @@ def _primitive(
         feasible=feasibility.is_feasible(mode),
         k=scene.k,
         forces=feasibility.forces.get(mode),
+        subspace=subspace,
     )
 
 

@@ -4,7 +4,8 @@ A primitive is a contact mode of the object against its environment, with the ha
 contacts sticking (AMP §7), labelled by its mode string ``"cs|ss"`` (DESIGN.md), and
 carrying the mode's interior point (a twist that realizes it: its certificate and ranking
 key), the lattice rank (its degrees of freedom) and whether it is quasi-statically
-feasible (Problem 7.1).
+feasible (Problem 7.1). A mode without strict rows also carries its velocity subspace, by
+which it is ranked instead of its zero certificate (:mod:`amp_gym.amp.subspace`).
 """
 
 from __future__ import annotations
@@ -32,6 +33,11 @@ class Primitive:
         k: Tangent rows per contact (to read ``ss_mode``).
         forces: Generator weights ``λ`` (N), shape (n_gen,), solving Problem 7.1 (column
             order of :class:`~amp_gym.amp.ContactDynamics`); None when infeasible.
+        subspace: For a mode without strict rows (every contact contacting and
+            sticking), an orthonormal basis of its velocity set ``V``, shape (d, r), in
+            the scene's scaled coordinates ``[v, L w]`` (r = 0: stuck); the mode is ranked
+            by ``P_V d`` (:func:`~amp_gym.amp.subspace.ranking_twists`). None for a mode
+            with strict rows (ranked by ``certificate``).
     """
 
     cs_mode: ModeString
@@ -42,6 +48,7 @@ class Primitive:
     feasible: bool
     k: int
     forces: FloatArray | None = None
+    subspace: FloatArray | None = None
 
     @property
     def description(self) -> str:

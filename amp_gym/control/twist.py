@@ -3,13 +3,17 @@
 A contact mode ``"<cs>|<ss>"`` is the convex cone of twists ``{N_c v = 0, N_s v >= 0,
 T_0 v = 0, T_+ v >= 0, T_- v <= 0}`` (AMP §6.4, Eqs. 46–49). The controller asks for the
 twist in the closed cone nearest to the desired one, then moves it into the cone's
-relative interior along the mode's certificate, so that executing it keeps the mode.
+relative interior along the mode's certificate, so that executing it keeps the mode. A
+mode with no strict row is the linear subspace ``V`` (its certificate is zero): the twist
+is the projection ``P_V v_des``, the very twist the mode is ranked by
+(:mod:`amp_gym.amp.subspace`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from amp_gym.amp.subspace import is_subspace_mode, velocity_subspace
 from amp_gym.contact.rows import ContactRows
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.highs import INF, dense_lp, solve_dense
@@ -66,7 +70,9 @@ def closest_twist_in_mode(
     Solves ``min ‖v - v_des‖²`` over the closed mode cone (point-velocity metric: angular
     parts weighted by ``L²``, so both parts are metres per second), then adds a positive
     multiple of the certificate (which lies in the open cone) so that every strict sign of
-    the mode holds.
+    the mode holds. For a mode without strict rows (every contact contacting and
+    sticking) the cone is the subspace ``V`` and the answer is the exact projection
+    ``P_V v_des`` (no QP, no certificate: it is zero).
 
     Args:
         rows: The scene's constraint rows (length-scaled).
@@ -77,7 +83,8 @@ def closest_twist_in_mode(
 
     Returns:
         Twist, shape (d,), physical, realizing exactly the mode. When the desired twist
-        points away from the whole cone, the scaled certificate.
+        points away from the whole cone, the scaled certificate (for a subspace mode
+        whose ``V`` is orthogonal to it, zero).
     """
     desired = np.asarray(desired, dtype=np.float64)
     certificate = np.asarray(certificate, dtype=np.float64)
@@ -86,6 +93,9 @@ def closest_twist_in_mode(
     to_scaled[dim:] = L
     v_des = desired * to_scaled  # scaled coordinates: the metric is the identity
     A_eq, A_ge = mode_cone(rows, cs, ss)
+    if is_subspace_mode(cs, ss):
+        basis = velocity_subspace(rows, cs, ss)
+        return rows.to_physical(basis @ (basis.T @ v_des))
     A = np.vstack([A_eq, A_ge])
     lower = np.zeros(A.shape[0])
     upper = np.concatenate([np.zeros(A_eq.shape[0]), np.full(A_ge.shape[0], INF)])

@@ -684,7 +684,7 @@ class PrimitiveEnv(gym.Env):
         per_slot = []
         for f in self._fills or ():
             cosine = f.progress / goal_size if f.filled and goal_size > 0.0 else 0.0
-            per_slot.append([float(f.filled), *f.unit_certificate, cosine])
+            per_slot.append([float(f.filled), *f.unit_twist, cosine])
         per_slot.append([float(self._holding is not None), *np.zeros(6), 0.0])  # release
         obs = np.concatenate([common, np.array(per_slot, dtype=np.float64).reshape(-1)])
         obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)

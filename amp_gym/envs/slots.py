@@ -9,10 +9,14 @@ the object-frame scene from the World, enumerates the environment contact modes 
 runs AMP (Alg. 5) for every free placement of the task's groups (each placement's
 sticking fingertips as hand contacts), and :func:`fill_slots` puts in each slot the
 best-ranked feasible primitive over *all* the free placements of its group whose
-certificate has a positive dot product with the slot's motion (AMP §7 ranking: unit
-certificate · desired twist, in the length-scaled coordinates ``[v, L w]``). The fill
-records which concrete placement won (``SlotFill.placement``; the step's
-``info["placement"]``).
+ranking twist has a positive dot product with the slot's motion (AMP §7 ranking: unit
+certificate · desired twist, in the length-scaled coordinates ``[v, L w]``). A mode with
+no strict row (every contact contacting and sticking, e.g. a block tilted on its edge) has
+a zero certificate but may move in its velocity subspace ``V``; it is ranked for each
+motion ``d`` by ``P_V d``, the twist the executor then holds (:mod:`amp_gym.amp.subspace`).
+The fill records which concrete placement won (``SlotFill.placement``; the step's
+``info["placement"]``) and the unit twist it was ranked by (``SlotFill.unit_twist``, the
+observation's per-slot twist rows).
 
 Why groups and not one slot per placement: AMP runs once per free placement per step, and
 the geometry generates ~80-90 placements per shape; a slot per (placement, motion) would
@@ -38,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from amp_gym.amp import Primitive, PrimitiveLibrary, generate_libraries
+from amp_gym.amp import Primitive, PrimitiveLibrary, generate_libraries, ranking_twists
 from amp_gym.envs.task import Motion
 from amp_gym.errors import AmpGymError, InvalidOption
 from amp_gym.modes import ContactModes, enumerate_modes
@@ -58,7 +62,7 @@ __all__ = [
 
 _POINT_DECIMALS = 6  # m: contact points and normals snapped to 1e-6
 _GRAVITY_DECIMALS = 4  # gravity direction snapped to 1e-4 (relative to ‖g‖)
-_SCORE_TOL = 1e-6  # aligned: cos(unit certificate, motion) > this (absorbs round-off)
+_SCORE_TOL = 1e-6  # aligned: cos(unit ranking twist, motion) > this (absorbs round-off)
 _CACHE_SIZE = 256  # snapped scenes kept by the memo cache
 
 
@@ -94,11 +98,14 @@ class SlotFill:
             or None for an empty slot.
         placement: The concrete placement of the group that holds the primitive (object
             frame), or None for an empty slot.
-        score: Unit certificate · the slot's motion twist (scaled, m), > 0 when filled.
-        progress: Unit certificate · the desired twist towards the goal (scaled, m);
+        score: Unit twist · the slot's motion twist (scaled, m), > 0 when filled.
+        progress: Unit twist · the desired twist towards the goal (scaled, m);
             ``-inf`` for an empty slot (the contract's ``slot_progress``).
-        unit_certificate: The primitive's certificate in ``[v, L w]`` coordinates,
-            normalized, shape (6,); zeros for an empty slot.
+        unit_twist: The twist the primitive was ranked by for the slot's motion, in
+            ``[v, L w]`` coordinates, normalized, shape (6,): its certificate, or for a
+            mode without strict rows the projection ``P_V d`` of the motion onto its
+            velocity subspace (:func:`~amp_gym.amp.ranking_twists`); zeros for an empty
+            slot.
     """
 
     slot: Slot
@@ -107,7 +114,7 @@ class SlotFill:
     placement: Placement | None = None
     score: float = 0.0
     progress: float = -np.inf
-    unit_certificate: FloatArray = field(default_factory=lambda: np.zeros(6))
+    unit_twist: FloatArray = field(default_factory=lambda: np.zeros(6))
 
     @property
     def filled(self) -> bool:
@@ -328,9 +335,11 @@ def fill_slots(
     """Fill every slot with the best-ranked aligned feasible primitive of its group.
 
     For each slot, every free placement of its group with a library competes; among all
-    their primitives whose unit certificate has a cosine with the slot's motion above
+    their primitives whose ranking twist has a cosine with the slot's motion above
     ``min_alignment`` (and that separate every environment contact, for a separating
-    motion), the one with the largest score (unit certificate · motion, AMP §7) wins.
+    motion), the one with the largest score (unit twist · motion, AMP §7) wins. The
+    ranking twist is the certificate, or ``P_V d`` for a mode without strict rows
+    (:func:`~amp_gym.amp.ranking_twists`).
     Ties go to the earlier placement (``placements`` order), then the earlier primitive
     (libraries are sorted by mode string).
 
@@ -341,8 +350,8 @@ def fill_slots(
             order that breaks ties.
         motion_twists: Motion name -> displacement twist, shape (6,), object frame (m, rad).
         goal_twist: Displacement twist towards the goal, shape (6,), object frame (m, rad).
-        min_alignment: A primitive fills a slot only if the cosine between its certificate
-            and the slot's motion exceeds this (0: the paper's positive dot product).
+        min_alignment: A primitive fills a slot only if the cosine between its ranking
+            twist and the slot's motion exceeds this (0: the paper's positive dot product).
 
     Returns:
         One :class:`SlotFill` per slot, in slot order.
@@ -356,14 +365,13 @@ def fill_slots(
             continue
         L = lib.scene.length_scale
         C = np.array([scaled_twist(p.certificate, L) for p in lib.primitives])
-        norms = np.linalg.norm(C, axis=1)
-        unit = np.divide(C, norms[:, None], out=np.zeros_like(C), where=norms[:, None] > 0)
         D = np.array([scaled_twist(twist, L) for twist in motion_twists.values()])
         sizes = np.linalg.norm(D, axis=1)  # (n_motions,)
+        unit = ranking_twists(C, [p.subspace for p in lib.primitives], D)
         ranked[name] = _Ranked(
             unit=unit,
             progress=unit @ scaled_twist(goal_twist, L),
-            cosines=(unit @ D.T) / np.where(sizes > 0.0, sizes, 1.0),  # (n_primitives, n_motions)
+            cosines=np.einsum("pmd,md->pm", unit, D) / np.where(sizes > 0.0, sizes, 1.0),
             sizes=sizes,
             separating=np.array(["0" not in p.cs_mode for p in lib.primitives], dtype=bool),
         )
@@ -399,8 +407,8 @@ def fill_slots(
                 library=libraries[name],
                 placement=placements[name],
                 score=cosine * float(r.sizes[j]),
-                progress=float(r.progress[i]),
-                unit_certificate=r.unit[i].copy(),
+                progress=float(r.progress[i, j]),
+                unit_twist=r.unit[i, j].copy(),
             )
         )
     return fills
@@ -413,9 +421,9 @@ def fill_slots(
 class _Ranked:
     """One library's primitives, ranked against every motion (shapes: n_primitives rows)."""
 
-    unit: FloatArray  # (n_primitives, 6): unit certificates in [v, L w]
-    progress: FloatArray  # (n_primitives,): unit certificate · goal twist (scaled, m)
-    cosines: FloatArray  # (n_primitives, n_motions): cos(certificate, motion)
+    unit: FloatArray  # (n_primitives, n_motions, 6): unit ranking twists in [v, L w]
+    progress: FloatArray  # (n_primitives, n_motions): unit twist · goal twist (scaled, m)
+    cosines: FloatArray  # (n_primitives, n_motions): cos(ranking twist, motion)
     sizes: FloatArray  # (n_motions,): norm of each scaled motion twist (m)
     separating: FloatArray  # (n_primitives,): bool, the cs-mode separates every contact
 

@@ -6,12 +6,17 @@ import numpy as np
 
 
 class FakePrimitive:
-    """A primitive with a mode string and a certificate twist, shape (6,)."""
+    """A primitive with a mode string, a certificate twist, shape (6,), and a subspace.
 
-    def __init__(self, mode, certificate):
+    ``subspace``: the velocity subspace basis (6, r), scaled, of a mode without strict
+    rows (ranked by the projection onto it), or None (ranked by the certificate).
+    """
+
+    def __init__(self, mode, certificate, subspace=None):
         self.mode = mode
         self.cs_mode, self.ss_mode = mode.split("|")
         self.certificate = np.asarray(certificate, dtype=float)
+        self.subspace = None if subspace is None else np.asarray(subspace, dtype=float)
 
 
 class FakeScene:

@@ -44,7 +44,7 @@ def test_slot_takes_the_best_aligned_primitive_and_scores_progress_against_the_g
     fills = fill_slots(slots, {"face-x": lib}, free, twists, goal)
     assert fills[0].primitive.mode == "0000|a" and fills[0].progress == pytest.approx(0.0)
     assert fills[1].primitive.mode == "0000|c"
-    np.testing.assert_allclose(fills[1].unit_certificate, [0, 0, 0, 0, 0, 1])
+    np.testing.assert_allclose(fills[1].unit_twist, [0, 0, 0, 0, 0, 1])
     assert fills[0].placement is free["face-x"]
     assert not fills[2].filled and fills[2].progress == -math.inf  # no top placement free
     # only the +x/+y primitive makes progress towards a +y goal
