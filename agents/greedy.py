@@ -1,7 +1,9 @@
 """Greedy agent: the paper's ranking, argmax of ``info["slot_progress"]`` over the mask.
 
-``slot_progress`` is the unit certificate twist of each slot's primitive dotted with the
-desired object twist towards the goal (env contract); AMP §8.3 ranks primitives the same way.
+``slot_progress`` is the unit ranked twist of each slot's primitive (its certificate, or for
+a mode without strict rows the projection of the slot's motion onto its velocity subspace)
+dotted with the desired object twist towards the goal (env contract); AMP §8.3 ranks
+primitives the same way.
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from amp_gym.amp.subspace import is_subspace_mode, velocity_subspace
+from amp_gym.amp.subspace import is_subspace_mode, ranking_twists, velocity_subspace
 from amp_gym.contact.rows import ContactRows
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.highs import INF, dense_lp, solve_dense
@@ -72,7 +72,8 @@ def closest_twist_in_mode(
     multiple of the certificate (which lies in the open cone) so that every strict sign of
     the mode holds. For a mode without strict rows (every contact contacting and
     sticking) the cone is the subspace ``V`` and the answer is the exact projection
-    ``P_V v_des`` (no QP, no certificate: it is zero).
+    ``P_V v_des`` (no QP, no certificate: it is zero), or zero when ``V`` holds no twist
+    aligned with it (:func:`~amp_gym.amp.ranking_twists`).
 
     Args:
         rows: The scene's constraint rows (length-scaled).
@@ -92,14 +93,15 @@ def closest_twist_in_mode(
     to_scaled = np.ones(rows.d)
     to_scaled[dim:] = L
     v_des = desired * to_scaled  # scaled coordinates: the metric is the identity
+    d = rows.d
     A_eq, A_ge = mode_cone(rows, cs, ss)
     if is_subspace_mode(cs, ss):
-        basis = velocity_subspace(rows, cs, ss)
-        return rows.to_physical(basis @ (basis.T @ v_des))
+        # P_V v_des through the ranking's own rule: zero when V holds no aligned twist
+        unit = ranking_twists(np.zeros((1, d)), [velocity_subspace(rows, cs, ss)], v_des)[0, 0]
+        return rows.to_physical(unit * float(unit @ v_des))
     A = np.vstack([A_eq, A_ge])
     lower = np.zeros(A.shape[0])
     upper = np.concatenate([np.zeros(A_eq.shape[0]), np.full(A_ge.shape[0], INF)])
-    d = rows.d
     lp = dense_lp(-2.0 * v_des, np.full(d, -INF), np.full(d, INF), A, lower, upper)
     v = solve_dense(lp, f"closest twist in mode {cs}|{ss}", hessian_diag=np.full(d, 2.0))
     c = certificate * to_scaled

@@ -73,7 +73,7 @@ COMMON_OPTIONS: dict[str, Any] = {
     "cs_method": "hull",  # cs-mode enumeration: "hull" (Alg. 1) or "brute"
     "ss_method": "arrangement",  # ss-mode enumeration: "arrangement", "zonotope", "brute"
     "amp_cache": True,  # reuse AMP results of identical snapped scenes (exact; slots.py)
-    "min_alignment": 0.3,  # a slot's primitive needs cos(certificate, motion) > this
+    "min_alignment": 0.3,  # a slot's primitive needs cos(ranked twist, motion) > this
     "horizon": 0.25,  # s: duration of one primitive's held twist
     "render_width": 320,  # pixels
     "render_height": 240,  # pixels
@@ -110,16 +110,19 @@ COMMON_ROWS: tuple[ObservationRow, ...] = (
     ObservationRow("env contact on face -z", 0.0, 1.0, "object, flag"),
 )
 
-#: Rows per slot, in order.
+#: Rows per slot, in order. The twist rows are the unit twist the slot's primitive was ranked
+#: by (``SlotFill.unit_twist``): its certificate, or, for a mode without strict rows (all
+#: contacts sticking, e.g. a block tilted on an edge), the projection ``P_V d`` of the slot's
+#: motion onto the mode's velocity subspace, the twist the executor holds.
 SLOT_ROWS: tuple[ObservationRow, ...] = (
     ObservationRow("mask bit (slot holds a feasible primitive)", 0.0, 1.0, "flag"),
-    ObservationRow("unit certificate, v_x", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("unit certificate, v_y", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("unit certificate, v_z", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("unit certificate, L w_x", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("unit certificate, L w_y", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("unit certificate, L w_z", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("progress: cos(certificate, goal twist); 0 if empty", -1.0, 1.0, "1"),
+    ObservationRow("unit ranked twist, v_x", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("unit ranked twist, v_y", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("unit ranked twist, v_z", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("unit ranked twist, L w_x", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("unit ranked twist, L w_y", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("unit ranked twist, L w_z", -1.0, 1.0, "object, [v, L w] normalized"),
+    ObservationRow("progress: cos(ranked twist, goal twist); 0 if empty", -1.0, 1.0, "1"),
 )
 
 _RESET_SETTLE_SUBSTEPS = 30  # physics steps after placing the object at reset

@@ -271,10 +271,10 @@ class PivotBlockEnv(PrimitiveEnv):
     | 17 | tilt of the block's z axis towards its heading (its +x while upright) | -π | π | rad |
     | 18 | goal side (+1: on +x, -1: on -x) | -1 | 1 | 1 |
     | 19 + 8i | slot i: mask bit | 0 | 1 | flag |
-    | 20-25 + 8i | slot i: unit certificate ``[v, L w] / ‖·‖`` | -1 | 1 | object |
-    | 26 + 8i | slot i: cos(certificate, twist to the goal) | -1 | 1 | 1 |
+    | 20-25 + 8i | slot i: unit ranked twist ``[v, L w] / ‖·‖`` | -1 | 1 | object |
+    | 26 + 8i | slot i: cos(ranked twist, twist to the goal) | -1 | 1 | 1 |
 
-    Slot 12 (release): mask bit = fingertips hold the object; certificate and cosine 0.
+    Slot 12 (release): mask bit = fingertips hold the object; twist and cosine 0.
 
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step

@@ -202,10 +202,10 @@ class PushBoxEnv(PrimitiveEnv):
     | 11-16 | environment contact on face +x, -x, +y, -y, +z, -z | 0 | 1 | object, flag |
     | 17 | goal yaw - object yaw | -π | π | world z, rad |
     | 18 + 8i | slot i: mask bit | 0 | 1 | flag |
-    | 19-24 + 8i | slot i: unit certificate twist ``[v, L w] / ‖·‖`` (0 if empty) | -1 | 1 | object |
-    | 25 + 8i | slot i: cos(certificate, twist to the goal) (0 if empty) | -1 | 1 | 1 |
+    | 19-24 + 8i | slot i: unit ranked twist ``[v, L w] / ‖·‖`` (0 if empty) | -1 | 1 | object |
+    | 25 + 8i | slot i: cos(ranked twist, twist to the goal) (0 if empty) | -1 | 1 | 1 |
 
-    Slot 30 (release): mask bit = fingertips hold the object; certificate and cosine 0.
+    Slot 30 (release): mask bit = fingertips hold the object; twist and cosine 0.
 
     ``L`` is the scene's length scale (largest contact distance from the centroid, m).
 

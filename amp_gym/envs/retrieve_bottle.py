@@ -222,10 +222,10 @@ class RetrieveBottleEnv(PrimitiveEnv):
     | 17 | height of the lowest point above the table | -1 | 1 | m |
     | 18 | tilt of the object's z axis from vertical | 0 | π | rad |
     | 19 + 8i | slot i: mask bit | 0 | 1 | flag |
-    | 20-25 + 8i | slot i: unit certificate ``[v, L w] / ‖·‖`` | -1 | 1 | object |
-    | 26 + 8i | slot i: cos(certificate, twist to the goal) | -1 | 1 | 1 |
+    | 20-25 + 8i | slot i: unit ranked twist ``[v, L w] / ‖·‖`` | -1 | 1 | object |
+    | 26 + 8i | slot i: cos(ranked twist, twist to the goal) | -1 | 1 | 1 |
 
-    Slot 15 (release): mask bit = fingertips hold the object; certificate and cosine 0.
+    Slot 15 (release): mask bit = fingertips hold the object; twist and cosine 0.
 
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step (``- 0.1``

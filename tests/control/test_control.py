@@ -108,3 +108,38 @@ def test_se3_exp_matches_the_matrix_exponential(scale):
     xi[:3, :3] = [[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]
     xi[:3, 3] = twist[:3]
     np.testing.assert_allclose(se3_exp(twist, 0.7), expm(0.7 * xi), atol=1e-12)
+
+
+def test_a_mode_without_strict_rows_holds_the_projection_onto_its_subspace():
+    from amp_gym.amp import ranking_twists, velocity_subspace
+
+    # two contacts on an edge of a tilted block: V is the rotation about the edge
+    up = np.array([np.sin(0.3), 0.0, np.cos(0.3)])
+    scene = scene_from_dict(
+        {
+            "dim": 3,
+            "contacts": [
+                {"point": [-0.025, y, -0.05], "normal": up.tolist()} for y in (0.04, -0.04)
+            ],
+        }
+    )
+    rows = scene_rows(scene)
+    L = rows.length_scale
+    B = velocity_subspace(rows, "00", "0000")
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        desired = rng.normal(size=6)
+        v = closest_twist_in_mode(rows, "00", "0000", desired, np.zeros(6))  # zero certificate
+        v_s, d_s = v.copy(), desired.copy()
+        v_s[3:] *= L
+        d_s[3:] *= L
+        np.testing.assert_allclose(v_s, B @ (B.T @ d_s), atol=1e-12)  # exactly P_V d
+        np.testing.assert_allclose(np.vstack([rows.N, rows.T]) @ v_s, 0.0, atol=1e-12)
+        # the executor holds the twist the mode was ranked by
+        unit = ranking_twists(np.zeros((1, 6)), [B], d_s)[0, 0]
+        np.testing.assert_allclose(v_s / np.linalg.norm(v_s), unit, atol=1e-12)
+    # a desired twist orthogonal to V (a slide along the edge) gives no motion
+    slide = np.array([0.0, 0.1, 0.0, 0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(
+        closest_twist_in_mode(rows, "00", "0000", slide, np.zeros(6)), 0.0
+    )

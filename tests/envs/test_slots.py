@@ -97,6 +97,40 @@ def test_a_group_slot_takes_the_best_primitive_over_all_its_free_placements():
     assert again.primitive is fill.primitive
 
 
+def test_a_subspace_mode_is_ranked_per_motion_by_its_projection_not_its_zero_certificate():
+    # V = span{+x, +w_z} (scaled): aligned with both motions, each through its own projection
+    basis = np.array([[1.0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 1.0]]).T
+    edge = FakePrimitive("00|0000", np.zeros(6), subspace=basis)
+    slide_y = Motion("+y", linear=(0, 0.025, 0))
+    slots = [Slot(0, SIDE, PLUS_X), Slot(1, SIDE, YAW), Slot(2, SIDE, slide_y)]
+    twists = {m.name: m.displacement(np.array([0, 0, 0, 1.0])) for m in (PLUS_X, YAW, slide_y)}
+    goal = np.array([0.1, 0.1, 0, 0, 0, 0])
+    free = {"face-x": _placement()}
+    fills = fill_slots(slots, {"face-x": FakeLibrary([edge])}, free, twists, goal)
+    assert fills[0].primitive is edge and fills[1].primitive is edge
+    np.testing.assert_allclose(fills[0].unit_twist, [1, 0, 0, 0, 0, 0])  # P_V(+x) = +x
+    np.testing.assert_allclose(fills[1].unit_twist, [0, 0, 0, 0, 0, 1])  # P_V(yaw) = yaw
+    assert fills[0].score == pytest.approx(0.025)  # ‖P_V d‖: cosine 1
+    assert fills[0].progress == pytest.approx(0.1)  # the ranked twist · the goal twist
+    assert fills[1].progress == pytest.approx(0.0)
+    assert not fills[2].filled  # +y is orthogonal to V: no aligned twist
+    # a partly aligned motion: cosine ‖P_V d‖ / ‖d‖ (here 1/√2), gated by min_alignment
+    diagonal = Motion("diag", linear=(0.02, 0.02, 0))
+    args = (
+        [Slot(0, SIDE, diagonal)],
+        {"face-x": FakeLibrary([edge])},
+        free,
+        {"diag": diagonal.displacement(np.array([0, 0, 0, 1.0]))},
+        goal,
+    )
+    assert fill_slots(*args, min_alignment=0.7)[0].score == pytest.approx(0.02)
+    assert not fill_slots(*args, min_alignment=0.71)[0].filled
+    # a stuck mode (V = {0}) fills nothing
+    stuck = FakePrimitive("000|000000", np.zeros(6), subspace=np.zeros((6, 0)))
+    fills = fill_slots(slots, {"face-x": FakeLibrary([stuck])}, free, twists, goal)
+    assert not any(f.filled for f in fills)
+
+
 def test_make_slots_rejects_a_group_the_shape_lacks_and_duplicate_slots():
     candidates = candidate_placements(ObjectSpec("cylinder"))
     corners = PlacementGroup("corner", ("face-corner",))
