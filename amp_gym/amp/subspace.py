@@ -89,13 +89,17 @@ def ranking_twists(
         desired: Desired twists, shape (m, d), scaled coordinates.
 
     Returns:
-        Shape (n, m, d): unit twists (rows of zeros where a primitive has none), scaled.
+        Shape (n, m, d): unit twists (rows of zeros where a primitive has none), scaled;
+        a read-only view of the unit certificates when no primitive is a subspace mode.
     """
-    C = np.asarray(certificates, dtype=np.float64).reshape(len(subspaces), -1)
-    D = np.asarray(desired, dtype=np.float64).reshape(-1, C.shape[1])
-    norms = np.linalg.norm(C, axis=1, keepdims=True)
+    D = np.atleast_2d(np.asarray(desired, dtype=np.float64))
+    C = np.asarray(certificates, dtype=np.float64).reshape(len(subspaces), D.shape[1])
+    norms = np.sqrt(np.einsum("ij,ij->i", C, C))[:, None]
     unit = np.divide(C, norms, out=np.zeros_like(C), where=norms > 0.0)
-    out = np.repeat(unit[:, None, :], D.shape[0], axis=1)
+    out = np.broadcast_to(unit[:, None, :], (C.shape[0], D.shape[0], C.shape[1]))
+    if all(basis is None for basis in subspaces):
+        return out
+    out = out.copy()
     sizes = np.linalg.norm(D, axis=1, keepdims=True)  # (m, 1)
     for i, basis in enumerate(subspaces):
         if basis is None:

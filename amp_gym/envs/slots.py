@@ -364,7 +364,8 @@ def fill_slots(
         if lib is None or len(lib) == 0:
             continue
         L = lib.scene.length_scale
-        C = np.array([scaled_twist(p.certificate, L) for p in lib.primitives])
+        C = np.array([p.certificate for p in lib.primitives], dtype=np.float64)
+        C[:, 3:] *= L  # scaled_twist of every certificate at once
         D = np.array([scaled_twist(twist, L) for twist in motion_twists.values()])
         sizes = np.linalg.norm(D, axis=1)  # (n_motions,)
         unit = ranking_twists(C, [p.subspace for p in lib.primitives], D)

@@ -171,3 +171,4 @@ def test_cone_modes_keep_their_unit_certificate_for_every_motion():
     assert U.shape == (2, 3, 6)
     np.testing.assert_allclose(U[0], np.tile([1.0, 0, 0, 0, 0, 0], (3, 1)))
     np.testing.assert_array_equal(U[1], 0.0)
+    assert ranking_twists(np.zeros((0, 6)), [], D).shape == (0, 3, 6)  # an empty library
