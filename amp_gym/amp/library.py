@@ -263,12 +263,12 @@ def generate_libraries(
 
 
 def velocity_score(primitive: Primitive, desired: Twist, scene: Scene) -> float:
-    """Dot product of the unit ranking twist with a desired twist (AMP §7).
+    """Dot product of the unit ranked twist with a desired twist (AMP §7).
 
-    The ranking twist is the certificate, or for a mode without strict rows (all
+    The ranked twist is the certificate, or for a mode without strict rows (all
     contacts sticking) the projection ``P_V d`` of the desired twist onto its velocity
     subspace (:mod:`amp_gym.amp.subspace`). Both twists are compared in the scaled
-    coordinates ``[v, L w]``; the ranking twist is normalized (its magnitude is
+    coordinates ``[v, L w]``; the ranked twist is normalized (its magnitude is
     arbitrary), the desired twist is not, so the score is the component of the desired
     twist along the primitive's motion (m/s). A mode with no motion (``V = {0}``, or a
     desired twist orthogonal to ``V``) scores 0.

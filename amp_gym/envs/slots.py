@@ -9,7 +9,7 @@ the object-frame scene from the World, enumerates the environment contact modes 
 runs AMP (Alg. 5) for every free placement of the task's groups (each placement's
 sticking fingertips as hand contacts), and :func:`fill_slots` puts in each slot the
 best-ranked feasible primitive over *all* the free placements of its group whose
-ranking twist has a positive dot product with the slot's motion (AMP §7 ranking: unit
+ranked twist has a positive dot product with the slot's motion (AMP §7 ranking: unit
 certificate · desired twist, in the length-scaled coordinates ``[v, L w]``). A mode with
 no strict row (every contact contacting and sticking, e.g. a block tilted on its edge) has
 a zero certificate but may move in its velocity subspace ``V``; it is ranked for each
@@ -62,7 +62,7 @@ __all__ = [
 
 _POINT_DECIMALS = 6  # m: contact points and normals snapped to 1e-6
 _GRAVITY_DECIMALS = 4  # gravity direction snapped to 1e-4 (relative to ‖g‖)
-_SCORE_TOL = 1e-6  # aligned: cos(unit ranking twist, motion) > this (absorbs round-off)
+_SCORE_TOL = 1e-6  # aligned: cos(unit ranked twist, motion) > this (absorbs round-off)
 _CACHE_SIZE = 256  # snapped scenes kept by the memo cache
 
 
@@ -335,10 +335,10 @@ def fill_slots(
     """Fill every slot with the best-ranked aligned feasible primitive of its group.
 
     For each slot, every free placement of its group with a library competes; among all
-    their primitives whose ranking twist has a cosine with the slot's motion above
+    their primitives whose ranked twist has a cosine with the slot's motion above
     ``min_alignment`` (and that separate every environment contact, for a separating
     motion), the one with the largest score (unit twist · motion, AMP §7) wins. The
-    ranking twist is the certificate, or ``P_V d`` for a mode without strict rows
+    ranked twist is the certificate, or ``P_V d`` for a mode without strict rows
     (:func:`~amp_gym.amp.ranking_twists`).
     Ties go to the earlier placement (``placements`` order), then the earlier primitive
     (libraries are sorted by mode string).
@@ -422,9 +422,9 @@ def fill_slots(
 class _Ranked:
     """One library's primitives, ranked against every motion (shapes: n_primitives rows)."""
 
-    unit: FloatArray  # (n_primitives, n_motions, 6): unit ranking twists in [v, L w]
+    unit: FloatArray  # (n_primitives, n_motions, 6): unit ranked twists in [v, L w]
     progress: FloatArray  # (n_primitives, n_motions): unit twist · goal twist (scaled, m)
-    cosines: FloatArray  # (n_primitives, n_motions): cos(ranking twist, motion)
+    cosines: FloatArray  # (n_primitives, n_motions): cos(ranked twist, motion)
     sizes: FloatArray  # (n_motions,): norm of each scaled motion twist (m)
     separating: FloatArray  # (n_primitives,): bool, the cs-mode separates every contact
 
