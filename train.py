@@ -26,7 +26,6 @@ import ast
 import csv
 import functools
 import json
-import platform
 import sys
 import time
 import warnings
@@ -381,11 +380,13 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         )
     if curve:
         summary["best_eval_success"] = curve.get("best_eval_success")
+    from amp_gym.provenance import package_versions
+
     config = {
         "args": {k: v for k, v in vars(args).items()},
         "hyperparams": hyper,
         "summary": summary,
-        "versions": _versions(),
+        "versions": package_versions(),
         "command": "python train.py " + " ".join(sys.argv[1:]),
     }
     if report is not None:
@@ -637,20 +638,6 @@ def _to_bool(text: str | None) -> bool | None:
         return None
     return text.strip() in ("True", "true", "1", "1.0")
 
-
-def _versions() -> dict[str, str]:
-    import gymnasium
-    import sb3_contrib
-    import stable_baselines3
-    import torch
-
-    return {
-        "python": platform.python_version(),
-        "gymnasium": gymnasium.__version__,
-        "stable_baselines3": stable_baselines3.__version__,
-        "sb3_contrib": sb3_contrib.__version__,
-        "torch": torch.__version__,
-    }
 
 
 if __name__ == "__main__":

@@ -27,6 +27,7 @@ import numpy as np
 
 from agents.base import Agent, action_mask
 from amp_gym.errors import InvalidOption
+from amp_gym.provenance import package_versions
 
 __all__ = [
     "RLLIB_PPO_PARAMS",
@@ -243,7 +244,7 @@ def train_rllib(
         },
         "hyperparams": hyper,
         "summary": summary,
-        "versions": _versions(),
+        "versions": package_versions(),
         "command": "python train.py " + " ".join(sys.argv[1:]),
     }
     (out / "config.json").write_text(json.dumps(config, indent=1, default=str) + "\n")
@@ -456,18 +457,3 @@ def _write_eval(out: Path, report: Any, summary: dict[str, Any]) -> None:
     (out / "eval.json").write_text(
         json.dumps({"summary": summary, "report": report.to_dict()}, indent=1) + "\n"
     )
-
-
-def _versions() -> dict[str, str]:
-    import platform
-
-    import gymnasium
-    import ray
-    import torch
-
-    return {
-        "python": platform.python_version(),
-        "gymnasium": gymnasium.__version__,
-        "ray": ray.__version__,
-        "torch": torch.__version__,
-    }

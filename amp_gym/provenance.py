@@ -42,6 +42,8 @@ PACKAGES = (
     "torch",
     "stable_baselines3",
     "sb3_contrib",
+    "ray",
+    "daqp",
 )
 
 
@@ -79,8 +81,11 @@ def git_state(repo: str | Path | None = None, paths: Sequence[str] = CODE_PATHS)
 
 
 def package_versions(packages: Sequence[str] = PACKAGES) -> dict[str, str | None]:
-    """Installed version of each distribution (None when not installed), without importing it."""
-    out: dict[str, str | None] = {}
+    """Installed version of each distribution (None when not installed), without importing it.
+
+    ``"python"`` is the interpreter's version.
+    """
+    out: dict[str, str | None] = {"python": platform.python_version()}
     for name in packages:
         try:
             out[name] = metadata.version(name)
