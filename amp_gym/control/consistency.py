@@ -10,7 +10,15 @@ one of two kinds (:class:`ContactTrack`):
   turns in the object frame (a pivoting block sees the table normal rotate);
 - a point **of the environment** under an object face (the table edge under an
   overhanging book): the point is fixed in the world and moves in the object frame; the
-  normal is the object face's and stays fixed in the object frame.
+  normal is the object face's and stays fixed in the object frame;
+- the **crossing of an object edge and an environment face's boundary edge** (a patch
+  vertex where a carton's side edge crosses the top edge of the obstacle it is flush
+  against): when the object turns in the face's plane the point moves along both edges,
+  so it is neither of the above. It stays in contact while the two edges still cross
+  within both segments, the crossing stays on the face's plane and the faces stay
+  coplanar (the object face's normal within ``KNOT_GAP_TOL`` rad of the environment's:
+  across the scene's length the faces part by at most the gap tolerance); the normal is
+  the environment face's (fixed in the world).
 
 At knot ``k`` (the object frame moved by ``G_k = exp(t_k ξ)`` from the start) every
 contacting contact must stay on its surface: on the face's plane (gap within
@@ -18,7 +26,10 @@ contacting contact must stay on its surface: on the face's plane (gap within
 simulator passes in as data); otherwise the contact set changes there (a book corner sliding
 past the table edge) and the plan is cut. A contact on the boundary of both faces (a
 book corner exactly at the table edge) may continue as either kind: the first that stays on
-its surface is kept. Separating contacts must not penetrate. Then the held twist must
+its surface is kept. A point that is not a vertex of the object but lies on an object edge
+and on the environment face's boundary continues as the crossing of those edges first (the
+patch vertex, exact while it holds), then as the other two kinds. A point inside its face
+at the start keeps its kind: a book corner reaching the table edge changes the contact set. Separating contacts must not penetrate. Then the held twist must
 realize the mode in the moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs): a row
 fails when it is beyond its tolerance on the wrong side (a zero row clearly non-zero, a
 signed row clearly of the other sign). The tolerance is the larger of
@@ -50,10 +61,22 @@ from amp_gym.contact import scene_rows
 from amp_gym.control.twist import mode_cone
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.scene import Contact, HandContact, Scene, default_tangent
-from amp_gym.tolerances import KNOT_GAP_TOL, KNOT_SAME_SCENE, KNOT_SIGN_TOL, ZERO_VECTOR_TOL
+from amp_gym.tolerances import (
+    KNOT_GAP_TOL,
+    KNOT_SAME_SCENE,
+    KNOT_SIGN_TOL,
+    ZERO_VECTOR_TOL,
+)
 from amp_gym.types import FloatArray, ModeString, Twist
 
-__all__ = ["ContactTrack", "ModeAlongPlan", "inside_polygon", "twist_in_frame"]
+__all__ = [
+    "ContactTrack",
+    "EdgeCrossing",
+    "Kind",
+    "ModeAlongPlan",
+    "inside_polygon",
+    "twist_in_frame",
+]
 
 _OBJECT = "object"  # the contact point is a point of the object
 _WORLD = "world"  # the contact point is a point of the environment
@@ -79,14 +102,17 @@ class ContactTrack:
     environment_face: FloatArray | None = None
     object_face: FloatArray | None = None
 
-    def kinds(self, point: FloatArray, normal: FloatArray, tol: float) -> tuple[str, ...]:
+    def kinds(self, point: FloatArray, normal: FloatArray, tol: float) -> tuple[Kind, ...]:
         """The ways the contact at ``point`` (start object frame) may continue, best first.
 
         Always as a point of the object on the environment face; also as a point of the
         environment on the object face when the point lies on the environment face's
         boundary (an edge or corner of the fixed body, within ``tol``, m) and the object
         face is known. A vertex continues with the object first, any other point with
-        the environment first.
+        the environment first -- after the crossings (:class:`EdgeCrossing`) of each
+        object edge through it with each environment boundary edge through it that is
+        not parallel to it within ``tol`` (a point on both faces' boundaries, not a vertex
+        of the object).
         """
         on_edge = self.object_face is not None and (
             self.environment_face is None
@@ -94,7 +120,37 @@ class ContactTrack:
         )
         if not on_edge:
             return (_OBJECT,)
-        return (_OBJECT, _WORLD) if self.on_object_vertex else (_WORLD, _OBJECT)
+        if self.on_object_vertex:
+            return (_OBJECT, _WORLD)
+        crossings: tuple[Kind, ...] = ()
+        if self.environment_face is not None and self.object_face is not None:
+            crossings = tuple(
+                EdgeCrossing(a, b, c, d)
+                for a, b in _edges_through(self.object_face, point, tol)
+                for c, d in _edges_through(self.environment_face, point, tol)
+                if not _parallel(b - a, d - c, tol)
+            )
+        return (*crossings, _WORLD, _OBJECT)
+
+
+@dataclass(frozen=True, eq=False)
+class EdgeCrossing:
+    """A contact where an object edge crosses an environment face's boundary edge.
+
+    Attributes:
+        a, b: The object edge's ends, shape (3,) each, object frame (fixed in the object).
+        c, d: The environment edge's ends, shape (3,) each, object frame at the start of
+            the plan (fixed in the world).
+    """
+
+    a: FloatArray
+    b: FloatArray
+    c: FloatArray
+    d: FloatArray
+
+
+#: How an environment contact continues along a plan: ``"object"``, ``"world"`` or a crossing.
+Kind = str | EdgeCrossing
 
 
 class ModeAlongPlan:
@@ -175,7 +231,7 @@ class ModeAlongPlan:
             }
             for t, c in zip(tracks, scene.contacts, strict=True)
         ]
-        self._pending: list[list[str]] = []
+        self._pending: list[list[Kind]] = []
         self._answers: dict[bytes, str] = {}  # moved scene -> "" or the failure
         self.last_failure = ""
         # the start is the scene AMP judged feasible, and the twist realizes the mode
@@ -252,14 +308,14 @@ class ModeAlongPlan:
         for i, (c, mode) in enumerate(zip(self.scene.contacts, self.cs, strict=True)):
             kinds = list(self._kinds[i])
             while kinds:
-                point, normal, tangent, gap, on_face = _follow(c, kinds[0], R, t)
-                ok = gap >= -self._gap_tol
-                if mode == "0":
-                    face = self._faces[i][kinds[0]]
-                    ok = ok and gap <= self._gap_tol
-                    ok = ok and (face is None or _outside(on_face, face) <= self._gap_tol)
-                if ok:
-                    break
+                followed = self._follow(i, kinds[0], R, t)
+                if followed is not None:
+                    point, normal, tangent, gap, outside = followed
+                    ok = gap >= -self._gap_tol
+                    if mode == "0":
+                        ok = ok and gap <= self._gap_tol and outside <= self._gap_tol
+                    if ok:
+                        break
                 kinds.pop(0)
             if not kinds:
                 what = "left its surface" if mode == "0" else "would penetrate"
@@ -286,6 +342,69 @@ class ModeAlongPlan:
         T = self.pose @ G  # world from the knot's object frame
         return _to_frame(scene, T), twist_in_frame(self.twist, T)
 
+    def _follow(
+        self, i: int, kind: Kind, R: FloatArray, t: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, float, float] | None:
+        """Environment contact ``i`` at a knot, continuing as ``kind``.
+
+        Args:
+            i: The contact's index.
+            kind: How it continues.
+            R: The knot's object frame's rotation in the start object frame, (3, 3).
+            t: Its origin in the start object frame, (3,) (m).
+
+        Returns:
+            Point, normal and tangent in the knot's object frame; the gap to the face's
+            plane (m, positive: apart); how far (m) the point is off its face (outside the
+            polygon; for a crossing, outside either segment, apart from the other edge or
+            the faces' parting across the scene), -inf when unbounded. None: a crossing
+            of edges that became parallel.
+        """
+        contact = self.scene.contacts[i]
+        p0, n0, t0 = contact.point, contact.normal, contact.tangent
+        if isinstance(kind, EdgeCrossing):
+            return self._follow_crossing(kind, n0, t0, R, t)
+        face = self._faces[i][kind]
+        if kind == _OBJECT:
+            # fixed in the object; the environment's plane (p0, n0) is fixed in the world
+            x = R @ p0 + t  # the point in the start frame
+            normal = R.T @ n0
+            point, tangent, gap = p0.copy(), _project_tangent(t0, normal), float((x - p0) @ n0)
+        else:
+            # fixed in the world: in the knot's object frame it is R^T (p0 - t); the
+            # object face through p0 with inward normal n0 moves with the object
+            x = point = R.T @ (p0 - t)
+            normal, tangent, gap = n0.copy(), t0.copy(), float(-(point - p0) @ n0)
+        outside = -np.inf if face is None else _outside(x, face)
+        return point, normal, tangent, gap, outside
+
+    def _follow_crossing(
+        self, kind: EdgeCrossing, n0: FloatArray, t0: FloatArray, R: FloatArray, t: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, float, float] | None:
+        """An edge crossing at a knot (see :meth:`_follow`), in the start frame."""
+        a, u = R @ kind.a + t, R @ (kind.b - kind.a)  # the object edge, moved
+        c, w = kind.c, kind.d - kind.c  # the environment edge, fixed
+        if _parallel(u, w, self._gap_tol):
+            return None
+        # closest points a + s u, c + r w of the two lines
+        e = a - c
+        uu, uw, ww = float(u @ u), float(u @ w), float(w @ w)
+        det = uu * ww - uw * uw
+        s = (uw * float(e @ w) - ww * float(e @ u)) / det
+        r = (uu * float(e @ w) - uw * float(e @ u)) / det
+        x, y = a + s * u, c + r * w
+        lu, lw = np.sqrt(uu), np.sqrt(ww)
+        tilt = float(np.linalg.norm(R @ n0 - n0))  # the object face's normal turned away
+        outside = max(
+            max(-s, s - 1.0) * lu,
+            max(-r, r - 1.0) * lw,
+            float(np.linalg.norm(x - y)),
+            tilt * self.scene.length_scale,  # how far the faces part across the scene
+        )
+        normal = R.T @ n0
+        point = kind.a + s * (kind.b - kind.a)  # the object's point, knot object frame
+        return point, normal, _project_tangent(t0, normal), float((x - c) @ n0), outside
+
 
 def twist_in_frame(twist: Twist, pose: FloatArray) -> Twist:
     """A body twist expressed in another frame (the adjoint map).
@@ -307,28 +426,38 @@ def twist_in_frame(twist: Twist, pose: FloatArray) -> Twist:
 # --------------------------------------------------------------------------- helpers
 
 
-def _follow(
-    contact: Contact, kind: str, R: FloatArray, t: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray, float, FloatArray]:
-    """One contact at a knot.
+def _edges_through(
+    corners: FloatArray, point: FloatArray, tol: float
+) -> list[tuple[FloatArray, FloatArray]]:
+    """The edges of a polygon within ``tol`` (m) of a point.
 
     Returns:
-        Point, normal and tangent in the knot's object frame, the gap to the face's plane
-        (m, positive: apart), and the point in its face's frame (the start frame for an
-        environment face, the object frame for an object face).
+        ``(start, end)`` per edge, shape (3,) each; corners in order, shape (m, 3).
     """
-    p0, n0, t0 = contact.point, contact.normal, contact.tangent
-    if kind == _OBJECT:
-        # fixed in the object; the environment's plane (p0, n0) is fixed in the world
-        x = R @ p0 + t  # the point in the start frame
-        gap = float((x - p0) @ n0)
-        normal = R.T @ n0
-        return p0.copy(), normal, _project_tangent(t0, normal), gap, x
-    # fixed in the world: in the knot's object frame it is R^T (p0 - t); the object face
-    # through p0 with inward normal n0 moves with the object
-    point = R.T @ (p0 - t)
-    gap = float(-(point - p0) @ n0)
-    return point, n0.copy(), t0.copy(), gap, point
+    corners = np.asarray(corners, dtype=np.float64).reshape(-1, 3)
+    found = []
+    for a, b in zip(corners, np.roll(corners, -1, axis=0), strict=True):
+        edge = b - a
+        length2 = float(edge @ edge)
+        if length2 == 0.0:
+            continue
+        s = min(1.0, max(0.0, float((point - a) @ edge) / length2))
+        if float(np.linalg.norm(a + s * edge - point)) <= tol:
+            found.append((a, b))
+    return found
+
+
+def _parallel(u: FloatArray, w: FloatArray, tol: float) -> bool:
+    """Whether two segments (vectors, m) are parallel within ``tol`` (m).
+
+    Along the shorter one the lines through a common point part by at most ``tol``: their
+    crossing is then not defined to within ``tol``.
+    """
+    nu, nw = float(np.linalg.norm(u)), float(np.linalg.norm(w))
+    if min(nu, nw) <= ZERO_VECTOR_TOL:
+        return True
+    sine = float(np.linalg.norm(np.cross(u, w))) / (nu * nw)
+    return sine * min(nu, nw) <= tol
 
 
 def _project_tangent(tangent: FloatArray, normal: FloatArray) -> FloatArray:
