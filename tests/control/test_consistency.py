@@ -318,3 +318,79 @@ def test_a_second_order_drift_is_cut_where_it_shows_not_at_once():
     late = ModeAlongPlan(scene, cs, ss, twist, interval=0.05)
     assert not late(se3_exp(twist, 1.5))  # 0.6 rad later the drift shows
     assert late.last_failure.startswith(("velocity", "contact set")), late.last_failure
+
+
+BOX_SIDE = np.array(
+    [[-HALF, HALF, -0.1], [HALF, HALF, -0.1], [HALF, HALF, 0.1], [-HALF, HALF, 0.1]]
+)
+PLATE_X0 = -0.02  # m: the plate's -x edge; it ends at the box's +x side and half way up
+
+
+def _flush_patch():
+    """A 0.1 x 0.1 x 0.2 box whose +y side is flush against a smaller plate (normal -y):
+    x from PLATE_X0 to 0.05, z from -0.1 (the table) to 0. The patch is the plate, its
+    corners the contacts: 0 a box vertex, 1 where the box's +x edge crosses the plate's top
+    edge, 2 a plate corner under the box side, 3 where the box's bottom edge crosses the
+    plate's -x edge."""
+    plate = np.array(
+        [[PLATE_X0, HALF, -0.1], [HALF, HALF, -0.1], [HALF, HALF, 0.0], [PLATE_X0, HALF, 0.0]]
+    )
+    contacts = [{"point": list(p), "normal": [0, -1, 0], "mu": 0.5} for p in plate[[1, 2, 3, 0]]]
+    scene = scene_from_dict(
+        {"name": "flush", "dim": 3, "contacts": contacts, "hand_contacts": [], "mass": 0.3}
+    )
+    tracks = [ContactTrack(v, plate, BOX_SIDE) for v in (True, False, False, False)]
+    # about the box's -x bottom edge (parallel to y, normal to the plate), top towards -x
+    w = np.array([0.0, -1.0, 0.0])
+    twist = np.concatenate([-np.cross(w, [-HALF, 0.0, -0.1]), w])
+    return scene, tracks, twist
+
+
+def _crossing_x(angle: float) -> float:
+    """Where (world x, m) the turned box's +x edge crosses the plate's top edge (z = 0)."""
+    return -HALF + 0.1 * math.cos(angle) - 0.1 * (1 - math.sin(angle)) * math.tan(angle)
+
+
+def test_a_box_turning_flush_against_a_smaller_plate_keeps_its_patch_while_they_overlap():
+    """The patch vertex where an object edge crosses the plate's edge moves along both
+    edges: neither a point of the object nor one of the plate. It holds while the edges
+    cross within both segments; the plan is cut once the box's edge passes the plate."""
+    scene, tracks, twist = _flush_patch()
+    end = float(
+        next(a for a in np.linspace(0, 1, 100001) if _crossing_x(a) < PLATE_X0)
+    )  # rad: the box's +x edge leaves the plate's top edge (about 35°)
+    slack = 2 * KNOT_GAP_TOL * scene.length_scale / 0.1  # rad: the tolerance along the edge
+    cs, ss = _mode(scene, twist)
+    assert cs == "0000" and "0" in ss  # contacting; the crossing slides, so does the box vertex
+    check = ModeAlongPlan(scene, cs, ss, twist, tracks)
+    for angle in np.linspace(0.01, end - slack, 12):
+        moved = check.knot_scene(se3_exp(twist, float(angle)))
+        assert moved is not None, (angle, check.last_failure)
+        crossing = moved[0].contacts[1].point
+        # on the box's +x edge, at the plate's top edge: world z = 0, x = _crossing_x
+        assert crossing[0] == pytest.approx(HALF) and crossing[1] == pytest.approx(HALF)
+        world = se3_exp(twist, float(angle)) @ np.array([*crossing, 1.0])
+        np.testing.assert_allclose(world[[0, 2]], [_crossing_x(angle), 0.0], atol=1e-9)
+        # the velocity rows hold along the plan (there is no hand: the forces cannot)
+        assert not check(se3_exp(twist, float(angle)))
+        assert check.last_failure.startswith("force"), check.last_failure
+    late = ModeAlongPlan(scene, cs, ss, twist, tracks)
+    assert late.knot_scene(se3_exp(twist, end + slack)) is None
+    assert late.last_failure == "contact set: environment contact 1 left its surface"
+
+
+def test_a_crossing_is_cut_when_the_faces_part_or_the_box_slides_off_the_plate():
+    scene, tracks, _ = _flush_patch()
+    # tilting the side away from the plate (about the box's bottom +y edge) parts the faces
+    w = np.array([0.2, 0.0, 0.0])
+    away = np.concatenate([-np.cross(w, [0.0, HALF, -0.1]), w])
+    check = ModeAlongPlan(scene, "0000", "0" * 8, away, tracks)
+    assert check.knot_scene(se3_exp(away, 0.05)) is None
+    assert check.last_failure.endswith("left its surface")
+    # sliding along +z (the box's +x edge stays on the plate's +x edge... and its crossing
+    # with the top edge stays in the world): the patch holds until the bottom edge leaves
+    up = np.array([0.0, 0.0, 0.1, 0.0, 0.0, 0.0])
+    slide = ModeAlongPlan(scene, "0000", "0" * 8, up, tracks)
+    assert slide.knot_scene(se3_exp(up, 0.5)) is not None, slide.last_failure
+    # the plate's bottom corner (a box vertex at the start) is left behind at once
+    assert slide.knot_scene(se3_exp(up, 1.5)) is None
