@@ -29,14 +29,25 @@ book corner exactly at the table edge) may continue as either kind: the first th
 its surface is kept. A point that is not a vertex of the object but lies on an object edge
 and on the environment face's boundary continues as the crossing of those edges first (the
 patch vertex, exact while it holds), then as the other two kinds. A point inside its face
-at the start keeps its kind: a book corner reaching the table edge changes the contact set. Separating contacts must not penetrate. Then the held twist must
-realize the mode in the moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs): a row
+at the start keeps its kind: a book corner reaching the table edge changes the contact set.
+
+A contacting contact may **let go**: when no kind keeps it on its surface and it is beyond
+the gap tolerance on the free side of its surface's plane, or its moved normal row is
+clearly separating, the knot judges the mode with it separating (its ss characters
+dropped). The start's mode labels it contacting when the twist moves it along its surface
+only at first order: a carton tilting out of its corner on its far bottom edge slides its
+near bottom edge up the wall for an instant and then leaves the wall (at second order,
+towards the axis). Physics lets the contact go; the forces must then do without it, which
+Problem 7.1 at the knot decides. A contact that slides off its face's extent or into its
+surface still changes the contact set.
+
+Separating contacts must not penetrate. Then the held twist must realize the mode in the moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs): a row
 fails when it is beyond its tolerance on the wrong side (a zero row clearly non-zero, a
-signed row clearly of the other sign). The tolerance is the larger of
+signed row clearly of the other sign; a contacting normal row clearly positive lets go). The tolerance is the larger of
 :data:`~amp_gym.tolerances.KNOT_SIGN_TOL` (solver noise) and, given the knot interval, the
 speed that would move the contact by the gap tolerance within one interval: a constant
-twist that drifts off a surface at second order (a corner pivoting about a tilted axis
-while another slides up a wall) is cut where its drift shows, not at once and Problem 7.1 must be feasible for the moved
+twist whose rows drift at second order is cut where its drift shows, not at once. Problem
+7.1 must be feasible for the moved
 scene (contacts, gravity; the sticking hand contacts move with the object).
 
 The friction pyramid's tangent axes stay attached to the object (the start tangent,
@@ -232,6 +243,7 @@ class ModeAlongPlan:
             for t, c in zip(tracks, scene.contacts, strict=True)
         ]
         self._pending: list[list[Kind]] = []
+        self._apart: list[bool] = []  # per contact at the last knot_scene: lifted off
         self._answers: dict[bytes, str] = {}  # moved scene -> "" or the failure
         self.last_failure = ""
         # the start is the scene AMP judged feasible, and the twist realizes the mode
@@ -256,10 +268,10 @@ class ModeAlongPlan:
         if moved is None:
             return False
         scene, twist = moved
-        kinds = self._pending
-        key = self._key(scene, twist)
+        kinds, apart = self._pending, self._apart
+        key = self._key(scene, twist) + bytes(apart)
         if key not in self._answers:
-            self._answers[key] = self._judge(scene, twist)
+            self._answers[key] = self._judge(scene, twist, apart)
         self.last_failure = self._answers[key]
         if self.last_failure:
             return False
@@ -270,13 +282,26 @@ class ModeAlongPlan:
     def _key(scene: Scene, twist: Twist) -> bytes:
         return _scene_key(scene) + (np.round(twist / KNOT_SAME_SCENE) + 0.0).tobytes()
 
-    def _judge(self, scene: Scene, twist: Twist) -> str:
-        """Velocity rows, then Problem 7.1, at a moved scene: ``""`` or why it fails."""
+    def _judge(self, scene: Scene, twist: Twist, apart: Sequence[bool] = ()) -> str:
+        """Velocity rows, then Problem 7.1, at a moved scene: ``""`` or why it fails.
+
+        Args:
+            scene: The moved scene.
+            twist: The held twist, in the scene's frame.
+            apart: Per environment contact, whether it is off its surface's plane on the
+                free side (lifted off; empty: none).
+        """
         rows = scene_rows(scene)
-        A_eq, A_ge = mode_cone(rows, self.cs, self.ss)
         v = twist.copy()
         v[3:] *= rows.length_scale  # the rows' scaled coordinates
         tol = max(KNOT_SIGN_TOL * float(np.linalg.norm(v)), self._drift)  # m/s per unit row
+        speeds = rows.N @ v > tol * np.linalg.norm(rows.N, axis=1)
+        lifted = [
+            c == "0" and (bool(speeds[i]) or (bool(apart[i]) if apart else False))
+            for i, c in enumerate(self.cs)
+        ]
+        cs, ss = _lift_off(self.cs, self.ss, lifted, scene.k)
+        A_eq, A_ge = mode_cone(rows, cs, ss)
         if A_eq.shape[0]:
             eq = np.abs(A_eq @ v) > tol * np.linalg.norm(A_eq, axis=1)
             if np.any(eq):
@@ -285,7 +310,7 @@ class ModeAlongPlan:
             ge = A_ge @ v < -tol * np.linalg.norm(A_ge, axis=1)
             if np.any(ge):
                 return "velocity: a separating or sliding row lost its sign"
-        if not solve_feasibility(contact_dynamics(scene), self.cs, self.ss).feasible:
+        if not solve_feasibility(contact_dynamics(scene), cs, ss).feasible:
             return "force: Problem 7.1 is infeasible"
         return ""
 
@@ -304,10 +329,14 @@ class ModeAlongPlan:
         G = np.asarray(motion, dtype=np.float64)
         R, t = G[:3, :3], G[:3, 3]
         contacts: list[Contact] = []
-        self._pending = []
+        self._pending, self._apart = [], []
         for i, (c, mode) in enumerate(zip(self.scene.contacts, self.cs, strict=True)):
             kinds = list(self._kinds[i])
-            while kinds:
+            lifted = mode == "0" and self._lifted(i, kinds[0], R, t)
+            if lifted:  # off its plane on the free side: judged as separating
+                kinds = kinds[:1]
+                point, normal, tangent, _, _ = self._follow(i, kinds[0], R, t)  # type: ignore[misc]
+            while kinds and not lifted:
                 followed = self._follow(i, kinds[0], R, t)
                 if followed is not None:
                     point, normal, tangent, gap, outside = followed
@@ -322,6 +351,7 @@ class ModeAlongPlan:
                 self.last_failure = f"contact set: environment contact {i} {what}"
                 return None
             self._pending.append(kinds)
+            self._apart.append(lifted)
             contacts.append(Contact(point=point, normal=normal, tangent=tangent, mu=c.mu))
         hands = tuple(self.scene.hand_contacts)  # sticking: fixed in the object frame
         gravity = R.T @ self.scene.gravity
@@ -341,6 +371,21 @@ class ModeAlongPlan:
             return scene, self.twist.copy()
         T = self.pose @ G  # world from the knot's object frame
         return _to_frame(scene, T), twist_in_frame(self.twist, T)
+
+    def _lifted(self, i: int, kind: Kind, R: FloatArray, t: FloatArray) -> bool:
+        """Whether contacting contact ``i`` lifted off at a knot.
+
+        No kind keeps it on its surface and, continuing as its current kind, it is beyond
+        the gap tolerance on the free side of the surface's plane: a contact that lets go,
+        not one that slides off its face's extent or into the surface.
+        """
+        for other in self._kinds[i]:
+            followed = self._follow(i, other, R, t)
+            if followed is not None and abs(followed[3]) <= self._gap_tol:
+                if followed[4] <= self._gap_tol:
+                    return False
+        followed = self._follow(i, kind, R, t)
+        return followed is not None and followed[3] > self._gap_tol
 
     def _follow(
         self, i: int, kind: Kind, R: FloatArray, t: FloatArray
@@ -424,6 +469,20 @@ def twist_in_frame(twist: Twist, pose: FloatArray) -> Twist:
 
 
 # --------------------------------------------------------------------------- helpers
+
+
+def _lift_off(
+    cs: ModeString, ss: ModeString, lifted: Sequence[bool], k: int
+) -> tuple[ModeString, ModeString]:
+    """The mode with the lifted contacting contacts separating (their ss characters dropped)."""
+    out_cs, out_ss, slot = [], [], 0
+    for c, up in zip(cs, lifted, strict=True):
+        if c == "0":
+            if not up:
+                out_ss.append(ss[slot : slot + k])
+            slot += k
+        out_cs.append("+" if up else c)
+    return "".join(out_cs), "".join(out_ss)
 
 
 def _edges_through(

@@ -286,11 +286,13 @@ def test_inside_polygon_matches_the_distance_to_a_random_convex_polygon(seed):
                 assert inside_polygon(x, corners[::-1], normal, tol) == (outside <= tol)
 
 
-def test_a_second_order_drift_is_cut_where_it_shows_not_at_once():
+def test_a_second_order_drift_off_a_wall_is_a_lift_off_not_a_velocity_cut():
     """A corner pivots about a horizontal diagonal while the opposite corner slides up a
     wall: the wall normal turns in the object frame, so the sliding corner drifts off the
-    wall at second order. With the knot interval given, the velocity tolerance is the
-    drift that moves it by the gap tolerance within one interval."""
+    wall at second order (towards the axis, the free side). Its row turns clearly positive:
+    the corner lets go, and the knot is judged with it separating -- by the forces (this
+    made-up scene has no hand that could hold it), never as a velocity failure, with or
+    without the knot interval's drift tolerance."""
     table, wall = [-HALF, -HALF, -0.1], [HALF, HALF, -0.1]
     scene = scene_from_dict(
         {
@@ -307,17 +309,56 @@ def test_a_second_order_drift_is_cut_where_it_shows_not_at_once():
     twist = np.concatenate([-np.cross(w, table), w])
     cs, ss = _mode(scene, twist)
     assert cs == "00" and ss[:2] == "00"  # the table corner sticks, the wall corner slides
-    early = se3_exp(twist, 0.01)
-    strict = ModeAlongPlan(scene, cs, ss, twist)
-    assert strict.knot_scene(early) is not None and not strict(early)
-    assert strict.last_failure.startswith("velocity")
-    # (this made-up scene need not be feasible in force: only the velocity verdicts count)
-    lenient = ModeAlongPlan(scene, cs, ss, twist, interval=0.05)
-    lenient(early)
-    assert not lenient.last_failure.startswith("velocity"), lenient.last_failure
-    late = ModeAlongPlan(scene, cs, ss, twist, interval=0.05)
-    assert not late(se3_exp(twist, 1.5))  # 0.6 rad later the drift shows
-    assert late.last_failure.startswith(("velocity", "contact set")), late.last_failure
+    for interval in (None, 0.05):
+        for t in (0.01, 0.3, 1.5):
+            check = ModeAlongPlan(scene, cs, ss, twist, interval=interval)
+            motion = se3_exp(twist, t)
+            moved, _ = check.knot_scene(motion)
+            corner = moved.contacts[1]
+            assert corner.normal @ (twist[:3] + np.cross(twist[3:], corner.point)) > 0.0
+            assert not check(motion)
+            assert check.last_failure.startswith("force"), (interval, t, check.last_failure)
+    # without the hand, and with the wall alone holding the table corner: the same verdict
+    assert solve_feasibility(contact_dynamics(moved), "0+", ss[:2]).feasible is False
+
+
+def test_contacts_that_lift_off_a_wall_let_go_and_the_pivot_goes_on():
+    """A block pivots on its +x bottom edge away from a wall on its -x side (the carton
+    tilting out of its corner): the wall contacts are contacting at the start (they move
+    up the wall) and lift off at once. They let go: the plan holds while the finger can
+    pivot the block without them, as for the block alone (cut past the balance angle)."""
+    base = block()
+    walls = [{"point": [-HALF, y, -0.1], "normal": [1, 0, 0], "mu": 0.4} for y in (-HALF, HALF)]
+    scene = scene_from_dict(
+        {
+            "name": "cornered",
+            "dim": 3,
+            "contacts": [
+                *(
+                    {"point": list(c.point), "normal": list(c.normal), "mu": c.mu}
+                    for c in base.contacts
+                ),
+                *walls,
+            ],
+            "hand_contacts": [{"point": [-HALF, 0, 0.08], "normal": [1, 0, 0], "mu": 0.3}],
+            "mass": 1.0,
+        }
+    )
+    twist = pivot_twist()
+    cs, ss = _mode(scene, twist)
+    assert cs == "00++00"  # the wall corners are contacting (sliding up) at the start
+    assert solve_feasibility(contact_dynamics(scene), cs, ss).feasible
+    for degrees in (0.5, 3.0, 10.0):
+        check = ModeAlongPlan(scene, cs, ss, twist, interval=0.05)
+        assert check(se3_exp(twist, math.radians(degrees))), (degrees, check.last_failure)
+    late = ModeAlongPlan(scene, cs, ss, twist)
+    assert not late(se3_exp(twist, math.radians(29.0)))
+    assert late.last_failure.startswith("force")
+    # into the wall (the pivot the other way round the far edge) is still cut
+    w = np.array([0.0, -1.0, 0.0])
+    into = np.concatenate([-np.cross(w, [-HALF, 0.0, -0.1]), w])
+    check = ModeAlongPlan(scene, cs, ss, into)
+    assert not check(se3_exp(into, math.radians(3.0)))
 
 
 BOX_SIDE = np.array(
@@ -379,14 +420,17 @@ def test_a_box_turning_flush_against_a_smaller_plate_keeps_its_patch_while_they_
     assert late.last_failure == "contact set: environment contact 1 left its surface"
 
 
-def test_a_crossing_is_cut_when_the_faces_part_or_the_box_slides_off_the_plate():
+def test_a_patch_tilting_off_its_plate_lets_go_into_it_or_sliding_off_it_is_cut():
     scene, tracks, _ = _flush_patch()
-    # tilting the side away from the plate (about the box's bottom +y edge) parts the faces
-    w = np.array([0.2, 0.0, 0.0])
-    away = np.concatenate([-np.cross(w, [0.0, HALF, -0.1]), w])
-    check = ModeAlongPlan(scene, "0000", "0" * 8, away, tracks)
-    assert check.knot_scene(se3_exp(away, 0.05)) is None
-    assert check.last_failure.endswith("left its surface")
+    # tilting the side about the box's bottom +y edge: away from the plate the top
+    # contacts let go (judged separating: by the forces, and there is no hand); into it
+    # they would penetrate, a cut
+    for rate, verdict in ((0.2, "force"), (-0.2, "contact set")):
+        w = np.array([rate, 0.0, 0.0])
+        tilt = np.concatenate([-np.cross(w, [0.0, HALF, -0.1]), w])
+        check = ModeAlongPlan(scene, "0000", "0" * 8, tilt, tracks)
+        assert not check(se3_exp(tilt, 0.05))
+        assert check.last_failure.startswith(verdict), check.last_failure
     # sliding along +z (the box's +x edge stays on the plate's +x edge... and its crossing
     # with the top edge stays in the world): the patch holds until the bottom edge leaves
     up = np.array([0.0, 0.0, 0.1, 0.0, 0.0, 0.0])
