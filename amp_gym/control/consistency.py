@@ -41,9 +41,10 @@ towards the axis). Physics lets the contact go; the forces must then do without 
 Problem 7.1 at the knot decides. A contact that slides off its face's extent or into its
 surface still changes the contact set.
 
-Separating contacts must not penetrate. Then the held twist must realize the mode in the moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs): a row
-fails when it is beyond its tolerance on the wrong side (a zero row clearly non-zero, a
-signed row clearly of the other sign; a contacting normal row clearly positive lets go). The tolerance is the larger of
+Separating contacts must not penetrate. Then the held twist must realize the mode in the
+moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs): a row fails when it is beyond
+its tolerance on the wrong side (a zero row clearly non-zero, a signed row clearly of the
+other sign; a contacting normal row clearly positive lets go). The tolerance is the larger of
 :data:`~amp_gym.tolerances.KNOT_SIGN_TOL` (solver noise) and, given the knot interval, the
 speed that would move the contact by the gap tolerance within one interval: a constant
 twist whose rows drift at second order is cut where its drift shows, not at once. Problem
@@ -261,8 +262,8 @@ class ModeAlongPlan:
                 (``exp(t ξ)``).
 
         Returns:
-            True when the contact set is unchanged, the twist realizes the mode in the
-            moved rows and Problem 7.1 is feasible there.
+            True when the contact set is unchanged (but for contacts that let go), the
+            twist realizes the mode in the moved rows and Problem 7.1 is feasible there.
         """
         moved = self.knot_scene(motion)
         if moved is None:
@@ -282,24 +283,21 @@ class ModeAlongPlan:
     def _key(scene: Scene, twist: Twist) -> bytes:
         return _scene_key(scene) + (np.round(twist / KNOT_SAME_SCENE) + 0.0).tobytes()
 
-    def _judge(self, scene: Scene, twist: Twist, apart: Sequence[bool] = ()) -> str:
+    def _judge(self, scene: Scene, twist: Twist, apart: Sequence[bool]) -> str:
         """Velocity rows, then Problem 7.1, at a moved scene: ``""`` or why it fails.
 
         Args:
             scene: The moved scene.
             twist: The held twist, in the scene's frame.
             apart: Per environment contact, whether it is off its surface's plane on the
-                free side (lifted off; empty: none).
+                free side (lifted off).
         """
         rows = scene_rows(scene)
         v = twist.copy()
         v[3:] *= rows.length_scale  # the rows' scaled coordinates
         tol = max(KNOT_SIGN_TOL * float(np.linalg.norm(v)), self._drift)  # m/s per unit row
         speeds = rows.N @ v > tol * np.linalg.norm(rows.N, axis=1)
-        lifted = [
-            c == "0" and (bool(speeds[i]) or (bool(apart[i]) if apart else False))
-            for i, c in enumerate(self.cs)
-        ]
+        lifted = [c == "0" and bool(speeds[i] or apart[i]) for i, c in enumerate(self.cs)]
         cs, ss = _lift_off(self.cs, self.ss, lifted, scene.k)
         A_eq, A_ge = mode_cone(rows, cs, ss)
         if A_eq.shape[0]:
@@ -332,11 +330,10 @@ class ModeAlongPlan:
         self._pending, self._apart = [], []
         for i, (c, mode) in enumerate(zip(self.scene.contacts, self.cs, strict=True)):
             kinds = list(self._kinds[i])
-            lifted = mode == "0" and self._lifted(i, kinds[0], R, t)
-            if lifted:  # off its plane on the free side: judged as separating
-                kinds = kinds[:1]
-                point, normal, tangent, _, _ = self._follow(i, kinds[0], R, t)  # type: ignore[misc]
-            while kinds and not lifted:
+            lifted = self._lifted(i, kinds[0], R, t) if mode == "0" else None
+            if lifted is not None:  # off its plane on the free side: judged as separating
+                point, normal, tangent = lifted[:3]
+            while kinds and lifted is None:
                 followed = self._follow(i, kinds[0], R, t)
                 if followed is not None:
                     point, normal, tangent, gap, outside = followed
@@ -351,7 +348,7 @@ class ModeAlongPlan:
                 self.last_failure = f"contact set: environment contact {i} {what}"
                 return None
             self._pending.append(kinds)
-            self._apart.append(lifted)
+            self._apart.append(lifted is not None)
             contacts.append(Contact(point=point, normal=normal, tangent=tangent, mu=c.mu))
         hands = tuple(self.scene.hand_contacts)  # sticking: fixed in the object frame
         gravity = R.T @ self.scene.gravity
@@ -372,20 +369,22 @@ class ModeAlongPlan:
         T = self.pose @ G  # world from the knot's object frame
         return _to_frame(scene, T), twist_in_frame(self.twist, T)
 
-    def _lifted(self, i: int, kind: Kind, R: FloatArray, t: FloatArray) -> bool:
-        """Whether contacting contact ``i`` lifted off at a knot.
+    def _lifted(
+        self, i: int, kind: Kind, R: FloatArray, t: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, float, float] | None:
+        """Contacting contact ``i`` at a knot if it lifted off there (as :meth:`_follow`).
 
         No kind keeps it on its surface and, continuing as its current kind, it is beyond
         the gap tolerance on the free side of the surface's plane: a contact that lets go,
-        not one that slides off its face's extent or into the surface.
+        not one that slides off its face's extent or into the surface. None: it did not.
         """
         for other in self._kinds[i]:
             followed = self._follow(i, other, R, t)
             if followed is not None and abs(followed[3]) <= self._gap_tol:
                 if followed[4] <= self._gap_tol:
-                    return False
+                    return None
         followed = self._follow(i, kind, R, t)
-        return followed is not None and followed[3] > self._gap_tol
+        return followed if followed is not None and followed[3] > self._gap_tol else None
 
     def _follow(
         self, i: int, kind: Kind, R: FloatArray, t: FloatArray
