@@ -28,7 +28,10 @@ past the table edge) and the plan is cut. A contact on the boundary of both face
 book corner exactly at the table edge) may continue as either kind: the first that stays on
 its surface is kept. A point that is not a vertex of the object but lies on an object edge
 and on the environment face's boundary continues as the crossing of those edges first (the
-patch vertex, exact while it holds), then as the other two kinds. A point inside its face
+patch vertex, exact while it holds): once the crossing leaves either edge while the
+faces are still flush, a corner of one face came onto the other (a new patch vertex) and
+the contact set changes; once the faces part, it continues as the other two kinds (a
+table edge under a book that tips over it). A point inside its face
 at the start keeps its kind: a book corner reaching the table edge changes the contact set.
 
 A contacting contact may **let go**: when no kind keeps it on its surface and it is beyond
@@ -330,7 +333,7 @@ class ModeAlongPlan:
         self._pending, self._apart = [], []
         for i, (c, mode) in enumerate(zip(self.scene.contacts, self.cs, strict=True)):
             kinds = list(self._kinds[i])
-            lifted = self._lifted(i, kinds[0], R, t) if mode == "0" else None
+            lifted = self._lifted(i, R, t) if mode == "0" else None
             if lifted is not None:  # off its plane on the free side: judged as separating
                 point, normal, tangent = lifted[:3]
             while kinds and lifted is None:
@@ -341,6 +344,11 @@ class ModeAlongPlan:
                     if mode == "0":
                         ok = ok and gap <= self._gap_tol and outside <= self._gap_tol
                     if ok:
+                        break
+                    if mode == "0" and isinstance(kinds[0], EdgeCrossing):
+                        # the faces still overlap flush, but a corner of one came onto
+                        # the other: a new patch vertex, the contact set changes
+                        kinds = []
                         break
                 kinds.pop(0)
             if not kinds:
@@ -370,21 +378,24 @@ class ModeAlongPlan:
         return _to_frame(scene, T), twist_in_frame(self.twist, T)
 
     def _lifted(
-        self, i: int, kind: Kind, R: FloatArray, t: FloatArray
+        self, i: int, R: FloatArray, t: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, float, float] | None:
         """Contacting contact ``i`` at a knot if it lifted off there (as :meth:`_follow`).
 
-        No kind keeps it on its surface and, continuing as its current kind, it is beyond
-        the gap tolerance on the free side of the surface's plane: a contact that lets go,
-        not one that slides off its face's extent or into the surface. None: it did not.
+        No kind keeps it on its surface and, continuing as its first kind defined there
+        (a crossing is not once the faces part), it is beyond the gap tolerance on the
+        free side of the surface's plane: a contact that lets go, not one that slides off
+        its face's extent or into the surface. None: it did not.
         """
+        first = None  # the first kind defined at this knot
         for other in self._kinds[i]:
             followed = self._follow(i, other, R, t)
-            if followed is not None and abs(followed[3]) <= self._gap_tol:
-                if followed[4] <= self._gap_tol:
-                    return None
-        followed = self._follow(i, kind, R, t)
-        return followed if followed is not None and followed[3] > self._gap_tol else None
+            if followed is None:
+                continue
+            if abs(followed[3]) <= self._gap_tol and followed[4] <= self._gap_tol:
+                return None
+            first = followed if first is None else first
+        return first if first is not None and first[3] > self._gap_tol else None
 
     def _follow(
         self, i: int, kind: Kind, R: FloatArray, t: FloatArray
@@ -400,9 +411,9 @@ class ModeAlongPlan:
         Returns:
             Point, normal and tangent in the knot's object frame; the gap to the face's
             plane (m, positive: apart); how far (m) the point is off its face (outside the
-            polygon; for a crossing, outside either segment, apart from the other edge or
-            the faces' parting across the scene), -inf when unbounded. None: a crossing
-            of edges that became parallel.
+            polygon; for a crossing, outside either segment or apart from the other edge),
+            -inf when unbounded. None: a crossing of edges that became parallel, or whose
+            faces part by more than the gap tolerance across the scene (no longer flush).
         """
         contact = self.scene.contacts[i]
         p0, n0, t0 = contact.point, contact.normal, contact.tangent
@@ -428,8 +439,9 @@ class ModeAlongPlan:
         """An edge crossing at a knot (see :meth:`_follow`), in the start frame."""
         a, u = R @ kind.a + t, R @ (kind.b - kind.a)  # the object edge, moved
         c, w = kind.c, kind.d - kind.c  # the environment edge, fixed
-        if _parallel(u, w, self._gap_tol):
-            return None
+        tilt = float(np.linalg.norm(R @ n0 - n0))  # the object face's normal turned away
+        if _parallel(u, w, self._gap_tol) or tilt * self.scene.length_scale > self._gap_tol:
+            return None  # no crossing, or the faces part across the scene: not flush
         # closest points a + s u, c + r w of the two lines
         e = a - c
         uu, uw, ww = float(u @ u), float(u @ w), float(w @ w)
@@ -438,13 +450,7 @@ class ModeAlongPlan:
         r = (uu * float(e @ w) - uw * float(e @ u)) / det
         x, y = a + s * u, c + r * w
         lu, lw = np.sqrt(uu), np.sqrt(ww)
-        tilt = float(np.linalg.norm(R @ n0 - n0))  # the object face's normal turned away
-        outside = max(
-            max(-s, s - 1.0) * lu,
-            max(-r, r - 1.0) * lw,
-            float(np.linalg.norm(x - y)),
-            tilt * self.scene.length_scale,  # how far the faces part across the scene
-        )
+        outside = max(max(-s, s - 1.0) * lu, max(-r, r - 1.0) * lw, float(np.linalg.norm(x - y)))
         normal = R.T @ n0
         point = kind.a + s * (kind.b - kind.a)  # the object's point, knot object frame
         return point, normal, _project_tangent(t0, normal), float((x - c) @ n0), outside

@@ -438,3 +438,31 @@ def test_a_patch_tilting_off_its_plate_lets_go_into_it_or_sliding_off_it_is_cut(
     assert slide.knot_scene(se3_exp(up, 0.5)) is not None, slide.last_failure
     # the plate's bottom corner (a box vertex at the start) is left behind at once
     assert slide.knot_scene(se3_exp(up, 1.5)) is None
+
+
+def test_an_overhanging_book_turning_keeps_its_crossings_on_the_table_edge():
+    """The book's sides cross the table edge: turning the book about z moves those patch
+    vertices along the edge (neither a book point nor a table point). They follow the
+    crossing while it stays on the book's side; the back corners, inside the table, keep
+    their kind."""
+    edge = 0.05
+    points = [[-0.1, -0.075, -0.015], [edge, -0.075, -0.015], [edge, 0.075, -0.015]]
+    points.append([-0.1, 0.075, -0.015])
+    scene = _book_scene(points)
+    table = _table_top(edge)
+    tracks = [ContactTrack(v, table, BOOK_BOTTOM) for v in (True, False, False, True)]
+    twist = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.2])  # about z through the centre
+    cs, ss = _mode(scene, twist)
+    check = ModeAlongPlan(scene, cs, ss, twist, tracks)
+    for angle in (0.02, 0.1, 0.2):
+        moved, _ = check.knot_scene(se3_exp(twist, angle / 0.2))
+        for j, y in ((1, -0.075), (2, 0.075)):
+            # on the book's side y, where it crosses the table edge x = edge in the world
+            x = (edge + y * math.sin(angle)) / math.cos(angle)
+            np.testing.assert_allclose(moved.contacts[j].point, [x, y, -0.015], atol=1e-12)
+        np.testing.assert_allclose(moved.contacts[0].point, points[0])
+    # the +y crossing reaches the book's front corner (x = 0.1) after turning 0.516 rad:
+    # the corner comes onto the table, a new patch vertex: the contact set changes
+    assert check.knot_scene(se3_exp(twist, 0.5 / 0.2)) is not None
+    assert check.knot_scene(se3_exp(twist, 0.53 / 0.2)) is None
+    assert check.last_failure == "contact set: environment contact 2 left its surface"
