@@ -466,3 +466,28 @@ def test_an_overhanging_book_turning_keeps_its_crossings_on_the_table_edge():
     assert check.knot_scene(se3_exp(twist, 0.5 / 0.2)) is not None
     assert check.knot_scene(se3_exp(twist, 0.53 / 0.2)) is None
     assert check.last_failure == "contact set: environment contact 2 left its surface"
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_frames_agree_on_crossings_and_lift_offs(seed):
+    """The flush patch (crossings) under random poses: random turns about the -x bottom
+    edge (in the plate's plane, either way) or away from the plate about the bottom +y
+    edge (a lift-off)."""
+    rng = np.random.default_rng(seed)
+    scene, tracks, _ = _flush_patch()
+    _, _, pose = _random_plan(rng)
+    rate = rng.uniform(0.2, 2.0)
+    if seed % 2:
+        pivot, w = np.array([-HALF, 0.0, -0.1]), np.array([0.0, rate * rng.choice([-1, 1]), 0])
+    else:
+        pivot, w = np.array([0.0, HALF, -0.1]), np.array([rate, 0.0, 0.0])
+    twist = np.concatenate([-np.cross(w, pivot), w])
+    cs, ss = _mode(scene, twist)
+    obj = ModeAlongPlan(scene, cs, ss, twist, tracks)
+    world = ModeAlongPlan(scene, cs, ss, twist, tracks, frame="world", pose=pose)
+    for t in np.sort(rng.uniform(0.0, 1.0, size=4)):
+        motion = se3_exp(twist, float(t))
+        a, b = obj.knot_scene(motion), world.knot_scene(motion)
+        assert (a is None) == (b is None)
+        assert obj(motion) == world(motion)
+        assert obj.last_failure == world.last_failure
