@@ -10,7 +10,15 @@ one of two kinds (:class:`ContactTrack`):
   turns in the object frame (a pivoting block sees the table normal rotate);
 - a point **of the environment** under an object face (the table edge under an
   overhanging book): the point is fixed in the world and moves in the object frame; the
-  normal is the object face's and stays fixed in the object frame.
+  normal is the object face's and stays fixed in the object frame;
+- the **crossing of an object edge and an environment face's boundary edge** (a patch
+  vertex where a carton's side edge crosses the top edge of the obstacle it is flush
+  against): when the object turns in the face's plane the point moves along both edges,
+  so it is neither of the above. It stays in contact while the two edges still cross
+  within both segments, the crossing stays on the face's plane and the faces stay
+  coplanar (the object face's normal within ``KNOT_GAP_TOL`` rad of the environment's:
+  across the scene's length the faces part by at most the gap tolerance); the normal is
+  the environment face's (fixed in the world).
 
 At knot ``k`` (the object frame moved by ``G_k = exp(t_k ξ)`` from the start) every
 contacting contact must stay on its surface: on the face's plane (gap within
@@ -18,14 +26,32 @@ contacting contact must stay on its surface: on the face's plane (gap within
 simulator passes in as data); otherwise the contact set changes there (a book corner sliding
 past the table edge) and the plan is cut. A contact on the boundary of both faces (a
 book corner exactly at the table edge) may continue as either kind: the first that stays on
-its surface is kept. Separating contacts must not penetrate. Then the held twist must
-realize the mode in the moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs): a row
-fails when it is beyond its tolerance on the wrong side (a zero row clearly non-zero, a
-signed row clearly of the other sign). The tolerance is the larger of
+its surface is kept. A point that is not a vertex of the object but lies on an object edge
+and on the environment face's boundary continues as the crossing of those edges first (the
+patch vertex, exact while it holds): once the crossing leaves either edge while the
+faces are still flush, a corner of one face came onto the other (a new patch vertex) and
+the contact set changes; once the faces part, it continues as the other two kinds (a
+table edge under a book that tips over it). A point inside its face
+at the start keeps its kind: a book corner reaching the table edge changes the contact set.
+
+A contacting contact may **let go**: when no kind keeps it on its surface and it is beyond
+the gap tolerance on the free side of its surface's plane, or its moved normal row is
+clearly separating, the knot judges the mode with it separating (its ss characters
+dropped). The start's mode labels it contacting when the twist moves it along its surface
+only at first order: a carton tilting out of its corner on its far bottom edge slides its
+near bottom edge up the wall for an instant and then leaves the wall (at second order,
+towards the axis). Physics lets the contact go; the forces must then do without it, which
+Problem 7.1 at the knot decides. A contact that slides off its face's extent or into its
+surface still changes the contact set.
+
+Separating contacts must not penetrate. Then the held twist must realize the mode in the
+moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs): a row fails when it is beyond
+its tolerance on the wrong side (a zero row clearly non-zero, a signed row clearly of the
+other sign; a contacting normal row clearly positive lets go). The tolerance is the larger of
 :data:`~amp_gym.tolerances.KNOT_SIGN_TOL` (solver noise) and, given the knot interval, the
 speed that would move the contact by the gap tolerance within one interval: a constant
-twist that drifts off a surface at second order (a corner pivoting about a tilted axis
-while another slides up a wall) is cut where its drift shows, not at once and Problem 7.1 must be feasible for the moved
+twist whose rows drift at second order is cut where its drift shows, not at once. Problem
+7.1 must be feasible for the moved
 scene (contacts, gravity; the sticking hand contacts move with the object).
 
 The friction pyramid's tangent axes stay attached to the object (the start tangent,
@@ -50,10 +76,22 @@ from amp_gym.contact import scene_rows
 from amp_gym.control.twist import mode_cone
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.scene import Contact, HandContact, Scene, default_tangent
-from amp_gym.tolerances import KNOT_GAP_TOL, KNOT_SAME_SCENE, KNOT_SIGN_TOL, ZERO_VECTOR_TOL
+from amp_gym.tolerances import (
+    KNOT_GAP_TOL,
+    KNOT_SAME_SCENE,
+    KNOT_SIGN_TOL,
+    ZERO_VECTOR_TOL,
+)
 from amp_gym.types import FloatArray, ModeString, Twist
 
-__all__ = ["ContactTrack", "ModeAlongPlan", "inside_polygon", "twist_in_frame"]
+__all__ = [
+    "ContactTrack",
+    "EdgeCrossing",
+    "Kind",
+    "ModeAlongPlan",
+    "inside_polygon",
+    "twist_in_frame",
+]
 
 _OBJECT = "object"  # the contact point is a point of the object
 _WORLD = "world"  # the contact point is a point of the environment
@@ -79,14 +117,17 @@ class ContactTrack:
     environment_face: FloatArray | None = None
     object_face: FloatArray | None = None
 
-    def kinds(self, point: FloatArray, normal: FloatArray, tol: float) -> tuple[str, ...]:
+    def kinds(self, point: FloatArray, normal: FloatArray, tol: float) -> tuple[Kind, ...]:
         """The ways the contact at ``point`` (start object frame) may continue, best first.
 
         Always as a point of the object on the environment face; also as a point of the
         environment on the object face when the point lies on the environment face's
         boundary (an edge or corner of the fixed body, within ``tol``, m) and the object
         face is known. A vertex continues with the object first, any other point with
-        the environment first.
+        the environment first -- after the crossings (:class:`EdgeCrossing`) of each
+        object edge through it with each environment boundary edge through it that is
+        not parallel to it within ``tol`` (a point on both faces' boundaries, not a vertex
+        of the object).
         """
         on_edge = self.object_face is not None and (
             self.environment_face is None
@@ -94,7 +135,37 @@ class ContactTrack:
         )
         if not on_edge:
             return (_OBJECT,)
-        return (_OBJECT, _WORLD) if self.on_object_vertex else (_WORLD, _OBJECT)
+        if self.on_object_vertex:
+            return (_OBJECT, _WORLD)
+        crossings: tuple[Kind, ...] = ()
+        if self.environment_face is not None and self.object_face is not None:
+            crossings = tuple(
+                EdgeCrossing(a, b, c, d)
+                for a, b in _edges_through(self.object_face, point, tol)
+                for c, d in _edges_through(self.environment_face, point, tol)
+                if not _parallel(b - a, d - c, tol)
+            )
+        return (*crossings, _WORLD, _OBJECT)
+
+
+@dataclass(frozen=True, eq=False)
+class EdgeCrossing:
+    """A contact where an object edge crosses an environment face's boundary edge.
+
+    Attributes:
+        a, b: The object edge's ends, shape (3,) each, object frame (fixed in the object).
+        c, d: The environment edge's ends, shape (3,) each, object frame at the start of
+            the plan (fixed in the world).
+    """
+
+    a: FloatArray
+    b: FloatArray
+    c: FloatArray
+    d: FloatArray
+
+
+#: How an environment contact continues along a plan: ``"object"``, ``"world"`` or a crossing.
+Kind = str | EdgeCrossing
 
 
 class ModeAlongPlan:
@@ -175,7 +246,8 @@ class ModeAlongPlan:
             }
             for t, c in zip(tracks, scene.contacts, strict=True)
         ]
-        self._pending: list[list[str]] = []
+        self._pending: list[list[Kind]] = []
+        self._apart: list[bool] = []  # per contact at the last knot_scene: lifted off
         self._answers: dict[bytes, str] = {}  # moved scene -> "" or the failure
         self.last_failure = ""
         # the start is the scene AMP judged feasible, and the twist realizes the mode
@@ -193,17 +265,17 @@ class ModeAlongPlan:
                 (``exp(t ξ)``).
 
         Returns:
-            True when the contact set is unchanged, the twist realizes the mode in the
-            moved rows and Problem 7.1 is feasible there.
+            True when the contact set is unchanged (but for contacts that let go), the
+            twist realizes the mode in the moved rows and Problem 7.1 is feasible there.
         """
         moved = self.knot_scene(motion)
         if moved is None:
             return False
         scene, twist = moved
-        kinds = self._pending
-        key = self._key(scene, twist)
+        kinds, apart = self._pending, self._apart
+        key = self._key(scene, twist) + bytes(apart)
         if key not in self._answers:
-            self._answers[key] = self._judge(scene, twist)
+            self._answers[key] = self._judge(scene, twist, apart)
         self.last_failure = self._answers[key]
         if self.last_failure:
             return False
@@ -214,13 +286,23 @@ class ModeAlongPlan:
     def _key(scene: Scene, twist: Twist) -> bytes:
         return _scene_key(scene) + (np.round(twist / KNOT_SAME_SCENE) + 0.0).tobytes()
 
-    def _judge(self, scene: Scene, twist: Twist) -> str:
-        """Velocity rows, then Problem 7.1, at a moved scene: ``""`` or why it fails."""
+    def _judge(self, scene: Scene, twist: Twist, apart: Sequence[bool]) -> str:
+        """Velocity rows, then Problem 7.1, at a moved scene: ``""`` or why it fails.
+
+        Args:
+            scene: The moved scene.
+            twist: The held twist, in the scene's frame.
+            apart: Per environment contact, whether it is off its surface's plane on the
+                free side (lifted off).
+        """
         rows = scene_rows(scene)
-        A_eq, A_ge = mode_cone(rows, self.cs, self.ss)
         v = twist.copy()
         v[3:] *= rows.length_scale  # the rows' scaled coordinates
         tol = max(KNOT_SIGN_TOL * float(np.linalg.norm(v)), self._drift)  # m/s per unit row
+        speeds = rows.N @ v > tol * np.linalg.norm(rows.N, axis=1)
+        lifted = [c == "0" and bool(speeds[i] or apart[i]) for i, c in enumerate(self.cs)]
+        cs, ss = _lift_off(self.cs, self.ss, lifted, scene.k)
+        A_eq, A_ge = mode_cone(rows, cs, ss)
         if A_eq.shape[0]:
             eq = np.abs(A_eq @ v) > tol * np.linalg.norm(A_eq, axis=1)
             if np.any(eq):
@@ -229,7 +311,7 @@ class ModeAlongPlan:
             ge = A_ge @ v < -tol * np.linalg.norm(A_ge, axis=1)
             if np.any(ge):
                 return "velocity: a separating or sliding row lost its sign"
-        if not solve_feasibility(contact_dynamics(scene), self.cs, self.ss).feasible:
+        if not solve_feasibility(contact_dynamics(scene), cs, ss).feasible:
             return "force: Problem 7.1 is infeasible"
         return ""
 
@@ -248,24 +330,33 @@ class ModeAlongPlan:
         G = np.asarray(motion, dtype=np.float64)
         R, t = G[:3, :3], G[:3, 3]
         contacts: list[Contact] = []
-        self._pending = []
+        self._pending, self._apart = [], []
         for i, (c, mode) in enumerate(zip(self.scene.contacts, self.cs, strict=True)):
             kinds = list(self._kinds[i])
-            while kinds:
-                point, normal, tangent, gap, on_face = _follow(c, kinds[0], R, t)
-                ok = gap >= -self._gap_tol
-                if mode == "0":
-                    face = self._faces[i][kinds[0]]
-                    ok = ok and gap <= self._gap_tol
-                    ok = ok and (face is None or _outside(on_face, face) <= self._gap_tol)
-                if ok:
-                    break
+            lifted = self._lifted(i, R, t) if mode == "0" else None
+            if lifted is not None:  # off its plane on the free side: judged as separating
+                point, normal, tangent = lifted[:3]
+            while kinds and lifted is None:
+                followed = self._follow(i, kinds[0], R, t)
+                if followed is not None:
+                    point, normal, tangent, gap, outside = followed
+                    ok = gap >= -self._gap_tol
+                    if mode == "0":
+                        ok = ok and gap <= self._gap_tol and outside <= self._gap_tol
+                    if ok:
+                        break
+                    if mode == "0" and isinstance(kinds[0], EdgeCrossing):
+                        # the faces still overlap flush, but a corner of one came onto
+                        # the other: a new patch vertex, the contact set changes
+                        kinds = []
+                        break
                 kinds.pop(0)
             if not kinds:
                 what = "left its surface" if mode == "0" else "would penetrate"
                 self.last_failure = f"contact set: environment contact {i} {what}"
                 return None
             self._pending.append(kinds)
+            self._apart.append(lifted is not None)
             contacts.append(Contact(point=point, normal=normal, tangent=tangent, mu=c.mu))
         hands = tuple(self.scene.hand_contacts)  # sticking: fixed in the object frame
         gravity = R.T @ self.scene.gravity
@@ -285,6 +376,84 @@ class ModeAlongPlan:
             return scene, self.twist.copy()
         T = self.pose @ G  # world from the knot's object frame
         return _to_frame(scene, T), twist_in_frame(self.twist, T)
+
+    def _lifted(
+        self, i: int, R: FloatArray, t: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, float, float] | None:
+        """Contacting contact ``i`` at a knot if it lifted off there (as :meth:`_follow`).
+
+        No kind keeps it on its surface and, continuing as its first kind defined there
+        (a crossing is not once the faces part), it is beyond the gap tolerance on the
+        free side of the surface's plane: a contact that lets go, not one that slides off
+        its face's extent or into the surface. None: it did not.
+        """
+        first = None  # the first kind defined at this knot
+        for other in self._kinds[i]:
+            followed = self._follow(i, other, R, t)
+            if followed is None:
+                continue
+            if abs(followed[3]) <= self._gap_tol and followed[4] <= self._gap_tol:
+                return None
+            first = followed if first is None else first
+        return first if first is not None and first[3] > self._gap_tol else None
+
+    def _follow(
+        self, i: int, kind: Kind, R: FloatArray, t: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, float, float] | None:
+        """Environment contact ``i`` at a knot, continuing as ``kind``.
+
+        Args:
+            i: The contact's index.
+            kind: How it continues.
+            R: The knot's object frame's rotation in the start object frame, (3, 3).
+            t: Its origin in the start object frame, (3,) (m).
+
+        Returns:
+            Point, normal and tangent in the knot's object frame; the gap to the face's
+            plane (m, positive: apart); how far (m) the point is off its face (outside the
+            polygon; for a crossing, outside either segment or apart from the other edge),
+            -inf when unbounded. None: a crossing of edges that became parallel, or whose
+            faces part by more than the gap tolerance across the scene (no longer flush).
+        """
+        contact = self.scene.contacts[i]
+        p0, n0, t0 = contact.point, contact.normal, contact.tangent
+        if isinstance(kind, EdgeCrossing):
+            return self._follow_crossing(kind, n0, t0, R, t)
+        face = self._faces[i][kind]
+        if kind == _OBJECT:
+            # fixed in the object; the environment's plane (p0, n0) is fixed in the world
+            x = R @ p0 + t  # the point in the start frame
+            normal = R.T @ n0
+            point, tangent, gap = p0.copy(), _project_tangent(t0, normal), float((x - p0) @ n0)
+        else:
+            # fixed in the world: in the knot's object frame it is R^T (p0 - t); the
+            # object face through p0 with inward normal n0 moves with the object
+            x = point = R.T @ (p0 - t)
+            normal, tangent, gap = n0.copy(), t0.copy(), float(-(point - p0) @ n0)
+        outside = -np.inf if face is None else _outside(x, face)
+        return point, normal, tangent, gap, outside
+
+    def _follow_crossing(
+        self, kind: EdgeCrossing, n0: FloatArray, t0: FloatArray, R: FloatArray, t: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, float, float] | None:
+        """An edge crossing at a knot (see :meth:`_follow`), in the start frame."""
+        a, u = R @ kind.a + t, R @ (kind.b - kind.a)  # the object edge, moved
+        c, w = kind.c, kind.d - kind.c  # the environment edge, fixed
+        tilt = float(np.linalg.norm(R @ n0 - n0))  # the object face's normal turned away
+        if _parallel(u, w, self._gap_tol) or tilt * self.scene.length_scale > self._gap_tol:
+            return None  # no crossing, or the faces part across the scene: not flush
+        # closest points a + s u, c + r w of the two lines
+        e = a - c
+        uu, uw, ww = float(u @ u), float(u @ w), float(w @ w)
+        det = uu * ww - uw * uw
+        s = (uw * float(e @ w) - ww * float(e @ u)) / det
+        r = (uu * float(e @ w) - uw * float(e @ u)) / det
+        x, y = a + s * u, c + r * w
+        lu, lw = np.sqrt(uu), np.sqrt(ww)
+        outside = max(max(-s, s - 1.0) * lu, max(-r, r - 1.0) * lw, float(np.linalg.norm(x - y)))
+        normal = R.T @ n0
+        point = kind.a + s * (kind.b - kind.a)  # the object's point, knot object frame
+        return point, normal, _project_tangent(t0, normal), float((x - c) @ n0), outside
 
 
 def twist_in_frame(twist: Twist, pose: FloatArray) -> Twist:
@@ -307,28 +476,52 @@ def twist_in_frame(twist: Twist, pose: FloatArray) -> Twist:
 # --------------------------------------------------------------------------- helpers
 
 
-def _follow(
-    contact: Contact, kind: str, R: FloatArray, t: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray, float, FloatArray]:
-    """One contact at a knot.
+def _lift_off(
+    cs: ModeString, ss: ModeString, lifted: Sequence[bool], k: int
+) -> tuple[ModeString, ModeString]:
+    """The mode with the lifted contacting contacts separating (their ss characters dropped)."""
+    out_cs, out_ss, slot = [], [], 0
+    for c, up in zip(cs, lifted, strict=True):
+        if c == "0":
+            if not up:
+                out_ss.append(ss[slot : slot + k])
+            slot += k
+        out_cs.append("+" if up else c)
+    return "".join(out_cs), "".join(out_ss)
+
+
+def _edges_through(
+    corners: FloatArray, point: FloatArray, tol: float
+) -> list[tuple[FloatArray, FloatArray]]:
+    """The edges of a polygon within ``tol`` (m) of a point.
 
     Returns:
-        Point, normal and tangent in the knot's object frame, the gap to the face's plane
-        (m, positive: apart), and the point in its face's frame (the start frame for an
-        environment face, the object frame for an object face).
+        ``(start, end)`` per edge, shape (3,) each; corners in order, shape (m, 3).
     """
-    p0, n0, t0 = contact.point, contact.normal, contact.tangent
-    if kind == _OBJECT:
-        # fixed in the object; the environment's plane (p0, n0) is fixed in the world
-        x = R @ p0 + t  # the point in the start frame
-        gap = float((x - p0) @ n0)
-        normal = R.T @ n0
-        return p0.copy(), normal, _project_tangent(t0, normal), gap, x
-    # fixed in the world: in the knot's object frame it is R^T (p0 - t); the object face
-    # through p0 with inward normal n0 moves with the object
-    point = R.T @ (p0 - t)
-    gap = float(-(point - p0) @ n0)
-    return point, n0.copy(), t0.copy(), gap, point
+    corners = np.asarray(corners, dtype=np.float64).reshape(-1, 3)
+    found = []
+    for a, b in zip(corners, np.roll(corners, -1, axis=0), strict=True):
+        edge = b - a
+        length2 = float(edge @ edge)
+        if length2 == 0.0:
+            continue
+        s = min(1.0, max(0.0, float((point - a) @ edge) / length2))
+        if float(np.linalg.norm(a + s * edge - point)) <= tol:
+            found.append((a, b))
+    return found
+
+
+def _parallel(u: FloatArray, w: FloatArray, tol: float) -> bool:
+    """Whether two segments (vectors, m) are parallel within ``tol`` (m).
+
+    Along the shorter one the lines through a common point part by at most ``tol``: their
+    crossing is then not defined to within ``tol``.
+    """
+    nu, nw = float(np.linalg.norm(u)), float(np.linalg.norm(w))
+    if min(nu, nw) <= ZERO_VECTOR_TOL:
+        return True
+    sine = float(np.linalg.norm(np.cross(u, w))) / (nu * nw)
+    return sine * min(nu, nw) <= tol
 
 
 def _project_tangent(tangent: FloatArray, normal: FloatArray) -> FloatArray:

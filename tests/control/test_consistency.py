@@ -286,11 +286,13 @@ def test_inside_polygon_matches_the_distance_to_a_random_convex_polygon(seed):
                 assert inside_polygon(x, corners[::-1], normal, tol) == (outside <= tol)
 
 
-def test_a_second_order_drift_is_cut_where_it_shows_not_at_once():
+def test_a_second_order_drift_off_a_wall_is_a_lift_off_not_a_velocity_cut():
     """A corner pivots about a horizontal diagonal while the opposite corner slides up a
     wall: the wall normal turns in the object frame, so the sliding corner drifts off the
-    wall at second order. With the knot interval given, the velocity tolerance is the
-    drift that moves it by the gap tolerance within one interval."""
+    wall at second order (towards the axis, the free side). Its row turns clearly positive:
+    the corner lets go, and the knot is judged with it separating -- by the forces (this
+    made-up scene has no hand that could hold it), never as a velocity failure, with or
+    without the knot interval's drift tolerance."""
     table, wall = [-HALF, -HALF, -0.1], [HALF, HALF, -0.1]
     scene = scene_from_dict(
         {
@@ -307,14 +309,185 @@ def test_a_second_order_drift_is_cut_where_it_shows_not_at_once():
     twist = np.concatenate([-np.cross(w, table), w])
     cs, ss = _mode(scene, twist)
     assert cs == "00" and ss[:2] == "00"  # the table corner sticks, the wall corner slides
-    early = se3_exp(twist, 0.01)
-    strict = ModeAlongPlan(scene, cs, ss, twist)
-    assert strict.knot_scene(early) is not None and not strict(early)
-    assert strict.last_failure.startswith("velocity")
-    # (this made-up scene need not be feasible in force: only the velocity verdicts count)
-    lenient = ModeAlongPlan(scene, cs, ss, twist, interval=0.05)
-    lenient(early)
-    assert not lenient.last_failure.startswith("velocity"), lenient.last_failure
-    late = ModeAlongPlan(scene, cs, ss, twist, interval=0.05)
-    assert not late(se3_exp(twist, 1.5))  # 0.6 rad later the drift shows
-    assert late.last_failure.startswith(("velocity", "contact set")), late.last_failure
+    for interval in (None, 0.05):
+        for t in (0.01, 0.3, 1.5):
+            check = ModeAlongPlan(scene, cs, ss, twist, interval=interval)
+            motion = se3_exp(twist, t)
+            moved, _ = check.knot_scene(motion)
+            corner = moved.contacts[1]
+            assert corner.normal @ (twist[:3] + np.cross(twist[3:], corner.point)) > 0.0
+            assert not check(motion)
+            assert check.last_failure.startswith("force"), (interval, t, check.last_failure)
+    # without the hand, and with the wall alone holding the table corner: the same verdict
+    assert solve_feasibility(contact_dynamics(moved), "0+", ss[:2]).feasible is False
+
+
+def test_contacts_that_lift_off_a_wall_let_go_and_the_pivot_goes_on():
+    """A block pivots on its +x bottom edge away from a wall on its -x side (the carton
+    tilting out of its corner): the wall contacts are contacting at the start (they move
+    up the wall) and lift off at once. They let go: the plan holds while the finger can
+    pivot the block without them, as for the block alone (cut past the balance angle)."""
+    base = block()
+    walls = [{"point": [-HALF, y, -0.1], "normal": [1, 0, 0], "mu": 0.4} for y in (-HALF, HALF)]
+    scene = scene_from_dict(
+        {
+            "name": "cornered",
+            "dim": 3,
+            "contacts": [
+                *(
+                    {"point": list(c.point), "normal": list(c.normal), "mu": c.mu}
+                    for c in base.contacts
+                ),
+                *walls,
+            ],
+            "hand_contacts": [{"point": [-HALF, 0, 0.08], "normal": [1, 0, 0], "mu": 0.3}],
+            "mass": 1.0,
+        }
+    )
+    twist = pivot_twist()
+    cs, ss = _mode(scene, twist)
+    assert cs == "00++00"  # the wall corners are contacting (sliding up) at the start
+    assert solve_feasibility(contact_dynamics(scene), cs, ss).feasible
+    for degrees in (0.5, 3.0, 10.0):
+        check = ModeAlongPlan(scene, cs, ss, twist, interval=0.05)
+        assert check(se3_exp(twist, math.radians(degrees))), (degrees, check.last_failure)
+    late = ModeAlongPlan(scene, cs, ss, twist)
+    assert not late(se3_exp(twist, math.radians(29.0)))
+    assert late.last_failure.startswith("force")
+    # into the wall (the pivot the other way round the far edge) is still cut
+    w = np.array([0.0, -1.0, 0.0])
+    into = np.concatenate([-np.cross(w, [-HALF, 0.0, -0.1]), w])
+    check = ModeAlongPlan(scene, cs, ss, into)
+    assert not check(se3_exp(into, math.radians(3.0)))
+
+
+BOX_SIDE = np.array(
+    [[-HALF, HALF, -0.1], [HALF, HALF, -0.1], [HALF, HALF, 0.1], [-HALF, HALF, 0.1]]
+)
+PLATE_X0 = -0.02  # m: the plate's -x edge; it ends at the box's +x side and half way up
+
+
+def _flush_patch():
+    """A 0.1 x 0.1 x 0.2 box whose +y side is flush against a smaller plate (normal -y):
+    x from PLATE_X0 to 0.05, z from -0.1 (the table) to 0. The patch is the plate, its
+    corners the contacts: 0 a box vertex, 1 where the box's +x edge crosses the plate's top
+    edge, 2 a plate corner under the box side, 3 where the box's bottom edge crosses the
+    plate's -x edge."""
+    plate = np.array(
+        [[PLATE_X0, HALF, -0.1], [HALF, HALF, -0.1], [HALF, HALF, 0.0], [PLATE_X0, HALF, 0.0]]
+    )
+    contacts = [{"point": list(p), "normal": [0, -1, 0], "mu": 0.5} for p in plate[[1, 2, 3, 0]]]
+    scene = scene_from_dict(
+        {"name": "flush", "dim": 3, "contacts": contacts, "hand_contacts": [], "mass": 0.3}
+    )
+    tracks = [ContactTrack(v, plate, BOX_SIDE) for v in (True, False, False, False)]
+    # about the box's -x bottom edge (parallel to y, normal to the plate), top towards -x
+    w = np.array([0.0, -1.0, 0.0])
+    twist = np.concatenate([-np.cross(w, [-HALF, 0.0, -0.1]), w])
+    return scene, tracks, twist
+
+
+def _crossing_x(angle: float) -> float:
+    """Where (world x, m) the turned box's +x edge crosses the plate's top edge (z = 0)."""
+    return -HALF + 0.1 * math.cos(angle) - 0.1 * (1 - math.sin(angle)) * math.tan(angle)
+
+
+def test_a_box_turning_flush_against_a_smaller_plate_keeps_its_patch_while_they_overlap():
+    """The patch vertex where an object edge crosses the plate's edge moves along both
+    edges: neither a point of the object nor one of the plate. It holds while the edges
+    cross within both segments; the plan is cut once the box's edge passes the plate."""
+    scene, tracks, twist = _flush_patch()
+    end = float(
+        next(a for a in np.linspace(0, 1, 100001) if _crossing_x(a) < PLATE_X0)
+    )  # rad: the box's +x edge leaves the plate's top edge (about 35°)
+    slack = 2 * KNOT_GAP_TOL * scene.length_scale / 0.1  # rad: the tolerance along the edge
+    cs, ss = _mode(scene, twist)
+    assert cs == "0000" and "0" in ss  # contacting; the crossing slides, so does the box vertex
+    check = ModeAlongPlan(scene, cs, ss, twist, tracks)
+    for angle in np.linspace(0.01, end - slack, 12):
+        moved = check.knot_scene(se3_exp(twist, float(angle)))
+        assert moved is not None, (angle, check.last_failure)
+        crossing = moved[0].contacts[1].point
+        # on the box's +x edge, at the plate's top edge: world z = 0, x = _crossing_x
+        assert crossing[0] == pytest.approx(HALF) and crossing[1] == pytest.approx(HALF)
+        world = se3_exp(twist, float(angle)) @ np.array([*crossing, 1.0])
+        np.testing.assert_allclose(world[[0, 2]], [_crossing_x(angle), 0.0], atol=1e-9)
+        # the velocity rows hold along the plan (there is no hand: the forces cannot)
+        assert not check(se3_exp(twist, float(angle)))
+        assert check.last_failure.startswith("force"), check.last_failure
+    late = ModeAlongPlan(scene, cs, ss, twist, tracks)
+    assert late.knot_scene(se3_exp(twist, end + slack)) is None
+    assert late.last_failure == "contact set: environment contact 1 left its surface"
+
+
+def test_a_patch_tilting_off_its_plate_lets_go_into_it_or_sliding_off_it_is_cut():
+    scene, tracks, _ = _flush_patch()
+    # tilting the side about the box's bottom +y edge: away from the plate the top
+    # contacts let go (judged separating: by the forces, and there is no hand); into it
+    # they would penetrate, a cut
+    for rate, verdict in ((0.2, "force"), (-0.2, "contact set")):
+        w = np.array([rate, 0.0, 0.0])
+        tilt = np.concatenate([-np.cross(w, [0.0, HALF, -0.1]), w])
+        check = ModeAlongPlan(scene, "0000", "0" * 8, tilt, tracks)
+        assert not check(se3_exp(tilt, 0.05))
+        assert check.last_failure.startswith(verdict), check.last_failure
+    # sliding along +z (the box's +x edge stays on the plate's +x edge... and its crossing
+    # with the top edge stays in the world): the patch holds until the bottom edge leaves
+    up = np.array([0.0, 0.0, 0.1, 0.0, 0.0, 0.0])
+    slide = ModeAlongPlan(scene, "0000", "0" * 8, up, tracks)
+    assert slide.knot_scene(se3_exp(up, 0.5)) is not None, slide.last_failure
+    # the plate's bottom corner (a box vertex at the start) is left behind at once
+    assert slide.knot_scene(se3_exp(up, 1.5)) is None
+
+
+def test_an_overhanging_book_turning_keeps_its_crossings_on_the_table_edge():
+    """The book's sides cross the table edge: turning the book about z moves those patch
+    vertices along the edge (neither a book point nor a table point). They follow the
+    crossing while it stays on the book's side; the back corners, inside the table, keep
+    their kind."""
+    edge = 0.05
+    points = [[-0.1, -0.075, -0.015], [edge, -0.075, -0.015], [edge, 0.075, -0.015]]
+    points.append([-0.1, 0.075, -0.015])
+    scene = _book_scene(points)
+    table = _table_top(edge)
+    tracks = [ContactTrack(v, table, BOOK_BOTTOM) for v in (True, False, False, True)]
+    twist = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.2])  # about z through the centre
+    cs, ss = _mode(scene, twist)
+    check = ModeAlongPlan(scene, cs, ss, twist, tracks)
+    for angle in (0.02, 0.1, 0.2):
+        moved, _ = check.knot_scene(se3_exp(twist, angle / 0.2))
+        for j, y in ((1, -0.075), (2, 0.075)):
+            # on the book's side y, where it crosses the table edge x = edge in the world
+            x = (edge + y * math.sin(angle)) / math.cos(angle)
+            np.testing.assert_allclose(moved.contacts[j].point, [x, y, -0.015], atol=1e-12)
+        np.testing.assert_allclose(moved.contacts[0].point, points[0])
+    # the +y crossing reaches the book's front corner (x = 0.1) after turning 0.516 rad:
+    # the corner comes onto the table, a new patch vertex: the contact set changes
+    assert check.knot_scene(se3_exp(twist, 0.5 / 0.2)) is not None
+    assert check.knot_scene(se3_exp(twist, 0.53 / 0.2)) is None
+    assert check.last_failure == "contact set: environment contact 2 left its surface"
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_frames_agree_on_crossings_and_lift_offs(seed):
+    """The flush patch (crossings) under random poses: random turns about the -x bottom
+    edge (in the plate's plane, either way) or away from the plate about the bottom +y
+    edge (a lift-off)."""
+    rng = np.random.default_rng(seed)
+    scene, tracks, _ = _flush_patch()
+    _, _, pose = _random_plan(rng)
+    rate = rng.uniform(0.2, 2.0)
+    if seed % 2:
+        pivot, w = np.array([-HALF, 0.0, -0.1]), np.array([0.0, rate * rng.choice([-1, 1]), 0])
+    else:
+        pivot, w = np.array([0.0, HALF, -0.1]), np.array([rate, 0.0, 0.0])
+    twist = np.concatenate([-np.cross(w, pivot), w])
+    cs, ss = _mode(scene, twist)
+    obj = ModeAlongPlan(scene, cs, ss, twist, tracks)
+    world = ModeAlongPlan(scene, cs, ss, twist, tracks, frame="world", pose=pose)
+    for t in np.sort(rng.uniform(0.0, 1.0, size=4)):
+        motion = se3_exp(twist, float(t))
+        a, b = obj.knot_scene(motion), world.knot_scene(motion)
+        assert (a is None) == (b is None)
+        assert obj(motion) == world(motion)
+        assert obj.last_failure == world.last_failure
