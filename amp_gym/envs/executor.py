@@ -96,7 +96,7 @@ class ExecutionSettings:
     hold_substeps: int = 3
     release_substeps: int = 3
     settle_substeps: int = 6
-    max_settle_substeps: int = 480  # 2 s at 240 Hz: a block let go at 20° falls back upright
+    max_settle_substeps: int = 120
     settle_speed: float = 0.01
     substeps_per_target: int = 2
 

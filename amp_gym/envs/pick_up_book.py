@@ -19,6 +19,8 @@ __all__ = ["PickUpBookTask", "PickUpBookEnv", "lowest_height"]
 
 _TABLE_HALF = 0.4  # m: the table's +x edge is at world x = 0.4 (0.8 m table)
 _HELD_CLEARANCE = 0.02  # m: the book's lowest point above the table top to count as held
+# (a pinch of point fingertips on force-limited constraints lets the lifted book sag by ~4°
+# once it has settled, so a lift must raise it by more than this clearance: lift_step 4 cm)
 _GOAL_OVERHANG = 0.065  # m: the goal centre is this far past "+x end at the table edge"
 _GOAL_RISE = 0.03  # m: the goal centre is this far above the resting height
 #: N: force limit of each fingertip. Holding the flat book in the pinch (7.5 cm from its
@@ -78,7 +80,7 @@ class PickUpBookTask(Task):
     }
     options: Mapping[str, Any] = {
         "translation_step": 0.025,  # m per slide
-        "lift_step": 0.03,  # m per lift
+        "lift_step": 0.04,  # m per lift: the held book sags a few degrees in the pinch (see _HELD_CLEARANCE)
         "fingertip_max_force": _FINGERTIP_MAX_FORCE,  # N: overrides the common 20 N
     }
 
@@ -202,7 +204,7 @@ class PickUpBookEnv(PrimitiveEnv):
     ``face+z@±x``; ``side``: the ±x side faces' centres; ``under``: the bottom face
     towards its ±x edges, ``face-z@±x``; ``pinch``: one finger on top and one underneath
     at a ±x edge, ``pinch+z@±x``) with motion ``m`` of (``+x``, ``-x``: slide 2.5 cm along
-    the book's x axis; ``lift``: 3 cm along world +z). The groups are kinds of placement
+    the book's x axis; ``lift``: 4 cm along world +z). The groups are kinds of placement
     generated from the book's geometry (:mod:`amp_gym.sim.placements`), the same for
     every book size; a slot holds the best-ranked feasible primitive over its group's
     free placements, and ``info["placement"]`` names the one a step used. ``under`` and
