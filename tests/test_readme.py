@@ -181,18 +181,21 @@ def check_bench_env(tmp_path):
     assert "steps/s wall" in table and "planning errors" in table
 
 
-def check_rollout_template(tmp_path):
-    """The results table's cells: its tasks are env ids, its agents ``--agent`` values."""
-    import gymnasium as gym
+def check_flags(line: str, n_program_words: int) -> Callable:
+    """A command too long to run here: its program's ``--help`` lists each of its flags."""
 
-    import amp_gym  # noqa: F401  (registers the ids)
+    def check(tmp_path):
+        words = line.split()
+        text = ok([*words[:n_program_words], "--help"]).stdout
+        for flag in re.findall(r"(?<!\S)(--?[a-z][a-z-]*)", " ".join(words[n_program_words:])):
+            assert re.search(rf"(?<![\w-]){re.escape(flag)}\b", text), f"{flag} of {line!r}"
 
-    line = "amp-gym rollout --env amp_gym/<Task>-v1 --agent <agent> --episodes 20 --seed 0"
-    flags_in_help(line)
-    for task in ("PushBox", "PivotBlock", "PickUpBook", "RetrieveBottle"):
-        assert f"| {task} |" in README and f"amp_gym/{task}-v1" in gym.registry
-    # random, greedy, search by name; MaskablePPO as a train.py model (PATH.zip)
-    assert "random | greedy | search | PATH.zip" in ok("amp-gym rollout --help").stdout
+    return check
+
+
+def check_ray_extra(tmp_path):
+    assert re.search(r'^ray = \[\n    "amp-gym\[rl\]",\n    "ray\[rllib\]>=2\.54', _extras(), re.M)
+    assert "amp-gym[rl,ray]" in _extras()  # [dev] has it, so CI runs the Ray tests
 
 
 def check_module_help(tmp_path):
@@ -222,9 +225,19 @@ CHECKS: dict[str, Callable] = {
     ),
     "amp-gym rollout --env amp_gym/PushBox-v1 --agent greedy --episodes 2": check_rollout_example,
     "amp-gym bench-env": check_bench_env,
-    "amp-gym rollout --env amp_gym/<Task>-v1 --agent <agent> --episodes 20 --seed 0": (
-        check_rollout_template
-    ),
+    "amp-gym bench": check_help("amp-gym bench"),  # its tables take minutes: docs/benchmarks.md
+    'pip install -e ".[ray]"': check_ray_extra,
+    **{
+        line: check_flags(line, n)
+        for line, n in (
+            ("python -m amp_gym rollout --env amp_gym/PushBox-v1 --agent greedy --episodes 20 "
+             "--workers 2", 4),
+            ("python train.py --backend rllib --workers 2 -n 20000 -f runs/rllib", 2),
+            ("python -m amp_gym bench --workers 2", 4),
+            ("python scripts/make_results.py --workers 2", 2),
+            ("python scripts/bench_ray.py", 2),
+        )
+    },  # fmt: skip
 }
 
 
