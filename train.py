@@ -223,8 +223,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(json.dumps(result["summary"], indent=1), flush=True)
     out = Path(result["summary"]["out"])
     lines = [f"train.py: wrote {out}{'/' if str(out)[-1:] != '/' else ''}"]
+    described = OUTPUT_FILES
+    if args.backend == "rllib":
+        from agents.rllib import OUTPUT_FILES as described
     for name in result["summary"]["files"]:
-        lines.append(f"  {name:<22} {OUTPUT_FILES.get(name, 'training episodes (Monitor)')}")
+        lines.append(f"  {name:<22} {described.get(name, 'training episodes (Monitor)')}")
     sys.stderr.write("\n".join(lines) + "\n")
     return 0
 

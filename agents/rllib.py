@@ -30,6 +30,7 @@ from amp_gym.errors import InvalidOption
 from amp_gym.provenance import package_versions
 
 __all__ = [
+    "OUTPUT_FILES",
     "RLLIB_PPO_PARAMS",
     "RLlibAgent",
     "make_masked_env",
@@ -49,6 +50,16 @@ RLLIB_PPO_PARAMS: dict[str, Any] = {
 }
 _ENV_NAME = "amp_gym_dict_action_mask"  # RLlib's name for make_masked_env
 _HIDDEN = [64, 64]  # policy and value networks (the SB3 path's net_arch)
+#: What a run writes in its output folder (name → description), as ``train.py`` lists it.
+OUTPUT_FILES = {
+    "checkpoint": "the final policy (RLlib Algorithm.save_to_path)",
+    "progress.csv": "one row per training iteration",
+    "evaluations.npz": "periodic evaluations (SB3 EvalCallback layout)",
+    "learning_curve.png": "training and evaluation returns and success rates",
+    "eval.md": "held-out evaluation of the final policy (table)",
+    "eval.json": "held-out evaluation of the final policy (JSON)",
+    "config.json": "arguments, hyper-parameters, summary, versions",
+}
 _N_EVALS = 5  # periodic evaluations in a run when eval_freq is not given
 _EVAL_SEED_OFFSET = 1_000  # periodic evaluations use seeds seed + 1000, ...
 _FINAL_SEED_OFFSET = 10_000  # the final evaluation table uses seeds seed + 10000, ...
@@ -247,9 +258,12 @@ def train_rllib(
         "versions": package_versions(),
         "command": "python train.py " + " ".join(sys.argv[1:]),
     }
-    (out / "config.json").write_text(json.dumps(config, indent=1, default=str) + "\n")
     if report is not None:
         _write_eval(out, report, summary)
+    summary["files"] = [
+        name for name in OUTPUT_FILES if name == "config.json" or (out / name).exists()
+    ]
+    (out / "config.json").write_text(json.dumps(config, indent=1, default=str) + "\n")
     return {"summary": summary, "config": config}
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 
+from agents import rllib
 from amp_gym import cli
 from amp_gym.parallel import ray_session
 
@@ -123,19 +124,20 @@ def test_rllib_masked_ppo_two_iterations_sends_no_masked_action(local_ray, tmp_p
     argv = ["--backend", "rllib", "--env", ENV_ID, "--seed", "0", "-n", str(2 * batch)]
     argv += ["--eval-freq", "0", "--final-episodes", "1", "--workers", "1", "-f", str(run)]
     argv += ["-params", f"train_batch_size_per_learner:{batch}", "minibatch_size:16"]
-    argv += ["num_epochs:1"]
+    argv += ["num_epochs:1", "--env-kwargs", "fingertip_friction:0.3"]  # slick: fewer slots filled
     assert train.main(argv) == 0
     summary = json.loads((run / "config.json").read_text())["summary"]
     assert summary["iterations"] == 2
     assert summary["timesteps"] >= 2 * batch
-    # The env runner's DictActionMask saw every sampled step; PushBox masks some of its 42
-    # slots (4 at the first state of seed 0), so a policy that ignored the mask would have
-    # sent masked actions within a few steps.
+    # The env runner's DictActionMask saw every sampled step; with slick fingertips PushBox
+    # masks several of its 31 slots (the release action too while nothing is held), so a
+    # policy that ignored the mask would have sent masked actions within a few steps.
     assert summary["n_actions_received"] >= 2 * batch
     assert summary["n_masked_actions"] == 0
     for name in ("progress.csv", "learning_curve.png", "eval.md", "eval.json", "config.json"):
         assert (run / name).is_file(), name
     assert (run / "checkpoint" / "rllib_checkpoint.json").is_file()
+    assert summary["files"] == [n for n in rllib.OUTPUT_FILES if (run / n).exists()]
     assert len((run / "progress.csv").read_text().splitlines()) == 1 + 2
     report = json.loads((run / "eval.json").read_text())["report"]
     assert report["n_invalid_actions"] == 0  # the masked evaluation agent
