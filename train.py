@@ -393,7 +393,13 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         "command": "python train.py " + " ".join(sys.argv[1:]),
     }
     if report is not None:
-        _write_eval_table(out, report, summary)
+        from amp_gym.rollout import write_evaluation
+
+        write_evaluation(
+            out, report, summary, f"`{summary['algo']}`",
+            f"Trained {summary['timesteps']} env steps in {summary['train_time_s']} s "
+            f"({summary['env_steps_per_s']} env steps/s), deterministic actions",
+        )  # fmt: skip
     summary["files"] = [
         *(n for n in OUTPUT_FILES if n == "config.json" or (out / n).is_file()),
         *(str(p.relative_to(out)) for p in sorted(monitor_dir.glob("*.monitor.csv"))),
@@ -598,25 +604,6 @@ def learning_curve_data(run_dir: Path) -> dict[str, Any]:
         if "successes" in data and data["successes"].size:
             ev["success"] = data["successes"].mean(axis=1).tolist()
     return {"train": train, "eval": ev}
-
-
-def _write_eval_table(out: Path, report: Any, summary: dict[str, Any]) -> None:
-    lines = [
-        f"# Evaluation of `{summary['algo']}` on `{summary['env']}`",
-        "",
-        f"Trained {summary['timesteps']} env steps in {summary['train_time_s']} s "
-        f"({summary['env_steps_per_s']} env steps/s); evaluated on {report.n_episodes} held-out "
-        f"seeds ({report.seed}–{report.seed + report.n_episodes - 1}), deterministic actions.",
-        "",
-        report.to_markdown(),
-        "",
-        "![learning curve](learning_curve.png)",
-        "",
-    ]
-    (out / "eval.md").write_text("\n".join(lines))
-    (out / "eval.json").write_text(
-        json.dumps({"summary": summary, "report": report.to_dict()}, indent=1) + "\n"
-    )
 
 
 def _is_dict_space(space: Any) -> bool:

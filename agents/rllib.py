@@ -170,7 +170,7 @@ def train_rllib(
         DependencyNotInstalled: Ray / RLlib is missing (names ``pip install "amp_gym[ray]"``).
     """
     from amp_gym.parallel import ray_session, require_ray
-    from amp_gym.rollout import make_env, run_rollouts
+    from amp_gym.rollout import make_env, run_rollouts, write_evaluation
 
     for flag, value, low in (
         ("--timesteps", timesteps, 1),
@@ -259,7 +259,12 @@ def train_rllib(
         "command": "python train.py " + " ".join(sys.argv[1:]),
     }
     if report is not None:
-        _write_eval(out, report, summary)
+        write_evaluation(
+            out, report, summary, "RLlib PPO (masked)",
+            f"Trained {summary['timesteps']} env steps in {summary['train_time_s']} s "
+            f"({summary['env_steps_per_s']} env steps/s, {summary['workers']} env runners, "
+            f"{summary['n_masked_actions']} masked actions sent), deterministic masked actions",
+        )  # fmt: skip
     summary["files"] = [
         name for name in OUTPUT_FILES if name == "config.json" or (out / name).exists()
     ]
@@ -450,24 +455,3 @@ def _plot_learning_curve(
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
-
-
-def _write_eval(out: Path, report: Any, summary: dict[str, Any]) -> None:
-    lines = [
-        f"# Evaluation of RLlib PPO (masked) on `{summary['env']}`",
-        "",
-        f"Trained {summary['timesteps']} env steps in {summary['train_time_s']} s "
-        f"({summary['env_steps_per_s']} env steps/s, {summary['workers']} env runners, "
-        f"{summary['n_masked_actions']} masked actions sent); evaluated on "
-        f"{report.n_episodes} held-out seeds ({report.seed}–{report.seed + report.n_episodes - 1}),"
-        " deterministic masked actions.",
-        "",
-        report.to_markdown(),
-        "",
-        "![learning curve](learning_curve.png)",
-        "",
-    ]
-    (out / "eval.md").write_text("\n".join(lines))
-    (out / "eval.json").write_text(
-        json.dumps({"summary": summary, "report": report.to_dict()}, indent=1) + "\n"
-    )

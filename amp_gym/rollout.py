@@ -10,6 +10,7 @@ primitives executed, counted by contact mode (``"cs|ss"``) and by slot; as JSON
 from __future__ import annotations
 
 import ast
+import json
 import math
 import time
 from collections import Counter
@@ -38,6 +39,7 @@ __all__ = [
     "wilson_interval",
     "format_table",
     "save_gif",
+    "write_evaluation",
     "take_frames",
     "replay_frames",
 ]
@@ -613,6 +615,36 @@ def format_table(reports: Sequence[RolloutReport], by: str = "agent") -> str:
             f"| {r.mean_return:.2f} | {r.mean_steps:.1f} | {r.time_per_step_ms:.0f} |"
         )
     return "\n".join(lines)
+
+
+def write_evaluation(
+    out: str | Path, report: RolloutReport, summary: Mapping[str, Any], title: str, how: str
+) -> None:
+    """Write a trained agent's held-out evaluation: ``eval.md`` (table) and ``eval.json``.
+
+    Args:
+        out: The training run's folder (it holds ``learning_curve.png``).
+        report: The evaluation's report.
+        summary: The run's summary (JSON-able; stored beside the report in ``eval.json``).
+        title: The agent, for the heading (e.g. ``"`maskable_ppo`"``).
+        how: One sentence on the training (budget, rate) ending before the seeds.
+    """
+    out = Path(out)
+    last = report.seed + report.n_episodes - 1
+    lines = [
+        f"# Evaluation of {title} on `{summary['env']}`",
+        "",
+        f"{how}; evaluated on {report.n_episodes} held-out seeds ({report.seed}–{last}).",
+        "",
+        report.to_markdown(),
+        "",
+        "![learning curve](learning_curve.png)",
+        "",
+    ]
+    (out / "eval.md").write_text("\n".join(lines))
+    (out / "eval.json").write_text(
+        json.dumps({"summary": dict(summary), "report": report.to_dict()}, indent=1) + "\n"
+    )
 
 
 def save_gif(path: str | Path, frames: Sequence[Any], fps: float = 4.0) -> Path:

@@ -229,3 +229,18 @@ def test_a_real_envs_initial_condition_is_its_layout_pose_and_goal():
         assert fingerprint(initial_condition(env)) == first
     finally:
         env.close()
+
+
+def test_write_evaluation_writes_the_table_and_the_json(tmp_path):
+    from amp_gym.rollout import RolloutReport, write_evaluation
+
+    report = run_rollouts(FAKE_ID, "greedy", n_episodes=3, seed=7)
+    summary = {"env": FAKE_ID, "timesteps": 64}
+    write_evaluation(tmp_path, report, summary, "`agent`", "Trained 64 env steps")
+    md = (tmp_path / "eval.md").read_text()
+    assert md.startswith(f"# Evaluation of `agent` on `{FAKE_ID}`")
+    assert "Trained 64 env steps; evaluated on 3 held-out seeds (7–9)." in md
+    assert report.to_markdown() in md
+    stored = json.loads((tmp_path / "eval.json").read_text())
+    assert stored["summary"] == summary
+    assert RolloutReport.from_dict(stored["report"]).to_dict() == report.to_dict()
