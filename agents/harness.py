@@ -26,7 +26,7 @@ from typing import Any
 
 from agents import experiments as ex
 from agents.replay import ReplayAgent
-from amp_gym.provenance import git_state, provenance, repo_root, reuse_verdict
+from amp_gym.provenance import git_state, provenance, repo_root, reuse_verdict, same_code
 from amp_gym.rollout import RolloutReport, make_env, run_rollouts
 
 __all__ = [
@@ -376,9 +376,16 @@ def _stored(rec: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _still(start: Mapping[str, Any], repo: Path | None) -> dict[str, Any]:
-    """The session's provenance, marked dirty when the code changed while the cell ran."""
+    """The session's provenance, marked dirty when the code changed while the cell ran.
+
+    Commits that leave :data:`amp_gym.provenance.CODE_PATHS` unchanged (docs, tests,
+    scripts) do not count: the cell ran the code its provenance names.
+    """
     state = git_state(repo)
-    if state["commit"] != start["commit"] or state["dirty"] != start["dirty"]:
+    moved = state["commit"] != start["commit"] and not (
+        state["commit"] and start["commit"] and same_code(start["commit"], state["commit"], repo)
+    )
+    if moved or state["dirty"] != start["dirty"]:
         return {**start, "dirty": True, "dirty_paths": ["(the code changed during the run)"]}
     return dict(start)
 

@@ -207,6 +207,18 @@ def test_a_record_is_marked_dirty_when_the_code_changed_while_its_cell_ran(tmp_p
     assert stored["provenance"]["dirty_paths"] == ["(the code changed during the run)"]
 
 
+def test_commits_during_a_run_count_only_when_they_change_the_code(tmp_path, repo):
+    cell = _cell(agent="random", seeds=SEEDS[:1])
+    start = provenance(repo)
+    rec = harness.run_cell(cell, tmp_path)
+    (repo / "docs" / "results.md").write_text("new\n")
+    _git(repo, "commit", "-qam", "docs during the run")
+    assert harness.write_record(dict(rec), tmp_path, start, {}, repo)["provenance"]["dirty"] is False
+    (repo / "agents" / "a.py").write_text("A = 2\n")
+    _git(repo, "commit", "-qam", "code during the run")
+    assert harness.write_record(dict(rec), tmp_path, start, {}, repo)["provenance"]["dirty"] is True
+
+
 def test_the_fixed_plan_replays_the_nominal_cells_actions(tmp_path, repo):
     plan = _cell("robust/v/nominal", "search", agent_kwargs={"max_nodes": 8, "slots": ["*"]})
     same = _cell("robust/v/w0_fixed_plan", "fixed plan", needs=(plan.name,))
