@@ -9,7 +9,13 @@ Hand contacts are sticking (AMP §7); forces are in newtons, wrenches length-sca
 from __future__ import annotations
 
 from amp_gym.amp.amp import amp, amp_ss
-from amp_gym.amp.dynamics import ContactDynamics, contact_dynamics, gravity_wrench, split_mode
+from amp_gym.amp.dynamics import (
+    ContactDynamics,
+    SceneDynamics,
+    contact_dynamics,
+    gravity_wrench,
+    split_mode,
+)
 from amp_gym.amp.feasibility import ModeFeasibility
 from amp_gym.amp.full_mode import full_mode
 from amp_gym.amp.library import (
@@ -60,6 +66,7 @@ __all__ = [
     # Problem 7.1
     "ContactDynamics",
     "contact_dynamics",
+    "SceneDynamics",
     "gravity_wrench",
     "split_mode",
     "FeasibilityResult",

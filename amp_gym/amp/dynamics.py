@@ -24,6 +24,7 @@ Units and scaling (the one place they are fixed for ``amp_gym.amp``):
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -32,10 +33,17 @@ import numpy as np
 from amp_gym.contact import active_generators, stacked_friction_generators
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.highs import INF
-from amp_gym.scene import Scene
+from amp_gym.scene import HandContact, Scene
 from amp_gym.types import FloatArray, ModeString
+from amp_gym.vec import cross3
 
-__all__ = ["ContactDynamics", "contact_dynamics", "split_mode", "gravity_wrench"]
+__all__ = [
+    "ContactDynamics",
+    "SceneDynamics",
+    "contact_dynamics",
+    "split_mode",
+    "gravity_wrench",
+]
 
 _CS_CHARS = frozenset("0+")
 _SS_CHARS = frozenset("0+-")
@@ -179,59 +187,117 @@ def contact_dynamics(scene: Scene, extra_wrench: FloatArray | None = None) -> Co
     Raises:
         DegenerateGeometryError: ``extra_wrench`` has the wrong shape or is not finite.
     """
-    L = scene.length_scale
-    k = scene.k
-    d = scene.d
-    g_norm = float(np.linalg.norm(scene.gravity))
-    F = scene.mass * g_norm if g_norm > 0.0 else 1.0
-    contacts = (*scene.contacts, *scene.hand_contacts)
-    B = stacked_friction_generators(contacts, k, L) if contacts else np.zeros((0, d))
-    w = gravity_wrench(scene)
-    if extra_wrench is not None:
-        extra = np.asarray(extra_wrench, dtype=np.float64)
-        if extra.shape != (d,) or not np.all(np.isfinite(extra)):
-            raise DegenerateGeometryError(
-                f"extra_wrench: expected {d} finite numbers [force (N), moment (N·m)], "
-                f"got shape {extra.shape}"
-            )
-        extra = extra.copy()
-        extra[scene.dim :] /= L
-        w = w + extra
-    limits = np.array(
-        [
-            INF if h.max_normal_force is None else h.max_normal_force / F
-            for h in scene.hand_contacts
-        ],
-        dtype=np.float64,
-    )
-    B.setflags(write=False)
-    return ContactDynamics(
-        B=B,
-        w_ext=w / F,
-        hand_limits=limits,
-        n_contacts=scene.n_contacts,
-        n_hand=len(scene.hand_contacts),
-        k=k,
-        dim=scene.dim,
-        length_scale=L,
-        force_scale=F,
-    )
+    return SceneDynamics(scene, extra_wrench).with_hands(scene.hand_contacts)
 
 
-def gravity_wrench(scene: Scene) -> FloatArray:
+class SceneDynamics:
+    """:func:`contact_dynamics` of one environment for many hand-contact sets.
+
+    The environment's generator rows and the external wrench depend on the hand contacts
+    only through the length scale ``L`` (the largest ``‖p‖`` over all contacts), so they are
+    built once per ``L`` and each hand-contact set appends its own 2k columns per fingertip.
+    The result is exactly that of :func:`contact_dynamics` of the scene with those hands
+    (the rows are computed contact by contact either way).
+
+    Args:
+        scene: The scene (its own hand contacts are ignored).
+        extra_wrench: Optional additional wrench, as in :func:`contact_dynamics`.
+
+    Raises:
+        DegenerateGeometryError: ``extra_wrench`` has the wrong shape or is not finite.
+    """
+
+    def __init__(self, scene: Scene, extra_wrench: FloatArray | None = None) -> None:
+        self.scene = scene.with_hand_contacts(()) if scene.hand_contacts else scene
+        d = scene.d
+        self._extra = None
+        if extra_wrench is not None:
+            extra = np.asarray(extra_wrench, dtype=np.float64)
+            if extra.shape != (d,) or not np.all(np.isfinite(extra)):
+                raise DegenerateGeometryError(
+                    f"extra_wrench: expected {d} finite numbers [force (N), moment (N·m)], "
+                    f"got shape {extra.shape}"
+                )
+            self._extra = extra
+        g_norm = float(np.linalg.norm(scene.gravity))
+        self.force_scale = scene.mass * g_norm if g_norm > 0.0 else 1.0
+        self._env_norm = max((float(np.linalg.norm(c.point)) for c in scene.contacts), default=0.0)
+        self._by_scale: dict[float, tuple[FloatArray, FloatArray]] = {}
+
+    def length_scale(self, hand_contacts: Sequence[HandContact]) -> float:
+        """``L`` of the scene with these hand contacts (:attr:`~amp_gym.scene.Scene.length_scale`)."""
+        largest = max(
+            (float(np.linalg.norm(h.point)) for h in hand_contacts), default=self._env_norm
+        )
+        largest = max(largest, self._env_norm)
+        return largest if largest > 0.0 else 1.0
+
+    def with_hands(self, hand_contacts: Sequence[HandContact]) -> ContactDynamics:
+        """The :class:`ContactDynamics` of the scene with these sticking hand contacts."""
+        scene = self.scene
+        L = self.length_scale(hand_contacts)
+        k = scene.k
+        part = self._by_scale.get(L)
+        if part is None:
+            part = self._environment(L)
+            self._by_scale[L] = part
+        B_env, w = part
+        if hand_contacts:
+            B = np.vstack([B_env, stacked_friction_generators(hand_contacts, k, L)])
+        else:
+            B = B_env.copy()
+        F = self.force_scale
+        limits = np.array(
+            [INF if h.max_normal_force is None else h.max_normal_force / F for h in hand_contacts],
+            dtype=np.float64,
+        )
+        B.setflags(write=False)
+        return ContactDynamics(
+            B=B,
+            w_ext=w,
+            hand_limits=limits,
+            n_contacts=scene.n_contacts,
+            n_hand=len(hand_contacts),
+            k=k,
+            dim=scene.dim,
+            length_scale=L,
+            force_scale=F,
+        )
+
+    def _environment(self, L: float) -> tuple[FloatArray, FloatArray]:
+        """Environment generator rows, shape (n_contacts · 2k, d), and ``w_ext`` at scale L."""
+        scene = self.scene
+        d = scene.d
+        if scene.contacts:
+            B = stacked_friction_generators(scene.contacts, scene.k, L)
+        else:
+            B = np.zeros((0, d))
+        w = gravity_wrench(scene, L)
+        if self._extra is not None:
+            extra = self._extra.copy()
+            extra[scene.dim :] /= L
+            w = w + extra
+        w = w / self.force_scale
+        w.setflags(write=False)
+        return B, w
+
+
+def gravity_wrench(scene: Scene, length_scale: float | None = None) -> FloatArray:
     """Gravity on the object as a length-scaled wrench ``[m g, (com/L) × m g]`` (N).
 
     Args:
         scene: The scene.
+        length_scale: ``L`` (m); None for the scene's own.
 
     Returns:
         Shape (d,), scene frame.
     """
+    L = scene.length_scale if length_scale is None else length_scale
     f = scene.mass * np.asarray(scene.gravity, dtype=np.float64)
-    r = np.asarray(scene.com, dtype=np.float64) / scene.length_scale
+    r = np.asarray(scene.com, dtype=np.float64) / L
     if scene.dim == 2:
         return np.array([f[0], f[1], r[0] * f[1] - r[1] * f[0]])
-    return np.concatenate([f, np.cross(r, f)])
+    return np.concatenate([f, cross3(r, f)])
 
 
 def split_mode(mode: ModeString) -> tuple[ModeString, ModeString]:

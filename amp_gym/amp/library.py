@@ -26,13 +26,14 @@ from typing import Any
 import numpy as np
 
 from amp_gym.amp.amp import amp
-from amp_gym.amp.dynamics import contact_dynamics, split_mode
+from amp_gym.amp.dynamics import SceneDynamics, split_mode
 from amp_gym.amp.feasibility import ModeFeasibility
 from amp_gym.amp.full_mode import full_mode
 from amp_gym.amp.lp import SOLVER_CACHE, FeasibilitySolver, make_solver
 from amp_gym.amp.primitive import Primitive
 from amp_gym.amp.subspace import is_subspace_mode, ranking_twists, velocity_subspace
 from amp_gym.contact import scene_rows
+from amp_gym.contact.rows import ContactRows
 from amp_gym.errors import DegenerateGeometryError, InvalidOption
 from amp_gym.modes import ContactModes, enumerate_modes, sign_vector
 from amp_gym.scene import HandContact, Scene, scene_from_dict, scene_to_dict
@@ -175,40 +176,9 @@ def generate_primitives(
             needs ``cache``), or ``modes`` that do not belong to the scene's contacts.
         SolverError: HiGHS failed on a mode.
     """
-    walk = _algorithm(algorithm)
-    t0 = time.perf_counter()
-    if modes is None:
-        modes = _enumerate(scene, cs_method, ss_method)
-        enumeration_ms = 1e3 * (time.perf_counter() - t0)
-    else:
-        _check_modes(modes, scene)
-        enumeration_ms = 0.0
-    t1 = time.perf_counter()
-    if cache:
-        solver: FeasibilitySolver = SOLVER_CACHE.get(scene, extra_wrench, lp_backend=lp_backend)
-    else:
-        solver = make_solver(
-            contact_dynamics(scene, extra_wrench), cache=False, lp_backend=lp_backend
-        )
-    feasibility = walk(modes, solver)
-    primitives = tuple(
-        _primitive(scene, modes, feasibility, m) for m in feasibility.feasible_modes()
-    )
-    t2 = time.perf_counter()
-    return PrimitiveLibrary(
-        scene=scene,
-        modes=modes,
-        feasibility=feasibility,
-        primitives=primitives,
-        algorithm=algorithm,
-        cached=cache,
-        timing_ms={
-            "enumeration": enumeration_ms,
-            "feasibility": 1e3 * (t2 - t1),
-            "lp": feasibility.lp_time_ms,
-            "total": enumeration_ms + 1e3 * (t2 - t1),
-        },
-    )
+    _algorithm(algorithm)
+    parts = _SceneParts(scene, extra_wrench)
+    return _generate(scene, algorithm, cache, modes, cs_method, ss_method, lp_backend, parts)
 
 
 def generate_libraries(
@@ -251,15 +221,11 @@ def generate_libraries(
     if modes is None:
         modes = _enumerate(scene, cs_method, ss_method)
     enumeration_ms = 0.0 if given else 1e3 * (time.perf_counter() - t0)
+    parts = _SceneParts(scene, extra_wrench)
     libraries = []
     for i, hands in enumerate(hand_contact_sets):
-        lib = generate_primitives(
-            _with_hands(scene, hands),
-            algorithm,
-            cache,
-            modes,
-            extra_wrench=extra_wrench,
-            lp_backend=lp_backend,
+        lib = _generate(
+            _with_hands(scene, hands), algorithm, cache, modes, None, None, lp_backend, parts
         )
         if i == 0 and enumeration_ms:
             lib.timing_ms["enumeration"] = enumeration_ms
@@ -366,22 +332,119 @@ def rank_by_sign_distance(
 # --------------------------------------------------------------------------- helpers
 
 
+class _SceneParts:
+    """What the libraries of one environment share across hand-contact sets.
+
+    The generator rows of the environment and the external wrench
+    (:class:`~amp_gym.amp.SceneDynamics`), the constraint rows and the velocity subspace of
+    the all-sticking mode depend on the hand contacts only through the length scale, so
+    they are computed once per length scale.
+
+    Args:
+        scene: The scene (its hand contacts are ignored).
+        extra_wrench: Optional extra wrench on the object, shape (d,).
+    """
+
+    def __init__(self, scene: Scene, extra_wrench: FloatArray | None) -> None:
+        self.dynamics = SceneDynamics(scene, extra_wrench)
+        self.extra_wrench = extra_wrench
+        self._rows: dict[float, ContactRows] = {}
+        self._subspaces: dict[tuple[float, ModeString], FloatArray] = {}
+
+    def rows(self, scene: Scene) -> ContactRows:
+        """:func:`~amp_gym.contact.scene_rows` of ``scene`` (this environment, any hands)."""
+        L = scene.length_scale
+        rows = self._rows.get(L)
+        if rows is None:
+            rows = self._rows[L] = scene_rows(scene)
+        return rows
+
+    def subspace(self, scene: Scene, cs: ModeString, ss: ModeString) -> FloatArray:
+        """:func:`~amp_gym.amp.velocity_subspace` of a subspace mode of ``scene`` (read-only)."""
+        rows = self.rows(scene)
+        key = (rows.length_scale, f"{cs}|{ss}")
+        basis = self._subspaces.get(key)
+        if basis is None:
+            basis = velocity_subspace(rows, cs, ss)
+            basis.setflags(write=False)
+            self._subspaces[key] = basis
+        return basis
+
+
+def _generate(
+    scene: Scene,
+    algorithm: str,
+    cache: bool,
+    modes: ContactModes | None,
+    cs_method: str | None,
+    ss_method: str | None,
+    lp_backend: str,
+    parts: _SceneParts,
+) -> PrimitiveLibrary:
+    """:func:`generate_primitives` with the set-up shared by one environment's libraries."""
+    walk = ALGORITHMS[algorithm]
+    t0 = time.perf_counter()
+    if modes is None:
+        modes = _enumerate(scene, cs_method, ss_method)
+        enumeration_ms = 1e3 * (time.perf_counter() - t0)
+    else:
+        _check_modes(modes, scene)
+        enumeration_ms = 0.0
+    t1 = time.perf_counter()
+    if cache:
+        solver: FeasibilitySolver = SOLVER_CACHE.get(
+            scene, parts.extra_wrench, lp_backend=lp_backend, dynamics=parts.dynamics
+        )
+    else:
+        solver = make_solver(
+            parts.dynamics.with_hands(scene.hand_contacts), cache=False, lp_backend=lp_backend
+        )
+    feasibility = walk(modes, solver)
+    primitives = tuple(
+        _primitive(scene, modes, feasibility, m, parts) for m in feasibility.feasible_modes()
+    )
+    t2 = time.perf_counter()
+    return PrimitiveLibrary(
+        scene=scene,
+        modes=modes,
+        feasibility=feasibility,
+        primitives=primitives,
+        algorithm=algorithm,
+        cached=cache,
+        timing_ms={
+            "enumeration": enumeration_ms,
+            "feasibility": 1e3 * (t2 - t1),
+            "lp": feasibility.lp_time_ms,
+            "total": enumeration_ms + 1e3 * (t2 - t1),
+        },
+    )
+
+
 def _primitive(
-    scene: Scene, modes: ContactModes, feasibility: ModeFeasibility, mode: ModeString
+    scene: Scene,
+    modes: ContactModes,
+    feasibility: ModeFeasibility,
+    mode: ModeString,
+    parts: _SceneParts | None = None,
 ) -> Primitive:
     cs, ss = split_mode(mode)
     if cs not in modes.ss or ss not in modes.ss[cs]:
         raise KeyError(f"no contact mode {mode!r} in scene {scene.name!r}")
     lattice = modes.ss[cs]
     i = lattice.index(ss)
-    subspace = velocity_subspace(scene_rows(scene), cs, ss) if is_subspace_mode(cs, ss) else None
+    subspace = None
+    if is_subspace_mode(cs, ss):
+        if parts is None:
+            subspace = velocity_subspace(scene_rows(scene), cs, ss)
+        else:
+            subspace = parts.subspace(scene, cs, ss)
     return Primitive(
         cs_mode=cs,
         ss_mode=ss,
         hand_contacts=tuple(scene.hand_contacts),
         certificate=np.array(lattice.interior_points[i]),
         rank=lattice.rank(i),
-        feasible=feasibility.is_feasible(mode),
+        feasible=feasibility.ss[cs][ss],
         k=scene.k,
         forces=feasibility.forces.get(mode),
         subspace=subspace,

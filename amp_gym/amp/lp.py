@@ -47,7 +47,7 @@ import daqp
 import highspy
 import numpy as np
 
-from amp_gym.amp.dynamics import ContactDynamics, contact_dynamics
+from amp_gym.amp.dynamics import ContactDynamics, SceneDynamics, contact_dynamics
 from amp_gym.bitsets import bits
 from amp_gym.errors import InvalidOption, SolverError
 from amp_gym.highs import INF, new_highs
@@ -651,6 +651,7 @@ class SolverCache:
         extra_wrench: FloatArray | None = None,
         reuse_certificates: bool = True,
         lp_backend: str = "highs",
+        dynamics: SceneDynamics | None = None,
     ) -> CachedFeasibilitySolver:
         """The cached solver of a scene with its hand contacts (built on first use).
 
@@ -659,6 +660,9 @@ class SolverCache:
             extra_wrench: Optional extra wrench, shape (d,) (part of the key).
             reuse_certificates: For a solver built here (see :class:`CachedFeasibilitySolver`).
             lp_backend: For a solver built here (part of the key).
+            dynamics: The :class:`~amp_gym.amp.SceneDynamics` of the scene's environment
+                with ``extra_wrench``, shared by several hand-contact sets (None: build
+                the dynamics here).
 
         Raises:
             InvalidOption: Unknown ``lp_backend``.
@@ -679,9 +683,12 @@ class SolverCache:
         if entry is not None:
             self._entries.move_to_end(key)
             return entry[1]
-        solver = CachedFeasibilitySolver(
-            contact_dynamics(scene, extra), reuse_certificates, lp_backend
+        built = (
+            contact_dynamics(scene, extra)
+            if dynamics is None
+            else dynamics.with_hands(scene.hand_contacts)
         )
+        solver = CachedFeasibilitySolver(built, reuse_certificates, lp_backend)
         self._entries[key] = (scene, solver)
         while len(self._entries) > self.max_size:
             self._entries.popitem(last=False)

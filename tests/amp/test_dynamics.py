@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from amp_gym.amp import contact_dynamics, gravity_wrench, split_mode
+from amp_gym.amp import SceneDynamics, contact_dynamics, gravity_wrench, split_mode
 from amp_gym.contact import active_generators, friction_generators
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.highs import INF
@@ -122,3 +122,44 @@ def test_split_mode():
     assert split_mode("++|") == ("++", "")
     with pytest.raises(DegenerateGeometryError, match="mode"):
         split_mode("0+")
+
+
+def test_scene_dynamics_equals_contact_dynamics_of_each_hand_set_exactly():
+    # hand sets inside the environment's radius (same L) and beyond it (larger L), with and
+    # without force limits, and an extra wrench: every array must be bit-identical
+    rng = np.random.default_rng(3)
+    hand_sets = [[]]
+    for radius in (0.3, 0.6, 2.5):
+        for n in (1, 2):
+            hands = []
+            for _ in range(n):
+                p = rng.normal(size=3)
+                p *= radius / np.linalg.norm(p)
+                limit = None if rng.random() < 0.5 else float(rng.uniform(1, 30))
+                hands.append(
+                    {
+                        "point": p.tolist(),
+                        "normal": (-p / radius).tolist(),
+                        "mu": 0.7,
+                        "max_normal_force": limit,
+                    }
+                )
+            hand_sets.append(hands)
+    extra = np.array([0.5, -1.0, 0.2, 0.03, 0.0, -0.1])
+    shared = SceneDynamics(box_scene(), extra)
+    for hands in hand_sets:
+        scene = box_scene(hands=hands)
+        ref = contact_dynamics(scene, extra)
+        dyn = shared.with_hands(scene.hand_contacts)
+        assert dyn.length_scale == ref.length_scale == scene.length_scale
+        for name in ("B", "w_ext", "hand_limits"):
+            assert np.array_equal(getattr(dyn, name), getattr(ref, name)), name
+        assert (dyn.n_contacts, dyn.n_hand, dyn.k, dyn.force_scale) == (
+            ref.n_contacts,
+            ref.n_hand,
+            ref.k,
+            ref.force_scale,
+        )
+    assert not shared.with_hands(()).B.flags.writeable
+    with pytest.raises(DegenerateGeometryError, match="extra_wrench"):
+        SceneDynamics(box_scene(), np.zeros(2))

@@ -7,6 +7,7 @@ import pytest
 
 import amp_gym.amp.library as library_module
 from amp_gym.amp import (
+    SOLVER_CACHE,
     Primitive,
     describe_mode,
     generate_libraries,
@@ -126,3 +127,29 @@ def test_bad_options_are_reported():
         generate_primitives(one, modes=other)
     with pytest.raises(InvalidOption, match="cs_method"):
         generate_primitives(scene, cs_method="nope")
+
+
+def test_libraries_of_several_hand_sets_equal_one_library_each_exactly():
+    # generate_libraries shares the environment's rows, generators and subspaces across
+    # the hand sets; each library must be exactly what generate_primitives builds alone
+    far = {"point": [0.0, 0.0, 1.5], "normal": [0, 0, -1], "mu": 0.6, "max_normal_force": 30.0}
+    scene = box_scene(mu=0.3)
+    hand_sets = [[], [TOP], [SIDE], [TOP, SIDE], [far], [SIDE, far]]
+    modes = modes_of(scene)
+    for cache in (False, True):
+        SOLVER_CACHE.clear()
+        libs = generate_libraries(scene, hand_sets, cache=cache, modes=modes)
+        SOLVER_CACHE.clear()
+        for hands, lib in zip(hand_sets, libs, strict=True):
+            alone = generate_primitives(
+                library_module._with_hands(scene, hands), cache=cache, modes=modes
+            )
+            assert lib.feasible_modes() == alone.feasible_modes()
+            assert lib.feasibility.solved == alone.feasibility.solved
+            for p, q in zip(lib.primitives, alone.primitives, strict=True):
+                assert np.array_equal(p.forces, q.forces)
+                assert np.array_equal(p.certificate, q.certificate)
+                assert (p.subspace is None) == (q.subspace is None)
+                if p.subspace is not None:
+                    assert np.array_equal(p.subspace, q.subspace)
+    assert any(p.subspace is not None for lib in libs for p in lib.primitives)
