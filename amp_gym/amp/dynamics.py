@@ -27,9 +27,11 @@ import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
+from amp_gym.bitsets import bits
 from amp_gym.contact import active_generators, stacked_friction_generators
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.highs import INF
@@ -39,6 +41,7 @@ from amp_gym.vec import cross3
 
 __all__ = [
     "ContactDynamics",
+    "ModeColumns",
     "SceneDynamics",
     "contact_dynamics",
     "split_mode",
@@ -47,6 +50,20 @@ __all__ = [
 
 _CS_CHARS = frozenset("0+")
 _SS_CHARS = frozenset("0+-")
+
+
+class ModeColumns(NamedTuple):
+    """The generator columns a contact mode leaves active, in the forms the solvers use.
+
+    Attributes:
+        upper: Column upper bounds, shape (n_gen,): ``INF`` for active generators, else 0.
+        active: Boolean mask of the active generators, shape (n_gen,).
+        active_bits: The same set as a bit set (:func:`~amp_gym.bitsets.bits`).
+    """
+
+    upper: FloatArray
+    active: np.ndarray
+    active_bits: int
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,6 +154,22 @@ class ContactDynamics:
         """
         _check_mode(cs_mode, ss_mode, self.n_contacts, self.k)
         return _column_upper(cs_mode, ss_mode, self.k, self.n_hand)
+
+    def mode_columns(self, cs_mode: ModeString, ss_mode: ModeString) -> ModeColumns:
+        """:meth:`column_upper`, the active mask and the active set as a bit set, at once.
+
+        Args:
+            cs_mode: The cs-mode string.
+            ss_mode: The ss-mode string.
+
+        Returns:
+            The :class:`ModeColumns` (arrays read-only, memoized per mode).
+
+        Raises:
+            DegenerateGeometryError: The mode strings do not fit the scene.
+        """
+        _check_mode(cs_mode, ss_mode, self.n_contacts, self.k)
+        return _mode_columns(cs_mode, ss_mode, self.k, self.n_hand)
 
     @cached_property
     def hand_rows(self) -> tuple[FloatArray, FloatArray]:
@@ -348,6 +381,13 @@ def _column_upper(cs_mode: str, ss_mode: str, k: int, n_hand: int) -> FloatArray
     upper = np.where(_active_mask(cs_mode, ss_mode, k, n_hand), INF, 0.0)
     upper.setflags(write=False)
     return upper
+
+
+@functools.lru_cache(maxsize=8192)
+def _mode_columns(cs_mode: str, ss_mode: str, k: int, n_hand: int) -> ModeColumns:
+    """:meth:`ContactDynamics.mode_columns` of checked mode strings (memoized)."""
+    active = _active_mask(cs_mode, ss_mode, k, n_hand)
+    return ModeColumns(_column_upper(cs_mode, ss_mode, k, n_hand), active, bits(active))
 
 
 @functools.lru_cache(maxsize=8192)

@@ -47,7 +47,7 @@ import daqp
 import highspy
 import numpy as np
 
-from amp_gym.amp.dynamics import ContactDynamics, SceneDynamics, contact_dynamics
+from amp_gym.amp.dynamics import ContactDynamics, ModeColumns, SceneDynamics, contact_dynamics
 from amp_gym.bitsets import bits
 from amp_gym.errors import InvalidOption, SolverError
 from amp_gym.highs import INF, new_highs
@@ -142,7 +142,7 @@ class FeasibilitySolver:
             SolverError: No HiGHS set-up gave an answer that passes verification.
             DegenerateGeometryError: The mode strings do not fit the scene.
         """
-        upper = self.dynamics.column_upper(cs_mode, ss_mode)
+        columns = self.dynamics.mode_columns(cs_mode, ss_mode)
         t0 = time.perf_counter()
         try:
             if self.dynamics.n_gen == 0:  # no contact at all: feasible iff w_ext = 0
@@ -150,13 +150,14 @@ class FeasibilitySolver:
                 if violation <= LP_FEAS_TOL:
                     return FeasibilityResult(True, np.zeros(0), violation)
                 return FeasibilityResult(False, None)
-            return self._solve(upper, f"{cs_mode}|{ss_mode}")
+            return self._solve(columns, f"{cs_mode}|{ss_mode}")
         finally:
             self.n_solves += 1
             self.time_s += time.perf_counter() - t0
 
     # ------------------------------------------------------------------ internals
-    def _solve(self, upper: FloatArray, what: str) -> FeasibilityResult:
+    def _solve(self, columns: ModeColumns, what: str) -> FeasibilityResult:
+        upper = columns.upper
         h = self._fresh_model(upper)
         h.run()
         result = self._verified(h, upper)
@@ -395,15 +396,16 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             else None
         )
 
-    def _solve(self, upper: FloatArray, what: str) -> FeasibilityResult:
+    def _solve(self, columns: ModeColumns, what: str) -> FeasibilityResult:
+        upper = columns.upper
         if self.reuse_certificates:
-            reused = self._reuse(upper)
+            reused = self._reuse(columns.active_bits)
             if reused is not None:
                 self.n_reused += 1
                 return reused
         result = None
         if self._projection is not None:
-            result = self._projected(upper)
+            result = self._projected(upper, columns.active)
             if result is None:
                 self.n_daqp_unverified += 1
             else:
@@ -412,7 +414,8 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             result = self._hot_start(upper, what)
         if self.reuse_certificates:
             if result.feasible and result.forces is not None:
-                self._bank.add_forces(result.forces / self.dynamics.force_scale)
+                lam = result.forces / self.dynamics.force_scale
+                self._bank.add_forces(lam, self.dynamics.violation(lam))
             elif not result.feasible and self._ray is not None:
                 self._bank.add_ray(*self._ray)
         return result
@@ -444,14 +447,13 @@ class CachedFeasibilitySolver(FeasibilitySolver):
                 result = FeasibilityResult(result.feasible, result.forces, result.violation, True)
         return result
 
-    def _projected(self, upper: FloatArray) -> FeasibilityResult | None:
+    def _projected(self, upper: FloatArray, free: np.ndarray) -> FeasibilityResult | None:
         """DAQP's answer if it passes the same checks as a HiGHS answer, else None.
 
         ``y*`` near 0 claims feasibility (the residual of ``λ`` is ``y*``), otherwise
-        infeasibility; only the claimed answer is checked.
+        infeasibility; only the claimed answer is checked. ``free`` is ``upper == INF``.
         """
         assert self._projection is not None
-        free = upper == INF
         y = self._projection.solve(free)
         if y is None:
             return None
@@ -464,12 +466,12 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             return FeasibilityResult(False, None)
         return None
 
-    def _reuse(self, upper: FloatArray) -> FeasibilityResult | None:
-        free = bits(upper == INF)
-        lam = self._bank.forces_for(self._all_columns & ~free)
-        if lam is not None:
-            scale = self.dynamics.force_scale
-            return FeasibilityResult(True, lam * scale, self.dynamics.violation(lam))
+    def _reuse(self, free: int) -> FeasibilityResult | None:
+        """A banked certificate's answer for the mode whose active columns are ``free``."""
+        banked = self._bank.forces_for(self._all_columns & ~free)
+        if banked is not None:
+            lam, violation = banked
+            return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
         if self._bank.certifies(free):
             return FeasibilityResult(False, None)
         return None
@@ -560,22 +562,29 @@ class _CertificateBank:
     """
 
     def __init__(self) -> None:
-        self._lam: deque[tuple[int, FloatArray]] = deque(maxlen=BANK_SIZE)
+        self._lam: deque[tuple[int, FloatArray, float]] = deque(maxlen=BANK_SIZE)
         self._rays: deque[int] = deque(maxlen=BANK_SIZE)
 
-    def add_forces(self, lam: FloatArray) -> None:
-        """Bank a verified feasible ``λ`` (scaled), shape (n_gen,)."""
-        self._lam.append((bits(lam > 0.0), lam.copy()))
+    def add_forces(self, lam: FloatArray, violation: float) -> None:
+        """Bank a verified feasible ``λ`` (scaled), shape (n_gen,), with its violation.
+
+        The violation of Problem 7.1 by ``λ`` (:meth:`ContactDynamics.violation` without
+        bounds) does not depend on the mode, so it is stored with ``λ``.
+        """
+        self._lam.append((bits(lam > 0.0), lam.copy(), violation))
 
     def add_ray(self, z: FloatArray, tol: float) -> None:
         """Bank a verified Farkas certificate ``(z, tol)``, z of shape (n_gen,)."""
         self._rays.append(bits(z > tol))
 
-    def forces_for(self, fixed: int) -> FloatArray | None:
-        """The newest banked ``λ`` zero on every column in ``fixed`` (bounds 0), or None."""
-        for support, lam in reversed(self._lam):
+    def forces_for(self, fixed: int) -> tuple[FloatArray, float] | None:
+        """The newest banked ``(λ, violation)`` with ``λ`` zero on every column in ``fixed``.
+
+        None when no banked ``λ`` is (those columns have bound 0 in the mode asked about).
+        """
+        for support, lam, violation in reversed(self._lam):
             if not support & fixed:
-                return lam.copy()
+                return lam.copy(), violation
         return None
 
     def certifies(self, free: int) -> bool:

@@ -190,10 +190,14 @@ def test_certificate_bank_lookup_rules():
 
     bank = _CertificateBank()
     assert bank.forces_for(0b1111) is None and not bank.certifies(0b1111)
-    bank.add_forces(np.array([1.0, 0.0, 2.0, 0.0]))  # support {0, 2}
-    bank.add_forces(np.array([0.0, 3.0, 0.0, 0.0]))  # support {1}
-    np.testing.assert_array_equal(bank.forces_for(0b0101), [0.0, 3.0, 0.0, 0.0])
-    np.testing.assert_array_equal(bank.forces_for(0b1010), [1.0, 0.0, 2.0, 0.0])
+    bank.add_forces(np.array([1.0, 0.0, 2.0, 0.0]), 1e-12)  # support {0, 2}
+    bank.add_forces(np.array([0.0, 3.0, 0.0, 0.0]), 2e-12)  # support {1}
+    lam, violation = bank.forces_for(0b0101)
+    np.testing.assert_array_equal(lam, [0.0, 3.0, 0.0, 0.0])
+    assert violation == 2e-12  # kept with its λ (it does not depend on the mode)
+    lam, violation = bank.forces_for(0b1010)
+    np.testing.assert_array_equal(lam, [1.0, 0.0, 2.0, 0.0])
+    assert violation == 1e-12
     assert bank.forces_for(0b0011) is None  # every banked λ uses a fixed column
     bank.add_ray(np.array([-1.0, 0.5, -1.0, 0.0]), tol=0.1)  # z > tol only on column 1
     assert bank.certifies(0b1101)  # column 1 fixed at 0: the ray certifies
@@ -207,5 +211,11 @@ def test_column_upper_is_shared_read_only_and_matches_the_active_mask():
         upper = dyn.column_upper(cs, ss)
         assert not upper.flags.writeable
         np.testing.assert_array_equal(upper > 0, dyn.active_mask(cs, ss))
+        columns = dyn.mode_columns(cs, ss)
+        assert columns.upper is upper and not columns.active.flags.writeable
+        np.testing.assert_array_equal(columns.active, dyn.active_mask(cs, ss))
+        assert columns.active_bits == sum(1 << int(m) for m in np.flatnonzero(columns.active))
     with pytest.raises(Exception, match="cs_mode"):
         dyn.column_upper("00", "")
+    with pytest.raises(Exception, match="ss_mode"):
+        dyn.mode_columns("0" * scene.n_contacts, "")
