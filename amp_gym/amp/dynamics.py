@@ -256,6 +256,9 @@ class SceneDynamics:
         self.force_scale = scene.mass * g_norm if g_norm > 0.0 else 1.0
         self._env_norm = max((float(np.linalg.norm(c.point)) for c in scene.contacts), default=0.0)
         self._by_scale: dict[float, tuple[FloatArray, FloatArray]] = {}
+        # (id(hand), L) -> (hand, its 2k generator rows): rows built by prepare(); the
+        # entry holds the hand so that its id stays unique
+        self._hand_rows: dict[tuple[int, float], tuple[HandContact, FloatArray]] = {}
 
     def length_scale(self, hand_contacts: Sequence[HandContact]) -> float:
         """``L`` of the scene with these hand contacts (:attr:`~amp_gym.scene.Scene.length_scale`)."""
@@ -264,6 +267,28 @@ class SceneDynamics:
         )
         largest = max(largest, self._env_norm)
         return largest if largest > 0.0 else 1.0
+
+    def prepare(self, hand_sets: Sequence[Sequence[HandContact]]) -> None:
+        """Build the generator rows of several hand-contact sets at once (optional).
+
+        One vectorized call per length scale instead of one per set; :meth:`with_hands`
+        uses the rows built here for these hand-contact objects and builds any others.
+
+        Args:
+            hand_sets: The hand-contact sets :meth:`with_hands` will be asked for.
+        """
+        by_scale: dict[float, dict[int, HandContact]] = {}
+        for hands in hand_sets:
+            group = by_scale.setdefault(self.length_scale(hands), {})
+            group.update((id(h), h) for h in hands)
+        g = 2 * self.scene.k
+        for L, group in by_scale.items():
+            hands = list(group.values())
+            if not hands:
+                continue
+            rows = stacked_friction_generators(hands, self.scene.k, L)
+            for i, h in enumerate(hands):
+                self._hand_rows[(id(h), L)] = (h, rows[g * i : g * (i + 1)])
 
     def with_hands(self, hand_contacts: Sequence[HandContact]) -> ContactDynamics:
         """The :class:`ContactDynamics` of the scene with these sticking hand contacts."""
@@ -275,10 +300,13 @@ class SceneDynamics:
             part = self._environment(L)
             self._by_scale[L] = part
         B_env, w = part
-        if hand_contacts:
-            B = np.vstack([B_env, stacked_friction_generators(hand_contacts, k, L)])
-        else:
+        prepared = [self._hand_rows.get((id(h), L)) for h in hand_contacts]
+        if not hand_contacts:
             B = B_env.copy()
+        elif all(p is not None for p in prepared):
+            B = np.vstack([B_env, *(p[1] for p in prepared if p is not None)])
+        else:
+            B = np.vstack([B_env, stacked_friction_generators(hand_contacts, k, L)])
         F = self.force_scale
         limits = np.array(
             [INF if h.max_normal_force is None else h.max_normal_force / F for h in hand_contacts],

@@ -222,11 +222,11 @@ def generate_libraries(
         modes = _enumerate(scene, cs_method, ss_method)
     enumeration_ms = 0.0 if given else 1e3 * (time.perf_counter() - t0)
     parts = _SceneParts(scene, extra_wrench)
+    scenes = [_with_hands(scene, hands) for hands in hand_contact_sets]
+    parts.dynamics.prepare([s.hand_contacts for s in scenes])
     libraries = []
-    for i, hands in enumerate(hand_contact_sets):
-        lib = _generate(
-            _with_hands(scene, hands), algorithm, cache, modes, None, None, lp_backend, parts
-        )
+    for i, with_hands in enumerate(scenes):
+        lib = _generate(with_hands, algorithm, cache, modes, None, None, lp_backend, parts)
         if i == 0 and enumeration_ms:
             lib.timing_ms["enumeration"] = enumeration_ms
             lib.timing_ms["total"] += enumeration_ms

@@ -147,19 +147,25 @@ def test_scene_dynamics_equals_contact_dynamics_of_each_hand_set_exactly():
             hand_sets.append(hands)
     extra = np.array([0.5, -1.0, 0.2, 0.03, 0.0, -0.1])
     shared = SceneDynamics(box_scene(), extra)
-    for hands in hand_sets:
-        scene = box_scene(hands=hands)
+    prepared = SceneDynamics(box_scene(), extra)
+    scenes = [box_scene(hands=hands) for hands in hand_sets]
+    prepared.prepare([s.hand_contacts for s in scenes[::2]])  # some sets built in batch
+    assert len(prepared._hand_rows) == sum(len(s.hand_contacts) for s in scenes[::2])
+    for scene in scenes:
         ref = contact_dynamics(scene, extra)
-        dyn = shared.with_hands(scene.hand_contacts)
-        assert dyn.length_scale == ref.length_scale == scene.length_scale
-        for name in ("B", "w_ext", "hand_limits"):
-            assert np.array_equal(getattr(dyn, name), getattr(ref, name)), name
-        assert (dyn.n_contacts, dyn.n_hand, dyn.k, dyn.force_scale) == (
-            ref.n_contacts,
-            ref.n_hand,
-            ref.k,
-            ref.force_scale,
-        )
+        for dyn in (
+            shared.with_hands(scene.hand_contacts),
+            prepared.with_hands(scene.hand_contacts),
+        ):
+            assert dyn.length_scale == ref.length_scale == scene.length_scale
+            for name in ("B", "w_ext", "hand_limits"):
+                assert np.array_equal(getattr(dyn, name), getattr(ref, name)), name
+            assert (dyn.n_contacts, dyn.n_hand, dyn.k, dyn.force_scale) == (
+                ref.n_contacts,
+                ref.n_hand,
+                ref.k,
+                ref.force_scale,
+            )
     assert not shared.with_hands(()).B.flags.writeable
     with pytest.raises(DegenerateGeometryError, match="extra_wrench"):
         SceneDynamics(box_scene(), np.zeros(2))
