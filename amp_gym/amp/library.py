@@ -428,9 +428,10 @@ def _primitive(
     parts: _SceneParts | None = None,
 ) -> Primitive:
     cs, ss = split_mode(mode)
-    if cs not in modes.ss or ss not in modes.ss[cs]:
+    lattices = modes.ss
+    if cs not in lattices or ss not in lattices[cs]:
         raise KeyError(f"no contact mode {mode!r} in scene {scene.name!r}")
-    lattice = modes.ss[cs]
+    lattice = lattices[cs]
     i = lattice.index(ss)
     subspace = None
     if is_subspace_mode(cs, ss):
@@ -438,16 +439,16 @@ def _primitive(
             subspace = velocity_subspace(scene_rows(scene), cs, ss)
         else:
             subspace = parts.subspace(scene, cs, ss)
-    return Primitive(
-        cs_mode=cs,
-        ss_mode=ss,
-        hand_contacts=tuple(scene.hand_contacts),
-        certificate=np.array(lattice.interior_points[i]),
-        rank=lattice.rank(i),
-        feasible=feasibility.ss[cs][ss],
-        k=scene.k,
-        forces=feasibility.forces.get(mode),
-        subspace=subspace,
+    return Primitive._checked(
+        cs,
+        ss,
+        tuple(scene.hand_contacts),
+        np.array(lattice.interior_points[i]),
+        int(lattice.ranks[i]),
+        feasibility.ss[cs][ss],
+        scene.k,
+        feasibility.forces.get(mode),
+        subspace,
     )
 
 

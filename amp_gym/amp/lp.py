@@ -125,6 +125,7 @@ class FeasibilitySolver:
         self._row_lower = np.concatenate([-dynamics.w_ext, np.full(limit.shape, -INF)])
         self._row_upper = np.concatenate([-dynamics.w_ext, limit])
         self._rhs: list[float] = self._row_upper.tolist()
+        self._n_rows, self._d = self._A.shape[0], dynamics.d
         # (z = ±Aᵀy, tol) of the last verified Farkas ray: see _certifies_infeasible
         self._ray: tuple[FloatArray, float] | None = None
 
@@ -284,7 +285,9 @@ class FeasibilitySolver:
                 return FeasibilityResult(False, None)
         return None
 
-    def _certifies_infeasible(self, y: FloatArray, upper: FloatArray) -> bool:
+    def _certifies_infeasible(
+        self, y: FloatArray, upper: FloatArray, free: np.ndarray | None = None
+    ) -> bool:
         """Whether ``y`` (or ``-y``) is a Farkas certificate with margin ``LP_FEAS_TOL``.
 
         The rows are ``B^T λ = -w_ext`` (d equalities) and ``S λ <= F_max`` (hand rows);
@@ -295,24 +298,27 @@ class FeasibilitySolver:
         ``r``, so every ``λ`` misses the rows by more than ``LP_FEAS_TOL`` in the ∞-norm --
         infeasible within the tolerance a feasible answer is held to. Entries on the wrong
         side by no more than the ray's round-off (``LP_FEAS_TOL · ‖y‖₁``) count as zero.
-        On success the certificate is kept (see :meth:`_ray_still_certifies`).
+        On success the certificate is kept (see :meth:`_ray_still_certifies`). ``free`` is
+        ``upper == INF`` when the caller has it.
         """
         certificate = self._ray_certificate(y)
-        if certificate is None or not self._ray_covers(certificate, upper):
+        if certificate is None:
+            return False
+        if not self._ray_covers(certificate, upper == INF if free is None else free):
             return False
         self._ray = certificate
         return True
 
     def _ray_certificate(self, y: FloatArray) -> tuple[FloatArray, float] | None:
         """The mode-independent part of the check: ``(z, tol)`` of the valid orientation."""
-        if y.shape[0] != self._A.shape[0]:
+        if y.shape[0] != self._n_rows:
             return None
         ys = y.tolist()  # m = d + n_limited <= ~10 numbers: plain floats beat numpy calls
         y_norm = sum(map(abs, ys))
         if not math.isfinite(y_norm) or y_norm == 0.0:
             return None
         tol = LP_FEAS_TOL * y_norm
-        d = self.dynamics.d
+        d = self._d
         eq = sum(map(operator.mul, ys[:d], self._rhs[:d]))
         hand = ys[d:]
         limit = self._rhs[d:]
@@ -325,14 +331,14 @@ class FeasibilitySolver:
         return None
 
     @staticmethod
-    def _ray_covers(certificate: tuple[FloatArray, float], upper: FloatArray) -> bool:
+    def _ray_covers(certificate: tuple[FloatArray, float], free: np.ndarray) -> bool:
         """Whether the certificate's ``z`` is <= its tolerance on every free column."""
         z, tol = certificate
-        return float(z.max(where=upper == INF, initial=-INF)) <= tol
+        return float(z.max(where=free, initial=-INF)) <= tol
 
     def _ray_still_certifies(self, upper: FloatArray) -> bool:
         """Whether the last kept Farkas certificate also proves this mode infeasible."""
-        return self._ray is not None and self._ray_covers(self._ray, upper)
+        return self._ray is not None and self._ray_covers(self._ray, upper == INF)
 
 
 class UncachedFeasibilitySolver(FeasibilitySolver):
@@ -462,7 +468,7 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             violation = self.dynamics.violation(lam)
             if violation <= LP_FEAS_TOL:
                 return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
-        elif self._certifies_infeasible(y, upper):
+        elif self._certifies_infeasible(y, upper, free):
             return FeasibilityResult(False, None)
         return None
 

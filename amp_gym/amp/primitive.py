@@ -50,6 +50,38 @@ class Primitive:
     forces: FloatArray | None = None
     subspace: FloatArray | None = None
 
+    @classmethod
+    def _checked(
+        cls,
+        cs_mode: ModeString,
+        ss_mode: ModeString,
+        hand_contacts: tuple[HandContact, ...],
+        certificate: Twist,
+        rank: int,
+        feasible: bool,
+        k: int,
+        forces: FloatArray | None,
+        subspace: FloatArray | None,
+    ) -> Primitive:
+        """The primitive of these fields, set without the frozen ``__init__``'s per-field cost.
+
+        For the library's loop over a scene's feasible modes, whose fields come from the
+        lattices and the walk (there is no validation to skip: the class has none).
+        """
+        primitive = object.__new__(cls)
+        primitive.__dict__.update(
+            cs_mode=cs_mode,
+            ss_mode=ss_mode,
+            hand_contacts=hand_contacts,
+            certificate=certificate,
+            rank=rank,
+            feasible=feasible,
+            k=k,
+            forces=forces,
+            subspace=subspace,
+        )
+        return primitive
+
     @property
     def description(self) -> str:
         """What each contact does, e.g. ``"c0 stick, c1 slide +x, c2 separate, h0 stick"``.

@@ -153,3 +153,27 @@ def test_libraries_of_several_hand_sets_equal_one_library_each_exactly():
                 if p.subspace is not None:
                     assert np.array_equal(p.subspace, q.subspace)
     assert any(p.subspace is not None for lib in libs for p in lib.primitives)
+
+
+def test_library_primitives_equal_primitives_built_field_by_field():
+    # the library builds its primitives without the frozen __init__: same type, every
+    # field set (in declaration order), still frozen, and equal to the public path
+    import dataclasses
+
+    scene = box_scene(hands=[TOP])
+    lib = generate_primitives(scene, modes=modes_of(box_scene()))
+    assert lib.primitives
+    names = [f.name for f in dataclasses.fields(Primitive)]
+    for p in lib.primitives:
+        assert type(p) is Primitive and list(vars(p)) == names
+        built = Primitive(**{name: getattr(p, name) for name in names})
+        assert list(vars(built)) == names and all(
+            getattr(built, name) is getattr(p, name) for name in names
+        )
+        assert repr(built) == repr(p)
+        q = lib.primitive(p.mode)  # looked up again, one mode at a time
+        for name in names:
+            a, b = getattr(p, name), getattr(q, name)
+            assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b, name
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            p.rank = 0  # type: ignore[misc]
