@@ -228,9 +228,12 @@ class AmpRunner:
         todo: list[int] = []
         keys: list[bytes] = []
         for i, (placement, hand) in enumerate(zip(placements, hands, strict=True)):
+            if not self.cache:  # no memo: no key to build
+                todo.append(i)
+                continue
             key = _library_key(scene, hand)
             keys.append(key)
-            if self.cache and key in self._libraries:
+            if key in self._libraries:
                 self._libraries.move_to_end(key)
                 libraries[placement.name] = self._libraries[key]
                 self.n_cache_hits += 1
