@@ -168,8 +168,7 @@ class ContactDynamics:
         Raises:
             DegenerateGeometryError: The mode strings do not fit the scene.
         """
-        _check_mode(cs_mode, ss_mode, self.n_contacts, self.k)
-        return _mode_columns(cs_mode, ss_mode, self.k, self.n_hand)
+        return _mode_columns(cs_mode, ss_mode, self.n_contacts, self.k, self.n_hand)
 
     @cached_property
     def hand_rows(self) -> tuple[FloatArray, FloatArray]:
@@ -412,8 +411,9 @@ def _column_upper(cs_mode: str, ss_mode: str, k: int, n_hand: int) -> FloatArray
 
 
 @functools.lru_cache(maxsize=8192)
-def _mode_columns(cs_mode: str, ss_mode: str, k: int, n_hand: int) -> ModeColumns:
-    """:meth:`ContactDynamics.mode_columns` of checked mode strings (memoized)."""
+def _mode_columns(cs_mode: str, ss_mode: str, n_contacts: int, k: int, n_hand: int) -> ModeColumns:
+    """:meth:`ContactDynamics.mode_columns`, memoized (a mode that fails the check raises)."""
+    _check_mode(cs_mode, ss_mode, n_contacts, k)
     active = _active_mask(cs_mode, ss_mode, k, n_hand)
     return ModeColumns(_column_upper(cs_mode, ss_mode, k, n_hand), active, bits(active))
 

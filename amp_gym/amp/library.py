@@ -5,7 +5,11 @@ ones), builds Problem 7.1 for the scene's sticking hand contacts, walks the latt
 AMP (Alg. 5) or the full-mode baseline (Alg. 4), and returns the feasible modes as
 :class:`~amp_gym.amp.Primitive` objects. The environment modes do not depend on the hand
 contacts (AMP §7: hand contacts are sticking and do not constrain the object's twist), so
-:func:`generate_libraries` enumerates them once for several candidate hand-contact sets.
+:func:`generate_libraries` enumerates them once for several candidate hand-contact sets,
+and builds what else does not depend on the hands once too (the environment's generator
+rows and external wrench, :class:`~amp_gym.amp.SceneDynamics`; the constraint rows and the
+all-sticking mode's velocity subspace), per length scale; the libraries are exactly those
+:func:`generate_primitives` builds one set at a time.
 
 Ranking (AMP §7): by the dot product of a primitive's certificate twist (for a mode
 without strict rows, the projection of the desired twist onto its velocity subspace:

@@ -125,7 +125,7 @@ class FeasibilitySolver:
         self._row_lower = np.concatenate([-dynamics.w_ext, np.full(limit.shape, -INF)])
         self._row_upper = np.concatenate([-dynamics.w_ext, limit])
         self._rhs: list[float] = self._row_upper.tolist()
-        self._n_rows, self._d = self._A.shape[0], dynamics.d
+        self._n_rows, self._d, self._n_gen = self._A.shape[0], dynamics.d, dynamics.n_gen
         # (z = ±Aᵀy, tol) of the last verified Farkas ray: see _certifies_infeasible
         self._ray: tuple[FloatArray, float] | None = None
 
@@ -146,7 +146,7 @@ class FeasibilitySolver:
         columns = self.dynamics.mode_columns(cs_mode, ss_mode)
         t0 = time.perf_counter()
         try:
-            if self.dynamics.n_gen == 0:  # no contact at all: feasible iff w_ext = 0
+            if self._n_gen == 0:  # no contact at all: feasible iff w_ext = 0
                 violation = float(np.abs(self.dynamics.w_ext).max(initial=0.0))
                 if violation <= LP_FEAS_TOL:
                     return FeasibilityResult(True, np.zeros(0), violation)

@@ -1,12 +1,11 @@
 """AMP on scenes the envs produce: the shared-set-up step equals the answers of main 9f5e831.
 
-``tests/data/amp_env_steps.json`` holds env scenes captured at random masked steps of the
-four v1 tasks (two each, the ones with the most environment contacts), one hand-contact
-set per free placement, with what AMP answered for each placement at main 9f5e831 (before
-the AMP step shared its per-scene set-up across placements): the feasible modes, and the
-modes it decided by a solve, in order (so the certificate bank and DAQP answered the same
-modes too).
-"""
+``tests/data/amp_env_steps.json`` (written by ``scripts/make_amp_env_steps.py``) holds env
+scenes captured at random masked steps of the four v1 tasks (two each, the ones with the
+most environment contacts), one hand-contact set per free placement, with what AMP
+answered for each placement at main 9f5e831 (before the AMP step shared its per-scene
+set-up across placements): the feasible modes, and the modes it decided by a solve, in
+order (so the certificate bank and DAQP answered the same modes too)."""
 
 from __future__ import annotations
 
