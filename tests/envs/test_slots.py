@@ -48,9 +48,7 @@ def test_slot_takes_the_best_aligned_primitive_and_scores_progress_against_the_g
     assert fills[0].placement is free["face-x"]
     assert not fills[2].filled and fills[2].progress == -math.inf  # no top placement free
     # only the +x/+y primitive makes progress towards a +y goal
-    only_b = fill_slots(
-        slots[:1], {"face-x": FakeLibrary([lib.primitives[1]])}, free, twists, goal
-    )
+    only_b = fill_slots(slots[:1], {"face-x": FakeLibrary([lib.primitives[1]])}, free, twists, goal)
     assert only_b[0].progress == pytest.approx(0.1 / math.sqrt(2))
 
 
@@ -233,3 +231,44 @@ def test_a_crash_of_the_fast_method_warns_counts_and_falls_back_to_the_oracle(mo
         modes = runner._enumerate(scene)
     assert runner.n_fallbacks == 1
     assert modes.n_cs == 2 and modes.n_ss_total == 10  # the single-contact counts
+
+
+def test_amp_runner_with_and_without_memo_gives_the_same_libraries():
+    from amp_gym.envs.slots import AmpRunner
+    from amp_gym.scene import HandContact, scene_from_dict
+
+    corners = [(x, y) for x in (0.05, -0.05) for y in (0.05, -0.05)]
+    env = scene_from_dict(
+        {
+            "dim": 3,
+            "contacts": [
+                {"point": [x, y, -0.03], "normal": [0, 0, 1], "mu": 0.4} for x, y in corners
+            ],
+            "mass": 0.5,
+        }
+    )
+    fingertips = {  # point, normal (into the object), tangent
+        "face-x": ([-0.05, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        "face+x": ([0.05, 0.0, 0.01], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        "face+z": ([0.0, 0.0, 0.03], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]),
+    }
+
+    class World:  # the two read-outs AmpRunner.run uses
+        def scene(self, hand_contacts=()):
+            return env
+
+        def placement_hand_contacts(self, placement):
+            point, normal, tangent = (np.array(v) for v in fingertips[placement.name])
+            return (HandContact(point, normal, tangent, 0.8, 20.0),)
+
+    placements = [_placement(name) for name in fingertips]
+    plain, memo = AmpRunner(cache=False), AmpRunner(cache=True)
+    world = World()
+    for _ in range(2):
+        _, _, fresh = plain.run(world, placements)
+        _, _, cached = memo.run(world, placements)
+        assert list(fresh) == list(cached) == list(fingertips)
+        for name in fingertips:
+            assert fresh[name].feasible_modes() == cached[name].feasible_modes()
+    assert plain.n_cache_hits == 0 and memo.n_cache_hits == len(placements)
+    assert any(len(lib) for lib in fresh.values())
