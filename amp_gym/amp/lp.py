@@ -47,7 +47,7 @@ import daqp
 import highspy
 import numpy as np
 
-from amp_gym.amp.dynamics import ContactDynamics, contact_dynamics
+from amp_gym.amp.dynamics import ContactDynamics, ModeColumns, SceneDynamics, contact_dynamics
 from amp_gym.bitsets import bits
 from amp_gym.errors import InvalidOption, SolverError
 from amp_gym.highs import INF, new_highs
@@ -125,6 +125,7 @@ class FeasibilitySolver:
         self._row_lower = np.concatenate([-dynamics.w_ext, np.full(limit.shape, -INF)])
         self._row_upper = np.concatenate([-dynamics.w_ext, limit])
         self._rhs: list[float] = self._row_upper.tolist()
+        self._n_rows, self._d, self._n_gen = self._A.shape[0], dynamics.d, dynamics.n_gen
         # (z = ±Aᵀy, tol) of the last verified Farkas ray: see _certifies_infeasible
         self._ray: tuple[FloatArray, float] | None = None
 
@@ -142,21 +143,22 @@ class FeasibilitySolver:
             SolverError: No HiGHS set-up gave an answer that passes verification.
             DegenerateGeometryError: The mode strings do not fit the scene.
         """
-        upper = self.dynamics.column_upper(cs_mode, ss_mode)
+        columns = self.dynamics.mode_columns(cs_mode, ss_mode)
         t0 = time.perf_counter()
         try:
-            if self.dynamics.n_gen == 0:  # no contact at all: feasible iff w_ext = 0
+            if self._n_gen == 0:  # no contact at all: feasible iff w_ext = 0
                 violation = float(np.abs(self.dynamics.w_ext).max(initial=0.0))
                 if violation <= LP_FEAS_TOL:
                     return FeasibilityResult(True, np.zeros(0), violation)
                 return FeasibilityResult(False, None)
-            return self._solve(upper, f"{cs_mode}|{ss_mode}")
+            return self._solve(columns, f"{cs_mode}|{ss_mode}")
         finally:
             self.n_solves += 1
             self.time_s += time.perf_counter() - t0
 
     # ------------------------------------------------------------------ internals
-    def _solve(self, upper: FloatArray, what: str) -> FeasibilityResult:
+    def _solve(self, columns: ModeColumns, what: str) -> FeasibilityResult:
+        upper = columns.upper
         h = self._fresh_model(upper)
         h.run()
         result = self._verified(h, upper)
@@ -283,7 +285,9 @@ class FeasibilitySolver:
                 return FeasibilityResult(False, None)
         return None
 
-    def _certifies_infeasible(self, y: FloatArray, upper: FloatArray) -> bool:
+    def _certifies_infeasible(
+        self, y: FloatArray, upper: FloatArray, free: np.ndarray | None = None
+    ) -> bool:
         """Whether ``y`` (or ``-y``) is a Farkas certificate with margin ``LP_FEAS_TOL``.
 
         The rows are ``B^T λ = -w_ext`` (d equalities) and ``S λ <= F_max`` (hand rows);
@@ -294,24 +298,27 @@ class FeasibilitySolver:
         ``r``, so every ``λ`` misses the rows by more than ``LP_FEAS_TOL`` in the ∞-norm --
         infeasible within the tolerance a feasible answer is held to. Entries on the wrong
         side by no more than the ray's round-off (``LP_FEAS_TOL · ‖y‖₁``) count as zero.
-        On success the certificate is kept (see :meth:`_ray_still_certifies`).
+        On success the certificate is kept (see :meth:`_ray_still_certifies`). ``free`` is
+        ``upper == INF`` when the caller has it.
         """
         certificate = self._ray_certificate(y)
-        if certificate is None or not self._ray_covers(certificate, upper):
+        if certificate is None:
+            return False
+        if not self._ray_covers(certificate, upper == INF if free is None else free):
             return False
         self._ray = certificate
         return True
 
     def _ray_certificate(self, y: FloatArray) -> tuple[FloatArray, float] | None:
         """The mode-independent part of the check: ``(z, tol)`` of the valid orientation."""
-        if y.shape[0] != self._A.shape[0]:
+        if y.shape[0] != self._n_rows:
             return None
         ys = y.tolist()  # m = d + n_limited <= ~10 numbers: plain floats beat numpy calls
         y_norm = sum(map(abs, ys))
         if not math.isfinite(y_norm) or y_norm == 0.0:
             return None
         tol = LP_FEAS_TOL * y_norm
-        d = self.dynamics.d
+        d = self._d
         eq = sum(map(operator.mul, ys[:d], self._rhs[:d]))
         hand = ys[d:]
         limit = self._rhs[d:]
@@ -324,14 +331,14 @@ class FeasibilitySolver:
         return None
 
     @staticmethod
-    def _ray_covers(certificate: tuple[FloatArray, float], upper: FloatArray) -> bool:
+    def _ray_covers(certificate: tuple[FloatArray, float], free: np.ndarray) -> bool:
         """Whether the certificate's ``z`` is <= its tolerance on every free column."""
         z, tol = certificate
-        return float(z.max(where=upper == INF, initial=-INF)) <= tol
+        return float(z.max(where=free, initial=-INF)) <= tol
 
     def _ray_still_certifies(self, upper: FloatArray) -> bool:
         """Whether the last kept Farkas certificate also proves this mode infeasible."""
-        return self._ray is not None and self._ray_covers(self._ray, upper)
+        return self._ray is not None and self._ray_covers(self._ray, upper == INF)
 
 
 class UncachedFeasibilitySolver(FeasibilitySolver):
@@ -395,15 +402,16 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             else None
         )
 
-    def _solve(self, upper: FloatArray, what: str) -> FeasibilityResult:
+    def _solve(self, columns: ModeColumns, what: str) -> FeasibilityResult:
+        upper = columns.upper
         if self.reuse_certificates:
-            reused = self._reuse(upper)
+            reused = self._reuse(columns.active_bits)
             if reused is not None:
                 self.n_reused += 1
                 return reused
         result = None
         if self._projection is not None:
-            result = self._projected(upper)
+            result = self._projected(upper, columns.active)
             if result is None:
                 self.n_daqp_unverified += 1
             else:
@@ -412,7 +420,8 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             result = self._hot_start(upper, what)
         if self.reuse_certificates:
             if result.feasible and result.forces is not None:
-                self._bank.add_forces(result.forces / self.dynamics.force_scale)
+                lam = result.forces / self.dynamics.force_scale
+                self._bank.add_forces(lam, self.dynamics.violation(lam))
             elif not result.feasible and self._ray is not None:
                 self._bank.add_ray(*self._ray)
         return result
@@ -444,14 +453,13 @@ class CachedFeasibilitySolver(FeasibilitySolver):
                 result = FeasibilityResult(result.feasible, result.forces, result.violation, True)
         return result
 
-    def _projected(self, upper: FloatArray) -> FeasibilityResult | None:
+    def _projected(self, upper: FloatArray, free: np.ndarray) -> FeasibilityResult | None:
         """DAQP's answer if it passes the same checks as a HiGHS answer, else None.
 
         ``y*`` near 0 claims feasibility (the residual of ``λ`` is ``y*``), otherwise
-        infeasibility; only the claimed answer is checked.
+        infeasibility; only the claimed answer is checked. ``free`` is ``upper == INF``.
         """
         assert self._projection is not None
-        free = upper == INF
         y = self._projection.solve(free)
         if y is None:
             return None
@@ -460,16 +468,16 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             violation = self.dynamics.violation(lam)
             if violation <= LP_FEAS_TOL:
                 return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
-        elif self._certifies_infeasible(y, upper):
+        elif self._certifies_infeasible(y, upper, free):
             return FeasibilityResult(False, None)
         return None
 
-    def _reuse(self, upper: FloatArray) -> FeasibilityResult | None:
-        free = bits(upper == INF)
-        lam = self._bank.forces_for(self._all_columns & ~free)
-        if lam is not None:
-            scale = self.dynamics.force_scale
-            return FeasibilityResult(True, lam * scale, self.dynamics.violation(lam))
+    def _reuse(self, free: int) -> FeasibilityResult | None:
+        """A banked certificate's answer for the mode whose active columns are ``free``."""
+        banked = self._bank.forces_for(self._all_columns & ~free)
+        if banked is not None:
+            lam, violation = banked
+            return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
         if self._bank.certifies(free):
             return FeasibilityResult(False, None)
         return None
@@ -560,22 +568,29 @@ class _CertificateBank:
     """
 
     def __init__(self) -> None:
-        self._lam: deque[tuple[int, FloatArray]] = deque(maxlen=BANK_SIZE)
+        self._lam: deque[tuple[int, FloatArray, float]] = deque(maxlen=BANK_SIZE)
         self._rays: deque[int] = deque(maxlen=BANK_SIZE)
 
-    def add_forces(self, lam: FloatArray) -> None:
-        """Bank a verified feasible ``λ`` (scaled), shape (n_gen,)."""
-        self._lam.append((bits(lam > 0.0), lam.copy()))
+    def add_forces(self, lam: FloatArray, violation: float) -> None:
+        """Bank a verified feasible ``λ`` (scaled), shape (n_gen,), with its violation.
+
+        The violation of Problem 7.1 by ``λ`` (:meth:`ContactDynamics.violation` without
+        bounds) does not depend on the mode, so it is stored with ``λ``.
+        """
+        self._lam.append((bits(lam > 0.0), lam.copy(), violation))
 
     def add_ray(self, z: FloatArray, tol: float) -> None:
         """Bank a verified Farkas certificate ``(z, tol)``, z of shape (n_gen,)."""
         self._rays.append(bits(z > tol))
 
-    def forces_for(self, fixed: int) -> FloatArray | None:
-        """The newest banked ``λ`` zero on every column in ``fixed`` (bounds 0), or None."""
-        for support, lam in reversed(self._lam):
+    def forces_for(self, fixed: int) -> tuple[FloatArray, float] | None:
+        """The newest banked ``(λ, violation)`` with ``λ`` zero on every column in ``fixed``.
+
+        None when no banked ``λ`` is (those columns have bound 0 in the mode asked about).
+        """
+        for support, lam, violation in reversed(self._lam):
             if not support & fixed:
-                return lam.copy()
+                return lam.copy(), violation
         return None
 
     def certifies(self, free: int) -> bool:
@@ -651,6 +666,7 @@ class SolverCache:
         extra_wrench: FloatArray | None = None,
         reuse_certificates: bool = True,
         lp_backend: str = "highs",
+        dynamics: SceneDynamics | None = None,
     ) -> CachedFeasibilitySolver:
         """The cached solver of a scene with its hand contacts (built on first use).
 
@@ -659,6 +675,9 @@ class SolverCache:
             extra_wrench: Optional extra wrench, shape (d,) (part of the key).
             reuse_certificates: For a solver built here (see :class:`CachedFeasibilitySolver`).
             lp_backend: For a solver built here (part of the key).
+            dynamics: The :class:`~amp_gym.amp.SceneDynamics` of the scene's environment
+                with ``extra_wrench``, shared by several hand-contact sets (None: build
+                the dynamics here).
 
         Raises:
             InvalidOption: Unknown ``lp_backend``.
@@ -679,9 +698,12 @@ class SolverCache:
         if entry is not None:
             self._entries.move_to_end(key)
             return entry[1]
-        solver = CachedFeasibilitySolver(
-            contact_dynamics(scene, extra), reuse_certificates, lp_backend
+        built = (
+            contact_dynamics(scene, extra)
+            if dynamics is None
+            else dynamics.with_hands(scene.hand_contacts)
         )
+        solver = CachedFeasibilitySolver(built, reuse_certificates, lp_backend)
         self._entries[key] = (scene, solver)
         while len(self._entries) > self.max_size:
             self._entries.popitem(last=False)
