@@ -13,6 +13,7 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,8 @@ __all__ = [
     "Scene",
     "load_scene",
     "scene_from_dict",
+    "make_contacts",
+    "make_scene",
     "scene_to_dict",
     "dump_scene",
     "DEFAULT_MU",
@@ -117,9 +120,12 @@ class Scene:
         """Number of environment contacts."""
         return len(self.contacts)
 
-    @property
+    @cached_property
     def length_scale(self) -> float:
-        """Scene length scale ``L`` (m): the largest ``‖p‖`` over all contacts, or 1 if 0."""
+        """Scene length scale ``L`` (m): the largest ``‖p‖`` over all contacts, or 1 if 0.
+
+        Computed once per scene (a scene and its contacts are not changed after creation).
+        """
         points = [c.point for c in (*self.contacts, *self.hand_contacts)]
         largest = max((float(np.linalg.norm(p)) for p in points), default=0.0)
         return largest if largest > 0.0 else 1.0
@@ -224,6 +230,165 @@ def scene_from_dict(data: Any) -> Scene:
         k=k,
         contacts=contacts,
         hand_contacts=hands,  # type: ignore[arg-type]
+        mass=mass,
+        com=com,
+        gravity=gravity,
+    )
+
+
+def make_contacts(
+    points: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray | Sequence[float],
+    tangents: FloatArray | None = None,
+    max_normal_force: Sequence[float | None] | None = None,
+    *,
+    hand: bool = False,
+) -> tuple[Contact, ...]:
+    """Contacts from arrays, equal to those :func:`scene_from_dict` makes of the same values.
+
+    The fast path for code that builds contacts itself (the simulator's read-outs, the
+    placements): the checks and the arithmetic of :func:`scene_from_dict` (normals
+    normalized, a given tangent projected onto the tangent plane and normalized, a missing
+    one derived by :func:`default_tangent`) done on all contacts at once, with the same
+    float operations, so the contacts are bit for bit those of :func:`scene_from_dict`.
+    When a value would be rejected, :func:`scene_from_dict`'s own check runs and raises its
+    error.
+
+    Args:
+        points: Shape (n, dim), dim 2 or 3, scene frame (m).
+        normals: Shape (n, dim), need not be unit length.
+        mu: Shape (n,), friction coefficients (>= 0).
+        tangents: Shape (n, dim) first tangent axes, or None to derive them.
+        max_normal_force: Per contact, the force bound (N, > 0) or None; None for none at
+            all. Hand contacts only.
+        hand: Make :class:`HandContact` objects (else :class:`Contact`).
+
+    Returns:
+        One contact per row, in order.
+
+    Raises:
+        SceneError: As :func:`scene_from_dict` would, naming ``contacts[i]`` (or
+            ``hand_contacts[i]``) and the field.
+    """
+    P = np.array(points, dtype=np.float64)
+    N = np.array(normals, dtype=np.float64)
+    n = len(P)
+    dim = P.shape[1] if P.ndim == 2 else 0
+    mus = np.asarray(mu, dtype=np.float64).reshape(-1)
+    forces = [None] * n if max_normal_force is None else list(max_normal_force)
+    T = None if tangents is None else np.array(tangents, dtype=np.float64)
+    if n == 0:
+        return ()
+    ok = (
+        dim in (2, 3)
+        and P.shape == N.shape
+        and mus.shape == (n,)
+        and len(forces) == n
+        and (T is None or T.shape == P.shape)
+        and (hand or max_normal_force is None)
+        and bool(np.all(np.isfinite(P)) and np.all(np.isfinite(N)) and np.all(mus >= 0.0))
+        and bool(np.all(np.isfinite(mus)))
+        and all(f is None or (math.isfinite(f) and f > 0.0) for f in forces)
+    )
+    if ok:
+        norms = np.linalg.norm(N, axis=1)  # row by row equal to np.linalg.norm of each
+        ok = bool(np.all(norms > ZERO_VECTOR_TOL))
+    if ok:
+        unit = N / norms[:, None]
+        if T is not None:
+            ok = bool(np.all(np.isfinite(T)))
+            if ok:
+                t = T - unit * (unit * T).sum(axis=1)[:, None]
+                t_norms = np.linalg.norm(t, axis=1)
+                limit = ZERO_VECTOR_TOL * np.maximum(1.0, np.linalg.norm(T, axis=1))
+                ok = bool(np.all((t_norms > limit) & (t_norms != 0.0)))
+                tangent = t / t_norms[:, None] if ok else t
+        else:
+            tangent = _default_tangents(unit)
+    if not ok:
+        _reject(P, N, mus, T, forces, hand)
+    if not hand:
+        return tuple(
+            Contact(point=p, normal=nn, tangent=tt, mu=float(m))
+            for p, nn, tt, m in zip(P, unit, tangent, mus, strict=True)
+        )
+    return tuple(
+        HandContact(
+            point=p,
+            normal=nn,
+            tangent=tt,
+            mu=float(m),
+            max_normal_force=None if f is None else float(f),
+        )
+        for p, nn, tt, m, f in zip(P, unit, tangent, mus, forces, strict=True)
+    )
+
+
+def make_scene(
+    contacts: Sequence[Contact],
+    hand_contacts: Sequence[HandContact] = (),
+    *,
+    name: str = "scene",
+    k: int = DEFAULT_K,
+    mass: float = _DEFAULT_MASS,
+    com: FloatArray | None = None,
+    gravity: FloatArray | None = None,
+) -> Scene:
+    """A 3D scene of contacts made by :func:`make_contacts` (or taken from valid scenes).
+
+    The contacts are trusted (not checked again); the rest is checked as
+    :func:`scene_from_dict` checks it, and the scene equals the one
+    :func:`scene_from_dict` makes of the same values.
+
+    Args:
+        contacts: Environment contacts, scene order.
+        hand_contacts: Fingertip contacts.
+        name: Scene name.
+        k: Tangent dividing planes per contact.
+        mass: Object mass (kg, > 0).
+        com: Centre of mass, shape (3,), scene frame (m); None: the origin.
+        gravity: Shape (3,), scene frame (m/s²); None: ``[0, 0, -9.81]``.
+
+    Raises:
+        SceneError: As :func:`scene_from_dict` would, naming the field.
+    """
+    com = np.zeros(3) if com is None else np.array(com, dtype=np.float64)
+    gravity = (
+        np.array([0.0, 0.0, -_STANDARD_GRAVITY])
+        if gravity is None
+        else np.array(gravity, dtype=np.float64)
+    )
+    mass = float(mass)
+    valid = (
+        isinstance(name, str)
+        and isinstance(k, int)
+        and not isinstance(k, bool)
+        and k >= 1
+        and math.isfinite(mass)
+        and mass > 0.0
+        and com.shape == (3,)
+        and gravity.shape == (3,)
+        and bool(np.all(np.isfinite(com)) and np.all(np.isfinite(gravity)))
+    )
+    if not valid:
+        scene_from_dict(
+            {
+                "name": name,
+                "dim": 3,
+                "k": k,
+                "contacts": [],
+                "mass": mass,
+                "com": com.tolist(),
+                "gravity": gravity.tolist(),
+            }
+        )
+    return Scene(
+        name=name,
+        dim=3,
+        k=k,
+        contacts=tuple(contacts),
+        hand_contacts=tuple(hand_contacts),
         mass=mass,
         com=com,
         gravity=gravity,
@@ -342,6 +507,48 @@ def default_tangent(normal: FloatArray) -> FloatArray:
     e[axis] = 1.0
     t = np.cross(normal, e)
     return t / np.linalg.norm(t)
+
+
+def _default_tangents(normals: FloatArray) -> FloatArray:
+    """:func:`default_tangent` of each row of ``normals`` (unit, shape (n, 2) or (n, 3))."""
+    if normals.shape[1] == 2:
+        return np.column_stack([-normals[:, 1], normals[:, 0]])
+    axes = np.eye(3)[np.argmin(np.abs(normals), axis=1)]
+    t = np.cross(normals, axes)  # row by row equal to np.cross of each
+    return t / np.linalg.norm(t, axis=1)[:, None]
+
+
+def _reject(
+    points: FloatArray,
+    normals: FloatArray,
+    mus: FloatArray,
+    tangents: FloatArray | None,
+    forces: Sequence[float | None],
+    hand: bool,
+) -> None:
+    """Raise the error :func:`scene_from_dict` raises for :func:`make_contacts`' input."""
+    where = "hand_contacts" if hand else "contacts"
+    if points.ndim != 2 or points.shape[1] not in (2, 3):
+        raise SceneError(f"{where}: expected points of shape (n, 2) or (n, 3), got {points.shape}")
+    for name, arr in (("normals", normals), ("tangents", tangents)):
+        if arr is not None and arr.shape != points.shape:
+            raise SceneError(f"{where}: {name} of shape {arr.shape}, points {points.shape}")
+    if mus.shape != (len(points),) or len(forces) != len(points):
+        raise SceneError(f"{where}: expected one mu and force bound per contact")
+    if not hand and any(f is not None for f in forces):
+        raise SceneError(f"{where}: max_normal_force is for hand contacts only")
+    for i in range(len(points)):
+        entry: dict[str, Any] = {
+            "point": points[i].tolist(),
+            "normal": normals[i].tolist(),
+            "mu": float(mus[i]),
+        }
+        if tangents is not None:
+            entry["tangent"] = tangents[i].tolist()
+        if forces[i] is not None:
+            entry["max_normal_force"] = forces[i]
+        _contact(entry, f"{where}[{i}]", points.shape[1], hand=hand)
+    raise AssertionError("make_contacts rejected contacts that scene_from_dict accepts")
 
 
 def _check_keys(data: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:

@@ -46,7 +46,7 @@ from amp_gym.amp import Primitive, PrimitiveLibrary, generate_libraries, ranking
 from amp_gym.envs.task import Motion
 from amp_gym.errors import AmpGymError, InvalidOption
 from amp_gym.modes import ContactModes, enumerate_modes
-from amp_gym.scene import HandContact, Scene, scene_from_dict, scene_to_dict
+from amp_gym.scene import HandContact, Scene, make_contacts, make_scene, scene_to_dict
 from amp_gym.sim import Placement, PlacementGroup, World, combined_friction
 from amp_gym.types import FloatArray, Twist
 
@@ -183,16 +183,19 @@ class AmpRunner:
             SceneError: The world's state makes no valid scene (e.g. NaN).
         """
         scene = world.scene(hand_contacts=())
-        data = scene_to_dict(scene)
-        for c in data["contacts"]:
-            c["point"] = _snap(c["point"], _POINT_DECIMALS)
-            c["normal"] = _snap(c["normal"], _POINT_DECIMALS)
-            c.pop("tangent", None)  # derived again from the snapped normal
-        data["gravity"] = snap_gravity(data["gravity"]).tolist()
-        data["com"] = _snap(data["com"], _POINT_DECIMALS)
-        if self.model_mass is not None:
-            data["mass"] = float(self.model_mass)
-        return scene_from_dict(data)
+        contacts = make_contacts(  # tangents derived again from the snapped normals
+            _snap_rows([c.point for c in scene.contacts]),
+            _snap_rows([c.normal for c in scene.contacts]),
+            [c.mu for c in scene.contacts],
+        )
+        return make_scene(
+            contacts,
+            name=scene.name,
+            k=scene.k,
+            mass=scene.mass if self.model_mass is None else float(self.model_mass),
+            com=np.round(scene.com, _POINT_DECIMALS) + 0.0,
+            gravity=snap_gravity(scene.gravity),
+        )
 
     def hand_contacts(self, world: World, placement: Placement) -> tuple[HandContact, ...]:
         """A placement's hand contacts with the model's friction and the force limits."""
@@ -436,9 +439,9 @@ class _Ranked:
     separating: FloatArray  # (n_primitives,): bool, the cs-mode separates every contact
 
 
-def _snap(values: Any, decimals: int) -> list[float]:
-    arr = np.round(np.asarray(values, dtype=np.float64), decimals) + 0.0  # no -0.0
-    return arr.tolist()
+def _snap_rows(vectors: Sequence[FloatArray]) -> FloatArray:
+    """3-vectors rounded to the scene grid (1e-6), shape (n, 3), without -0.0."""
+    return np.round(np.array(vectors, dtype=np.float64).reshape(-1, 3), _POINT_DECIMALS) + 0.0
 
 
 def _modes_key(scene: Scene) -> bytes:

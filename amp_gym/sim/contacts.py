@@ -46,7 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from amp_gym.scene import HandContact, Scene, default_tangent, scene_from_dict
+from amp_gym.scene import HandContact, Scene, default_tangent, make_contacts, make_scene
 from amp_gym.sim.geometry import Feature, Geometry
 from amp_gym.tolerances import CONTACT_SNAP_TOL
 from amp_gym.types import FloatArray
@@ -320,15 +320,13 @@ def hand_contact(
     Returns:
         The hand contact at the mean point with the mean normal.
     """
-    entry: dict[str, object] = {
-        "point": np.mean(np.reshape(points, (-1, 3)), axis=0).tolist(),
-        "normal": np.sum(np.reshape(normals, (-1, 3)), axis=0).tolist(),
-        "mu": float(mu),
-    }
-    if max_normal_force is not None:
-        entry["max_normal_force"] = float(max_normal_force)
-    scene = scene_from_dict({"dim": 3, "contacts": [], "hand_contacts": [entry]})
-    return scene.hand_contacts[0]
+    return make_contacts(
+        np.mean(np.reshape(points, (-1, 3)), axis=0)[None, :],
+        np.sum(np.reshape(normals, (-1, 3)), axis=0)[None, :],
+        [float(mu)],
+        max_normal_force=[None if max_normal_force is None else float(max_normal_force)],
+        hand=True,
+    )[0]
 
 
 def build_scene(
@@ -340,7 +338,11 @@ def build_scene(
     name: str = "pybullet",
     k: int = 2,
 ) -> Scene:
-    """Assemble and validate (through :func:`amp_gym.scene.scene_from_dict`) a 3D scene.
+    """Assemble and validate a 3D scene (equal to :func:`amp_gym.scene.scene_from_dict`'s).
+
+    Built by :func:`amp_gym.scene.make_contacts` and :func:`amp_gym.scene.make_scene`:
+    the same checks and arithmetic as :func:`~amp_gym.scene.scene_from_dict` on the same
+    values, on all contacts at once.
 
     Args:
         contacts: Environment contacts, object frame; the scene keeps their order.
@@ -352,36 +354,33 @@ def build_scene(
         k: Tangent dividing planes per contact.
 
     Returns:
-        The scene; tangents are DESIGN.md's defaults derived from the normals.
+        The scene; environment contacts get DESIGN.md's default tangents derived from the
+        normals, hand contacts keep theirs (projected and normalized again).
 
     Raises:
         SceneError: A value is not valid (e.g. NaN from a diverged simulation).
     """
-    hands = []
-    for h in hand_contacts:
-        entry: dict[str, object] = {
-            "point": h.point.tolist(),
-            "normal": h.normal.tolist(),
-            "tangent": h.tangent.tolist(),
-            "mu": h.mu,
-        }
-        if h.max_normal_force is not None:
-            entry["max_normal_force"] = h.max_normal_force
-        hands.append(entry)
-    return scene_from_dict(
-        {
-            "name": name,
-            "dim": 3,
-            "k": k,
-            "contacts": [
-                {"point": c.point.tolist(), "normal": c.normal.tolist(), "mu": c.mu}
-                for c in contacts
-            ],
-            "hand_contacts": hands,
-            "mass": float(mass),
-            "com": np.asarray(com, dtype=np.float64).tolist(),
-            "gravity": np.asarray(gravity, dtype=np.float64).tolist(),
-        }
+    env = make_contacts(
+        np.array([c.point for c in contacts]).reshape(-1, 3),
+        np.array([c.normal for c in contacts]).reshape(-1, 3),
+        [c.mu for c in contacts],
+    )
+    hands = make_contacts(
+        np.array([h.point for h in hand_contacts]).reshape(-1, 3),
+        np.array([h.normal for h in hand_contacts]).reshape(-1, 3),
+        [h.mu for h in hand_contacts],
+        tangents=np.array([h.tangent for h in hand_contacts]).reshape(-1, 3),
+        max_normal_force=[h.max_normal_force for h in hand_contacts],
+        hand=True,
+    )
+    return make_scene(
+        env,
+        hands,  # type: ignore[arg-type]
+        name=name,
+        k=k,
+        mass=float(mass),
+        com=np.asarray(com, dtype=np.float64),
+        gravity=np.asarray(gravity, dtype=np.float64),
     )
 
 

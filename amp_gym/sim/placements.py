@@ -43,12 +43,12 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from amp_gym.errors import InvalidOption
-from amp_gym.scene import HandContact, scene_from_dict
+from amp_gym.scene import HandContact, make_contacts
 from amp_gym.sim.geometry import (
     AXIS_LABELS,
     CylinderGeometry,
@@ -87,6 +87,7 @@ _CYLINDER_PATCHES = 8  # azimuths of the cylinder's side patches (every 45°)
 #: an antipode must lie this far (m) inside the opposite face's polygon.
 _GEOMETRY_TOL = 1e-9
 _CACHE_SIZE = 64  # object specs whose placements are kept (a spec is frozen, so hashable)
+_HAND_CACHE_SIZE = 4  # (friction, force limit) combinations whose hand contacts a placement keeps
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,6 +115,9 @@ class Placement:
     kind: str
     face: str
     toward: str = ""
+    _hands: dict[tuple[tuple[float, ...], tuple[float | None, ...]], tuple[HandContact, ...]] = (
+        field(init=False, repr=False, default_factory=dict)
+    )
 
     @property
     def n_fingers(self) -> int:
@@ -138,7 +142,10 @@ class Placement:
     def hand_contacts(
         self, mu: float | Sequence[float], max_normal_force: float | Sequence[float] | None = None
     ) -> tuple[HandContact, ...]:
-        """The placement as AMP hand contacts (validated through ``scene_from_dict``).
+        """The placement as AMP hand contacts (as ``scene_from_dict`` would make them).
+
+        The contacts are fixed in the object frame, so the last few combinations of
+        friction and force limits are kept and returned again (their arrays are read-only).
 
         Args:
             mu: Friction coefficient of each fingertip-object contact (one or per finger).
@@ -153,17 +160,19 @@ class Placement:
             if max_normal_force is None
             else _per_finger(max_normal_force, self.n_fingers, "max_normal_force").tolist()
         )
-        entries = []
-        for point, normal, m, f in zip(self.points, self.normals, mus, forces, strict=True):
-            entry: dict[str, object] = {
-                "point": point.tolist(),
-                "normal": normal.tolist(),
-                "mu": float(m),
-            }
-            if f is not None:
-                entry["max_normal_force"] = float(f)
-            entries.append(entry)
-        return scene_from_dict({"dim": 3, "contacts": [], "hand_contacts": entries}).hand_contacts
+        key = (tuple(mus.tolist()), tuple(forces))
+        hands = self._hands.get(key)
+        if hands is None:
+            hands = make_contacts(
+                self.points, self.normals, mus, max_normal_force=forces, hand=True
+            )
+            for h in hands:
+                for array in (h.point, h.normal, h.tangent):
+                    array.setflags(write=False)
+            if len(self._hands) >= _HAND_CACHE_SIZE:
+                del self._hands[next(iter(self._hands))]
+            self._hands[key] = hands  # type: ignore[assignment]
+        return hands  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
