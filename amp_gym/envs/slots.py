@@ -35,6 +35,7 @@ from __future__ import annotations
 import json
 import time
 import warnings
+import weakref
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -368,23 +369,33 @@ def fill_slots(
     """
     motion_index = {name: j for j, name in enumerate(motion_twists)}
     threshold = max(min_alignment, 0.0) + _SCORE_TOL
+    motions = np.array([np.asarray(t, dtype=np.float64) for t in motion_twists.values()])
+    columns = np.arange(len(motions))
     ranked: dict[str, _Ranked] = {}
     for name in placements:  # placements order: it breaks ties
         lib = libraries.get(name)
         if lib is None or len(lib) == 0:
             continue
         L = lib.scene.length_scale
-        C = np.array([p.certificate for p in lib.primitives], dtype=np.float64)
-        C[:, 3:] *= L  # scaled_twist of every certificate at once
-        D = np.array([scaled_twist(twist, L) for twist in motion_twists.values()])
+        C, subspaces, separating = _library_arrays(lib)
+        D = motions.copy()
+        D[:, 3:] *= L  # scaled_twist of every motion at once
         sizes = np.linalg.norm(D, axis=1)  # (n_motions,)
-        unit = ranking_twists(C, [p.subspace for p in lib.primitives], D)
+        unit = ranking_twists(C, subspaces, D)
+        cosines = np.einsum("pmd,md->pm", unit, D) / np.where(sizes > 0.0, sizes, 1.0)
+        aligned = cosines > threshold
+        # per motion, the first primitive with the largest aligned cosine (any / separating)
+        best = []
+        for mask in (aligned, aligned & separating[:, None]):
+            masked = np.where(mask, cosines, -np.inf)
+            i = np.argmax(masked, axis=0)
+            best.append((i.tolist(), masked[i, columns].tolist()))
         ranked[name] = _Ranked(
             unit=unit,
             progress=unit @ scaled_twist(goal_twist, L),
-            cosines=np.einsum("pmd,md->pm", unit, D) / np.where(sizes > 0.0, sizes, 1.0),
             sizes=sizes,
-            separating=np.array(["0" not in p.cs_mode for p in lib.primitives], dtype=bool),
+            best=best[0],
+            best_separating=best[1],
         )
     members = {
         group: [name for name in ranked if group.contains(placements[name])]
@@ -393,23 +404,19 @@ def fill_slots(
     fills: list[SlotFill] = []
     for slot in slots:
         j = motion_index[slot.motion.name]
-        best: tuple[float, str, int] | None = None
+        choice: tuple[float, str, int] | None = None
         for name in members[slot.group]:
-            r = ranked[name]
             # cosines, comparable across placements (each library has its own length scale)
-            cosines = r.cosines[:, j]
-            aligned = cosines > threshold
-            if slot.motion.separating:
-                aligned &= r.separating
-            if not np.any(aligned):
+            r = ranked[name]
+            index, value = r.best_separating if slot.motion.separating else r.best
+            if value[j] == -np.inf:  # no primitive aligned with the motion
                 continue
-            i = int(np.argmax(np.where(aligned, cosines, -np.inf)))
-            if best is None or cosines[i] > best[0]:
-                best = (float(cosines[i]), name, i)
-        if best is None:
+            if choice is None or value[j] > choice[0]:
+                choice = (value[j], name, index[j])
+        if choice is None:
             fills.append(SlotFill(slot))
             continue
-        cosine, name, i = best
+        cosine, name, i = choice
         r = ranked[name]
         fills.append(
             SlotFill(
@@ -434,9 +441,31 @@ class _Ranked:
 
     unit: FloatArray  # (n_primitives, n_motions, 6): unit ranked twists in [v, L w]
     progress: FloatArray  # (n_primitives, n_motions): unit twist · goal twist (scaled, m)
-    cosines: FloatArray  # (n_primitives, n_motions): cos(ranked twist, motion)
     sizes: FloatArray  # (n_motions,): norm of each scaled motion twist (m)
-    separating: FloatArray  # (n_primitives,): bool, the cs-mode separates every contact
+    # per motion: (primitive index, its cosine) of the best aligned primitive, -inf if none;
+    # among all primitives and among those whose cs-mode separates every contact
+    best: tuple[list[int], list[float]]
+    best_separating: tuple[list[int], list[float]]
+
+
+#: Per library (weakly held): certificates in [v, L w], shape (n, 6), the subspaces, and
+#: whether each cs-mode separates every contact, shape (n,) -- fixed for a library.
+_LIBRARY_ARRAYS: weakref.WeakKeyDictionary[
+    PrimitiveLibrary, tuple[FloatArray, list[FloatArray | None], FloatArray]
+] = weakref.WeakKeyDictionary()
+
+
+def _library_arrays(
+    lib: PrimitiveLibrary,
+) -> tuple[FloatArray, list[FloatArray | None], FloatArray]:
+    cached = _LIBRARY_ARRAYS.get(lib)
+    if cached is None:
+        C = np.array([p.certificate for p in lib.primitives], dtype=np.float64)
+        C[:, 3:] *= lib.scene.length_scale  # scaled_twist of every certificate at once
+        separating = np.array(["0" not in p.cs_mode for p in lib.primitives], dtype=bool)
+        cached = (C, [p.subspace for p in lib.primitives], separating)
+        _LIBRARY_ARRAYS[lib] = cached
+    return cached
 
 
 def _snap_rows(vectors: Sequence[FloatArray]) -> FloatArray:
