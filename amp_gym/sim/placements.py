@@ -87,6 +87,10 @@ _CYLINDER_PATCHES = 8  # azimuths of the cylinder's side patches (every 45°)
 #: an antipode must lie this far (m) inside the opposite face's polygon.
 _GEOMETRY_TOL = 1e-9
 _CACHE_SIZE = 64  # object specs whose placements are kept (a spec is frozen, so hashable)
+#: Stacking every placement's fingertip centres changes their coordinates by round-off
+#: (~1e-17 m); a clearance margin closer than this to 0 (m) is decided one placement at a
+#: time, as each placement alone gives it.
+_ROUNDOFF_GUARD = 1e-9
 _HAND_CACHE_SIZE = 4  # (friction, force limit) combinations whose hand contacts a placement keeps
 
 
@@ -154,13 +158,12 @@ class Placement:
         Returns:
             One :class:`~amp_gym.scene.HandContact` per finger, object frame.
         """
-        mus = _per_finger(mu, self.n_fingers, "mu")
-        forces = (
-            [None] * self.n_fingers
-            if max_normal_force is None
-            else _per_finger(max_normal_force, self.n_fingers, "max_normal_force").tolist()
+        n = self.n_fingers
+        mus = _finger_values(mu, n, "mu")
+        forces = (None,) * n if max_normal_force is None else _finger_values(
+            max_normal_force, n, "max_normal_force"
         )
-        key = (tuple(mus.tolist()), tuple(forces))
+        key = (mus, forces)
         hands = self._hands.get(key)
         if hands is None:
             hands = make_contacts(
@@ -302,13 +305,36 @@ def free_placements(
     Returns:
         The free placements, in the given order.
     """
+    if not placements:
+        return ()
+    per_n = {n: _per_finger(radii, n, "radii") for n in {p.n_fingers for p in placements}}
+    # every fingertip centre at once (fingertip_centres of each placement, stacked) ...
+    r = np.concatenate([per_n[p.n_fingers] for p in placements])
+    local = np.vstack([p.points for p in placements]) - r[:, None] * np.vstack(
+        [p.normals for p in placements]
+    )
+    centres = transform_points(local, object_position, object_quaternion)
+    margins = np.array([box.signed_distance(centres) for box in boxes]).reshape(-1, len(r))
+    margins = margins - (r + clearance)
+    rows_clear = np.all(margins >= 0.0, axis=0)
+    rows_close = np.any(np.abs(margins) <= _ROUNDOFF_GUARD, axis=0)
+    ends = np.cumsum([p.n_fingers for p in placements])
     kept = []
-    for placement in placements:
-        r = _per_finger(radii, placement.n_fingers, "radii")
-        centres = transform_points(
-            placement.fingertip_centres(r), object_position, object_quaternion
-        )
-        clear = all(bool(np.all(box.signed_distance(centres) >= r + clearance)) for box in boxes)
+    for placement, end in zip(placements, ends.tolist(), strict=True):
+        n = placement.n_fingers
+        rows = slice(end - n, end)
+        if np.any(rows_close[rows]):
+            # ... and where a margin is within round-off of 0, the placement's own centres
+            # decide, as one placement at a time computes them
+            centres_p = transform_points(
+                placement.fingertip_centres(per_n[n]), object_position, object_quaternion
+            )
+            clear = all(
+                bool(np.all(box.signed_distance(centres_p) >= per_n[n] + clearance))
+                for box in boxes
+            )
+        else:
+            clear = bool(np.all(rows_clear[rows]))
         if clear:
             kept.append(placement)
     return tuple(kept)
@@ -463,7 +489,20 @@ def _has_point(points: FloatArray, x: FloatArray) -> bool:
     return bool(np.any(np.all(np.abs(points - x) < _GEOMETRY_TOL, axis=1)))
 
 
+def _finger_values(value: float | Sequence[float], n: int, where: str) -> tuple[float, ...]:
+    """:func:`_per_finger` as a tuple of floats (quickly for a list of n floats)."""
+    if (
+        isinstance(value, (list, tuple))
+        and len(value) == n
+        and all(isinstance(v, float) and math.isfinite(v) for v in value)
+    ):
+        return tuple(value)
+    return tuple(_per_finger(value, n, where).tolist())
+
+
 def _per_finger(value: float | Sequence[float], n: int, where: str) -> FloatArray:
+    if isinstance(value, float) and math.isfinite(value):  # the common case, quickly
+        return np.full(n, value)
     arr = np.atleast_1d(np.asarray(value, dtype=np.float64))
     if arr.shape == (1,):
         arr = np.repeat(arr, n)
