@@ -22,6 +22,7 @@ import numpy as np
 from amp_gym.errors import SceneError
 from amp_gym.tolerances import ZERO_VECTOR_TOL
 from amp_gym.types import FloatArray
+from amp_gym.vec import cross3
 
 __all__ = [
     "Contact",
@@ -72,7 +73,7 @@ class Contact:
         """Second tangent axis ``t_y = n × t_x``, shape (3,); 3D contacts only."""
         if self.point.shape[0] != 3:
             raise SceneError("tangent_y: a planar contact has a single tangent axis")
-        return np.cross(self.normal, self.tangent)
+        return cross3(self.normal, self.tangent)
 
 
 @dataclass(frozen=True, eq=False)
@@ -502,11 +503,11 @@ def default_tangent(normal: FloatArray) -> FloatArray:
     """
     if normal.shape[0] == 2:
         return np.array([-normal[1], normal[0]])
-    axis = int(np.argmin(np.abs(normal)))  # argmin returns the lowest index on ties
+    size = [abs(float(x)) for x in normal]
     e = np.zeros(3)
-    e[axis] = 1.0
-    t = np.cross(normal, e)
-    return t / np.linalg.norm(t)
+    e[size.index(min(size))] = 1.0  # the lowest index on ties
+    t = cross3(normal, e)  # equal to np.cross
+    return t / math.sqrt(float(t @ t))  # equal to np.linalg.norm
 
 
 def _default_tangents(normals: FloatArray) -> FloatArray:

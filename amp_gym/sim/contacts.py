@@ -50,6 +50,7 @@ from amp_gym.scene import HandContact, Scene, default_tangent, make_contacts, ma
 from amp_gym.sim.geometry import Feature, Geometry
 from amp_gym.tolerances import CONTACT_SNAP_TOL
 from amp_gym.types import FloatArray
+from amp_gym.vec import cross3
 
 __all__ = [
     "TOUCH_DISTANCE",
@@ -186,12 +187,12 @@ def snap_points(
     if len(P) == 0:
         return P
     radius = tol * float(np.max(geometry.extents))
-    polygons = [face.vertices for face in geometry.faces]
+    V, A, B = geometry.face_edges  # (n_v, 3) vertices; (n_e, 3) edge starts and ends
     if feature is not None:
-        polygons.append(feature.points)
-    V = np.vstack(polygons)  # (n_v, 3)
-    A = np.vstack([poly for poly in polygons if len(poly) >= 2])  # (n_e, 3) edge starts
-    B = np.vstack([np.roll(poly, -1, axis=0) for poly in polygons if len(poly) >= 2])
+        V = np.vstack([V, feature.points])
+        if len(feature.points) >= 2:
+            A = np.vstack([A, feature.points])
+            B = np.vstack([B, _next_rows(feature.points)])
     out = P.copy()
     d_vertex = np.linalg.norm(P[:, None, :] - V[None, :, :], axis=2)  # (n, n_v)
     E = B - A
@@ -297,7 +298,7 @@ def merge_points(points: FloatArray, distance: float = MERGE_DISTANCE) -> FloatA
     clusters: list[list[FloatArray]] = []
     for p in np.asarray(points, dtype=np.float64).reshape(-1, 3):
         for cluster in clusters:
-            if np.linalg.norm(cluster[0] - p) < distance:
+            if _norm(cluster[0] - p) < distance:
                 cluster.append(p)
                 break
         else:
@@ -387,13 +388,23 @@ def build_scene(
 # --------------------------------------------------------------------------- helpers
 
 
+def _norm(v: FloatArray) -> float:
+    """``np.linalg.norm`` of one vector, bit for bit (its own arithmetic, without the checks)."""
+    return math.sqrt(float(v @ v))
+
+
+def _next_rows(rows: FloatArray) -> FloatArray:
+    """``np.roll(rows, -1, axis=0)``: each row's successor, the last row's is the first."""
+    return np.concatenate([rows[1:], rows[:1]])
+
+
 def _unit(v: FloatArray) -> FloatArray:
-    return v / np.linalg.norm(v)
+    return v / _norm(v)
 
 
 def _aligning_rotation(a: FloatArray, b: FloatArray) -> FloatArray:
     """The smallest rotation taking unit ``a`` to unit ``b`` (not opposite), shape (3, 3)."""
-    axis = np.cross(a, b)
+    axis = cross3(a, b)
     c = float(a @ b)
     K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
     return np.eye(3) + K + K @ K / (1.0 + c)  # Rodrigues, with sin θ K̂ = K, 1 - cos θ = s²/(1+c)
@@ -401,14 +412,20 @@ def _aligning_rotation(a: FloatArray, b: FloatArray) -> FloatArray:
 
 def _unique_rows(points: FloatArray) -> FloatArray:
     """Drop exact repeats (two corners snapped onto one vertex), keeping the first."""
-    _, first = np.unique(points, axis=0, return_index=True)
-    return points[np.sort(first)]
+    seen: set[tuple[float, ...]] = set()
+    first = []
+    for i, row in enumerate(points.tolist()):
+        key = tuple(row)
+        if key not in seen:  # as np.unique(axis=0): rows equal as numbers (0.0 == -0.0)
+            seen.add(key)
+            first.append(i)
+    return points[first]
 
 
 def _plane_basis(normal: FloatArray) -> FloatArray:
     """Rows ``t_x, t_y`` spanning the plane orthogonal to ``normal``, shape (2, 3)."""
     t = default_tangent(normal)
-    return np.array([t, np.cross(normal, t)])
+    return np.array([t, cross3(normal, t)])
 
 
 def _clip(subject: FloatArray, clip: FloatArray, normal: FloatArray) -> FloatArray:
@@ -427,17 +444,19 @@ def _clip(subject: FloatArray, clip: FloatArray, normal: FloatArray) -> FloatArr
     """
     basis = _plane_basis(normal)
     c2 = clip @ basis.T
-    area2 = float(np.sum(c2[:, 0] * np.roll(c2[:, 1], -1) - np.roll(c2[:, 0], -1) * c2[:, 1]))
+    c2_next = _next_rows(c2)
+    area2 = float(np.sum(c2[:, 0] * c2_next[:, 1] - c2_next[:, 0] * c2[:, 1]))
     if abs(area2) <= 0.0:
         return np.zeros((0, 3))
     if area2 < 0.0:
         c2 = c2[::-1]
+        c2_next = _next_rows(c2)
     out3 = [p for p in subject]
-    for a, b in zip(c2, np.roll(c2, -1, axis=0), strict=True):
+    for a, b in zip(c2, c2_next, strict=True):
         if not out3:
             break
         e = b - a
-        slack = _CLIP_TOL * float(np.linalg.norm(e))
+        slack = _CLIP_TOL * _norm(e)
         pts2 = np.array(out3) @ basis.T
         side = e[0] * (pts2[:, 1] - a[1]) - e[1] * (pts2[:, 0] - a[0])  # > 0: inside (left)
         kept: list[FloatArray] = []
@@ -470,10 +489,10 @@ def _tidy(points: FloatArray) -> FloatArray:
 
 def _distance_to_line(p: FloatArray, a: FloatArray, b: FloatArray) -> float:
     d = b - a
-    length = float(np.linalg.norm(d))
+    length = _norm(d)
     if length == 0.0:
-        return float(np.linalg.norm(p - a))
-    return float(np.linalg.norm(np.cross(p - a, d))) / length
+        return _norm(p - a)
+    return _norm(cross3(p - a, d)) / length
 
 
 def _order(points: FloatArray, normal: FloatArray) -> FloatArray:

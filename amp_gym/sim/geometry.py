@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -108,6 +109,22 @@ class Geometry:
     faces: tuple[Face, ...]
     extents: FloatArray
 
+    @cached_property
+    def face_edges(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The faces' corners and edges, stacked (computed once; the geometry is fixed).
+
+        Returns:
+            ``(vertices, starts, ends)``: every face's corners in face order, shape
+            (n_v, 3), and each face's edges from each corner to the next, shape (n_v, 3)
+            twice, body frame (m).
+        """
+        polygons = [face.vertices for face in self.faces]
+        V = np.vstack(polygons)
+        B = np.vstack([np.concatenate([poly[1:], poly[:1]]) for poly in polygons])
+        for array in (V, B):
+            array.setflags(write=False)
+        return V, V, B
+
     @property
     def half_height(self) -> float:
         """Distance (m) from the origin down to the lowest point (the body rests on z = -h)."""
@@ -171,6 +188,7 @@ class PrismGeometry(Geometry):
         faces.append((list(range(n, 2 * n)), np.array([0.0, 1.0, 0.0])))
         faces.append((list(range(n)), np.array([0.0, -1.0, 0.0])))
         self._face_indices = tuple(_ccw_about(self.vertices, idx, nrm) for idx, nrm in faces)
+        self._face_sets = tuple(frozenset(idx) for idx in self._face_indices)
         self.faces = tuple(
             Face(vertices=self.vertices[idx], normal=nrm)
             for idx, (_, nrm) in zip(self._face_indices, faces, strict=True)
@@ -187,8 +205,8 @@ class PrismGeometry(Geometry):
         if len(members) >= 3:
             candidates = [
                 (float(face.normal @ d), k)
-                for k, (face, idx) in enumerate(zip(self.faces, self._face_indices, strict=True))
-                if set(idx) <= members
+                for k, (face, idx) in enumerate(zip(self.faces, self._face_sets, strict=True))
+                if idx <= members
             ]
             if candidates:
                 face = self.faces[max(candidates)[1]]
@@ -352,7 +370,7 @@ def _edges(vertices: FloatArray, face_indices: tuple[list[int], ...]) -> tuple[E
 
 def _unit(v: FloatArray) -> FloatArray:
     v = np.asarray(v, dtype=np.float64)
-    return v / np.linalg.norm(v)
+    return v / math.sqrt(float(v @ v))  # equal to np.linalg.norm, without its checks
 
 
 def _ccw_about(vertices: FloatArray, idx: list[int], normal: FloatArray) -> list[int]:
