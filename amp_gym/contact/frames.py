@@ -16,20 +16,23 @@ def dividing_directions(normal: FloatArray, tangent: FloatArray, k: int) -> Floa
     ss-mode character of row j is the sign of ``u_j · (contact velocity)``.
 
     Args:
-        normal: Unit normal, shape (dim,), into the object.
-        tangent: Unit tangent ``t_x``, shape (dim,), orthogonal to ``normal``.
+        normal: Unit normal, shape (dim,) or (n, dim) for n contacts, into the object.
+        tangent: Unit tangent ``t_x``, the shape of ``normal``, orthogonal to it.
         k: Number of dividing planes (planar: must be 1).
 
     Returns:
-        Shape (k, dim), unit rows, scene frame.
+        Shape (k, dim), or (n, k, dim) for stacked input: unit rows, scene frame (each
+        contact's rows the same, bit for bit, stacked or alone).
     """
-    if normal.shape[0] == 2:
+    normal = np.asarray(normal, dtype=np.float64)
+    tangent = np.asarray(tangent, dtype=np.float64)
+    if normal.shape[-1] == 2:
         if k != 1:
             raise ValueError(f"k: a planar contact has one tangent row (k = 1), got {k}")
-        return tangent[None, :].copy()
-    t_y = np.cross(normal, tangent)
+        return tangent[..., None, :].copy()
+    t_y = np.cross(normal, tangent)[..., None, :]  # row by row equal to np.cross of each
     angles = np.arange(k) * np.pi / k
-    return np.cos(angles)[:, None] * tangent[None, :] + np.sin(angles)[:, None] * t_y[None, :]
+    return np.cos(angles)[:, None] * tangent[..., None, :] + np.sin(angles)[:, None] * t_y
 
 
 def generator_directions(normal: FloatArray, tangent: FloatArray, k: int) -> FloatArray:

@@ -7,6 +7,7 @@ multi-body systems, from Jacobians (``N_i = n_i^T J_i``).
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -81,9 +82,12 @@ def tangent_rows(contacts: Sequence[Contact], k: int) -> FloatArray:
     """
     if not contacts:
         return np.zeros((0, 0))
-    points = np.repeat(np.array([c.point for c in contacts]), k, axis=0)
-    dirs = np.vstack([dividing_directions(c.normal, c.tangent, k) for c in contacts])
-    return wrench_rows(points, dirs)
+    return _tangent_rows(
+        np.array([c.point for c in contacts]),
+        np.array([c.normal for c in contacts]),
+        np.array([c.tangent for c in contacts]),
+        k,
+    )
 
 
 def jacobian_rows(directions: FloatArray, jacobians: FloatArray) -> FloatArray:
@@ -158,12 +162,37 @@ def scene_rows(scene: Scene) -> ContactRows:
     Returns:
         Its :class:`ContactRows`; with no contacts, ``N`` and ``T`` have shape (0, d).
     """
+    cached = _SCENE_ROWS.get(scene)
+    if cached is not None:
+        return cached
     L = scene.length_scale
     d = scene.d
     if not scene.contacts:
-        return ContactRows(np.zeros((0, d)), np.zeros((0, d)), scene.k, L, scene.dim)
-    scaled = [
-        Contact(point=c.point / L, normal=c.normal, tangent=c.tangent, mu=c.mu)
-        for c in scene.contacts
-    ]
-    return ContactRows(normal_rows(scaled), tangent_rows(scaled, scene.k), scene.k, L, scene.dim)
+        rows = ContactRows(np.zeros((0, d)), np.zeros((0, d)), scene.k, L, scene.dim)
+    else:
+        points = np.array([c.point for c in scene.contacts]) / L
+        normals = np.array([c.normal for c in scene.contacts])
+        tangents = np.array([c.tangent for c in scene.contacts])
+        rows = ContactRows(
+            wrench_rows(points, normals),
+            _tangent_rows(points, normals, tangents, scene.k),
+            scene.k,
+            L,
+            scene.dim,
+        )
+    for array in (rows.N, rows.T):
+        array.setflags(write=False)
+    _SCENE_ROWS[scene] = rows
+    return rows
+
+
+#: scene_rows per scene (a scene is not changed after creation; the rows are read-only).
+_SCENE_ROWS: weakref.WeakKeyDictionary[Scene, ContactRows] = weakref.WeakKeyDictionary()
+
+
+def _tangent_rows(
+    points: FloatArray, normals: FloatArray, tangents: FloatArray, k: int
+) -> FloatArray:
+    """:func:`tangent_rows` of contacts given as arrays of shape (n, dim), all at once."""
+    dirs = dividing_directions(normals, tangents, k)  # (n, k, dim)
+    return wrench_rows(np.repeat(points, k, axis=0), dirs.reshape(-1, points.shape[1]))

@@ -178,3 +178,48 @@ def test_stacked_generators_equal_one_contact_at_a_time(seed, n, dim_k):
     one_by_one = np.vstack([friction_generators(c, k, L) for c in scene.contacts])
     np.testing.assert_allclose(stacked, one_by_one, atol=1e-15)
     assert stacked.shape == (n * 2 * k, 3 if dim == 2 else 6)
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(st.integers(0, 10_000), st.integers(1, 8), st.sampled_from([(2, 1), (3, 1), (3, 2), (3, 3)]))
+def test_stacked_rows_equal_one_contact_at_a_time_bit_for_bit(seed, n, dim_k):
+    dim, k = dim_k
+    rng = np.random.default_rng(seed)
+    scene = scene_from_dict(
+        {
+            "dim": dim,
+            "k": k,
+            "contacts": [
+                {"point": rng.normal(size=dim).tolist(), "normal": rng.normal(size=dim).tolist()}
+                for _ in range(n)
+            ],
+        }
+    )
+    contacts = scene.contacts
+    normals = np.array([c.normal for c in contacts])
+    tangents = np.array([c.tangent for c in contacts])
+    stacked = dividing_directions(normals, tangents, k)
+    for i, c in enumerate(contacts):
+        assert stacked[i].tobytes() == dividing_directions(c.normal, c.tangent, k).tobytes()
+    # tangent rows: each contact's dividing directions at its point, contact-major
+    T = tangent_rows(contacts, k)
+    for i, c in enumerate(contacts):
+        dirs = dividing_directions(c.normal, c.tangent, k)
+        one = wrench_rows(np.repeat(c.point[None, :], k, axis=0), dirs)
+        assert T[i * k : (i + 1) * k].tobytes() == one.tobytes()
+    rows = scene_rows(scene)
+    L = scene.length_scale
+    scaled = [type(c)(point=c.point / L, normal=c.normal, tangent=c.tangent) for c in contacts]
+    assert rows.N.tobytes() == normal_rows(scaled).tobytes()
+    assert rows.T.tobytes() == tangent_rows(scaled, k).tobytes()
+
+
+def test_scene_rows_are_kept_per_scene_and_read_only():
+    scene = contact3([0.1, 0.0, -0.05], [0.0, 0.0, 1.0])
+    rows = scene_rows(scene)
+    assert scene_rows(scene) is rows
+    with pytest.raises(ValueError, match="read-only"):
+        rows.N[0, 0] = 1.0
+    other = contact3([0.1, 0.0, -0.05], [0.0, 0.0, 1.0])  # an equal scene: its own rows
+    assert scene_rows(other) is not rows
+    assert scene_rows(other).N.tobytes() == rows.N.tobytes()
