@@ -371,32 +371,50 @@ def fill_slots(
     threshold = max(min_alignment, 0.0) + _SCORE_TOL
     motions = np.array([np.asarray(t, dtype=np.float64) for t in motion_twists.values()])
     columns = np.arange(len(motions))
-    ranked: dict[str, _Ranked] = {}
+    # Libraries with the same length scale share the scaled motions: their primitives are
+    # ranked in one stack, row by row with the same arithmetic as one library at a time
+    # (libraries with and without subspace modes apart: ranking_twists' array layout, a
+    # view or a copy, changes the round-off of the products below).
+    by_scale: dict[tuple[float, bool], list[str]] = {}
     for name in placements:  # placements order: it breaks ties
         lib = libraries.get(name)
-        if lib is None or len(lib) == 0:
-            continue
-        L = lib.scene.length_scale
-        C, subspaces, separating = _library_arrays(lib)
+        if lib is not None and len(lib) > 0:
+            strict = all(s is None for s in _library_arrays(lib)[1])
+            by_scale.setdefault((lib.scene.length_scale, strict), []).append(name)
+    ranked: dict[str, _Ranked] = {}
+    for (L, _), names in by_scale.items():
+        arrays = [_library_arrays(libraries[name]) for name in names]
         D = motions.copy()
         D[:, 3:] *= L  # scaled_twist of every motion at once
         sizes = np.linalg.norm(D, axis=1)  # (n_motions,)
-        unit = ranking_twists(C, subspaces, D)
-        cosines = np.einsum("pmd,md->pm", unit, D) / np.where(sizes > 0.0, sizes, 1.0)
-        aligned = cosines > threshold
-        # per motion, the first primitive with the largest aligned cosine (any / separating)
-        best = []
-        for mask in (aligned, aligned & separating[:, None]):
-            masked = np.where(mask, cosines, -np.inf)
-            i = np.argmax(masked, axis=0)
-            best.append((i.tolist(), masked[i, columns].tolist()))
-        ranked[name] = _Ranked(
-            unit=unit,
-            progress=unit @ scaled_twist(goal_twist, L),
-            sizes=sizes,
-            best=best[0],
-            best_separating=best[1],
+        unit = ranking_twists(
+            np.vstack([C for C, _, _ in arrays]), [s for _, subs, _ in arrays for s in subs], D
         )
+        cosines = np.einsum("pmd,md->pm", unit, D) / np.where(sizes > 0.0, sizes, 1.0)
+        progress = unit @ scaled_twist(goal_twist, L)
+        aligned = cosines > threshold
+        masked = np.where(aligned, cosines, -np.inf)
+        masked_separating = np.where(
+            aligned & np.concatenate([sep for _, _, sep in arrays])[:, None], cosines, -np.inf
+        )
+        end = 0
+        for name, (C, _, _) in zip(names, arrays, strict=True):
+            rows = slice(end, end + len(C))
+            end += len(C)
+            # per motion, the first primitive with the largest aligned cosine (-inf: none),
+            # among all and among those separating every contact
+            best = []
+            for m in (masked[rows], masked_separating[rows]):
+                i = np.argmax(m, axis=0)
+                best.append((i.tolist(), m[i, columns].tolist()))
+            ranked[name] = _Ranked(
+                unit=unit[rows],
+                progress=progress[rows],
+                sizes=sizes,
+                best=best[0],
+                best_separating=best[1],
+            )
+    ranked = {name: ranked[name] for name in placements if name in ranked}  # tie order
     members = {
         group: [name for name in ranked if group.contains(placements[name])]
         for group in dict.fromkeys(slot.group for slot in slots)
