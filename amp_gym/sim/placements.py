@@ -160,8 +160,10 @@ class Placement:
         """
         n = self.n_fingers
         mus = _finger_values(mu, n, "mu")
-        forces = (None,) * n if max_normal_force is None else _finger_values(
-            max_normal_force, n, "max_normal_force"
+        forces = (
+            (None,) * n
+            if max_normal_force is None
+            else _finger_values(max_normal_force, n, "max_normal_force")
         )
         key = (mus, forces)
         hands = self._hands.get(key)

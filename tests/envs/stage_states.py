@@ -24,8 +24,13 @@ FIXTURE = Path(__file__).resolve().parent.parent / "data" / "stage_states_9f5e83
 
 def _contacts(contacts: Any) -> list[Any]:
     return [
-        [c.point.tolist(), c.normal.tolist(), c.tangent.tolist(), c.mu,
-         getattr(c, "max_normal_force", None)]
+        [
+            c.point.tolist(),
+            c.normal.tolist(),
+            c.tangent.tolist(),
+            c.mu,
+            getattr(c, "max_normal_force", None),
+        ]
         for c in contacts
     ]
 
@@ -72,8 +77,7 @@ def stage_outputs(task: str, seed: int = 0) -> list[dict[str, Any]]:
                 "world_scene": _scene(world.scene()),
                 "free": [p.name for p in free],
                 "free_subset": [
-                    p.name
-                    for p in world.free_placements(world.candidate_placements()[::3], 0.0)
+                    p.name for p in world.free_placements(world.candidate_placements()[::3], 0.0)
                 ],
                 "hands": [_contacts(world.placement_hand_contacts(p)) for p in free],
             }
@@ -81,9 +85,13 @@ def stage_outputs(task: str, seed: int = 0) -> list[dict[str, Any]]:
                 u._refresh()
                 row["mask"] = u.action_masks().tolist()
                 row["fills"] = [
-                    [f.placement.name if f.filled else None,
-                     f.primitive.cs_mode + "|" + f.primitive.ss_mode if f.filled else None,
-                     f.score, f.progress, f.unit_twist.tolist()]
+                    [
+                        f.placement.name if f.filled else None,
+                        f.primitive.cs_mode + "|" + f.primitive.ss_mode if f.filled else None,
+                        f.score,
+                        f.progress,
+                        f.unit_twist.tolist(),
+                    ]
                     for f in u._fills
                 ]
             out.append(row)
