@@ -35,6 +35,7 @@ from __future__ import annotations
 import json
 import time
 import warnings
+import weakref
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -46,7 +47,7 @@ from amp_gym.amp import Primitive, PrimitiveLibrary, generate_libraries, ranking
 from amp_gym.envs.task import Motion
 from amp_gym.errors import AmpGymError, InvalidOption
 from amp_gym.modes import ContactModes, enumerate_modes
-from amp_gym.scene import HandContact, Scene, scene_from_dict, scene_to_dict
+from amp_gym.scene import HandContact, Scene, make_contacts, make_scene, scene_to_dict
 from amp_gym.sim import Placement, PlacementGroup, World, combined_friction
 from amp_gym.types import FloatArray, Twist
 
@@ -183,16 +184,19 @@ class AmpRunner:
             SceneError: The world's state makes no valid scene (e.g. NaN).
         """
         scene = world.scene(hand_contacts=())
-        data = scene_to_dict(scene)
-        for c in data["contacts"]:
-            c["point"] = _snap(c["point"], _POINT_DECIMALS)
-            c["normal"] = _snap(c["normal"], _POINT_DECIMALS)
-            c.pop("tangent", None)  # derived again from the snapped normal
-        data["gravity"] = snap_gravity(data["gravity"]).tolist()
-        data["com"] = _snap(data["com"], _POINT_DECIMALS)
-        if self.model_mass is not None:
-            data["mass"] = float(self.model_mass)
-        return scene_from_dict(data)
+        contacts = make_contacts(  # tangents derived again from the snapped normals
+            _snap_rows([c.point for c in scene.contacts]),
+            _snap_rows([c.normal for c in scene.contacts]),
+            [c.mu for c in scene.contacts],
+        )
+        return make_scene(
+            contacts,
+            name=scene.name,
+            k=scene.k,
+            mass=scene.mass if self.model_mass is None else float(self.model_mass),
+            com=np.round(scene.com, _POINT_DECIMALS) + 0.0,
+            gravity=snap_gravity(scene.gravity),
+        )
 
     def hand_contacts(self, world: World, placement: Placement) -> tuple[HandContact, ...]:
         """A placement's hand contacts with the model's friction and the force limits."""
@@ -368,24 +372,52 @@ def fill_slots(
     """
     motion_index = {name: j for j, name in enumerate(motion_twists)}
     threshold = max(min_alignment, 0.0) + _SCORE_TOL
-    ranked: dict[str, _Ranked] = {}
+    motions = np.array([np.asarray(t, dtype=np.float64) for t in motion_twists.values()])
+    columns = np.arange(len(motions))
+    # Libraries with the same length scale share the scaled motions: their primitives are
+    # ranked in one stack, row by row with the same arithmetic as one library at a time
+    # (libraries with and without subspace modes apart: ranking_twists' array layout, a
+    # view or a copy, changes the round-off of the products below).
+    by_scale: dict[tuple[float, bool], list[str]] = {}
     for name in placements:  # placements order: it breaks ties
         lib = libraries.get(name)
-        if lib is None or len(lib) == 0:
-            continue
-        L = lib.scene.length_scale
-        C = np.array([p.certificate for p in lib.primitives], dtype=np.float64)
-        C[:, 3:] *= L  # scaled_twist of every certificate at once
-        D = np.array([scaled_twist(twist, L) for twist in motion_twists.values()])
+        if lib is not None and len(lib) > 0:
+            strict = all(s is None for s in _library_arrays(lib)[1])
+            by_scale.setdefault((lib.scene.length_scale, strict), []).append(name)
+    ranked: dict[str, _Ranked] = {}
+    for (L, _), names in by_scale.items():
+        arrays = [_library_arrays(libraries[name]) for name in names]
+        D = motions.copy()
+        D[:, 3:] *= L  # scaled_twist of every motion at once
         sizes = np.linalg.norm(D, axis=1)  # (n_motions,)
-        unit = ranking_twists(C, [p.subspace for p in lib.primitives], D)
-        ranked[name] = _Ranked(
-            unit=unit,
-            progress=unit @ scaled_twist(goal_twist, L),
-            cosines=np.einsum("pmd,md->pm", unit, D) / np.where(sizes > 0.0, sizes, 1.0),
-            sizes=sizes,
-            separating=np.array(["0" not in p.cs_mode for p in lib.primitives], dtype=bool),
+        unit = ranking_twists(
+            np.vstack([C for C, _, _ in arrays]), [s for _, subs, _ in arrays for s in subs], D
         )
+        cosines = np.einsum("pmd,md->pm", unit, D) / np.where(sizes > 0.0, sizes, 1.0)
+        progress = unit @ scaled_twist(goal_twist, L)
+        aligned = cosines > threshold
+        masked = np.where(aligned, cosines, -np.inf)
+        masked_separating = np.where(
+            aligned & np.concatenate([sep for _, _, sep in arrays])[:, None], cosines, -np.inf
+        )
+        end = 0
+        for name, (C, _, _) in zip(names, arrays, strict=True):
+            rows = slice(end, end + len(C))
+            end += len(C)
+            # per motion, the first primitive with the largest aligned cosine (-inf: none),
+            # among all and among those separating every contact
+            best = []
+            for m in (masked[rows], masked_separating[rows]):
+                i = np.argmax(m, axis=0)
+                best.append((i.tolist(), m[i, columns].tolist()))
+            ranked[name] = _Ranked(
+                unit=unit[rows],
+                progress=progress[rows],
+                sizes=sizes,
+                best=best[0],
+                best_separating=best[1],
+            )
+    ranked = {name: ranked[name] for name in placements if name in ranked}  # tie order
     members = {
         group: [name for name in ranked if group.contains(placements[name])]
         for group in dict.fromkeys(slot.group for slot in slots)
@@ -393,23 +425,19 @@ def fill_slots(
     fills: list[SlotFill] = []
     for slot in slots:
         j = motion_index[slot.motion.name]
-        best: tuple[float, str, int] | None = None
+        choice: tuple[float, str, int] | None = None
         for name in members[slot.group]:
-            r = ranked[name]
             # cosines, comparable across placements (each library has its own length scale)
-            cosines = r.cosines[:, j]
-            aligned = cosines > threshold
-            if slot.motion.separating:
-                aligned &= r.separating
-            if not np.any(aligned):
+            r = ranked[name]
+            index, value = r.best_separating if slot.motion.separating else r.best
+            if value[j] == -np.inf:  # no primitive aligned with the motion
                 continue
-            i = int(np.argmax(np.where(aligned, cosines, -np.inf)))
-            if best is None or cosines[i] > best[0]:
-                best = (float(cosines[i]), name, i)
-        if best is None:
+            if choice is None or value[j] > choice[0]:
+                choice = (value[j], name, index[j])
+        if choice is None:
             fills.append(SlotFill(slot))
             continue
-        cosine, name, i = best
+        cosine, name, i = choice
         r = ranked[name]
         fills.append(
             SlotFill(
@@ -434,14 +462,36 @@ class _Ranked:
 
     unit: FloatArray  # (n_primitives, n_motions, 6): unit ranked twists in [v, L w]
     progress: FloatArray  # (n_primitives, n_motions): unit twist · goal twist (scaled, m)
-    cosines: FloatArray  # (n_primitives, n_motions): cos(ranked twist, motion)
     sizes: FloatArray  # (n_motions,): norm of each scaled motion twist (m)
-    separating: FloatArray  # (n_primitives,): bool, the cs-mode separates every contact
+    # per motion: (primitive index, its cosine) of the best aligned primitive, -inf if none;
+    # among all primitives and among those whose cs-mode separates every contact
+    best: tuple[list[int], list[float]]
+    best_separating: tuple[list[int], list[float]]
 
 
-def _snap(values: Any, decimals: int) -> list[float]:
-    arr = np.round(np.asarray(values, dtype=np.float64), decimals) + 0.0  # no -0.0
-    return arr.tolist()
+#: Per library (weakly held): certificates in [v, L w], shape (n, 6), the subspaces, and
+#: whether each cs-mode separates every contact, shape (n,) -- fixed for a library.
+_LIBRARY_ARRAYS: weakref.WeakKeyDictionary[
+    PrimitiveLibrary, tuple[FloatArray, list[FloatArray | None], FloatArray]
+] = weakref.WeakKeyDictionary()
+
+
+def _library_arrays(
+    lib: PrimitiveLibrary,
+) -> tuple[FloatArray, list[FloatArray | None], FloatArray]:
+    cached = _LIBRARY_ARRAYS.get(lib)
+    if cached is None:
+        C = np.array([p.certificate for p in lib.primitives], dtype=np.float64)
+        C[:, 3:] *= lib.scene.length_scale  # scaled_twist of every certificate at once
+        separating = np.array(["0" not in p.cs_mode for p in lib.primitives], dtype=bool)
+        cached = (C, [p.subspace for p in lib.primitives], separating)
+        _LIBRARY_ARRAYS[lib] = cached
+    return cached
+
+
+def _snap_rows(vectors: Sequence[FloatArray]) -> FloatArray:
+    """3-vectors rounded to the scene grid (1e-6), shape (n, 3), without -0.0."""
+    return np.round(np.array(vectors, dtype=np.float64).reshape(-1, 3), _POINT_DECIMALS) + 0.0
 
 
 def _modes_key(scene: Scene) -> bytes:

@@ -43,12 +43,12 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from amp_gym.errors import InvalidOption
-from amp_gym.scene import HandContact, scene_from_dict
+from amp_gym.scene import HandContact, make_contacts
 from amp_gym.sim.geometry import (
     AXIS_LABELS,
     CylinderGeometry,
@@ -87,6 +87,11 @@ _CYLINDER_PATCHES = 8  # azimuths of the cylinder's side patches (every 45°)
 #: an antipode must lie this far (m) inside the opposite face's polygon.
 _GEOMETRY_TOL = 1e-9
 _CACHE_SIZE = 64  # object specs whose placements are kept (a spec is frozen, so hashable)
+#: Stacking every placement's fingertip centres changes their coordinates by round-off
+#: (~1e-17 m); a clearance margin closer than this to 0 (m) is decided one placement at a
+#: time, as each placement alone gives it.
+_ROUNDOFF_GUARD = 1e-9
+_HAND_CACHE_SIZE = 4  # (friction, force limit) combinations whose hand contacts a placement keeps
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,6 +119,9 @@ class Placement:
     kind: str
     face: str
     toward: str = ""
+    _hands: dict[tuple[tuple[float, ...], tuple[float | None, ...]], tuple[HandContact, ...]] = (
+        field(init=False, repr=False, default_factory=dict)
+    )
 
     @property
     def n_fingers(self) -> int:
@@ -138,7 +146,10 @@ class Placement:
     def hand_contacts(
         self, mu: float | Sequence[float], max_normal_force: float | Sequence[float] | None = None
     ) -> tuple[HandContact, ...]:
-        """The placement as AMP hand contacts (validated through ``scene_from_dict``).
+        """The placement as AMP hand contacts (as ``scene_from_dict`` would make them).
+
+        The contacts are fixed in the object frame, so the last few combinations of
+        friction and force limits are kept and returned again (their arrays are read-only).
 
         Args:
             mu: Friction coefficient of each fingertip-object contact (one or per finger).
@@ -147,23 +158,26 @@ class Placement:
         Returns:
             One :class:`~amp_gym.scene.HandContact` per finger, object frame.
         """
-        mus = _per_finger(mu, self.n_fingers, "mu")
+        n = self.n_fingers
+        mus = _finger_values(mu, n, "mu")
         forces = (
-            [None] * self.n_fingers
+            (None,) * n
             if max_normal_force is None
-            else _per_finger(max_normal_force, self.n_fingers, "max_normal_force").tolist()
+            else _finger_values(max_normal_force, n, "max_normal_force")
         )
-        entries = []
-        for point, normal, m, f in zip(self.points, self.normals, mus, forces, strict=True):
-            entry: dict[str, object] = {
-                "point": point.tolist(),
-                "normal": normal.tolist(),
-                "mu": float(m),
-            }
-            if f is not None:
-                entry["max_normal_force"] = float(f)
-            entries.append(entry)
-        return scene_from_dict({"dim": 3, "contacts": [], "hand_contacts": entries}).hand_contacts
+        key = (mus, forces)
+        hands = self._hands.get(key)
+        if hands is None:
+            hands = make_contacts(
+                self.points, self.normals, mus, max_normal_force=forces, hand=True
+            )
+            for h in hands:
+                for array in (h.point, h.normal, h.tangent):
+                    array.setflags(write=False)
+            if len(self._hands) >= _HAND_CACHE_SIZE:
+                del self._hands[next(iter(self._hands))]
+            self._hands[key] = hands  # type: ignore[assignment]
+        return hands  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -293,13 +307,36 @@ def free_placements(
     Returns:
         The free placements, in the given order.
     """
+    if not placements:
+        return ()
+    per_n = {n: _per_finger(radii, n, "radii") for n in {p.n_fingers for p in placements}}
+    # every fingertip centre at once (fingertip_centres of each placement, stacked) ...
+    r = np.concatenate([per_n[p.n_fingers] for p in placements])
+    local = np.vstack([p.points for p in placements]) - r[:, None] * np.vstack(
+        [p.normals for p in placements]
+    )
+    centres = transform_points(local, object_position, object_quaternion)
+    margins = np.array([box.signed_distance(centres) for box in boxes]).reshape(-1, len(r))
+    margins = margins - (r + clearance)
+    rows_clear = np.all(margins >= 0.0, axis=0)
+    rows_close = np.any(np.abs(margins) <= _ROUNDOFF_GUARD, axis=0)
+    ends = np.cumsum([p.n_fingers for p in placements])
     kept = []
-    for placement in placements:
-        r = _per_finger(radii, placement.n_fingers, "radii")
-        centres = transform_points(
-            placement.fingertip_centres(r), object_position, object_quaternion
-        )
-        clear = all(bool(np.all(box.signed_distance(centres) >= r + clearance)) for box in boxes)
+    for placement, end in zip(placements, ends.tolist(), strict=True):
+        n = placement.n_fingers
+        rows = slice(end - n, end)
+        if np.any(rows_close[rows]):
+            # ... and where a margin is within round-off of 0, the placement's own centres
+            # decide, as one placement at a time computes them
+            centres_p = transform_points(
+                placement.fingertip_centres(per_n[n]), object_position, object_quaternion
+            )
+            clear = all(
+                bool(np.all(box.signed_distance(centres_p) >= per_n[n] + clearance))
+                for box in boxes
+            )
+        else:
+            clear = bool(np.all(rows_clear[rows]))
         if clear:
             kept.append(placement)
     return tuple(kept)
@@ -454,7 +491,20 @@ def _has_point(points: FloatArray, x: FloatArray) -> bool:
     return bool(np.any(np.all(np.abs(points - x) < _GEOMETRY_TOL, axis=1)))
 
 
+def _finger_values(value: float | Sequence[float], n: int, where: str) -> tuple[float, ...]:
+    """:func:`_per_finger` as a tuple of floats (quickly for a list of n floats)."""
+    if (
+        isinstance(value, (list, tuple))
+        and len(value) == n
+        and all(isinstance(v, float) and math.isfinite(v) for v in value)
+    ):
+        return tuple(value)
+    return tuple(_per_finger(value, n, where).tolist())
+
+
 def _per_finger(value: float | Sequence[float], n: int, where: str) -> FloatArray:
+    if isinstance(value, float) and math.isfinite(value):  # the common case, quickly
+        return np.full(n, value)
     arr = np.atleast_1d(np.asarray(value, dtype=np.float64))
     if arr.shape == (1,):
         arr = np.repeat(arr, n)
