@@ -29,5 +29,6 @@ def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def norm3(a: np.ndarray) -> float:
-    """Euclidean norm of a 3-vector, equal to ``np.linalg.norm(a)``."""
-    return math.sqrt(float(a[0]) ** 2 + float(a[1]) ** 2 + float(a[2]) ** 2)
+    """Euclidean norm of a 3-vector, bit for bit ``np.linalg.norm(a)`` (both take ``√(a·a)``)."""
+    a = np.asarray(a, dtype=float)
+    return math.sqrt(float(a @ a))

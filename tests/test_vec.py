@@ -6,12 +6,12 @@ import pytest
 from amp_gym.vec import cross3, norm3
 
 
-@pytest.mark.parametrize("seed", range(20))
+@pytest.mark.parametrize("seed", range(200))
 def test_cross3_and_norm3_match_numpy(seed):
     rng = np.random.default_rng(seed)
     a, b = rng.normal(size=(2, 3)) * 10.0 ** rng.integers(-8, 8)
     np.testing.assert_allclose(cross3(a, b), np.cross(a, b), rtol=1e-14, atol=0)
-    assert norm3(a) == pytest.approx(float(np.linalg.norm(a)), rel=1e-14)
+    assert norm3(a) == float(np.linalg.norm(a))  # bit for bit
 
 
 def test_cross3_properties():
