@@ -48,6 +48,7 @@ from amp_gym.scene import Scene
 from amp_gym.sim import TOUCH_DISTANCE, EnvironmentBox, Placement, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray, Twist
+from amp_gym.vec import norm3
 
 __all__ = [
     "ExecutionSettings",
@@ -316,17 +317,12 @@ def execute_primitive(
             for j in handover:
                 if j not in tips:
                     world.teleport_fingertip(int(j), _park_position(int(j)))
-        knot_times = plan.times
         every = max(1, int(settings.substeps_per_target))
-        for s in range(every, n_sub + every, every):
-            t = min(s * world.timestep, float(knot_times[-1]))
-            k = int(np.searchsorted(knot_times, t, side="right")) - 1
-            k = min(max(k, 0), len(knot_times) - 2)
-            a = (t - float(knot_times[k])) / float(knot_times[k + 1] - knot_times[k])
-            p = (1 - a) * points[k] + a * points[k + 1]
-            n = (1 - a) * normals[k] + a * normals[k + 1]
-            n /= np.linalg.norm(n, axis=1, keepdims=True)
-            _drive(world, tips, p - (radii - settings.press_depth)[:, None] * n)
+        targets = tracking_targets(
+            plan.times, points, normals, radii - settings.press_depth, world.timestep, n_sub, every
+        )
+        for target in targets:
+            _drive(world, tips, target)
             world.step(every)
             n_steps += every
             if on_substep is not None:
@@ -355,6 +351,46 @@ def execute_primitive(
         fingers=tuple(tips),
         timing_ms={"shooting": 1e3 * (t1 - t0), "physics": 1e3 * (t2 - t1)},
     )
+
+
+def tracking_targets(
+    times: FloatArray,
+    points: FloatArray,
+    normals: FloatArray,
+    offsets: FloatArray,
+    timestep: float,
+    n_substeps: int,
+    every: int,
+) -> FloatArray:
+    """The fingertip centre targets of the tracking phase, one per ``every`` physics steps.
+
+    At ``t = min(s * timestep, times[-1])`` for ``s = every, 2 every, ...`` up to the
+    first ``s >= n_substeps``: the contact points and normals interpolated linearly
+    between the knots around ``t`` (the normals renormalized), and the centre ``offsets``
+    behind each point along its inward normal.
+
+    Args:
+        times: Knot times, shape (n_knots + 1,), s, increasing, at least 2.
+        points: Contact points at the knots, shape (n_knots + 1, n_fingers, 3), world (m).
+        normals: Inward contact normals at the knots, same shape, world, unit.
+        offsets: Per finger, how far (m) the centre is behind the point along the inward
+            normal (the radius less the press depth), shape (n_fingers,).
+        timestep: Physics time step (s), > 0.
+        n_substeps: Physics steps of the tracking, >= 1.
+        every: Physics steps per target, >= 1.
+
+    Returns:
+        Shape (ceil(n_substeps / every), n_fingers, 3), world (m), in time order.
+    """
+    times = np.asarray(times, dtype=np.float64)
+    steps = np.arange(every, n_substeps + every, every)
+    t = np.minimum(steps * timestep, float(times[-1]))
+    k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, times.shape[0] - 2)
+    a = ((t - times[k]) / (times[k + 1] - times[k]))[:, None, None]
+    p = (1 - a) * points[k] + a * points[k + 1]
+    n = (1 - a) * normals[k] + a * normals[k + 1]
+    n /= np.linalg.norm(n, axis=2, keepdims=True)
+    return p - np.asarray(offsets, dtype=np.float64)[:, None] * n
 
 
 def settle(world: World, settings: ExecutionSettings | None = None) -> int:
@@ -488,4 +524,4 @@ def _settle(
 def _speed(world: World) -> float:
     """The object's speed: m/s plus rad/s times 0.05 m."""
     linear, angular = world.object_velocity()
-    return float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
+    return norm3(linear) + 0.05 * norm3(angular)

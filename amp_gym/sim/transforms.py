@@ -31,7 +31,9 @@ def rotation_matrix(quaternion: FloatArray) -> FloatArray:
     Returns:
         Shape (3, 3); ``R @ p_local`` is ``p_local`` rotated into the parent frame.
     """
-    x, y, z, w = np.asarray(quaternion, dtype=np.float64) / np.linalg.norm(quaternion)
+    x, y, z, w = (float(c) for c in quaternion)  # plain floats: this runs every physics step
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -60,8 +62,8 @@ def quaternion_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
     Returns:
         Shape (4,), xyzw.
     """
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
+    ax, ay, az, aw = (float(c) for c in a)  # plain floats: cheaper than NumPy scalars
+    bx, by, bz, bw = (float(c) for c in b)
     return np.array(
         [
             aw * bx + ax * bw + ay * bz - az * by,

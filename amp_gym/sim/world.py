@@ -75,6 +75,7 @@ from amp_gym.sim.transforms import (
 from amp_gym.sim.urdf import box_urdf, object_urdf, sphere_urdf
 from amp_gym.sim.validation import check_finite, check_friction, check_positive, check_vector
 from amp_gym.types import FloatArray
+from amp_gym.vec import cross3
 
 __all__ = ["World", "DEFAULT_TIMESTEP", "STANDARD_GRAVITY", "GOAL_MARKER_RGB"]
 
@@ -263,6 +264,7 @@ class World:
         info = p.getDynamicsInfo(self._object, -1, physicsClientId=cid)
         self._inertial_position = np.array(info[3], dtype=np.float64)
         self._inertial_quaternion = np.array(info[4], dtype=np.float64)
+        self._inertial_conjugate = quaternion_conjugate(self._inertial_quaternion)
         self.park_fingertips()
         position = np.array([*layout.object_xy, self._object_geometry.half_height])
         self.set_object_pose(position, yaw_quaternion(layout.object_yaw))
@@ -333,22 +335,23 @@ class World:
         Fingertips are not speed-checked: a far target is legitimately covered fast.
         """
         cid = self._cid
-        bodies = [("object", self._object)] + [
-            (f"fingertip{i}", tip.body) for i, tip in enumerate(self._tips)
-        ]
+        get_pose, get_velocity = p.getBasePositionAndOrientation, p.getBaseVelocity
         object_position: tuple[float, ...] = ()
-        for name, body in bodies:  # plain floats: this runs after every physics step
-            position, quaternion = p.getBasePositionAndOrientation(body, physicsClientId=cid)
-            linear, angular = p.getBaseVelocity(body, physicsClientId=cid)
+        isfinite = math.isfinite
+        for index, body in enumerate((self._object, *(tip.body for tip in self._tips))):
+            # plain floats: this runs after every physics step
+            position, quaternion = get_pose(body, physicsClientId=cid)
+            linear, angular = get_velocity(body, physicsClientId=cid)
             values = (*position, *quaternion, *linear, *angular)
-            if not all(map(math.isfinite, values)):
+            if not all(map(isfinite, values)):
+                name = "object" if index == 0 else f"fingertip{index - 1}"
                 return f"{name} pose or velocity: expected finite values, got {list(values)}"
-            if name == "object":
-                object_position = tuple(position)
+            if index == 0:
+                object_position = position
                 speed, spin = math.hypot(*linear), math.hypot(*angular)
                 if speed > _MAX_SPEED or spin > _MAX_ANGULAR_SPEED:
                     return (
-                        f"{name} velocity: expected at most {_MAX_SPEED} m/s and "
+                        f"object velocity: expected at most {_MAX_SPEED} m/s and "
                         f"{_MAX_ANGULAR_SPEED} rad/s, got {speed:.3g} m/s and {spin:.3g} rad/s"
                     )
         if object_position[2] < -_FALL_DEPTH:
@@ -457,9 +460,7 @@ class World:
             orientation, shape (4,), xyzw, world frame.
         """
         com, q_com = p.getBasePositionAndOrientation(self._object, physicsClientId=self._cid)
-        quaternion = quaternion_multiply(
-            np.array(q_com), quaternion_conjugate(self._inertial_quaternion)
-        )
+        quaternion = quaternion_multiply(q_com, self._inertial_conjugate)
         position = np.array(com) - rotation_matrix(quaternion) @ self._inertial_position
         return position, quaternion
 
@@ -498,7 +499,7 @@ class World:
         w = np.array(angular)
         position, quaternion = self.object_pose()
         com = position + rotation_matrix(quaternion) @ self._inertial_position
-        return np.array(linear) + np.cross(w, position - com), w
+        return np.array(linear) + cross3(w, position - com), w
 
     def object_twist(self) -> FloatArray:
         """The object's twist in the scene convention (DESIGN.md) of :meth:`scene`.
@@ -596,7 +597,7 @@ class World:
             InvalidOption: Bad index, non-finite position, non-positive force.
         """
         tip = self._tip(i)
-        tip.target = check_vector(position, "position", 3, "m")
+        tip.target = _finite_point(position)
         if max_force is not None:
             tip.max_force = check_positive(max_force, "max_force", "N")
         self._issue_target(tip)
@@ -1114,6 +1115,26 @@ class World:
         )
         self._markers[key] = body
         return body
+
+
+def _finite_point(position: Any) -> FloatArray:
+    """A fingertip target as a new (3,) float64 array (m), validated as ``check_vector`` does.
+
+    A (3,) float64 array of finite values (what the controllers send on every physics
+    step) is checked with three float tests; anything else goes through ``check_vector``
+    for its error messages.
+
+    Raises:
+        InvalidOption: Not 3 finite numbers (naming ``position``).
+    """
+    if (
+        isinstance(position, np.ndarray)
+        and position.dtype == np.float64
+        and position.shape == (3,)
+        and math.isfinite(float(position[0]) + float(position[1]) + float(position[2]))
+    ):
+        return position.copy()
+    return check_vector(position, "position", 3, "m").copy()
 
 
 def _disconnect(client: int) -> None:

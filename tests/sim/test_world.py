@@ -386,3 +386,48 @@ def test_every_pybullet_call_in_sim_passes_its_client_id():
             ):
                 missing.append(f"{path.name}:{node.lineno} p.{node.func.attr}")
     assert missing == []
+
+
+@pytest.mark.sim
+def test_fingertip_targets_are_validated_and_copied_on_the_fast_path(world):
+    target = np.array([0.01, 0.02, 0.1])
+    world.move_fingertip(0, target)
+    target[0] = 5.0  # the caller's array is not the world's
+    assert world.fingertip_target(0) == pytest.approx([0.01, 0.02, 0.1], abs=0.0)
+    for bad in (
+        np.array([0.0, np.nan, 0.1]),
+        np.array([np.inf, 0.0, 0.1]),
+        np.array([1e308, 1e308, -np.inf]),
+    ):
+        with pytest.raises(InvalidOption, match=r"position: expected 3 finite numbers"):
+            world.move_fingertip(0, bad)
+    with pytest.raises(InvalidOption, match=r"position: expected 3 numbers"):
+        world.move_fingertip(0, np.zeros(4))
+    world.move_fingertip(0, np.array([1e308, 1e308, 0.0]))  # finite, though its sum is not
+    world.move_fingertip(1, np.array([0, 0, 1], dtype=np.int64))  # other dtypes: converted
+    assert world.fingertip_target(1).dtype == np.float64
+
+
+@pytest.mark.sim
+def test_object_pose_and_velocity_read_outs_match_the_inertial_frame_formulas():
+    from amp_gym.sim.transforms import quaternion_multiply, rotation_matrix
+
+    layout = Layout(object=ObjectSpec("rhomboid"))
+    with World(layout) as world:
+        world.step(30)
+        position, quaternion = world.object_pose()
+        cid, body = world._cid, world._object
+        import pybullet as p
+
+        com, q_com = p.getBasePositionAndOrientation(body, physicsClientId=cid)
+        # the object frame composed with the inertial frame is Bullet's base frame
+        q = quaternion_multiply(quaternion, world._inertial_quaternion)
+        assert q == pytest.approx(np.array(q_com), abs=1e-12)
+        R = rotation_matrix(quaternion)
+        assert position + R @ world._inertial_position == pytest.approx(np.array(com), abs=1e-12)
+        p.resetBaseVelocity(body, [0.1, 0.0, 0.0], [0.0, 0.0, 2.0], physicsClientId=cid)
+        linear, angular = world.object_velocity()
+        # rigid motion: v(origin) = v(com) + w x (origin - com)
+        expected = np.array([0.1, 0.0, 0.0]) + np.cross([0.0, 0.0, 2.0], position - np.array(com))
+        assert linear == pytest.approx(expected, abs=1e-12)
+        assert angular == pytest.approx([0.0, 0.0, 2.0], abs=0.0)
