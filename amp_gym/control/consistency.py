@@ -83,6 +83,7 @@ from amp_gym.tolerances import (
     ZERO_VECTOR_TOL,
 )
 from amp_gym.types import FloatArray, ModeString, Twist
+from amp_gym.vec import cross3, norm3
 
 __all__ = [
     "ContactTrack",
@@ -93,6 +94,8 @@ __all__ = [
     "twist_in_frame",
 ]
 
+_EDGE_PLANES_KEPT = 4096  # polygons whose edge planes are kept (a few per scene in practice)
+_EDGE_PLANES: dict[bytes, tuple[FloatArray, FloatArray]] = {}
 _OBJECT = "object"  # the contact point is a point of the object
 _WORLD = "world"  # the contact point is a point of the environment
 
@@ -246,6 +249,11 @@ class ModeAlongPlan:
             }
             for t, c in zip(tracks, scene.contacts, strict=True)
         ]
+        # the contacts' start vectors stacked, (n, 3) each: every knot moves them at once
+        self._p0, self._n0 = (
+            np.array([getattr(c, name) for c in scene.contacts], dtype=np.float64).reshape(-1, 3)
+            for name in ("point", "normal")
+        )
         self._pending: list[list[Kind]] = []
         self._apart: list[bool] = []  # per contact at the last knot_scene: lifted off
         self._answers: dict[bytes, str] = {}  # moved scene -> "" or the failure
@@ -328,16 +336,17 @@ class ModeAlongPlan:
             its surface or a separating one would penetrate. Commits nothing.
         """
         G = np.asarray(motion, dtype=np.float64)
-        R, t = G[:3, :3], G[:3, 3]
+        R = G[:3, :3]
+        knot = _Knot(R, G[:3, 3], self._p0, self._n0)
         contacts: list[Contact] = []
         self._pending, self._apart = [], []
         for i, (c, mode) in enumerate(zip(self.scene.contacts, self.cs, strict=True)):
             kinds = list(self._kinds[i])
-            lifted = self._lifted(i, R, t) if mode == "0" else None
+            lifted = self._lifted(i, knot) if mode == "0" else None
             if lifted is not None:  # off its plane on the free side: judged as separating
                 point, normal, tangent = lifted[:3]
             while kinds and lifted is None:
-                followed = self._follow(i, kinds[0], R, t)
+                followed = self._follow(i, kinds[0], knot)
                 if followed is not None:
                     point, normal, tangent, gap, outside = followed
                     ok = gap >= -self._gap_tol
@@ -378,7 +387,7 @@ class ModeAlongPlan:
         return _to_frame(scene, T), twist_in_frame(self.twist, T)
 
     def _lifted(
-        self, i: int, R: FloatArray, t: FloatArray
+        self, i: int, knot: _Knot
     ) -> tuple[FloatArray, FloatArray, FloatArray, float, float] | None:
         """Contacting contact ``i`` at a knot if it lifted off there (as :meth:`_follow`).
 
@@ -389,7 +398,7 @@ class ModeAlongPlan:
         """
         first = None  # the first kind defined at this knot
         for other in self._kinds[i]:
-            followed = self._follow(i, other, R, t)
+            followed = self._follow(i, other, knot)
             if followed is None:
                 continue
             if abs(followed[3]) <= self._gap_tol and followed[4] <= self._gap_tol:
@@ -398,15 +407,15 @@ class ModeAlongPlan:
         return first if first is not None and first[3] > self._gap_tol else None
 
     def _follow(
-        self, i: int, kind: Kind, R: FloatArray, t: FloatArray
+        self, i: int, kind: Kind, knot: _Knot
     ) -> tuple[FloatArray, FloatArray, FloatArray, float, float] | None:
         """Environment contact ``i`` at a knot, continuing as ``kind``.
 
         Args:
             i: The contact's index.
             kind: How it continues.
-            R: The knot's object frame's rotation in the start object frame, (3, 3).
-            t: Its origin in the start object frame, (3,) (m).
+            knot: The knot: its object frame's rotation and origin in the start object
+                frame, and the contacts moved by it.
 
         Returns:
             Point, normal and tangent in the knot's object frame; the gap to the face's
@@ -414,24 +423,31 @@ class ModeAlongPlan:
             polygon; for a crossing, outside either segment or apart from the other edge),
             -inf when unbounded. None: a crossing of edges that became parallel, or whose
             faces part by more than the gap tolerance across the scene (no longer flush).
+            The same answer (not a copy) for the same contact and kind at this knot.
         """
+        key = (i, kind)
+        if key in knot.followed:
+            return knot.followed[key]
         contact = self.scene.contacts[i]
         p0, n0, t0 = contact.point, contact.normal, contact.tangent
         if isinstance(kind, EdgeCrossing):
-            return self._follow_crossing(kind, n0, t0, R, t)
-        face = self._faces[i][kind]
-        if kind == _OBJECT:
-            # fixed in the object; the environment's plane (p0, n0) is fixed in the world
-            x = R @ p0 + t  # the point in the start frame
-            normal = R.T @ n0
-            point, tangent, gap = p0.copy(), _project_tangent(t0, normal), float((x - p0) @ n0)
+            followed = self._follow_crossing(kind, n0, t0, knot.R, knot.t)
         else:
-            # fixed in the world: in the knot's object frame it is R^T (p0 - t); the
-            # object face through p0 with inward normal n0 moves with the object
-            x = point = R.T @ (p0 - t)
-            normal, tangent, gap = n0.copy(), t0.copy(), float(-(point - p0) @ n0)
-        outside = -np.inf if face is None else _outside(x, face)
-        return point, normal, tangent, gap, outside
+            face = self._faces[i][kind]
+            if kind == _OBJECT:
+                # fixed in the object; the environment's plane (p0, n0) is fixed in the world
+                x = knot.x[i]  # the point in the start frame
+                normal = knot.normal[i]
+                point, tangent, gap = p0.copy(), _project_tangent(t0, normal), knot.gap[i]
+            else:
+                # fixed in the world: in the knot's object frame it is R^T (p0 - t); the
+                # object face through p0 with inward normal n0 moves with the object
+                x = point = knot.world_point[i]
+                normal, tangent, gap = n0.copy(), t0.copy(), knot.world_gap[i]
+            outside = -np.inf if face is None else _outside(x, face)
+            followed = point, normal, tangent, float(gap), outside
+        knot.followed[key] = followed
+        return followed
 
     def _follow_crossing(
         self, kind: EdgeCrossing, n0: FloatArray, t0: FloatArray, R: FloatArray, t: FloatArray
@@ -439,7 +455,7 @@ class ModeAlongPlan:
         """An edge crossing at a knot (see :meth:`_follow`), in the start frame."""
         a, u = R @ kind.a + t, R @ (kind.b - kind.a)  # the object edge, moved
         c, w = kind.c, kind.d - kind.c  # the environment edge, fixed
-        tilt = float(np.linalg.norm(R @ n0 - n0))  # the object face's normal turned away
+        tilt = norm3(R @ n0 - n0)  # the object face's normal turned away
         if _parallel(u, w, self._gap_tol) or tilt * self.scene.length_scale > self._gap_tol:
             return None  # no crossing, or the faces part across the scene: not flush
         # closest points a + s u, c + r w of the two lines
@@ -450,7 +466,7 @@ class ModeAlongPlan:
         r = (uu * float(e @ w) - uw * float(e @ u)) / det
         x, y = a + s * u, c + r * w
         lu, lw = np.sqrt(uu), np.sqrt(ww)
-        outside = max(max(-s, s - 1.0) * lu, max(-r, r - 1.0) * lw, float(np.linalg.norm(x - y)))
+        outside = max(max(-s, s - 1.0) * lu, max(-r, r - 1.0) * lw, norm3(x - y))
         normal = R.T @ n0
         point = kind.a + s * (kind.b - kind.a)  # the object's point, knot object frame
         return point, normal, _project_tangent(t0, normal), float((x - c) @ n0), outside
@@ -470,10 +486,40 @@ def twist_in_frame(twist: Twist, pose: FloatArray) -> Twist:
     """
     R, p = pose[:3, :3], pose[:3, 3]
     w = R @ twist[3:]
-    return np.concatenate([R @ twist[:3] + np.cross(p, w), w])
+    return np.concatenate([R @ twist[:3] + cross3(p, w), w])
 
 
 # --------------------------------------------------------------------------- helpers
+
+
+class _Knot:
+    """One knot's motion ``(R, t)`` applied to every environment contact at once.
+
+    The stacked products are computed as the per-contact ones (``R @ p + t``, ``R^T n``,
+    ``(x - p) @ n``), to the last bit, so batching changes no answer.
+
+    Attributes:
+        R: Rotation of the knot's object frame in the start object frame, (3, 3).
+        t: Its origin in the start object frame, (3,) (m).
+        x: The contacts' start points moved with the object, start frame, (n, 3).
+        normal: The contacts' start normals (fixed in the world), knot frame, (n, 3).
+        gap: ``(x - p0) · n0`` per contact (m), (n,).
+        world_point: The start points (fixed in the world), knot frame, (n, 3).
+        world_gap: ``-(world_point - p0) · n0`` per contact (m), (n,).
+        followed: ``(contact, kind)`` -> :meth:`ModeAlongPlan._follow`'s answer here.
+    """
+
+    __slots__ = ("R", "t", "x", "normal", "gap", "world_point", "world_gap", "followed")
+
+    def __init__(self, R: FloatArray, t: FloatArray, p0: FloatArray, n0: FloatArray) -> None:
+        stacked, stacked_t = R[None], R.T[None]  # broadcast over the contacts
+        self.R, self.t = R, t
+        self.x = (stacked @ p0[:, :, None])[:, :, 0] + t
+        self.normal = (stacked_t @ n0[:, :, None])[:, :, 0]
+        self.gap = ((self.x - p0) * n0).sum(axis=1)
+        self.world_point = (stacked_t @ (p0 - t)[:, :, None])[:, :, 0]
+        self.world_gap = (-(self.world_point - p0) * n0).sum(axis=1)
+        self.followed: dict[tuple[int, Kind], tuple | None] = {}
 
 
 def _lift_off(
@@ -506,7 +552,7 @@ def _edges_through(
         if length2 == 0.0:
             continue
         s = min(1.0, max(0.0, float((point - a) @ edge) / length2))
-        if float(np.linalg.norm(a + s * edge - point)) <= tol:
+        if norm3(a + s * edge - point) <= tol:
             found.append((a, b))
     return found
 
@@ -517,17 +563,17 @@ def _parallel(u: FloatArray, w: FloatArray, tol: float) -> bool:
     Along the shorter one the lines through a common point part by at most ``tol``: their
     crossing is then not defined to within ``tol``.
     """
-    nu, nw = float(np.linalg.norm(u)), float(np.linalg.norm(w))
+    nu, nw = norm3(u), norm3(w)
     if min(nu, nw) <= ZERO_VECTOR_TOL:
         return True
-    sine = float(np.linalg.norm(np.cross(u, w))) / (nu * nw)
+    sine = norm3(cross3(u, w)) / (nu * nw)
     return sine * min(nu, nw) <= tol
 
 
 def _project_tangent(tangent: FloatArray, normal: FloatArray) -> FloatArray:
     """The object-fixed tangent projected onto the plane of a moved normal, unit length."""
     t = tangent - (tangent @ normal) * normal
-    size = float(np.linalg.norm(t))
+    size = norm3(t)
     return t / size if size > ZERO_VECTOR_TOL else default_tangent(normal)
 
 
@@ -552,6 +598,10 @@ def inside_polygon(point: FloatArray, corners: FloatArray, normal: FloatArray, t
 def _edge_planes(corners: FloatArray, normal: FloatArray) -> tuple[FloatArray, FloatArray] | None:
     """A convex polygon's edges as outward unit in-plane normals and offsets.
 
+    The same faces come back at every primitive (the object's faces, the fixed boxes'
+    faces), so answers are kept by the exact bytes of the corners and the normal (at most
+    :data:`_EDGE_PLANES_KEPT`; the arrays returned are shared: read them only).
+
     Returns:
         ``(U, b)``, shapes (m, 3) and (m,): a point's distance outside is
         ``max(U p - b)``; None below 3 corners.
@@ -559,17 +609,25 @@ def _edge_planes(corners: FloatArray, normal: FloatArray) -> tuple[FloatArray, F
     corners = np.asarray(corners, dtype=np.float64).reshape(-1, 3)
     if corners.shape[0] < 3:
         return None
-    edges = np.roll(corners, -1, axis=0) - corners
+    normal = np.asarray(normal, dtype=np.float64)
+    key = corners.tobytes() + normal.tobytes()
+    planes = _EDGE_PLANES.get(key)
+    if planes is None:
+        if len(_EDGE_PLANES) >= _EDGE_PLANES_KEPT:
+            _EDGE_PLANES.clear()
+        planes = _EDGE_PLANES[key] = _compute_edge_planes(corners, normal)
+    return planes
+
+
+def _compute_edge_planes(corners: FloatArray, normal: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """:func:`_edge_planes` without the memo; corners (m >= 3, 3), normal (3,)."""
+    edges = np.concatenate((corners[1:], corners[:1])) - corners
     # in-plane normals of the edges, edge x normal (outward for one winding)
-    n = np.asarray(normal, dtype=np.float64)
-    outward = np.stack(
-        [
-            edges[:, 1] * n[2] - edges[:, 2] * n[1],
-            edges[:, 2] * n[0] - edges[:, 0] * n[2],
-            edges[:, 0] * n[1] - edges[:, 1] * n[0],
-        ],
-        axis=1,
-    )
+    n0, n1, n2 = (float(c) for c in normal)
+    outward = np.empty_like(edges)
+    outward[:, 0] = edges[:, 1] * n2 - edges[:, 2] * n1
+    outward[:, 1] = edges[:, 2] * n0 - edges[:, 0] * n2
+    outward[:, 2] = edges[:, 0] * n1 - edges[:, 1] * n0
     lengths = np.sqrt(np.einsum("ij,ij->i", outward, outward))
     lengths[lengths == 0.0] = 1.0
     if float(np.einsum("ij,ij->", outward, corners - corners.mean(axis=0))) < 0.0:
@@ -581,7 +639,7 @@ def _edge_planes(corners: FloatArray, normal: FloatArray) -> tuple[FloatArray, F
 def _outside(point: FloatArray, planes: tuple[FloatArray, FloatArray]) -> float:
     """Distance (m) of a point outside a polygon's edge lines (negative: inside)."""
     unit, offsets = planes
-    return float(np.max(unit @ point - offsets))
+    return float((unit @ point - offsets).max())
 
 
 def _to_frame(scene: Scene, pose: FloatArray) -> Scene:
@@ -608,7 +666,8 @@ def _to_frame(scene: Scene, pose: FloatArray) -> Scene:
 
 def _scene_key(scene: Scene) -> bytes:
     """The moved scene on the :data:`~amp_gym.tolerances.KNOT_SAME_SCENE` grid."""
-    parts = [np.concatenate([c.point, c.normal, c.tangent]) for c in scene.contacts]
-    parts += [np.concatenate([h.point, h.normal, h.tangent]) for h in scene.hand_contacts]
-    parts.append(np.concatenate([scene.gravity, scene.com]).astype(np.float64))
-    return (np.round(np.concatenate(parts) / KNOT_SAME_SCENE) + 0.0).tobytes()
+    vectors = [
+        v for c in (*scene.contacts, *scene.hand_contacts) for v in (c.point, c.normal, c.tangent)
+    ]
+    values = np.array([*vectors, scene.gravity, scene.com], dtype=np.float64).ravel()
+    return (np.round(values / KNOT_SAME_SCENE) + 0.0).tobytes()

@@ -217,7 +217,7 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
     R = rotation_matrix(quaternion)
     geometry = world.object_geometry
     vertices = np.asarray(getattr(geometry, "vertices", np.zeros((0, 3)))).reshape(-1, 3)
-    boxes = world.environment_boxes()
+    boxes = [(box, rotation_matrix(box.quaternion)) for box in world.environment_boxes()]
     tracks = []
     for c in scene.contacts:
         vertex = bool(
@@ -226,8 +226,8 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
         )
         x, normal = R @ c.point + position, R @ c.normal  # world
         env_face = None
-        for box in boxes:
-            corners = _box_face(box, normal)
+        for box, Rb in boxes:
+            corners = _box_face(box, Rb, normal)
             if corners is None or abs(float((x - corners[0]) @ normal)) > TOUCH_DISTANCE:
                 continue
             if inside_polygon(x, corners, normal, TOUCH_DISTANCE):
@@ -430,9 +430,11 @@ def release_fingertips(
 # --------------------------------------------------------------------------- helpers
 
 
-def _box_face(box: EnvironmentBox, normal: FloatArray) -> FloatArray | None:
-    """Corners (4, 3), world, of the box face whose outward normal is ``normal`` (world)."""
-    Rb = rotation_matrix(box.quaternion)
+def _box_face(box: EnvironmentBox, Rb: FloatArray, normal: FloatArray) -> FloatArray | None:
+    """Corners (4, 3), world, of the box face whose outward normal is ``normal`` (world).
+
+    ``Rb`` is the box's rotation matrix, (3, 3) (from ``box.quaternion``).
+    """
     h = np.asarray(box.half_extents, dtype=np.float64)
     local = Rb.T @ np.asarray(normal, dtype=np.float64)
     axis = int(np.argmax(np.abs(local)))
