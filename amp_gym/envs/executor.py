@@ -218,6 +218,7 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
     geometry = world.object_geometry
     vertices = np.asarray(getattr(geometry, "vertices", np.zeros((0, 3)))).reshape(-1, 3)
     boxes = [(box, rotation_matrix(box.quaternion)) for box in world.environment_boxes()]
+    faces: dict[tuple[int, int, float], FloatArray] = {}  # (box, axis, side) -> corners
     tracks = []
     for c in scene.contacts:
         vertex = bool(
@@ -226,8 +227,8 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
         )
         x, normal = R @ c.point + position, R @ c.normal  # world
         env_face = None
-        for box, Rb in boxes:
-            corners = _box_face(box, Rb, normal)
+        for index, (box, Rb) in enumerate(boxes):
+            corners = _box_face(box, Rb, normal, faces, index)
             if corners is None or abs(float((x - corners[0]) @ normal)) > TOUCH_DISTANCE:
                 continue
             if inside_polygon(x, corners, normal, TOUCH_DISTANCE):
@@ -430,22 +431,37 @@ def release_fingertips(
 # --------------------------------------------------------------------------- helpers
 
 
-def _box_face(box: EnvironmentBox, Rb: FloatArray, normal: FloatArray) -> FloatArray | None:
+def _box_face(
+    box: EnvironmentBox,
+    Rb: FloatArray,
+    normal: FloatArray,
+    faces: dict[tuple[int, int, float], FloatArray],
+    index: int,
+) -> FloatArray | None:
     """Corners (4, 3), world, of the box face whose outward normal is ``normal`` (world).
 
-    ``Rb`` is the box's rotation matrix, (3, 3) (from ``box.quaternion``).
+    Args:
+        box: The fixed box.
+        Rb: Its rotation matrix, (3, 3) (from ``box.quaternion``).
+        normal: The outward normal sought, (3,), world, unit.
+        faces: Faces found so far, ``(index, axis, side)`` -> corners; updated.
+        index: The box's key in ``faces``.
     """
-    h = np.asarray(box.half_extents, dtype=np.float64)
     local = Rb.T @ np.asarray(normal, dtype=np.float64)
     axis = int(np.argmax(np.abs(local)))
     if abs(float(local[axis])) < _SAME_DIRECTION:
         return None
-    a, b = (i for i in range(3) if i != axis)
-    corners = np.zeros((4, 3))
-    for j, (sa, sb) in enumerate(((-1, -1), (1, -1), (1, 1), (-1, 1))):
-        corners[j, axis] = np.sign(local[axis]) * h[axis]
-        corners[j, a], corners[j, b] = sa * h[a], sb * h[b]
-    return box.position + corners @ Rb.T
+    side = float(np.sign(local[axis]))
+    key = (index, axis, side)
+    if key not in faces:
+        h = np.asarray(box.half_extents, dtype=np.float64)
+        a, b = (i for i in range(3) if i != axis)
+        corners = np.zeros((4, 3))
+        for j, (sa, sb) in enumerate(((-1, -1), (1, -1), (1, 1), (-1, 1))):
+            corners[j, axis] = side * h[axis]
+            corners[j, a], corners[j, b] = sa * h[a], sb * h[b]
+        faces[key] = box.position + corners @ Rb.T
+    return faces[key]
 
 
 def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:

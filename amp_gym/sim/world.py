@@ -459,10 +459,16 @@ class World:
             ``(position, quaternion)``: origin, shape (3,), world frame (m), and
             orientation, shape (4,), xyzw, world frame.
         """
+        position, quaternion, _, _ = self._object_frame()
+        return position, quaternion
+
+    def _object_frame(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Object frame origin (3,), quaternion (4,), its rotation (3, 3) and the com (3,), world."""
         com, q_com = p.getBasePositionAndOrientation(self._object, physicsClientId=self._cid)
         quaternion = quaternion_multiply(q_com, self._inertial_conjugate)
-        position = np.array(com) - rotation_matrix(quaternion) @ self._inertial_position
-        return position, quaternion
+        R = rotation_matrix(quaternion)
+        com = np.array(com)
+        return com - R @ self._inertial_position, quaternion, R, com
 
     def set_object_pose(self, position: FloatArray, quaternion: FloatArray) -> None:
         """Place the object frame (teleport) and zero its velocity.
@@ -497,8 +503,8 @@ class World:
         """
         linear, angular = p.getBaseVelocity(self._object, physicsClientId=self._cid)
         w = np.array(angular)
-        position, quaternion = self.object_pose()
-        com = position + rotation_matrix(quaternion) @ self._inertial_position
+        position, _, R, _ = self._object_frame()
+        com = position + R @ self._inertial_position  # as the pose read-out rounds it
         return np.array(linear) + cross3(w, position - com), w
 
     def object_twist(self) -> FloatArray:
