@@ -28,13 +28,14 @@ both poses.
 from __future__ import annotations
 
 import time
+import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from amp_gym.amp import Primitive
-from amp_gym.contact import scene_rows
+from amp_gym.contact import ContactRows, scene_rows
 from amp_gym.control import (
     ContactTrack,
     ModeAlongPlan,
@@ -63,6 +64,8 @@ _REST_CHECKS = 4  # speed checks in a row (4 physics steps apart) that must find
 _PARK_HEIGHT = 1.0  # m above the table: idle fingertips are out of every task's reach
 _PARK_SPACING = 0.1  # m between idle fingertips (world y)
 _SPEED_NOISE = 1e-5  # m/s: a rise in speed below this is read-out noise, not a start
+#: The constraint rows of the scenes planned in (scenes are immutable; kept while alive).
+_SCENE_ROWS: weakref.WeakKeyDictionary[Scene, ContactRows] = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
@@ -169,7 +172,9 @@ def plan_primitive(
         its last feasible knot.
     """
     desired = np.asarray(displacement, dtype=np.float64) / settings.horizon
-    rows = scene_rows(scene)
+    rows = _SCENE_ROWS.get(scene)
+    if rows is None:  # a library's scene serves every step the memo finds it again
+        rows = _SCENE_ROWS[scene] = scene_rows(scene)
     twist = closest_twist_in_mode(
         rows, primitive.cs_mode, primitive.ss_mode, desired, primitive.certificate
     )
