@@ -250,9 +250,9 @@ class ModeAlongPlan:
             for t, c in zip(tracks, scene.contacts, strict=True)
         ]
         # the contacts' start vectors stacked, (n, 3) each: every knot moves them at once
-        self._p0, self._n0 = (
+        self._p0, self._n0, self._t0 = (
             np.array([getattr(c, name) for c in scene.contacts], dtype=np.float64).reshape(-1, 3)
-            for name in ("point", "normal")
+            for name in ("point", "normal", "tangent")
         )
         self._pending: list[list[Kind]] = []
         self._apart: list[bool] = []  # per contact at the last knot_scene: lifted off
@@ -337,7 +337,7 @@ class ModeAlongPlan:
         """
         G = np.asarray(motion, dtype=np.float64)
         R = G[:3, :3]
-        knot = _Knot(R, G[:3, 3], self._p0, self._n0)
+        knot = _Knot(R, G[:3, 3], self._p0, self._n0, self._t0)
         contacts: list[Contact] = []
         self._pending, self._apart = [], []
         for i, (c, mode) in enumerate(zip(self.scene.contacts, self.cs, strict=True)):
@@ -438,7 +438,7 @@ class ModeAlongPlan:
                 # fixed in the object; the environment's plane (p0, n0) is fixed in the world
                 x = knot.x[i]  # the point in the start frame
                 normal = knot.normal[i]
-                point, tangent, gap = p0.copy(), _project_tangent(t0, normal), knot.gap[i]
+                point, tangent, gap = p0.copy(), knot.tangent(i), knot.gap[i]
             else:
                 # fixed in the world: in the knot's object frame it is R^T (p0 - t); the
                 # object face through p0 with inward normal n0 moves with the object
@@ -503,23 +503,44 @@ class _Knot:
         t: Its origin in the start object frame, (3,) (m).
         x: The contacts' start points moved with the object, start frame, (n, 3).
         normal: The contacts' start normals (fixed in the world), knot frame, (n, 3).
+        projected: The start tangents (fixed in the object) projected onto the plane of
+            ``normal`` (``t0 - (t0 · n) n``), (n, 3), and their lengths, (n,).
         gap: ``(x - p0) · n0`` per contact (m), (n,).
         world_point: The start points (fixed in the world), knot frame, (n, 3).
         world_gap: ``-(world_point - p0) · n0`` per contact (m), (n,).
         followed: ``(contact, kind)`` -> :meth:`ModeAlongPlan._follow`'s answer here.
     """
 
-    __slots__ = ("R", "t", "x", "normal", "gap", "world_point", "world_gap", "followed")
+    __slots__ = (
+        "R",
+        "t",
+        "x",
+        "normal",
+        "projected",
+        "gap",
+        "world_point",
+        "world_gap",
+        "followed",
+    )
 
-    def __init__(self, R: FloatArray, t: FloatArray, p0: FloatArray, n0: FloatArray) -> None:
+    def __init__(
+        self, R: FloatArray, t: FloatArray, p0: FloatArray, n0: FloatArray, t0: FloatArray
+    ) -> None:
         stacked, stacked_t = R[None], R.T[None]  # broadcast over the contacts
         self.R, self.t = R, t
         self.x = (stacked @ p0[:, :, None])[:, :, 0] + t
         self.normal = (stacked_t @ n0[:, :, None])[:, :, 0]
+        along = t0 - (t0 * self.normal).sum(axis=1)[:, None] * self.normal
+        self.projected = along, np.sqrt((along * along).sum(axis=1))
         self.gap = ((self.x - p0) * n0).sum(axis=1)
         self.world_point = (stacked_t @ (p0 - t)[:, :, None])[:, :, 0]
         self.world_gap = (-(self.world_point - p0) * n0).sum(axis=1)
         self.followed: dict[tuple[int, Kind], tuple | None] = {}
+
+    def tangent(self, i: int) -> FloatArray:
+        """Contact ``i``'s tangent at the knot, as :func:`_project_tangent` gives it."""
+        along, size = self.projected[0][i], float(self.projected[1][i])
+        return along / size if size > ZERO_VECTOR_TOL else default_tangent(self.normal[i])
 
 
 def _lift_off(
