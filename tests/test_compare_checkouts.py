@@ -34,7 +34,10 @@ def _record() -> dict:
         "info": {"primitive": "0000|++--", "plan_knots": 5, "is_success": False},
         "timing": {"shooting": 3.0, "physics": 9.0, "total": 20.0},
     }
-    return {"amp_gym": "x", "runs": [{"task": "PushBox", "seed": 0, "steps": [step, copy.deepcopy(step)]}]}
+    return {
+        "amp_gym": "x",
+        "runs": [{"task": "PushBox", "seed": 0, "steps": [step, copy.deepcopy(step)]}],
+    }
 
 
 def test_compare_accepts_round_off_and_ignores_timing_but_reports_every_real_difference():

@@ -491,3 +491,47 @@ def test_the_frames_agree_on_crossings_and_lift_offs(seed):
         assert (a is None) == (b is None)
         assert obj(motion) == world(motion)
         assert obj.last_failure == world.last_failure
+
+
+def test_a_knot_moves_every_contact_exactly_as_the_per_contact_formulas():
+    from amp_gym.control.consistency import _Knot, _project_tangent
+
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        G = np.eye(4)
+        G[:3, :3], G[:3, 3] = rotation_matrix(rng.normal(size=4)), rng.normal(size=3) * 0.01
+        R, t = G[:3, :3], G[:3, 3]
+        p0 = rng.normal(size=(5, 3)) * 0.05
+        n0 = rng.normal(size=(5, 3))
+        n0 /= np.linalg.norm(n0, axis=1, keepdims=True)
+        t0 = np.cross(n0, rng.normal(size=(5, 3)))
+        t0 /= np.linalg.norm(t0, axis=1, keepdims=True)
+        knot = _Knot(R, t, p0, n0, t0)
+        for i in range(5):  # bit for bit: batching must change no answer
+            x = R @ p0[i] + t
+            assert np.array_equal(knot.x[i], x)
+            assert np.array_equal(knot.normal[i], R.T @ n0[i])
+            assert knot.gap[i] == float((x - p0[i]) @ n0[i])
+            assert np.array_equal(knot.world_point[i], R.T @ (p0[i] - t))
+            assert knot.world_gap[i] == float(-(R.T @ (p0[i] - t) - p0[i]) @ n0[i])
+            assert np.array_equal(knot.tangent(i), _project_tangent(t0[i], R.T @ n0[i]))
+
+
+def test_edge_planes_are_kept_by_exact_bytes_and_the_memo_is_bounded():
+    from amp_gym.control import consistency
+
+    square = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]])
+    up = np.array([0.0, 0.0, 1.0])
+    unit, offsets = consistency._edge_planes(square, up)
+    assert consistency._edge_planes(square, up)[0] is unit  # kept
+    fresh = consistency._compute_edge_planes(square, up)
+    assert np.array_equal(fresh[0], unit) and np.array_equal(fresh[1], offsets)
+    # a point 0.25 outside the x = 1 edge, either winding
+    assert consistency._outside(np.array([1.25, 0.5, 0.0]), (unit, offsets)) == pytest.approx(0.25)
+    flipped = consistency._edge_planes(square[::-1], up)
+    assert consistency._outside(np.array([1.25, 0.5, 0.0]), flipped) == pytest.approx(0.25)
+    shifted = consistency._edge_planes(square + 1e-12, up)  # other bytes: its own answer
+    assert shifted[1] == pytest.approx(offsets + 1e-12 * unit.sum(axis=1), abs=1e-15)
+    for j in range(consistency._EDGE_PLANES_KEPT + 5):
+        consistency._edge_planes(square + j, up)
+    assert len(consistency._EDGE_PLANES) <= consistency._EDGE_PLANES_KEPT
