@@ -11,6 +11,7 @@ step of both checkouts and their ratio (new / baseline), measured side by side::
 
     python scripts/compare_checkouts.py --baseline /work/base
     python scripts/compare_checkouts.py --baseline ../old --tasks PushBox --seeds 0,1,2 --steps 20
+    python scripts/compare_checkouts.py --baseline /work/base --rounds 2 --cpu  # CPU time
 
 Exit status: 0 when the trajectories agree, 1 when they differ, 2 on bad arguments (one
 line on stderr).
@@ -25,7 +26,9 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
@@ -33,8 +36,12 @@ TASKS = ("PushBox", "PivotBlock", "PickUpBook", "RetrieveBottle")
 STAGES = ("shooting", "physics", "total")
 
 
-def record(tasks: list[str], seeds: list[int], n_steps: int) -> dict[str, Any]:
+def record(tasks: list[str], seeds: list[int], n_steps: int, cpu: bool = False) -> dict[str, Any]:
     """Episodes of random masked actions in the amp_gym found on ``sys.path``.
+
+    ``cpu``: the env's stage clocks read this process's CPU time instead of wall time
+    (``time`` as the executor and the env see it is replaced, in this process only): on
+    a loaded machine wall time mostly measures waiting.
 
     Returns:
         ``{"amp_gym": path, "runs": [{"task", "seed", "steps": [...]}]}``; each step holds
@@ -44,7 +51,12 @@ def record(tasks: list[str], seeds: list[int], n_steps: int) -> dict[str, Any]:
     import numpy as np
 
     import amp_gym
+    import amp_gym.envs.base
+    import amp_gym.envs.executor
 
+    if cpu:
+        clock = SimpleNamespace(perf_counter=time.process_time, process_time=time.process_time)
+        amp_gym.envs.executor.time = amp_gym.envs.base.time = clock
     runs = []
     for task in tasks:
         for seed in seeds:
@@ -154,6 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=12, help="env steps per episode at most")
     parser.add_argument("--rounds", type=int, default=1, help="alternating runs per checkout")
     parser.add_argument("--rtol", type=float, default=1e-9, help="relative float tolerance")
+    parser.add_argument("--cpu", action="store_true", help="stage times in CPU time, not wall")
     parser.add_argument("--record", help=argparse.SUPPRESS)  # internal: write a record here
     args = parser.parse_args(argv)
     try:
@@ -171,7 +184,7 @@ def main(argv: list[str] | None = None) -> int:
         print("--steps, --rounds, --seeds: expected at least 1 each", file=sys.stderr)
         return 2
     if args.record:
-        Path(args.record).write_text(json.dumps(record(tasks, seeds, args.steps)))
+        Path(args.record).write_text(json.dumps(record(tasks, seeds, args.steps, args.cpu)))
         return 0
     if not args.baseline or not (Path(args.baseline) / "amp_gym" / "__init__.py").is_file():
         print(
@@ -196,6 +209,7 @@ def main(argv: list[str] | None = None) -> int:
                         args.seeds,
                         "--steps",
                         str(args.steps),
+                        *(["--cpu"] if args.cpu else []),
                     ]
                     env = {**os.environ, "PYTHONPATH": str(root)}
                     subprocess.run(command, check=True, cwd=root, env=env)

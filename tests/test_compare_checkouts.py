@@ -109,6 +109,7 @@ def test_a_checkout_agrees_with_itself_on_a_short_episode():
             "3",
             "--steps",
             "2",
+            "--cpu",
         ],
         capture_output=True,
         text=True,
