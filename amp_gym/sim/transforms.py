@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from amp_gym.errors import InvalidOption
 from amp_gym.types import FloatArray
 
 __all__ = [
@@ -30,9 +31,14 @@ def rotation_matrix(quaternion: FloatArray) -> FloatArray:
 
     Returns:
         Shape (3, 3); ``R @ p_local`` is ``p_local`` rotated into the parent frame.
+
+    Raises:
+        InvalidOption: The quaternion is zero.
     """
     x, y, z, w = (float(c) for c in quaternion)  # plain floats: this runs every physics step
     norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if norm == 0.0:
+        raise InvalidOption("quaternion: expected a non-zero quaternion, got [0, 0, 0, 0]")
     x, y, z, w = x / norm, y / norm, z / norm, w / norm
     return np.array(
         [

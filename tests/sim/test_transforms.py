@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from amp_gym.errors import InvalidOption
 from amp_gym.sim.transforms import (
     inverse_transform_points,
     quaternion_conjugate,
@@ -32,6 +33,11 @@ def test_rotation_matrix_is_the_axis_angle_rotation_and_normalizes():
         assert R.T @ R == pytest.approx(np.eye(3), abs=1e-12)
         assert np.linalg.det(R) == pytest.approx(1.0)
         assert rotation_matrix(list(q)) == pytest.approx(R, abs=1e-15)  # any sequence
+
+
+def test_a_zero_quaternion_is_refused_naming_it():
+    with pytest.raises(InvalidOption, match="quaternion: expected a non-zero quaternion"):
+        rotation_matrix([0.0, 0.0, 0.0, 0.0])
 
 
 def test_quaternion_product_composes_rotations_and_the_conjugate_inverts():
