@@ -28,13 +28,14 @@ both poses.
 from __future__ import annotations
 
 import time
+import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from amp_gym.amp import Primitive
-from amp_gym.contact import scene_rows
+from amp_gym.contact import ContactRows, scene_rows
 from amp_gym.control import (
     ContactTrack,
     ModeAlongPlan,
@@ -48,6 +49,7 @@ from amp_gym.scene import Scene
 from amp_gym.sim import TOUCH_DISTANCE, EnvironmentBox, Placement, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray, Twist
+from amp_gym.vec import norm3
 
 __all__ = [
     "ExecutionSettings",
@@ -62,6 +64,8 @@ _REST_CHECKS = 4  # speed checks in a row (4 physics steps apart) that must find
 _PARK_HEIGHT = 1.0  # m above the table: idle fingertips are out of every task's reach
 _PARK_SPACING = 0.1  # m between idle fingertips (world y)
 _SPEED_NOISE = 1e-5  # m/s: a rise in speed below this is read-out noise, not a start
+#: The constraint rows of the scenes planned in (scenes are immutable; kept while alive).
+_SCENE_ROWS: weakref.WeakKeyDictionary[Scene, ContactRows] = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
@@ -168,7 +172,9 @@ def plan_primitive(
         its last feasible knot.
     """
     desired = np.asarray(displacement, dtype=np.float64) / settings.horizon
-    rows = scene_rows(scene)
+    rows = _SCENE_ROWS.get(scene)
+    if rows is None:  # a library's scene serves every step the memo finds it again
+        rows = _SCENE_ROWS[scene] = scene_rows(scene)
     twist = closest_twist_in_mode(
         rows, primitive.cs_mode, primitive.ss_mode, desired, primitive.certificate
     )
@@ -216,7 +222,8 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
     R = rotation_matrix(quaternion)
     geometry = world.object_geometry
     vertices = np.asarray(getattr(geometry, "vertices", np.zeros((0, 3)))).reshape(-1, 3)
-    boxes = world.environment_boxes()
+    boxes = [(box, rotation_matrix(box.quaternion)) for box in world.environment_boxes()]
+    faces: dict[tuple[int, int, float], FloatArray] = {}  # (box, axis, side) -> corners
     tracks = []
     for c in scene.contacts:
         vertex = bool(
@@ -225,8 +232,8 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
         )
         x, normal = R @ c.point + position, R @ c.normal  # world
         env_face = None
-        for box in boxes:
-            corners = _box_face(box, normal)
+        for index, (box, Rb) in enumerate(boxes):
+            corners = _box_face(box, Rb, normal, faces, index)
             if corners is None or abs(float((x - corners[0]) @ normal)) > TOUCH_DISTANCE:
                 continue
             if inside_polygon(x, corners, normal, TOUCH_DISTANCE):
@@ -316,17 +323,12 @@ def execute_primitive(
             for j in handover:
                 if j not in tips:
                     world.teleport_fingertip(int(j), _park_position(int(j)))
-        knot_times = plan.times
         every = max(1, int(settings.substeps_per_target))
-        for s in range(every, n_sub + every, every):
-            t = min(s * world.timestep, float(knot_times[-1]))
-            k = int(np.searchsorted(knot_times, t, side="right")) - 1
-            k = min(max(k, 0), len(knot_times) - 2)
-            a = (t - float(knot_times[k])) / float(knot_times[k + 1] - knot_times[k])
-            p = (1 - a) * points[k] + a * points[k + 1]
-            n = (1 - a) * normals[k] + a * normals[k + 1]
-            n /= np.linalg.norm(n, axis=1, keepdims=True)
-            _drive(world, tips, p - (radii - settings.press_depth)[:, None] * n)
+        targets = tracking_targets(
+            plan.times, points, normals, radii - settings.press_depth, world.timestep, n_sub, every
+        )
+        for target in targets:
+            _drive(world, tips, target)
             world.step(every)
             n_steps += every
             if on_substep is not None:
@@ -355,6 +357,46 @@ def execute_primitive(
         fingers=tuple(tips),
         timing_ms={"shooting": 1e3 * (t1 - t0), "physics": 1e3 * (t2 - t1)},
     )
+
+
+def tracking_targets(
+    times: FloatArray,
+    points: FloatArray,
+    normals: FloatArray,
+    offsets: FloatArray,
+    timestep: float,
+    n_substeps: int,
+    every: int,
+) -> FloatArray:
+    """The fingertip centre targets of the tracking phase, one per ``every`` physics steps.
+
+    At ``t = min(s * timestep, times[-1])`` for ``s = every, 2 every, ...`` up to the
+    first ``s >= n_substeps``: the contact points and normals interpolated linearly
+    between the knots around ``t`` (the normals renormalized), and the centre ``offsets``
+    behind each point along its inward normal.
+
+    Args:
+        times: Knot times, shape (n_knots + 1,), s, increasing, at least 2.
+        points: Contact points at the knots, shape (n_knots + 1, n_fingers, 3), world (m).
+        normals: Inward contact normals at the knots, same shape, world, unit.
+        offsets: Per finger, how far (m) the centre is behind the point along the inward
+            normal (the radius less the press depth), shape (n_fingers,).
+        timestep: Physics time step (s), > 0.
+        n_substeps: Physics steps of the tracking, >= 1.
+        every: Physics steps per target, >= 1.
+
+    Returns:
+        Shape (ceil(n_substeps / every), n_fingers, 3), world (m), in time order.
+    """
+    times = np.asarray(times, dtype=np.float64)
+    steps = np.arange(every, n_substeps + every, every)
+    t = np.minimum(steps * timestep, float(times[-1]))
+    k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, times.shape[0] - 2)
+    a = ((t - times[k]) / (times[k + 1] - times[k]))[:, None, None]
+    p = (1 - a) * points[k] + a * points[k + 1]
+    n = (1 - a) * normals[k] + a * normals[k + 1]
+    n /= np.linalg.norm(n, axis=2, keepdims=True)
+    return p - np.asarray(offsets, dtype=np.float64)[:, None] * n
 
 
 def settle(world: World, settings: ExecutionSettings | None = None) -> int:
@@ -394,20 +436,37 @@ def release_fingertips(
 # --------------------------------------------------------------------------- helpers
 
 
-def _box_face(box: EnvironmentBox, normal: FloatArray) -> FloatArray | None:
-    """Corners (4, 3), world, of the box face whose outward normal is ``normal`` (world)."""
-    Rb = rotation_matrix(box.quaternion)
-    h = np.asarray(box.half_extents, dtype=np.float64)
+def _box_face(
+    box: EnvironmentBox,
+    Rb: FloatArray,
+    normal: FloatArray,
+    faces: dict[tuple[int, int, float], FloatArray],
+    index: int,
+) -> FloatArray | None:
+    """Corners (4, 3), world, of the box face whose outward normal is ``normal`` (world).
+
+    Args:
+        box: The fixed box.
+        Rb: Its rotation matrix, (3, 3) (from ``box.quaternion``).
+        normal: The outward normal sought, (3,), world, unit.
+        faces: Faces found so far, ``(index, axis, side)`` -> corners; updated.
+        index: The box's key in ``faces``.
+    """
     local = Rb.T @ np.asarray(normal, dtype=np.float64)
     axis = int(np.argmax(np.abs(local)))
     if abs(float(local[axis])) < _SAME_DIRECTION:
         return None
-    a, b = (i for i in range(3) if i != axis)
-    corners = np.zeros((4, 3))
-    for j, (sa, sb) in enumerate(((-1, -1), (1, -1), (1, 1), (-1, 1))):
-        corners[j, axis] = np.sign(local[axis]) * h[axis]
-        corners[j, a], corners[j, b] = sa * h[a], sb * h[b]
-    return box.position + corners @ Rb.T
+    side = float(np.sign(local[axis]))
+    key = (index, axis, side)
+    if key not in faces:
+        h = np.asarray(box.half_extents, dtype=np.float64)
+        a, b = (i for i in range(3) if i != axis)
+        corners = np.zeros((4, 3))
+        for j, (sa, sb) in enumerate(((-1, -1), (1, -1), (1, 1), (-1, 1))):
+            corners[j, axis] = side * h[axis]
+            corners[j, a], corners[j, b] = sa * h[a], sb * h[b]
+        faces[key] = box.position + corners @ Rb.T
+    return faces[key]
 
 
 def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:
@@ -488,4 +547,4 @@ def _settle(
 def _speed(world: World) -> float:
     """The object's speed: m/s plus rad/s times 0.05 m."""
     linear, angular = world.object_velocity()
-    return float(np.linalg.norm(linear)) + 0.05 * float(np.linalg.norm(angular))
+    return norm3(linear) + 0.05 * norm3(angular)

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from amp_gym.errors import InvalidOption
 from amp_gym.types import FloatArray
 
 __all__ = [
@@ -30,8 +31,15 @@ def rotation_matrix(quaternion: FloatArray) -> FloatArray:
 
     Returns:
         Shape (3, 3); ``R @ p_local`` is ``p_local`` rotated into the parent frame.
+
+    Raises:
+        InvalidOption: The quaternion is zero.
     """
-    x, y, z, w = np.asarray(quaternion, dtype=np.float64) / np.linalg.norm(quaternion)
+    x, y, z, w = (float(c) for c in quaternion)  # plain floats: this runs every physics step
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if norm == 0.0:
+        raise InvalidOption("quaternion: expected a non-zero quaternion, got [0, 0, 0, 0]")
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -60,8 +68,8 @@ def quaternion_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
     Returns:
         Shape (4,), xyzw.
     """
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
+    ax, ay, az, aw = (float(c) for c in a)  # plain floats: cheaper than NumPy scalars
+    bx, by, bz, bw = (float(c) for c in b)
     return np.array(
         [
             aw * bx + ax * bw + ay * bz - az * by,
