@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -77,6 +78,17 @@ class PickUpBookTask(Task):
         "x": Range(0.05, 0.26, "m", "start x of the book centre", 0.23, (-0.1, 0.28)),
         "y": Range(-0.03, 0.03, "m", "start y of the book centre", 0.0, (-0.2, 0.2)),
         "yaw": Range(0.0, 0.0, "rad", "start yaw of the book", 0.0, (-0.4, 0.4)),
+        # which end faces the table edge: the book turned by π (its -x end towards the
+        # edge) half of the time, so the mirror slots (``-x`` slides, the ``-x`` pinch)
+        # solve those problems
+        "end": Range(
+            0.0,
+            1.0,
+            "1",
+            "end facing the table edge: +x below 0.5, else -x (the book turned by π)",
+            0.0,
+            (0.0, 1.0),
+        ),
     }
     options: Mapping[str, Any] = {
         "translation_step": 0.025,  # m per slide
@@ -117,19 +129,21 @@ class PickUpBookTask(Task):
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
         """Book flat at the drawn pose; goal: slid along its x axis to overhang, held up.
 
-        The goal keeps the start yaw; its centre is on the book's x axis through the start
+        The book's yaw is ``yaw``, plus π when ``end`` >= 0.5 (its -x end then faces the
+        table's +x edge). The goal keeps the start yaw; its centre is on the book's x axis through the start
         centre, at world x ``0.4 - half length + 6.5 cm`` (6.5 cm of overhang: room under
         the +x edge), 3 cm above the resting height.
         """
         p = self.parameters
         h = world.object_geometry.half_height
-        q = yaw_quaternion(p["yaw"])
+        yaw = p["yaw"] + (math.pi if p["end"] >= 0.5 else 0.0)
+        q = yaw_quaternion(yaw)
         world.set_object_pose([p["x"], p["y"], h], q)
         half_length = float(world.object_geometry.extents[0]) / 2.0
         goal_x = _TABLE_HALF - half_length + _GOAL_OVERHANG
-        slide = (goal_x - p["x"]) / np.cos(p["yaw"])  # along the book's x axis
+        slide = (goal_x - p["x"]) / math.cos(yaw)  # along the book's x axis (signed)
         self.goal = {
-            "position": np.array([goal_x, p["y"] + slide * np.sin(p["yaw"]), h + _GOAL_RISE]),
+            "position": np.array([goal_x, p["y"] + slide * math.sin(yaw), h + _GOAL_RISE]),
             "quaternion": q,
         }
 
@@ -167,16 +181,17 @@ class PickUpBookTask(Task):
     def extra_rows(self) -> tuple[ObservationRow, ...]:
         """Overhang and height."""
         return (
-            ObservationRow("overhang: book's +x end beyond the table edge", -1.0, 1.0, "m"),
+            ObservationRow("overhang: book's end beyond the table edge", -1.0, 1.0, "m"),
             ObservationRow("lowest point above the table top", -1.0, 1.0, "m"),
         )
 
     def extra_observation(self, world: World) -> FloatArray:
-        """Overhang (m) and lowest height (m)."""
+        """Overhang (m) of the book's end nearer the table edge, and lowest height (m)."""
         position, quaternion = world.object_pose()
         R = rotation_matrix(quaternion)
-        end = position + R @ np.array([float(world.object_geometry.extents[0]) / 2.0, 0, 0])
-        return np.array([end[0] - _TABLE_HALF, lowest_height(world)])
+        half = float(world.object_geometry.extents[0]) / 2.0
+        end_x = max(float((position + R @ np.array([s * half, 0.0, 0.0]))[0]) for s in (1, -1))
+        return np.array([end_x - _TABLE_HALF, lowest_height(world)])
 
     def camera(self) -> dict[str, Any]:
         """At the table's +x edge, from the side."""
@@ -188,10 +203,11 @@ class PickUpBookEnv(PrimitiveEnv):
 
     ## Description
     A book (nominal 20 x 15 x 3 cm, 0.4 kg; drawn per episode, see Starting State) lies
-    flat on a table (friction 0.3 nominal); it is too thin to
+    flat on a table (friction 0.3 nominal), one end (its +x or, turned by π, its -x end)
+    towards the table's edge; it is too thin to
     grasp from its sides. The library offers press-pulls (a fingertip pressing on the top
-    slides it), pushes from its -x side, and -- once the +x end overhangs the table edge
-    so that a fingertip fits under it -- a pinch of the +x edge (one finger on top, one
+    slides it), pushes from its far side, and -- once the near end overhangs the table
+    edge so that a fingertip fits under it -- a pinch of that edge (one finger on top, one
     underneath) that can lift it. The fingertips' force limit defaults to 25 N here:
     holding the flat book by that edge takes about 21 N on the lower finger (a friction
     couple against the book's weight 7.5 cm away, 4-sided friction cone), so with the
@@ -225,7 +241,7 @@ class PickUpBookEnv(PrimitiveEnv):
 
     | Num | Observation | Min | Max | Unit |
     |-----|-------------|-----|-----|------|
-    | 17 | overhang: the book's +x end beyond the table edge | -1 | 1 | m |
+    | 17 | overhang: the book's end nearer the table edge beyond it | -1 | 1 | m |
     | 18 | height of the book's lowest point above the table | -1 | 1 | m |
     | 19 + 8i | slot i: mask bit | 0 | 1 | flag |
     | 20-25 + 8i | slot i: unit ranked twist ``[v, L w] / ‖·‖`` | -1 | 1 | object |
@@ -255,15 +271,18 @@ class PickUpBookEnv(PrimitiveEnv):
     | ``x`` | [0.05, 0.26] | m | start x of the centre (the table edge is at 0.4 m) |
     | ``y`` | [-0.03, 0.03] | m | start y of the centre |
     | ``yaw`` | [0, 0] (on request, e.g. ``randomize={"yaw": (-0.25, 0.25)}``) | rad | start yaw |
+    | ``end`` | [0, 1] | 1 | the end facing the table edge: +x below 0.5, else -x (yaw + π) |
 
     The ranges keep every book liftable within 25 N (the pinch's force grows with mass
     and length, falls with friction and thickness) and long enough not to tip when a
     2.5 cm slide overshoots the goal's overhang. The yaw stays 0 by default: with a
     yawed book the executor's knot check cuts every pinch lift after one knot (the
-    lift's certificate turns the book), a limitation of the executor, not of the task. The book rests flat at that pose;
+    lift's certificate turns the book), a limitation of the executor, not of the task.
+    ``end`` turns half of the books by π: their -x end faces the edge, and the mirror
+    slots (``-x`` slides, the ``-x`` pinch) solve them. The book rests flat at that pose;
     the goal follows from it (see ``initialize_episode``: its x axis slid to 6.5 cm of
     overhang, 3 cm up, same yaw). ``randomize=False``: the nominal book at x = 0.23 m,
-    y = 0, yaw 0 (nothing random).
+    y = 0, yaw 0, its +x end towards the edge (nothing random).
 
     ## Episode End
     Terminated: success (the book's lowest point >= 2 cm above the table, no contact
@@ -279,9 +298,10 @@ class PickUpBookEnv(PrimitiveEnv):
     ``plan_knots``, ``n_env_contacts``.
 
     ## Version History
-    * v1: the book's size, mass, frictions and start pose (x, y, yaw) are drawn per
-      episode (``randomize``; the ``start_x_range`` option is now ``randomize={"x":
-      (low, high)}``); the goal keeps the start yaw.
+    * v1: the book's size, mass, frictions, start pose (x, y, yaw) and which end faces
+      the table edge (``end``) are drawn per episode (``randomize``; the
+      ``start_x_range`` option is now ``randomize={"x": (low, high)}``); the goal keeps
+      the start yaw.
     * v0: first version; before release: ``lift`` slots take only primitives that clear
       the table, ``goal_distance`` counts the angle to the goal, fingertips 25 N.
     """

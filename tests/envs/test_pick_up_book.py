@@ -103,3 +103,25 @@ def test_slide_to_the_edge_then_a_pinch_lift_picks_the_book_up():
         assert terminated and info["is_success"] and reward > 10.0
     finally:
         env.close()
+
+
+@pytest.mark.sim
+def test_a_book_turned_by_pi_is_slid_and_pinched_at_its_minus_x_end():
+    """``end`` >= 0.5: the -x end faces the edge; the mirror slots solve the problem."""
+    env = gym.make("amp_gym/PickUpBook-v1", randomize={"end": (1.0, 1.0)})
+    try:
+        obs, info = env.reset(seed=1)
+        names = env.unwrapped.slot_names
+        lift = names.index("pinch/lift")
+        assert obs[17] < -0.02  # the near end starts on the table
+        pushes = 0
+        while not info["action_mask"][lift] and pushes < 6:
+            obs, _, terminated, _, info = env.step(names.index("side/-x"))  # world +x
+            assert not terminated
+            pushes += 1
+        assert info["action_mask"][lift] and obs[17] > 0.0  # the -x end overhangs
+        _, reward, terminated, _, info = env.step(lift)
+        assert info["placement"] == "pinch+z@-x"
+        assert terminated and info["is_success"] and reward > 10.0
+    finally:
+        env.close()

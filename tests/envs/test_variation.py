@@ -352,6 +352,20 @@ def test_pick_up_book_goal_overhangs_the_edge_and_the_start_does_not():
         assert x_end - 0.4 == pytest.approx(0.065)  # 6.5 cm of overhang at the goal
 
 
+def test_pick_up_book_turns_half_of_the_books_to_face_the_edge_with_their_minus_x_end():
+    from amp_gym.sim.transforms import rotation_matrix
+
+    ends = []
+    for task, world, _ in _episodes(PickUpBookTask):
+        axis = rotation_matrix(world.pose[1])[:, 0]  # the book's x axis, world
+        flipped = task.parameters["end"] >= 0.5
+        ends.append(flipped)
+        assert axis[0] == pytest.approx(-1.0 if flipped else 1.0)
+        np.testing.assert_allclose(task.goal["quaternion"], world.pose[1])  # same yaw
+        assert task.goal["position"][1] == pytest.approx(world.pose[0][1])  # slid along x
+    assert 0.3 < np.mean(ends) < 0.7  # both problems occur
+
+
 def test_retrieve_bottle_carton_is_flush_against_the_wall_and_the_corner_on_the_table():
     from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
 
