@@ -347,7 +347,7 @@ def test_start_and_goal_stay_on_the_table(task_cls):
 def test_pick_up_book_goal_overhangs_the_edge_and_the_start_does_not():
     for task, world, _ in _episodes(PickUpBookTask):
         start = _corners(world, *world.pose)
-        assert start[:, 0].max() < 0.4 - 0.02  # the +x end starts on the table
+        assert start[:, 0].max() < 0.4 - 0.02  # the end facing the edge starts on the table
         x_end = task.goal["position"][0] + world.object_geometry.extents[0] / 2
         assert x_end - 0.4 == pytest.approx(0.065)  # 6.5 cm of overhang at the goal
 
