@@ -130,9 +130,9 @@ class PickUpBookTask(Task):
         """Book flat at the drawn pose; goal: slid along its x axis to overhang, held up.
 
         The book's yaw is ``yaw``, plus π when ``end`` >= 0.5 (its -x end then faces the
-        table's +x edge). The goal keeps the start yaw; its centre is on the book's x axis through the start
-        centre, at world x ``0.4 - half length + 6.5 cm`` (6.5 cm of overhang: room under
-        the +x edge), 3 cm above the resting height.
+        table's +x edge). The goal keeps the start yaw; its centre is on the book's x axis
+        through the start centre, at world x ``0.4 - half length + 6.5 cm`` (6.5 cm of
+        overhang: room under the end facing the edge), 3 cm above the resting height.
         """
         p = self.parameters
         h = world.object_geometry.half_height
