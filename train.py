@@ -255,8 +255,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+    from agents.rollout import make_env, run_rollouts
     from amp_gym.cli import check_env_id
-    from amp_gym.rollout import make_env, run_rollouts
 
     torch.set_num_threads(max(args.torch_threads, 1))
     # Everything is checked before the disk is touched: env id, env keywords, parameters.
@@ -393,7 +393,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         "command": "python train.py " + " ".join(sys.argv[1:]),
     }
     if report is not None:
-        from amp_gym.rollout import write_evaluation
+        from agents.rollout import write_evaluation
 
         write_evaluation(
             out, report, summary, f"`{summary['algo']}`",

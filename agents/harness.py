@@ -26,8 +26,8 @@ from typing import Any
 
 from agents import experiments as ex
 from agents.replay import ReplayAgent
+from agents.rollout import RolloutReport, make_env, run_rollouts
 from amp_gym.provenance import git_state, provenance, repo_root, reuse_verdict, same_code
-from amp_gym.rollout import RolloutReport, make_env, run_rollouts
 
 __all__ = [
     "Cell",
@@ -316,7 +316,7 @@ def run_cells(
         log: Where to say what is run, reused or refused (one line each).
         repo: The git work tree (default the package's).
         workers: Spread each rollout cell's episodes over this many Ray tasks (0: in
-            this process; :func:`amp_gym.rollout.run_rollouts`). Records are the same.
+            this process; :func:`agents.rollout.run_rollouts`). Records are the same.
 
     Returns:
         Cell name → record (reused or new), with ``"reuse"`` (the verdict, or ``""``).

@@ -13,8 +13,8 @@ from typing import Any
 
 from agents import experiments as ex
 from agents.harness import Cell, task_name
+from agents.rollout import RolloutReport, wilson_interval
 from amp_gym.provenance import CODE_PATHS
-from amp_gym.rollout import RolloutReport, wilson_interval
 
 __all__ = [
     "duration",

@@ -81,7 +81,7 @@ def make_masked_env(env_config: Mapping[str, Any]) -> Any:
         env_config: ``{"env_id": str, "env_kwargs": dict}`` (plain data: it is sent to the
             workers, which build the env, and its PyBullet client, themselves).
     """
-    from amp_gym.rollout import make_env
+    from agents.rollout import make_env
     from amp_gym.wrappers import DictActionMask
 
     return DictActionMask(make_env(env_config["env_id"], env_config.get("env_kwargs") or {}))
@@ -169,8 +169,8 @@ def train_rllib(
             unreachable ``address``.
         DependencyNotInstalled: Ray / RLlib is missing (names ``pip install "amp_gym[ray]"``).
     """
+    from agents.rollout import make_env, run_rollouts, write_evaluation
     from amp_gym.parallel import ray_session, require_ray
-    from amp_gym.rollout import make_env, run_rollouts, write_evaluation
 
     for flag, value, low in (
         ("--timesteps", timesteps, 1),
@@ -353,7 +353,7 @@ def _train_loop(
     Returns:
         (progress rows, periodic evaluations, training wall time in s without evaluations).
     """
-    from amp_gym.rollout import run_rollouts
+    from agents.rollout import run_rollouts
 
     rows: list[dict[str, Any]] = []
     evals: dict[str, list] = {"timesteps": [], "results": [], "ep_lengths": [], "successes": []}

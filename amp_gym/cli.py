@@ -248,8 +248,8 @@ def _add_rollout(sub: argparse._SubParsersAction) -> None:
 def _run_rollout(args: argparse.Namespace) -> dict[str, Any]:
     from pathlib import Path
 
+    from agents.rollout import parse_env_kwargs, run_rollouts
     from amp_gym.errors import InvalidOption
-    from amp_gym.rollout import parse_env_kwargs, run_rollouts
 
     check_env_id(args.env)
     if args.agent.endswith(".zip") and not Path(args.agent).is_file():

@@ -24,14 +24,10 @@ import functools
 import logging
 import os
 import socket
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypeVar
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TypeVar
 
 from amp_gym.errors import DependencyNotInstalled, InvalidOption
-
-if TYPE_CHECKING:
-    from amp_gym.rollout import EpisodeResult
 
 __all__ = [
     "RAY_INSTALL",
@@ -40,7 +36,6 @@ __all__ = [
     "init_ray",
     "ray_session",
     "map_tasks",
-    "run_seeds_on_ray",
     "bench_scenes_on_ray",
     "split_evenly",
 ]
@@ -162,59 +157,6 @@ def map_tasks(fn: Callable[[T], R], items: Sequence[T], num_cpus_per_task: float
     task = ray.remote(num_cpus=num_cpus_per_task, max_retries=0)(_call)
     fn_ref = ray.put(fn)
     return list(ray.get([task.remote(fn_ref, item) for item in items]))
-
-
-def run_seeds_on_ray(
-    env_id: str,
-    agent: str | Path,
-    seeds: Sequence[int],
-    env_kwargs: Mapping[str, Any] | None,
-    agent_kwargs: Mapping[str, Any] | None,
-    agent_seed: int | None,
-    workers: int,
-    address: str | None = None,
-) -> list[EpisodeResult]:
-    """The episodes of :func:`amp_gym.rollout.run_seeds`, the seeds split over Ray tasks.
-
-    The seeds are cut into ``workers`` contiguous parts, one task each; each task makes its
-    own env and agent (:func:`~amp_gym.rollout.run_seeds`), so the episodes equal the serial
-    ones seed by seed. A local Ray gets ``workers`` CPUs.
-
-    Args:
-        env_id: Env id.
-        agent: Agent name or model path (made absolute: local workers may run elsewhere).
-        seeds: Reset seeds.
-        env_kwargs: Env keyword arguments.
-        agent_kwargs: Agent constructor arguments.
-        agent_seed: Seed each task makes its agent with.
-        workers: Tasks (≥ 1).
-        address: Ray cluster (else ``RAY_ADDRESS``, else local).
-
-    Returns:
-        The episodes, in the order of ``seeds``.
-
-    Raises:
-        InvalidOption: ``workers < 1`` or an unreachable ``address``.
-        DependencyNotInstalled: Ray is missing.
-    """
-    from amp_gym.rollout import run_seeds
-
-    if workers < 1:
-        raise InvalidOption(f"--workers: expected a positive integer, got {workers}")
-    name = str(agent)
-    if name.endswith(".zip") or Path(name).exists():
-        name = str(Path(name).resolve())
-    job = functools.partial(
-        run_seeds,
-        env_id,
-        name,
-        env_kwargs=dict(env_kwargs or {}),
-        agent_kwargs=dict(agent_kwargs or {}),
-        agent_seed=agent_seed,
-    )
-    with ray_session("--workers", address, num_cpus=workers):
-        parts = map_tasks(job, split_evenly(list(seeds), workers))
-    return [episode for part in parts for episode in part]
 
 
 def bench_scenes_on_ray(

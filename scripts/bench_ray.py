@@ -10,7 +10,7 @@ Two measurements, each with 1 and with 2 workers, interleaved round by round (1,
   per second of ``algo.train()`` wall time, per iteration, with 1 and 2 env runners (one
   warm-up iteration each first, not counted). The batch is the same for both, so 2 runners
   sample half of it each.
-- **Rollouts** (:func:`amp_gym.parallel.run_seeds_on_ray`, greedy agent): env steps per
+- **Rollouts** (:func:`agents.rollout.run_seeds_on_ray`, greedy agent): env steps per
   second of wall time for a batch of episodes split over 1 or 2 Ray tasks (each task makes
   its own env, which is part of the cost).
 
@@ -31,7 +31,8 @@ from typing import Any
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from agents.rllib import build_masked_ppo  # noqa: E402
-from amp_gym.parallel import ray_session, run_seeds_on_ray  # noqa: E402
+from agents.rollout import run_seeds_on_ray  # noqa: E402
+from amp_gym.parallel import ray_session  # noqa: E402
 
 _WORKERS = (1, 2)
 

@@ -46,3 +46,12 @@ def test_env_ids_are_registered_on_import_without_loading_pybullet():
         "amp_gym/RetrieveBottle-v1",
     ]
     assert loaded == "False"
+
+
+def test_only_the_command_line_reaches_up_into_agents():
+    # The arrows run agents -> amp_gym: amp_gym imports the agents package nowhere, except
+    # the CLI's rollout subcommand, lazily (inside the function that runs it).
+    for path in PACKAGE.rglob("*.py"):
+        for line in path.read_text().splitlines():
+            if re.match(r"\s*(import|from)\s+agents\b", line):
+                assert path.name == "cli.py" and line.startswith("    "), (path, line)

@@ -192,7 +192,7 @@ def test_make_agent_wraps_bad_keyword_arguments(fake):
 
 def test_importing_agents_leaves_torch_and_sb3_out():
     code = (
-        "import sys, agents, amp_gym.rollout\n"
+        "import sys, agents, agents.rollout\n"
         "print(','.join(m for m in ('torch', 'stable_baselines3', 'sb3_contrib', 'pybullet') "
         "if m in sys.modules))\n"
     )

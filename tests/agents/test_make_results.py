@@ -13,8 +13,8 @@ import pytest
 from agents import SearchAgent, harness, report
 from agents import experiments as ex
 from agents.replay import ReplayAgent
+from agents.rollout import make_env, run_rollouts, wilson_interval
 from amp_gym.provenance import CODE_PATHS, git_state, provenance, reuse_verdict, same_code
-from amp_gym.rollout import make_env, run_rollouts, wilson_interval
 from tests.agents.conftest import FAKE_ID, REPO_ROOT
 
 SEEDS = (100_000, 100_001, 100_002)

@@ -1,4 +1,4 @@
-"""amp_gym.rollout and ``amp-gym rollout``: statistics, JSON, GIF, exit codes."""
+"""agents.rollout and ``amp-gym rollout``: statistics, JSON, GIF, exit codes."""
 
 from __future__ import annotations
 
@@ -9,15 +9,15 @@ import sys
 
 import pytest
 
-from amp_gym.cli import main
-from amp_gym.errors import InvalidOption
-from amp_gym.rollout import (
+from agents.rollout import (
     RolloutReport,
     format_table,
     parse_env_kwargs,
     run_rollouts,
     wilson_interval,
 )
+from amp_gym.cli import main
+from amp_gym.errors import InvalidOption
 from tests.agents.conftest import FAKE_ID, REPO_ROOT
 
 
@@ -164,7 +164,7 @@ def test_rollout_cli_in_a_subprocess_keeps_stdout_json():
 
 
 def test_the_initial_condition_fingerprint_tells_resets_apart_and_repeats_for_a_seed(fake):
-    from amp_gym.rollout import fingerprint, initial_condition
+    from agents.rollout import fingerprint, initial_condition
 
     prints = []
     for seed in range(20):
@@ -179,7 +179,7 @@ def test_the_initial_condition_fingerprint_tells_resets_apart_and_repeats_for_a_
 def test_the_initial_condition_rounds_and_prefers_the_envs_own(fake):
     import numpy as np
 
-    from amp_gym.rollout import IC_DECIMALS, fingerprint, initial_condition
+    from agents.rollout import IC_DECIMALS, fingerprint, initial_condition
 
     obs = np.array([0.5, -0.25], dtype=np.float32)
     nudged = obs + np.float32(10 ** -(IC_DECIMALS + 2))
@@ -213,7 +213,7 @@ def test_rollout_episodes_record_their_initial_conditions():
 
 @pytest.mark.sim
 def test_a_real_envs_initial_condition_is_its_layout_pose_and_goal():
-    from amp_gym.rollout import fingerprint, initial_condition
+    from agents.rollout import fingerprint, initial_condition
     from tests.agents.conftest import make_real
 
     env = make_real("amp_gym/PushBox-v1")
@@ -232,7 +232,7 @@ def test_a_real_envs_initial_condition_is_its_layout_pose_and_goal():
 
 
 def test_write_evaluation_writes_the_table_and_the_json(tmp_path):
-    from amp_gym.rollout import RolloutReport, write_evaluation
+    from agents.rollout import RolloutReport, write_evaluation
 
     report = run_rollouts(FAKE_ID, "greedy", n_episodes=3, seed=7)
     summary = {"env": FAKE_ID, "timesteps": 64}

@@ -11,9 +11,9 @@ import pytest
 
 from agents import GreedyAgent, SearchAgent, make_agent
 from agents.base import allowed_slots, idle_action
+from agents.rollout import parse_env_kwargs, run_rollouts
 from amp_gym.cli import main
 from amp_gym.errors import InvalidOption
-from amp_gym.rollout import parse_env_kwargs, run_rollouts
 from tests.agents.conftest import FAKE_ID
 
 # The fake env's slots, in action order (tests/agents/fake_env.py).

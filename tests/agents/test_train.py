@@ -236,8 +236,8 @@ def test_real_total_is_what_learn_runs_and_the_bar_stops_there(
     from stable_baselines3.common.env_util import make_vec_env
 
     import train
+    from agents.rollout import make_env
     from agents.sb3 import algo_class
-    from amp_gym.rollout import make_env
 
     venv = make_vec_env(lambda: make_env(FAKE_ID), n_envs=n_envs, seed=0)
     try:

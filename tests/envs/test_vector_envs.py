@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import amp_gym  # noqa: F401  (registers the ids)
-from amp_gym.rollout import make_env
+from agents.rollout import make_env
 
 pytestmark = pytest.mark.sim
 

@@ -10,6 +10,7 @@ primitives executed, counted by contact mode (``"cs|ss"``) and by slot; as JSON
 from __future__ import annotations
 
 import ast
+import functools
 import json
 import math
 import time
@@ -557,8 +558,6 @@ def run_rollouts(
         if workers > 0:  # Ray tasks, each making its own env and agent from plain arguments
             if isinstance(agent, Agent) or not own_env:
                 raise InvalidOption("--workers: needs an env id and an agent name or model path")
-            from amp_gym.parallel import run_seeds_on_ray
-
             seeds = range(seed, seed + n_episodes)
             episodes = run_seeds_on_ray(
                 env_id, agent, seeds, env_kwargs, agent_kwargs, seed, workers, address
@@ -794,3 +793,56 @@ def _progress(total: int, desc: str) -> Any:
     from tqdm.auto import tqdm
 
     return tqdm(total=total, desc=desc, unit="ep", leave=False)
+
+
+def run_seeds_on_ray(
+    env_id: str,
+    agent: str | Path,
+    seeds: Sequence[int],
+    env_kwargs: Mapping[str, Any] | None,
+    agent_kwargs: Mapping[str, Any] | None,
+    agent_seed: int | None,
+    workers: int,
+    address: str | None = None,
+) -> list[EpisodeResult]:
+    """The episodes of :func:`run_seeds`, the seeds split over Ray tasks.
+
+    The seeds are cut into ``workers`` contiguous parts, one task each; each task makes its
+    own env and agent (:func:`run_seeds`), so the episodes equal the serial
+    ones seed by seed. A local Ray gets ``workers`` CPUs.
+
+    Args:
+        env_id: Env id.
+        agent: Agent name or model path (made absolute: local workers may run elsewhere).
+        seeds: Reset seeds.
+        env_kwargs: Env keyword arguments.
+        agent_kwargs: Agent constructor arguments.
+        agent_seed: Seed each task makes its agent with.
+        workers: Tasks (≥ 1).
+        address: Ray cluster (else ``RAY_ADDRESS``, else local).
+
+    Returns:
+        The episodes, in the order of ``seeds``.
+
+    Raises:
+        InvalidOption: ``workers < 1`` or an unreachable ``address``.
+        DependencyNotInstalled: Ray is missing.
+    """
+    if workers < 1:
+        raise InvalidOption(f"--workers: expected a positive integer, got {workers}")
+    name = str(agent)
+    if name.endswith(".zip") or Path(name).exists():
+        name = str(Path(name).resolve())
+    job = functools.partial(
+        run_seeds,
+        env_id,
+        name,
+        env_kwargs=dict(env_kwargs or {}),
+        agent_kwargs=dict(agent_kwargs or {}),
+        agent_seed=agent_seed,
+    )
+    from amp_gym.parallel import map_tasks, ray_session, split_evenly
+
+    with ray_session("--workers", address, num_cpus=workers):
+        parts = map_tasks(job, split_evenly(list(seeds), workers))
+    return [episode for part in parts for episode in part]
