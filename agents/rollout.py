@@ -39,7 +39,6 @@ __all__ = [
     "parse_env_kwargs",
     "wilson_interval",
     "format_table",
-    "save_gif",
     "write_evaluation",
     "take_frames",
     "replay_frames",
@@ -646,18 +645,6 @@ def write_evaluation(
     )
 
 
-def save_gif(path: str | Path, frames: Sequence[Any], fps: float = 4.0) -> Path:
-    """Write RGB frames (each ``(height, width, 3)`` uint8) as a looping GIF."""
-    import imageio.v3 as iio
-    import numpy as np
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    stack = np.stack([np.asarray(f, dtype=np.uint8)[..., :3] for f in frames if f is not None])
-    iio.imwrite(path, stack, duration=1000.0 / fps, loop=0)
-    return path
-
-
 def _write_gif(
     env: gym.Env,
     env_id: str | None,
@@ -696,7 +683,12 @@ def _write_gif(
     fps = env.metadata.get("render_fps", 4)
     if len(frames) > len(episode.actions) + 1:  # intermediate frames: play them faster
         fps = fps * (len(frames) / (len(episode.actions) + 1))
-    save_gif(path, frames, fps=min(float(fps), 25.0))
+    import numpy as np
+
+    from agents.gifs import save_gif
+
+    rgb = [np.asarray(f, dtype=np.uint8)[..., :3] for f in frames if f is not None]
+    save_gif(path, rgb, 1.0 / min(float(fps), 25.0))
 
 
 def _aggregate(

@@ -203,7 +203,7 @@ def check_module_help(tmp_path):
 
 
 CHECKS: dict[str, Callable] = {
-    "python -m amp_gym.envs.render_gifs": check_help("python -m amp_gym.envs.render_gifs"),
+    "python scripts/render_gifs.py": check_help("python scripts/render_gifs.py"),
     'python -m pip install -e ".[rl]" && python train.py': check_install_and_train,
     "amp-gym rollout --agent PATH": check_synopsis("amp-gym rollout --agent PATH"),
     "python train.py --help": check_help("python train.py"),

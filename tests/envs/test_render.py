@@ -204,7 +204,7 @@ def test_render_substeps_option_is_validated():
 
 
 def test_render_gifs_command_writes_the_chosen_env_and_refuses_unknown_ids(tmp_path, capsys):
-    from amp_gym.envs.render_gifs import main
+    from agents.gifs import main
 
     main(["--envs", "amp_gym/PushBox-v1", "--out", str(tmp_path), "--max-steps", "1",
           "--width", "64", "--height", "48"])  # fmt: skip
@@ -218,7 +218,7 @@ def test_render_gifs_command_writes_the_chosen_env_and_refuses_unknown_ids(tmp_p
 def test_render_gifs_replays_the_actions_of_a_rollout_json(tmp_path, capsys):
     import json
 
-    from amp_gym.envs.render_gifs import main, render_gif
+    from agents.gifs import main, render_gif
 
     greedy = render_gif("amp_gym/PushBox-v1", tmp_path / "g.gif", seed=0, max_steps=2,
                         width=64, height=48)  # fmt: skip

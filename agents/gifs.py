@@ -1,4 +1,4 @@
-"""Rollout GIFs of every task with the greedy policy: ``python -m amp_gym.envs.render_gifs``.
+"""Rollout GIFs of every task with the greedy policy: ``python scripts/render_gifs.py``.
 
 Writes ``docs/images/<Task>.gif`` from ``render_mode="rgb_array"`` frames (TinyRenderer):
 the greedy policy (the feasible slot with the largest ``info["slot_progress"]``) from
@@ -14,7 +14,7 @@ Where greedy does not solve a task, the README's GIF is another agent's episode,
 replayed (``--actions-from`` a rollout JSON; the captions name the agent)::
 
     amp-gym rollout --env amp_gym/RetrieveBottle-v1 --agent search --episodes 1 --json r.json
-    python -m amp_gym.envs.render_gifs --envs amp_gym/RetrieveBottle-v1 --actions-from r.json
+    python scripts/render_gifs.py --envs amp_gym/RetrieveBottle-v1 --actions-from r.json
 """
 
 from __future__ import annotations
@@ -119,6 +119,7 @@ def render_gif(
     import gymnasium as gym
 
     import amp_gym  # noqa: F401  (registers the env ids)
+    from agents.greedy import greedy_action
 
     name = env_id.split("/")[-1].split("-")[0]
     seed = SEEDS.get(name, 0) if seed is None else seed
@@ -148,7 +149,7 @@ def render_gif(
             elif not mask.any():
                 break
             else:
-                action = int(np.argmax(np.where(mask, info["slot_progress"], -np.inf)))
+                action = greedy_action(info, mask.size)
             _, _, terminated, truncated, info = env.step(action)
             n_steps = step
             slot = str(info["slot_names"][action]).replace("/", " / ")
@@ -233,7 +234,9 @@ def caption(
     return np.asarray(image)
 
 
-def save_gif(path: str | Path, frames: Sequence[np.ndarray], durations: Sequence[float]) -> None:
+def save_gif(
+    path: str | Path, frames: Sequence[np.ndarray], durations: float | Sequence[float]
+) -> Path:
     """Write frames as a looping GIF with one shared palette (no dithering: small files).
 
     The palette is a median cut of sampled frames plus the colours it renders worst in
@@ -242,12 +245,17 @@ def save_gif(path: str | Path, frames: Sequence[np.ndarray], durations: Sequence
     Args:
         path: Output file (parent directories are created).
         frames: RGB images, shape (h, w, 3), uint8, all the same size.
-        durations: Seconds each frame is shown.
+        durations: Seconds each frame is shown (one value: every frame).
+
+    Returns:
+        The path written.
     """
     from PIL import Image
 
     if not frames:
         raise ValueError("save_gif: no frames")
+    if isinstance(durations, (int, float)):
+        durations = [float(durations)] * len(frames)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     picks = np.linspace(0, len(frames) - 1, min(len(frames), _PALETTE_SAMPLES)).astype(int)
@@ -278,6 +286,7 @@ def save_gif(path: str | Path, frames: Sequence[np.ndarray], durations: Sequence
         loop=0,
         optimize=False,
     )
+    return path
 
 
 def main(argv: Sequence[str] | None = None) -> None:
