@@ -507,17 +507,6 @@ class World:
         com = position + R @ self._inertial_position  # as the pose read-out rounds it
         return np.array(linear) + cross3(w, position - com), w
 
-    def object_twist(self) -> FloatArray:
-        """The object's twist in the scene convention (DESIGN.md) of :meth:`scene`.
-
-        Returns:
-            Shape (6,), ``[v, w]``: velocity of the object-frame origin and angular
-            velocity, both in the object frame (m/s, rad/s).
-        """
-        linear, angular = self.object_velocity()
-        R = rotation_matrix(self.object_pose()[1])
-        return np.concatenate([R.T @ linear, R.T @ angular])
-
     def object_mass(self) -> float:
         """The object's mass (kg)."""
         return float(p.getDynamicsInfo(self._object, -1, physicsClientId=self._cid)[0])
@@ -542,10 +531,6 @@ class World:
     def to_world(self, points: FloatArray) -> FloatArray:
         """Object-frame points, shape (n, 3) or (3,), to the world frame (m)."""
         return transform_points(points, *self.object_pose())
-
-    def to_object(self, points: FloatArray) -> FloatArray:
-        """World-frame points, shape (n, 3) or (3,), to the object frame (m)."""
-        return inverse_transform_points(points, *self.object_pose())
 
     # ----------------------------------------------------------------------- friction
 
