@@ -7,6 +7,7 @@ The only package of amp_gym that imports pybullet (STYLE.md §4). Importing
 from __future__ import annotations
 
 from amp_gym.sim.assets import ASSETS_DIR, asset_path
+from amp_gym.sim.camera import Camera
 from amp_gym.sim.contacts import (
     MERGE_DISTANCE,
     SUPPORT_TOL,
@@ -47,6 +48,7 @@ __all__ = [
     "World",
     "DEFAULT_TIMESTEP",
     "STANDARD_GRAVITY",
+    "Camera",
     # layouts
     "Layout",
     "ObjectSpec",
