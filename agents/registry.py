@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +11,7 @@ from agents.base import Agent
 from agents.greedy import GreedyAgent
 from agents.random_agent import RandomAgent
 from agents.search import SearchAgent
-from amp_gym.errors import InvalidOption
+from amp_gym.errors import InvalidOption, did_you_mean
 
 __all__ = ["AGENTS", "make_agent"]
 
@@ -58,8 +57,7 @@ def make_agent(
         from agents.sb3 import SB3Agent
 
         return SB3Agent.load(name, env=env, seed=seed, **kwargs)
-    close = difflib.get_close_matches(name, list(AGENTS), n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
+    hint = did_you_mean(name, AGENTS)
     raise InvalidOption(
         f"agent: unknown agent {name!r}{hint} (expected one of {', '.join(AGENTS)}, or PATH.zip)"
     )

@@ -7,7 +7,11 @@ can catch the library's complaints without catching its bugs. The command line t
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+
 __all__ = [
+    "did_you_mean",
     "AmpGymError",
     "SceneError",
     "DegenerateGeometryError",
@@ -44,3 +48,17 @@ class InvalidOption(AmpGymError, ValueError):
 
 class DependencyNotInstalled(AmpGymError, ImportError):
     """An optional dependency is missing; the message gives the install command."""
+
+
+def did_you_mean(name: object, choices: Iterable[object]) -> str:
+    """The suggestion every "unknown name" message ends with: ``'; did you mean "x"?'``.
+
+    Args:
+        name: What was given.
+        choices: The valid names.
+
+    Returns:
+        The suggestion of the closest valid name (difflib), or ``""`` when none is close.
+    """
+    hint = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1)
+    return f'; did you mean "{hint[0]}"?' if hint else ""

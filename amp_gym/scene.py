@@ -8,7 +8,6 @@ names the field, what was expected and what was found -- never a traceback.
 
 from __future__ import annotations
 
-import difflib
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -19,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from amp_gym.errors import SceneError
+from amp_gym.errors import SceneError, did_you_mean
 from amp_gym.tolerances import ZERO_VECTOR_TOL
 from amp_gym.types import FloatArray
 from amp_gym.vec import cross3
@@ -555,10 +554,7 @@ def _reject(
 def _check_keys(data: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
     for key in data:
         if key not in allowed:
-            hint = difflib.get_close_matches(str(key), allowed, n=1)
-            suggestion = (
-                f'; did you mean "{hint[0]}"?' if hint else f" (allowed: {', '.join(allowed)})"
-            )
+            suggestion = did_you_mean(key, allowed) or f" (allowed: {', '.join(allowed)})"
             raise SceneError(f'{where}: unknown key "{key}"{suggestion}')
 
 

@@ -141,3 +141,12 @@ def test_unreadable_scene_files_exit_2_with_one_line(tmp_path, capsys, command, 
     path = tmp_path / "scene.json"
     make(path)
     _assert_one_line_exit_2(main([command, str(path)]), capsys, str(path), fragment)
+
+
+def test_did_you_mean_suggests_the_closest_name_in_one_style():
+    from amp_gym.errors import did_you_mean
+
+    assert did_you_mean("gredy", ["random", "greedy", "search"]) == '; did you mean "greedy"?'
+    assert did_you_mean(3, [1, 2, 3]) == '; did you mean "3"?'
+    assert did_you_mean("xyz", ["random", "greedy"]) == ""
+    assert did_you_mean("a", []) == ""

@@ -21,7 +21,6 @@ every component), so that linear and angular parts weigh alike whatever the scen
 
 from __future__ import annotations
 
-import difflib
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -38,7 +37,7 @@ from amp_gym.amp.primitive import Primitive
 from amp_gym.amp.subspace import is_subspace_mode, ranking_twists, velocity_subspace
 from amp_gym.contact import scene_rows
 from amp_gym.contact.rows import ContactRows
-from amp_gym.errors import DegenerateGeometryError, InvalidOption
+from amp_gym.errors import DegenerateGeometryError, InvalidOption, did_you_mean
 from amp_gym.modes import ContactModes, enumerate_modes, sign_vector
 from amp_gym.scene import HandContact, Scene, scene_from_dict, scene_to_dict
 from amp_gym.types import FloatArray, ModeString, Twist
@@ -458,8 +457,7 @@ def _primitive(
 
 def _algorithm(name: str) -> Callable[..., ModeFeasibility]:
     if name not in ALGORITHMS:
-        hint = difflib.get_close_matches(name, ALGORITHMS, n=1)
-        more = f"; did you mean {hint[0]!r}?" if hint else ""
+        more = did_you_mean(name, ALGORITHMS)
         raise InvalidOption(
             f"algorithm: unknown algorithm {name!r} (choose from {', '.join(ALGORITHMS)}){more}"
         )

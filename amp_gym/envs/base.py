@@ -24,7 +24,6 @@ naming it, with a suggestion.
 from __future__ import annotations
 
 import copy
-import difflib
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -44,7 +43,7 @@ from amp_gym.envs.executor import (
 from amp_gym.envs.slots import AmpRunner, Slot, SlotFill, fill_slots, make_slots, scaled_twist
 from amp_gym.envs.task import ObservationRow, Task, face_contact_flags, rotation_vector
 from amp_gym.envs.variation import draw_parameters, resolve_randomize
-from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError
+from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError, did_you_mean
 from amp_gym.modes import CS_METHODS, SS_METHODS
 from amp_gym.sim import FingertipSpec, Layout, World
 from amp_gym.sim.transforms import rotation_matrix
@@ -775,8 +774,7 @@ def _resolve_options(task_cls: type[Task], options: Mapping[str, Any]) -> dict[s
     unknown = [k for k in options if k not in defaults]
     if unknown:
         name = unknown[0]
-        hint = difflib.get_close_matches(name, list(defaults), n=1)
-        more = f'; did you mean "{hint[0]}"?' if hint else ""
+        more = did_you_mean(name, defaults)
         raise InvalidOption(
             f"{task_cls.name}: unknown option {name!r}{more} "
             f"(options: {', '.join(sorted(defaults))})"
@@ -802,8 +800,7 @@ def _resolve_options(task_cls: type[Task], options: Mapping[str, Any]) -> dict[s
         )
     for key, table in (("cs_method", CS_METHODS), ("ss_method", SS_METHODS)):
         if settings[key] not in table:
-            hint = difflib.get_close_matches(str(settings[key]), list(table), n=1)
-            more = f'; did you mean "{hint[0]}"?' if hint else ""
+            more = did_you_mean(settings[key], table)
             raise InvalidOption(
                 f"{key}: expected one of {', '.join(table)}, got {settings[key]!r}{more}"
             )

@@ -18,7 +18,6 @@ seconds moves the object frame by ``exp(ξ)``.
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -33,7 +32,7 @@ from amp_gym.envs.variation import (
     object_variation,
     scaled_object,
 )
-from amp_gym.errors import InvalidOption
+from amp_gym.errors import InvalidOption, did_you_mean
 from amp_gym.sim import Layout, ObjectSpec, Placement, PlacementGroup, World
 from amp_gym.sim.transforms import quaternion_conjugate, quaternion_multiply, rotation_matrix
 from amp_gym.types import FloatArray
@@ -191,8 +190,7 @@ class Task:
         s = self.settings
         shape = s.get("object_shape") or self.shapes[0]
         if shape not in self.shapes:
-            hint = difflib.get_close_matches(str(shape), self.shapes, n=1)
-            more = f'; did you mean "{hint[0]}"?' if hint else ""
+            more = did_you_mean(shape, self.shapes)
             raise InvalidOption(
                 f"object_shape: expected one of {', '.join(self.shapes)} for {self.name}, "
                 f"got {shape!r}{more}"

@@ -28,7 +28,6 @@ The ``randomize`` option (``gym.make(id, randomize=...)``):
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -36,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from amp_gym.errors import InvalidOption
+from amp_gym.errors import InvalidOption, did_you_mean
 from amp_gym.sim import ObjectSpec
 
 __all__ = [
@@ -158,8 +157,7 @@ def resolve_randomize(value: Any, variation: Mapping[str, Range]) -> dict[str, t
         )
     for key in value:
         if key not in variation:
-            hint = difflib.get_close_matches(str(key), list(variation), n=1)
-            more = f'; did you mean "{hint[0]}"?' if hint else ""
+            more = did_you_mean(key, variation)
             raise InvalidOption(
                 f"randomize: unknown key {key!r}{more} (keys: {', '.join(variation)})"
             )

@@ -10,14 +10,13 @@ a wall's or a fingertip's value is the friction coefficient of that contact.
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from amp_gym.errors import InvalidOption
+from amp_gym.errors import InvalidOption, did_you_mean
 from amp_gym.sim.geometry import CylinderGeometry, Geometry, box_geometry, rhomboid_geometry
 from amp_gym.sim.validation import (
     check_finite,
@@ -75,10 +74,9 @@ class ObjectSpec:
 
     def __post_init__(self) -> None:
         if not isinstance(self.shape, str) or self.shape not in SHAPES:
-            hint = difflib.get_close_matches(str(self.shape), list(SHAPES), n=1)
-            suggestion = f'; did you mean "{hint[0]}"?' if hint else ""
+            more = did_you_mean(self.shape, SHAPES)
             raise InvalidOption(
-                f"shape: expected one of {', '.join(SHAPES)}, got {self.shape!r}{suggestion}"
+                f"shape: expected one of {', '.join(SHAPES)}, got {self.shape!r}{more}"
             )
         default_size, default_mass = SHAPES[self.shape]
         size = default_size if self.size is None else self.size

@@ -169,7 +169,7 @@ def test_search_needs_snapshots():
 
 
 def test_make_agent_suggests_a_name(fake):
-    with pytest.raises(InvalidOption, match="unknown agent 'gredy'; did you mean 'greedy'"):
+    with pytest.raises(InvalidOption, match="unknown agent 'gredy'; did you mean \"greedy\""):
         make_agent("gredy", fake)
 
 

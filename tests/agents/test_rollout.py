@@ -114,7 +114,7 @@ def test_rollout_cli_writes_json_to_stdout_and_file(tmp_path, capsys):
     [
         (["--env", "amp_gym/NoSuchTask-v0"], "env: "),
         (["--env", "nosuch.module:Foo-v0"], "cannot import module 'nosuch.module'"),
-        (["--env", FAKE_ID, "--agent", "gredy"], "did you mean 'greedy'"),
+        (["--env", FAKE_ID, "--agent", "gredy"], 'did you mean "greedy"'),
         (["--env", FAKE_ID, "--agent", "missing.zip"], "model file 'missing.zip' does not exist"),
         (["--env", FAKE_ID, "--env-kwargs", "nope:1"], "unexpected keyword argument 'nope'"),
         (["--env", FAKE_ID, "--env-kwargs", "nope"], "expected key:value"),

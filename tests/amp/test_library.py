@@ -119,7 +119,7 @@ def test_amp_and_full_libraries_agree_and_amp_solves_fewer_lps():
 
 def test_bad_options_are_reported():
     scene = box_scene()
-    with pytest.raises(InvalidOption, match="unknown algorithm 'ampp'.*did you mean 'amp'"):
+    with pytest.raises(InvalidOption, match='unknown algorithm .ampp.*did you mean "amp"'):
         generate_primitives(scene, "ampp", modes=modes_of(scene))
     other = modes_of(box_scene(half=(0.5, 0.5, 1.0)))
     one = scene_from_dict({"dim": 3, "contacts": [{"point": [0, 0, 0], "normal": [0, 0, 1]}]})
