@@ -35,6 +35,7 @@ __all__ = [
     "dump_scene",
     "DEFAULT_MU",
     "DEFAULT_K",
+    "STANDARD_GRAVITY",
     "default_tangent",
 ]
 
@@ -43,7 +44,8 @@ DEFAULT_MU = 0.5
 #: Number of tangent dividing planes of a 3D scene whose ``k`` is not given.
 DEFAULT_K = 2
 _DEFAULT_MASS = 1.0  # kg
-_STANDARD_GRAVITY = 9.81  # m/s^2
+#: Magnitude of gravity (m/s^2) of scenes that give none, and of the simulated worlds.
+STANDARD_GRAVITY = 9.81
 
 _SCENE_KEYS = ("name", "dim", "k", "contacts", "hand_contacts", "mass", "com", "gravity")
 _CONTACT_KEYS = ("point", "normal", "tangent", "mu")
@@ -108,7 +110,7 @@ class Scene:
     hand_contacts: tuple[HandContact, ...] = ()
     mass: float = _DEFAULT_MASS
     com: FloatArray = field(default_factory=lambda: np.zeros(3))
-    gravity: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, -_STANDARD_GRAVITY]))
+    gravity: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, -STANDARD_GRAVITY]))
 
     @property
     def d(self) -> int:
@@ -222,7 +224,7 @@ def scene_from_dict(data: Any) -> Scene:
     if mass <= 0.0:
         raise SceneError(f"mass: expected a positive number (kg), got {mass!r}")
     com = _vector(data.get("com", [0.0] * dim), "com", dim)
-    default_g = [0.0, -_STANDARD_GRAVITY] if dim == 2 else [0.0, 0.0, -_STANDARD_GRAVITY]
+    default_g = [0.0, -STANDARD_GRAVITY] if dim == 2 else [0.0, 0.0, -STANDARD_GRAVITY]
     gravity = _vector(data.get("gravity", default_g), "gravity", dim)
     return Scene(
         name=name,
@@ -355,7 +357,7 @@ def make_scene(
     """
     com = np.zeros(3) if com is None else np.array(com, dtype=np.float64)
     gravity = (
-        np.array([0.0, 0.0, -_STANDARD_GRAVITY])
+        np.array([0.0, 0.0, -STANDARD_GRAVITY])
         if gravity is None
         else np.array(gravity, dtype=np.float64)
     )

@@ -46,7 +46,7 @@ with c_output_silenced(1, 2):  # PyBullet prints its build time on C's stderr
     import pybullet as p
 
 from amp_gym.errors import InvalidOption, SimulationError
-from amp_gym.scene import HandContact, Scene
+from amp_gym.scene import STANDARD_GRAVITY, HandContact, Scene
 from amp_gym.sim.camera import Camera
 from amp_gym.sim.contacts import (
     TOUCH_DISTANCE,
@@ -82,8 +82,6 @@ __all__ = ["World", "DEFAULT_TIMESTEP", "STANDARD_GRAVITY"]
 
 #: Physics time step (s): PyBullet's default, 240 Hz.
 DEFAULT_TIMESTEP = 1.0 / 240.0
-#: Magnitude of gravity (m/s^2), along world -z.
-STANDARD_GRAVITY = 9.81
 _N_SOLVER_ITERATIONS = 50  # PyBullet's default; stated so a change is deliberate
 _LOAD_FLAGS = (
     p.URDF_USE_INERTIA_FROM_FILE  # our URDFs carry the exact inertia of the geometry
