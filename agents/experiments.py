@@ -13,6 +13,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from amp_gym import ENV_IDS
+
 __all__ = [
     "AGENTS",
     "AGENT_USES",
@@ -29,12 +31,8 @@ __all__ = [
     "heldout_seeds",
 ]
 
-TASKS = (
-    "amp_gym/PushBox-v1",
-    "amp_gym/PivotBlock-v1",
-    "amp_gym/PickUpBook-v1",
-    "amp_gym/RetrieveBottle-v1",
-)
+#: The tasks of the report: every registered task.
+TASKS = ENV_IDS
 AGENTS = ("random", "greedy", "search", "maskable_ppo")
 #: Seeds of the MaskablePPO training runs (one model per task and seed).
 TRAIN_SEEDS = (0, 1, 2)

@@ -10,7 +10,17 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__", "register_envs"]
+__all__ = ["__version__", "ENV_IDS", "register_envs"]
+
+#: (class name prefix, module of amp_gym.envs, max_episode_steps) of every task.
+_TASKS = (
+    ("PushBox", "push_box", 30),
+    ("PivotBlock", "pivot_block", 20),
+    ("PickUpBook", "pick_up_book", 30),
+    ("RetrieveBottle", "retrieve_bottle", 20),
+)
+#: The registered env ids, in the order of the docs.
+ENV_IDS = tuple(f"amp_gym/{name}-v1" for name, _, _ in _TASKS)
 
 
 def register_envs() -> None:
@@ -20,13 +30,7 @@ def register_envs() -> None:
     """
     from gymnasium.envs.registration import register, registry
 
-    for name, module, steps in (
-        ("PushBox", "push_box", 30),
-        ("PivotBlock", "pivot_block", 20),
-        ("PickUpBook", "pick_up_book", 30),
-        ("RetrieveBottle", "retrieve_bottle", 20),
-    ):
-        env_id = f"amp_gym/{name}-v1"
+    for (name, module, steps), env_id in zip(_TASKS, ENV_IDS, strict=True):
         if env_id not in registry:
             register(
                 id=env_id,

@@ -6,6 +6,7 @@ only registers the ids with string entry points.
 
 from __future__ import annotations
 
+from amp_gym import ENV_IDS
 from amp_gym.envs.base import COMMON_OPTIONS, REWARD, PrimitiveEnv
 from amp_gym.envs.executor import ExecutionResult, ExecutionSettings, execute_primitive
 from amp_gym.envs.pick_up_book import PickUpBookEnv, PickUpBookTask
@@ -42,11 +43,3 @@ __all__ = [
     "REWARD",
     "ENV_IDS",
 ]
-
-#: The registered env ids.
-ENV_IDS = (
-    "amp_gym/PushBox-v1",
-    "amp_gym/PivotBlock-v1",
-    "amp_gym/PickUpBook-v1",
-    "amp_gym/RetrieveBottle-v1",
-)
