@@ -28,7 +28,7 @@ from typing import Any
 
 from amp_gym.bench.timing import interleaved_medians_ms, machine_info
 from amp_gym.contact import scene_rows
-from amp_gym.modes import ContactModes, enumerate_cs_modes, enumerate_modes, enumerate_ss_modes
+from amp_gym.modes import ContactModes, enumerate_cs_modes, enumerate_modes, enumerate_ss_all
 from amp_gym.modes.cs_hull import COMPLETION_STATS
 from amp_gym.scene import Scene
 
@@ -149,7 +149,7 @@ def bench_scene(
     cs_modes = reference.cs.signs
 
     def ss_all(method: str) -> Callable[[], None]:
-        return lambda: [enumerate_ss_modes(rows.N, rows.T, m, rows.k, method) for m in cs_modes]
+        return lambda: enumerate_ss_all(rows.N, rows.T, list(cs_modes), rows.k, method)
 
     cs_fns: dict[str, Callable[[], Any]] = {"hull": lambda: enumerate_cs_modes(rows.N, "hull")}
     ss_fns: dict[str, Callable[[], Any]] = {"arrangement": ss_all("arrangement")}

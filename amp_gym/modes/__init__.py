@@ -15,6 +15,7 @@ from amp_gym.modes.enumerate import (
     ContactModes,
     enumerate_cs_modes,
     enumerate_modes,
+    enumerate_ss_all,
     enumerate_ss_modes,
 )
 from amp_gym.modes.lattice import Lattice, covers_from_signs
@@ -35,6 +36,7 @@ __all__ = [
     "enumerate_modes",
     "enumerate_cs_modes",
     "enumerate_ss_modes",
+    "enumerate_ss_all",
     "ContactModes",
     "CS_METHODS",
     "SS_METHODS",

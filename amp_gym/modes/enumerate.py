@@ -29,6 +29,7 @@ __all__ = [
     "ContactModes",
     "enumerate_cs_modes",
     "enumerate_ss_modes",
+    "enumerate_ss_all",
     "enumerate_modes",
     "CS_METHODS",
     "SS_METHODS",
@@ -44,6 +45,11 @@ SS_METHODS: dict[str, str] = {
     "arrangement": "amp_gym.modes.ss_arrangement:enumerate_ss_arrangement",
     "zonotope": "amp_gym.modes.ss_zonotope:enumerate_ss_zonotope",
     "brute": "amp_gym.modes.brute:enumerate_ss_brute",
+}
+#: ss-mode methods that take all cs-modes of a scene at once, sharing the set-up:
+#: name -> "module:function" (function(N, T, cs_modes, k) -> {cs_mode: Lattice}).
+SS_BATCHED: dict[str, str] = {
+    "arrangement": "amp_gym.modes.ss_arrangement:enumerate_ss_arrangement_all",
 }
 
 
@@ -159,6 +165,47 @@ def enumerate_ss_modes(
     return _resolve(SS_METHODS, method, "ss_method")(N, T, cs_mode, k)
 
 
+def enumerate_ss_all(
+    N: FloatArray, T: FloatArray, cs_modes: list[ModeString], k: int, method: str = "arrangement"
+) -> dict[ModeString, Lattice]:
+    """Enumerate the ss-modes of many cs-modes of one scene (:func:`enumerate_ss_modes` each).
+
+    The rows are checked once; a method with a batched form (:data:`SS_BATCHED`) shares
+    its per-cs-mode set-up across the cs-modes, with the same results.
+
+    Args:
+        N: Normal rows, shape (n_contacts, d).
+        T: Tangent rows, shape (n_contacts * k, d), contact-major.
+        cs_modes: The cs-modes, one ``'0'``/``'+'`` character per contact each.
+        k: Tangent rows per contact.
+        method: ``"arrangement"``, ``"zonotope"`` or ``"brute"``.
+
+    Returns:
+        cs-mode -> its ss lattice (interior points in the coordinates N acts on).
+
+    Raises:
+        InvalidOption: Unknown method.
+        DegenerateGeometryError: Shapes disagree or a cs-mode is malformed.
+    """
+    N = _check_rows(N, "N")
+    T = _check_rows(T, "T", d=N.shape[1], n=N.shape[0] * k)
+    for cs_mode in cs_modes:
+        if len(cs_mode) != N.shape[0] or any(c not in "0+" for c in cs_mode):
+            raise DegenerateGeometryError(
+                f"cs_modes: expected {N.shape[0]} characters from '0+', got {cs_mode!r}"
+            )
+    return _ss_all(N, T, list(cs_modes), k, method)
+
+
+def _ss_all(
+    N: FloatArray, T: FloatArray, cs_modes: list[ModeString], k: int, method: str
+) -> dict[ModeString, Lattice]:
+    if method in SS_BATCHED:
+        return _resolve(SS_BATCHED, method, "ss_method")(N, T, cs_modes, k)
+    ss_fn = _resolve(SS_METHODS, method, "ss_method")
+    return {m: ss_fn(N, T, m, k) for m in cs_modes}
+
+
 def enumerate_modes(
     scene: Scene, cs_method: str = "hull", ss_method: str = "arrangement"
 ) -> ContactModes:
@@ -176,13 +223,14 @@ def enumerate_modes(
         InvalidOption: Unknown method.
     """
     cs_fn = _resolve(CS_METHODS, cs_method, "cs_method")
-    ss_fn = _resolve(SS_METHODS, ss_method, "ss_method")
+    _resolve(SS_METHODS, ss_method, "ss_method")  # an unknown method fails before any work
     rows = scene_rows(scene)
     completion_ms = COMPLETION_STATS.time_ms
     t0 = time.perf_counter()
     cs = cs_fn(rows.N) if scene.n_contacts else _empty_cs(rows)
     t1 = time.perf_counter()
-    ss = {m: _physical(ss_fn(rows.N, rows.T, m, rows.k), rows) for m in cs.signs}
+    raw = _ss_all(rows.N, rows.T, list(cs.signs), rows.k, ss_method)
+    ss = {m: _physical(raw[m], rows) for m in cs.signs}
     t2 = time.perf_counter()
     return ContactModes(
         cs=_physical(cs, rows),

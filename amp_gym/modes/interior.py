@@ -43,6 +43,7 @@ __all__ = [
     "max_margin",
     "realizing_point",
     "certify_faces",
+    "certify_faces_many",
 ]
 
 
@@ -410,46 +411,129 @@ def certify_faces(
     if space is None and np.any(A_zero):
         space = null_space(A_zero)
         points = (points @ space) @ space.T
-    norms = row_norms(A)
+    ok, out = _certify_stack(
+        A[None],
+        signs[None],
+        points[None],
+        A_zero[None],
+        None if space is None else space[None],
+        margin,
+    )
+    return ok[0], out[0]
+
+
+def certify_faces_many(
+    problems: Sequence[tuple[FloatArray, np.ndarray, FloatArray, FloatArray, FloatArray]],
+    margin: float = INTERIOR_MARGIN,
+) -> list[tuple[np.ndarray, FloatArray]]:
+    """:func:`certify_faces` of many face sets (e.g. the cs-modes of a scene) at once.
+
+    Problems of the same shapes are stacked and checked by one set of array operations
+    (the cheap check); the faces it does not certify get the LP one by one, as in
+    :func:`certify_faces`, whose results these are (up to round-off of the stacked
+    products).
+
+    Args:
+        problems: Per face set ``(A, signs, points, A_zero, space)`` as the arguments of
+            :func:`certify_faces`, with ``A_zero`` of shape (m0, d) (m0 may be 0) and
+            ``space`` its null space, shape (d, d0), with the points in it, or None
+            when ``A_zero`` has no non-zero row.
+        margin: The threshold.
+
+    Returns:
+        Per face set ``(exists, points)``, as :func:`certify_faces` returns.
+    """
+    out: list[tuple[np.ndarray, FloatArray] | None] = [None] * len(problems)
+    groups: dict[tuple, list[int]] = {}
+    for i, (A, signs, _points, A_zero, space) in enumerate(problems):
+        key = (A.shape, signs.shape, A_zero.shape, None if space is None else space.shape)
+        groups.setdefault(key, []).append(i)
+    for key, members in groups.items():
+        A, signs, points, A_zero = (np.stack([problems[i][j] for i in members]) for j in range(4))
+        space = None if key[3] is None else np.stack([problems[i][4] for i in members])
+        ok, pts = _certify_stack(
+            A.astype(np.float64),
+            signs.astype(np.int8),
+            points.astype(np.float64),
+            A_zero.astype(np.float64),
+            space,
+            margin,
+        )
+        for j, i in enumerate(members):
+            out[i] = (ok[j], pts[j])
+    return out  # type: ignore[return-value]
+
+
+def _certify_stack(
+    A: FloatArray,
+    signs: np.ndarray,
+    points: FloatArray,
+    A_zero: FloatArray,
+    space: FloatArray | None,
+    margin: float,
+) -> tuple[np.ndarray, FloatArray]:
+    """The rule of :func:`certify_faces` on a stack of G face sets of equal shapes.
+
+    Args:
+        A: Shape (G, m, d).
+        signs: Shape (G, n_faces, m), int8.
+        points: Shape (G, n_faces, d), in ``space`` (modified and returned).
+        A_zero: Shape (G, m0, d).
+        space: Shape (G, d, d0), or None (``R^d``: no non-zero ``A_zero`` row).
+        margin: The threshold.
+
+    Returns:
+        ``(exists, points)``, shapes (G, n_faces) and (G, n_faces, d).
+    """
+    norms = row_norms(A)  # (G, m)
     if space is None:
         AS, s_norms = A, norms
     else:
-        AS = restrict_rows(A, space)  # (m, d0): rows on S, zero where they vanish on S
+        AS = restrict_rows(A, space)  # (G, m, d0): rows on S, zero where they vanish on S
         s_norms = row_norms(AS)
     vanish = s_norms == 0.0  # rows that are 0 on all of S
     zero = signs == 0
     strict = ~zero
-    own = zero & ~vanish  # the face's own equalities, on S
-    values = points @ A.T  # (n_faces, m); = x · AS_i for v = space x
+    own = zero & ~vanish[:, None, :]  # the face's own equalities, on S
+    values = points @ np.swapaxes(A, -1, -2)  # (G, n_faces, m); = x · AS_i for v = space x
     with np.errstate(divide="ignore", invalid="ignore"):
-        unit_values = np.where(own, values / s_norms, 0.0)  # the unit zero rows at v
-        scaled = np.where(strict, signs * values / norms, np.inf)  # s_i a_i · v / ‖a_i‖
-    residual = np.sqrt(np.einsum("ij,ij->i", unit_values, unit_values))  # ‖Z v‖
-    lowest = np.min(scaled, axis=1, initial=np.inf)  # inf: no non-zero row
-    size = np.max(np.abs(points), axis=1, initial=0.0)
-    p_norms = row_norms(points)
-    reads = np.all(sign_matrix(points, A, values=values, norms=(p_norms, norms)) == signs, axis=1)
-    if A_zero.shape[0]:
-        reads &= ~np.any(sign_matrix(points, A_zero, norms=(p_norms, row_norms(A_zero))), axis=1)
-    possible = ~np.any(strict & vanish[None, :], axis=1)  # no strict row vanishes on S
-    nothing = ~np.any(strict, axis=1)  # the minimal face: v = 0 realizes it
-    candidate = reads & possible & ~nothing & (size > 0.0)
-    with np.errstate(invalid="ignore"):
+        unit_values = np.where(own, values / s_norms[:, None, :], 0.0)  # unit zero rows at v
+        scaled = np.where(strict, signs * values / norms[:, None, :], np.inf)  # s_i a_i·v/‖a_i‖
+        residual = np.sqrt(np.einsum("...ij,...ij->...i", unit_values, unit_values))  # ‖Z v‖
+        lowest = np.min(scaled, axis=-1, initial=np.inf)  # inf: no non-zero row
+        size = np.max(np.abs(points), axis=-1, initial=0.0)
+        p_norms = row_norms(points)
+        reads = np.all(
+            sign_matrix(points, A, values=values, norms=(p_norms, norms)) == signs, axis=-1
+        )
+        if A_zero.shape[1]:
+            zero_signs = sign_matrix(points, A_zero, norms=(p_norms, row_norms(A_zero)))
+            reads &= ~np.any(zero_signs, axis=-1)
+        possible = ~np.any(strict & vanish[:, None, :], axis=-1)  # no strict row vanishes on S
+        nothing = ~np.any(strict, axis=-1)  # the minimal face: v = 0 realizes it
+        candidate = reads & possible & ~nothing & (size > 0.0)
         # σ_min > RANK_TOL: the distance to W is at most residual / RANK_TOL.
         dist = residual / RANK_TOL
         ok = candidate & (lowest - dist > margin * (size + dist))
-        retry = np.flatnonzero(candidate & ~ok & (lowest > margin * size))
-        if retry.size:
-            dist = residual[retry] / _sigma_min(unit_rows(AS), own[retry])
-            ok[retry] = lowest[retry] - dist > margin * (size[retry] + dist)
+        retry = candidate & ~ok & (lowest > margin * size)
+        for g in np.flatnonzero(np.any(retry, axis=-1)):
+            idx = np.flatnonzero(retry[g])
+            dist = residual[g, idx] / _sigma_min(unit_rows(AS[g]), own[g, idx])
+            ok[g, idx] = lowest[g, idx] - dist > margin * (size[g, idx] + dist)
     points[nothing & ~reads] = 0.0
     ok |= nothing
-    for i in np.flatnonzero(~ok & possible):
-        s = signs[i]
-        v = realizing_point(A[zero[i]], s[strict[i], None] * A[strict[i]], margin, space, A_zero)
+    for g, i in np.argwhere(~ok & possible):
+        s = signs[g, i]
+        v = realizing_point(
+            A[g][zero[g, i]],
+            s[strict[g, i], None] * A[g][strict[g, i]],
+            margin,
+            None if space is None else space[g],
+            A_zero[g],
+        )
         if v is not None:
-            points[i] = v
-            ok[i] = True
+            points[g, i] = v
+            ok[g, i] = True
     return ok, points
 
 

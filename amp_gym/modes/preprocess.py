@@ -30,9 +30,12 @@ from amp_gym.types import FloatArray
 __all__ = [
     "ReducedRows",
     "preprocess_rows",
+    "preprocess_rows_all",
     "zero_noise_rows",
     "row_space",
     "null_space",
+    "row_spaces",
+    "null_spaces",
     "lift_affine",
     "face_dims",
     "restrict_rows",
@@ -40,6 +43,7 @@ __all__ = [
     "split_rows",
     "ProjectedRows",
     "project_rows",
+    "project_rows_all",
 ]
 
 
@@ -53,13 +57,7 @@ def row_space(A: FloatArray, tol: float = RANK_TOL) -> FloatArray:
     Returns:
         Shape (d, r), orthonormal columns, r the numerical rank.
     """
-    A = np.asarray(A, dtype=np.float64)
-    d = A.shape[1]
-    if A.shape[0] == 0 or not np.any(A):
-        return np.zeros((d, 0))
-    _, s, vt = np.linalg.svd(A, full_matrices=False)
-    r = int(np.sum(s > tol * s[0]))
-    return vt[:r].T.copy()
+    return row_spaces([A], tol)[0]
 
 
 def null_space(A: FloatArray, tol: float = RANK_TOL, *, absolute: bool = False) -> FloatArray:
@@ -74,13 +72,63 @@ def null_space(A: FloatArray, tol: float = RANK_TOL, *, absolute: bool = False) 
     Returns:
         Shape (d, d - r), orthonormal columns.
     """
-    A = np.asarray(A, dtype=np.float64)
-    d = A.shape[1]
-    if A.shape[0] == 0 or not np.any(A):
-        return np.eye(d)
-    _, s, vt = np.linalg.svd(A, full_matrices=True)
-    r = int(np.sum(s > (tol if absolute else tol * s[0])))
-    return vt[r:].T.copy()
+    return null_spaces([A], tol, absolute=absolute)[0]
+
+
+def _svd_groups(mats: list[FloatArray], full: bool) -> list[tuple[FloatArray, FloatArray]]:
+    """``(s, vt)`` of every matrix, one batched SVD call per shape.
+
+    LAPACK factors each matrix of a stack on its own, so every result is bitwise the one
+    a single call gives (``tests/modes/test_preprocess.py`` checks it).
+    """
+    out: list[tuple[FloatArray, FloatArray] | None] = [None] * len(mats)
+    groups: dict[tuple[int, int], list[int]] = {}
+    for i, A in enumerate(mats):
+        groups.setdefault(A.shape, []).append(i)
+    for members in groups.values():
+        _, s, vt = np.linalg.svd(np.stack([mats[i] for i in members]), full_matrices=full)
+        for j, i in enumerate(members):
+            out[i] = (s[j], vt[j])
+    return out  # type: ignore[return-value]
+
+
+def row_spaces(mats: list[FloatArray], tol: float = RANK_TOL) -> list[FloatArray]:
+    """:func:`row_space` of many matrices (batched by shape; bitwise the same results).
+
+    Args:
+        mats: Matrices, each of shape (m_i, d_i).
+        tol: Relative singular-value threshold.
+
+    Returns:
+        One basis per matrix, shape (d_i, r_i).
+    """
+    mats = [np.asarray(A, dtype=np.float64) for A in mats]
+    live = [i for i, A in enumerate(mats) if A.shape[0] and np.any(A)]
+    out = [np.zeros((A.shape[1], 0)) for A in mats]
+    for i, (s, vt) in zip(live, _svd_groups([mats[i] for i in live], False), strict=True):
+        out[i] = vt[: int(np.sum(s > tol * s[0]))].T.copy()
+    return out
+
+
+def null_spaces(
+    mats: list[FloatArray], tol: float = RANK_TOL, *, absolute: bool = False
+) -> list[FloatArray]:
+    """:func:`null_space` of many matrices (batched by shape; bitwise the same results).
+
+    Args:
+        mats: Matrices, each of shape (m_i, d_i).
+        tol: Singular-value threshold, relative to ``σ_max`` or, with ``absolute``, not.
+        absolute: Whether tol is absolute.
+
+    Returns:
+        One orthonormal basis per matrix, shape (d_i, d_i - r_i).
+    """
+    mats = [np.asarray(A, dtype=np.float64) for A in mats]
+    live = [i for i, A in enumerate(mats) if A.shape[0] and np.any(A)]
+    out = [np.eye(A.shape[1]) for A in mats]
+    for i, (s, vt) in zip(live, _svd_groups([mats[i] for i in live], True), strict=True):
+        out[i] = vt[int(np.sum(s > (tol if absolute else tol * s[0]))) :].T.copy()
+    return out
 
 
 def restrict_rows(A: FloatArray, B: FloatArray | None, tol: float = RANK_TOL) -> FloatArray:
@@ -102,7 +150,7 @@ def restrict_rows(A: FloatArray, B: FloatArray | None, tol: float = RANK_TOL) ->
     if B is None:
         return A
     R = A @ B
-    R[np.linalg.norm(R, axis=1) <= tol * np.linalg.norm(A, axis=1)] = 0.0
+    R[np.linalg.norm(R, axis=-1) <= tol * np.linalg.norm(A, axis=-1)] = 0.0
     return R
 
 
@@ -115,7 +163,7 @@ def unit_rows(A: FloatArray) -> FloatArray:
     parallel rows after normalizing them.
     """
     A = np.asarray(A, dtype=np.float64)
-    norms = np.linalg.norm(A, axis=1, keepdims=True)
+    norms = np.linalg.norm(A, axis=-1, keepdims=True)
     return np.divide(A, norms, out=np.zeros_like(A), where=norms > 0.0)
 
 
@@ -199,10 +247,38 @@ def project_rows(N_c: FloatArray, N_s: FloatArray, T_c: FloatArray) -> Projected
     Returns:
         The :class:`ProjectedRows`.
     """
-    d = N_s.shape[1]
-    B = null_space(N_c) if N_c.shape[0] else np.eye(d)
-    A = np.vstack([N_s, T_c]).reshape(-1, d)
+    return _projected(N_s, T_c, null_space(N_c))
+
+
+def _projected(N_s: FloatArray, T_c: FloatArray, B: FloatArray) -> ProjectedRows:
+    A = np.vstack([N_s, T_c]).reshape(-1, B.shape[0])
     return ProjectedRows(A, B, A @ B, np.linalg.norm(A, axis=1))
+
+
+def project_rows_all(
+    N: FloatArray, T: FloatArray, cs_modes: list[str], k: int
+) -> list[tuple[FloatArray, int, ProjectedRows]]:
+    """:func:`split_rows` and :func:`project_rows` for every cs-mode of a scene at once.
+
+    The null spaces of the ``N_c`` are taken in one batched SVD per shape
+    (:func:`null_spaces`), so every result is the one the single calls give.
+
+    Args:
+        N: Normal rows, shape (n_contacts, d).
+        T: Tangent rows, shape (n_contacts * k, d), contact-major.
+        cs_modes: cs-mode strings, one ``'0'``/``'+'`` per contact.
+        k: Tangent rows per contact.
+
+    Returns:
+        Per cs-mode ``(N_c, n_s, projected)``: its contacting normal rows, shape (n_c, d),
+        its number of separating rows, and its :class:`ProjectedRows`.
+    """
+    split = [split_rows(N, T, mode, k) for mode in cs_modes]
+    bases = null_spaces([N_c for N_c, _, _ in split])
+    return [
+        (N_c, N_s.shape[0], _projected(N_s, T_c, B))
+        for (N_c, N_s, T_c), B in zip(split, bases, strict=True)
+    ]
 
 
 def lift_affine(A: FloatArray, z: FloatArray) -> FloatArray:
@@ -339,54 +415,121 @@ def preprocess_rows(
     Returns:
         The :class:`ReducedRows`.
     """
-    A = np.asarray(A, dtype=np.float64)
-    m, d = A.shape
-    sided = np.zeros(m, dtype=bool) if one_sided is None else np.asarray(one_sided, dtype=bool)
-    if row_scale is not None:
-        scale_in = np.asarray(row_scale, dtype=np.float64).reshape(m)
+    return preprocess_rows_all(
+        [A],
+        [one_sided],
+        rank_tol=rank_tol,
+        parallel_tol=parallel_tol,
+        row_scales=None if row_scale is None else [row_scale],
+    )[0]
+
+
+def preprocess_rows_all(
+    mats: list[FloatArray],
+    one_sided: list[np.ndarray | None],
+    *,
+    rank_tol: float = RANK_TOL,
+    parallel_tol: float = PARALLEL_TOL,
+    row_scales: list[FloatArray] | None = None,
+) -> list[ReducedRows]:
+    """:func:`preprocess_rows` of many row sets (e.g. every cs-mode of a scene) at once.
+
+    The column spaces are taken in one batched SVD per shape (:func:`row_spaces`); every
+    result is the one :func:`preprocess_rows` gives for that row set alone.
+
+    Args:
+        mats: Row sets, each of shape (m_i, d_i).
+        one_sided: Per row set, shape (m_i,) or None (as for :func:`preprocess_rows`).
+        rank_tol: Relative singular-value threshold for the column spaces.
+        parallel_tol: Distance between unit rows below which they are parallel.
+        row_scales: Per row set, shape (m_i,): the row norms before the caller's
+            projection (as ``row_scale`` of :func:`preprocess_rows`), or None.
+
+    Returns:
+        One :class:`ReducedRows` per row set.
+    """
+    mats = [np.asarray(A, dtype=np.float64) for A in mats]
+    if row_scales is not None:
         # Zeroed before the column space is taken: noise rows must not span anything.
-        A = np.where((np.linalg.norm(A, axis=1) <= rank_tol * scale_in)[:, None], 0.0, A)
-    basis = row_space(A, rank_tol)
+        mats = [
+            np.where(
+                (np.linalg.norm(A, axis=1) <= rank_tol * np.asarray(scale).reshape(-1))[:, None],
+                0.0,
+                A,
+            )
+            for A, scale in zip(mats, row_scales, strict=True)
+        ]
+    bases = row_spaces(mats, rank_tol)
+    return [
+        _merge_rows(A, sided, basis, parallel_tol)
+        for A, sided, basis in zip(mats, one_sided, bases, strict=True)
+    ]
+
+
+def _merge_rows(
+    A: FloatArray, one_sided: np.ndarray | None, basis: FloatArray, parallel_tol: float
+) -> ReducedRows:
+    """Alg. 6 after the column space: zero rows, normalization, parallel merge."""
+    m = A.shape[0]
+    sided = np.zeros(m, dtype=bool) if one_sided is None else np.asarray(one_sided, dtype=bool)
     P = A @ basis
     norms = np.linalg.norm(P, axis=1)
     scale = float(norms.max()) if m else 0.0
-    row_map = -np.ones(m, dtype=np.int64)
-    row_sign = np.zeros(m, dtype=np.int64)
     nonzero = (norms > ZERO_ROW_TOL * scale) if scale > 0.0 else np.zeros(m, dtype=bool)
     U = np.zeros_like(P)
     U[nonzero] = P[nonzero] / norms[nonzero, None]
     # ‖u - w‖ <= tol  ⟺  u · w >= 1 - tol²/2 for unit rows: one Gram matrix for all pairs.
     G = U @ U.T
     close = 1.0 - 0.5 * parallel_tol**2
-    kept: list[np.ndarray] = []
+    live = np.flatnonzero(nonzero)
+    pairs = np.abs(G[np.ix_(live, live)]) >= close
+    np.fill_diagonal(pairs, False)
+    if not pairs.any():  # nothing merges: every non-zero row is its own reduced row
+        row_map = -np.ones(m, dtype=np.int64)
+        row_map[live] = np.arange(live.size)
+        rows = U[live].reshape(live.size, basis.shape[1])
+        return ReducedRows(rows, sided[live].copy(), basis, row_map, nonzero.astype(np.int64))
+    row_map_l = [-1] * m
+    row_sign_l = [0] * m
+    Gl = G.tolist()
+    sided_l = sided.tolist()
     kept_rows: list[int] = []
     kept_sided: list[bool] = []
     kept_flip: list[float] = []  # -1 once a kept row was flipped onto a halfspace
-    for i in np.flatnonzero(nonzero):
-        g = G[i, kept_rows] * np.asarray(kept_flip)
+    for i in live.tolist():
+        Gi = Gl[i]
         match = -1
-        for j, dot in enumerate(g):
+        sign = 0
+        for j, q in enumerate(kept_rows):
+            dot = Gi[q] * kept_flip[j]
             if dot >= close:
                 match, sign = j, 1
                 break
-            if dot <= -close and (not sided[i] or not kept_sided[j]):
+            if dot <= -close and (not sided_l[i] or not kept_sided[j]):
                 match, sign = j, -1
                 break
         if match < 0:
-            row_map[i], row_sign[i] = len(kept), 1
-            kept.append(U[i].copy())
-            kept_rows.append(int(i))
-            kept_sided.append(bool(sided[i]))
+            row_map_l[i], row_sign_l[i] = len(kept_rows), 1
+            kept_rows.append(i)
+            kept_sided.append(sided_l[i])
             kept_flip.append(1.0)
             continue
-        row_map[i], row_sign[i] = match, sign
-        if sided[i] and not kept_sided[match]:
+        row_map_l[i], row_sign_l[i] = match, sign
+        if sided_l[i] and not kept_sided[match]:
             # A halfspace merged into a two-sided row: the row becomes that halfspace,
             # flipped first if the halfspace is its negative side.
             if sign < 0:
-                kept[match] = -kept[match]
                 kept_flip[match] = -kept_flip[match]
-                row_sign[row_map == match] *= -1
+                for t in range(m):
+                    if row_map_l[t] == match:
+                        row_sign_l[t] = -row_sign_l[t]
             kept_sided[match] = True
-    rows = np.array(kept).reshape(len(kept), basis.shape[1])
-    return ReducedRows(rows, np.array(kept_sided, dtype=bool), basis, row_map, row_sign)
+    rows = U[kept_rows] * np.asarray(kept_flip)[:, None]
+    rows = rows.reshape(len(kept_rows), basis.shape[1])
+    return ReducedRows(
+        rows,
+        np.array(kept_sided, dtype=bool),
+        basis,
+        np.array(row_map_l, dtype=np.int64),
+        np.array(row_sign_l, dtype=np.int64),
+    )

@@ -63,7 +63,8 @@ def sign_matrix(
 ) -> np.ndarray:
     """:func:`sign_array` of every point at once: entry (f, i) is the sign of ``A_i · v_f``.
 
-    The same test, ``|A_i · v| <= tol * ‖A_i‖ * ‖v‖`` counts as 0, for n points.
+    The same test, ``|A_i · v| <= tol * ‖A_i‖ * ‖v‖`` counts as 0, for n points (or a
+    stack: points (G, n, d) against rows (G, m, d) give shape (G, n, m)).
 
     Args:
         points: Shape (n, d).
@@ -78,17 +79,20 @@ def sign_matrix(
     points = np.asarray(points, dtype=np.float64)
     A = np.asarray(A, dtype=np.float64)
     if values is None:
-        values = points @ A.T
+        values = points @ np.swapaxes(A, -1, -2)
     if norms is None:
         norms = (row_norms(points), row_norms(A))
     out = np.sign(values).astype(np.int8)
-    out[np.abs(values) <= tol * (norms[0][:, None] * norms[1][None, :])] = 0
+    out[np.abs(values) <= tol * (norms[0][..., :, None] * norms[1][..., None, :])] = 0
     return out
 
 
 def row_norms(A: FloatArray) -> FloatArray:
-    """Euclidean norm of each row, shape (m,) (``np.linalg.norm(A, axis=1)``, faster)."""
-    return np.sqrt(np.einsum("ij,ij->i", A, A))
+    """Euclidean norm of each row, shape (m,) (``np.linalg.norm(A, axis=1)``, faster).
+
+    A stack of matrices, shape (..., m, d), gives shape (..., m).
+    """
+    return np.sqrt(np.einsum("...ij,...ij->...i", A, A))
 
 
 def sign_vector(A: FloatArray, v: FloatArray, tol: float = SIGN_TOL) -> str:

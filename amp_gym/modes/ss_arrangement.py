@@ -65,18 +65,24 @@ Ray sets and sign vectors are Python ``int`` bitsets; ray coordinates live in on
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
 from amp_gym.bitsets import bits, unbits
-from amp_gym.modes.interior import certify_faces
+from amp_gym.modes.interior import certify_faces, certify_faces_many
 from amp_gym.modes.lattice import Lattice
-from amp_gym.modes.preprocess import ReducedRows, preprocess_rows, project_rows, split_rows
+from amp_gym.modes.preprocess import (
+    ProjectedRows,
+    ReducedRows,
+    preprocess_rows_all,
+    project_rows_all,
+)
 from amp_gym.modes.signs import sign_array, sign_strings
 from amp_gym.tolerances import COLOURING_FINEST_TOL, COLOURING_REFINE, RANK_TOL, SIGN_TOL
 from amp_gym.types import FloatArray
 
-__all__ = ["enumerate_ss_arrangement", "PartialArrangement"]
+__all__ = ["enumerate_ss_arrangement", "enumerate_ss_arrangement_all", "PartialArrangement"]
 
 _RED = 2  # colour of a face cut by the inserted hyperplane (the others are -1, 0, +1)
 
@@ -101,35 +107,83 @@ def enumerate_ss_arrangement(
         (each with ``N_c v = 0``, ``N_s v > 0`` and exactly its sign vector), and covers.
         Empty when no velocity keeps ``N_c v = 0`` with ``N_s v > 0`` (not a cs-mode).
     """
+    return enumerate_ss_arrangement_all(N, T, [cs_mode], k, tol)[cs_mode]
+
+
+def enumerate_ss_arrangement_all(
+    N: FloatArray, T: FloatArray, cs_modes: list[str], k: int, tol: float = SIGN_TOL
+) -> dict[str, Lattice]:
+    """ss-modes of many cs-modes of one scene (Alg. 3 for each), the set-up shared.
+
+    The null-space projections (Alg. 3 line 3) and the column spaces of Alg. 6 are taken
+    for all cs-modes in one batched SVD per matrix shape; each lattice is then the one
+    :func:`enumerate_ss_arrangement` gives for that cs-mode alone (bitwise: LAPACK factors
+    each matrix of a stack on its own).
+
+    Args:
+        N: Normal rows, shape (n_contacts, d).
+        T: Tangent rows, shape (n_contacts * k, d), contact-major.
+        cs_modes: The cs-modes, one ``'0'``/``'+'`` per contact each.
+        k: Tangent rows per contact.
+        tol: Relative tolerance of the colouring (as for :func:`enumerate_ss_arrangement`).
+
+    Returns:
+        cs-mode -> its ss lattice.
+    """
     N = np.asarray(N, dtype=np.float64)
     T = np.asarray(T, dtype=np.float64)
     d = N.shape[1]
-    N_c, N_s, T_c = split_rows(N, T, cs_mode, k)
-    n_s = N_s.shape[0]
-
     # Alg. 3 line 3: coordinates of Null(N_c) (B, shape (d, d0)); H = [N_s; T_c] B.
-    proj = project_rows(N_c, N_s, T_c)
+    projected = project_rows_all(N, T, list(cs_modes), k)
     # Alg. 3 line 4: Alg. 6, halfspaces (N_s) first so that T_c rows merge into them; a
     # row in the span of N_c (relative to its own norm) vanishes on Null(N_c).
-    one_sided = np.arange(proj.A.shape[0]) < n_s
-    R = preprocess_rows(proj.H, one_sided, row_scale=proj.norm_A)
+    reduced = preprocess_rows_all(
+        [proj.H for _, _, proj in projected],
+        [np.arange(proj.A.shape[0]) < n_s for _, n_s, proj in projected],
+        row_scales=[proj.norm_A for _, _, proj in projected],
+    )
+    out: dict[str, Lattice] = {}
+    pending: dict[str, _Candidates] = {}
+    for cs_mode, (N_c, n_s, proj), R in zip(cs_modes, projected, reduced, strict=True):
+        found = _ss_candidates(cs_mode, N_c, n_s, proj, R, d, tol)
+        if isinstance(found, Lattice):
+            out[cs_mode] = found
+        else:
+            pending[cs_mode] = found
+    # The existence rule for every cs-mode's candidates at once (stacked by shape).
+    certified = certify_faces_many([c.problem for c in pending.values()])
+    for (cs_mode, cand), (ok, twists) in zip(pending.items(), certified, strict=True):
+        out[cs_mode] = cand.lattice(ok, twists)
+    return {m: out[m] for m in cs_modes}
+
+
+def _ss_candidates(
+    cs_mode: str,
+    N_c: FloatArray,
+    n_s: int,
+    proj: ProjectedRows,
+    R: ReducedRows,
+    d: int,
+    tol: float,
+) -> Lattice | _Candidates:
+    """One cs-mode's candidate ss-modes (Alg. 3 from line 5), or its lattice if it has none."""
     if np.any(R.row_map[:n_s] < 0):
         # A separating row vanishes on Null(N_c): N_s v > 0 is impossible.
         return _empty(d)
     if np.all(R.one_sided):
         # Every tangent row vanished or merged into a halfspace: no arrangement to build.
-        lattice = _cone_interior(R, proj.B, proj.A, N_c, n_s, tol)
-        if lattice is not None:
-            return lattice
+        cone = _cone_interior(R, proj.B, proj.A, N_c, n_s, tol)
+        if cone is not None:
+            return cone
     arrangement = PartialArrangement(R.rows, R.one_sided, tol=tol)
     if arrangement.n_inconsistent:
         warnings.warn(
             f"ss arrangement of cs-mode {cs_mode!r}: {arrangement.n_inconsistent} row "
             "insertion(s) coloured the arrangement inconsistently (input within the sign "
             "tolerance of a degeneracy); the ss lattice may miss or merge faces",
-            stacklevel=2,
+            stacklevel=3,
         )
-    return arrangement.ss_lattice(R, proj.B, proj.A, N_c, n_s)
+    return arrangement.ss_candidates(R, proj.B, proj.A, N_c, n_s)
 
 
 class PartialArrangement:
@@ -424,6 +478,13 @@ class PartialArrangement:
     def ss_lattice(
         self, R: ReducedRows, B: FloatArray, A: FloatArray, N_c: FloatArray, n_s: int
     ) -> Lattice:
+        """The ss lattice of :meth:`ss_candidates` (same arguments), its faces certified."""
+        found = self.ss_candidates(R, B, A, N_c, n_s)
+        return found if isinstance(found, Lattice) else found.certified()
+
+    def ss_candidates(
+        self, R: ReducedRows, B: FloatArray, A: FloatArray, N_c: FloatArray, n_s: int
+    ) -> Lattice | _Candidates:
         """The faces with every halfspace row ``+``, as an ss lattice in twist space.
 
         A face is reported when it exists by the project's one rule,
@@ -444,8 +505,9 @@ class PartialArrangement:
             n_s: Number of leading input rows that are separating normals.
 
         Returns:
-            Sign vectors over the input rows after the first ``n_s``, ranks, interior
-            points (shape (n_modes, d)) and covers.
+            The candidate faces (:class:`_Candidates`; :meth:`_Candidates.certified` gives
+            the lattice: sign vectors over the input rows after the first ``n_s``, ranks,
+            interior points, shape (n_modes, d), and covers), or the empty lattice.
         """
         d, d0 = B.shape
         halfspaces = bits(self.one_sided)
@@ -461,12 +523,12 @@ class PartialArrangement:
             for F in self.face_down[f]:
                 if F in index:
                     up[index[F]].append(i)
-        return _certified_lattice(R, B, A, N_c, n_s, S, points, ranks, up)
+        return _Candidates.build(R, B, A, N_c, n_s, S, points, ranks, up)
 
 
 def _cone_interior(
     R: ReducedRows, B: FloatArray, A: FloatArray, N_c: FloatArray, n_s: int, tol: float
-) -> Lattice | None:
+) -> _Candidates | None:
     """The ss lattice when every reduced row is a halfspace (no tangent row cuts the cone).
 
     The arrangement is then the cone ``{x : R x >= 0}`` alone, and the only face with every
@@ -486,7 +548,7 @@ def _cone_interior(
         tol: The colouring's relative sign tolerance.
 
     Returns:
-        The one-mode (or, if it does not exist, empty) ss lattice, or None.
+        The one candidate (its lattice has one mode, or none if it does not exist), or None.
     """
     x = R.rows.sum(axis=0)  # shape (r,); r = 0: the cone is {0} plus the lineality
     size = float(np.sqrt(x @ x))
@@ -494,46 +556,78 @@ def _cone_interior(
         return None
     points = (x / size if size > 0.0 else x)[None, :]
     signs = np.ones((1, R.rows.shape[0]), dtype=np.int8)
-    return _certified_lattice(R, B, A, N_c, n_s, signs, points, [B.shape[1]], [[]])
+    return _Candidates.build(R, B, A, N_c, n_s, signs, points, [B.shape[1]], [[]])
 
 
-def _certified_lattice(
-    R: ReducedRows,
-    B: FloatArray,
-    A: FloatArray,
-    N_c: FloatArray,
-    n_s: int,
-    S: np.ndarray,
-    points: FloatArray,
-    ranks: list[int],
-    up: list[list[int]],
-) -> Lattice:
-    """Candidate faces in reduced coordinates -> the ss lattice of the faces that exist.
+@dataclass(frozen=True, eq=False)
+class _Candidates:
+    """Candidate faces of one cs-mode, in twist space, before the existence rule.
 
-    Args:
-        R: The preprocessing the reduced rows came from.
-        B: Basis of ``Null(N_c)``, shape (d, d0).
-        A: The input rows ``[N_s; T_c]``, shape (n_s + m, d).
-        N_c: Contacting normal rows, shape (n_c, d).
+    Attributes:
+        problem: The arguments of :func:`~amp_gym.modes.interior.certify_faces`:
+            ``(A, signs, twists, N_c, space)``: the input rows ``[N_s; T_c]``, shape
+            (n_s + m, d), the faces' signs over them, shape (n_faces, n_s + m), their
+            points, shape (n_faces, d), the contacting normal rows, shape (n_c, d), and
+            ``Null(N_c)``, shape (d, d0) (None without contacting contacts).
         n_s: Number of leading input rows that are separating normals.
-        S: The faces' signs over the reduced rows, shape (n_faces, m_reduced).
-        points: Their interior points in reduced coordinates, shape (n_faces, r).
-        ranks: Their dimensions in twist space.
+        ranks: The faces' dimensions in twist space.
         up: Their covers (indices into the faces).
-
-    Returns:
-        The lattice of the faces :func:`~amp_gym.modes.interior.certify_faces` keeps; the
-        covers are those of the sign-vector order among them when a face was dropped.
     """
-    signs = R.original_sign_matrix(S)  # (n_faces, n_s + m)
-    lift = R.basis.T @ B.T  # (r, d): reduced point -> twist
-    twists = points @ lift  # (n_faces, d)
-    space = B if N_c.shape[0] else None  # B = I without contacting contacts
-    ok, twists = certify_faces(A, signs, twists, A_zero=N_c, space=space)
-    if np.all(ok):
-        return Lattice(sign_strings(signs[:, n_s:]), ranks, twists, up)
-    keep = np.flatnonzero(ok)
-    return Lattice(sign_strings(signs[keep, n_s:]), [ranks[i] for i in keep], twists[keep], None)
+
+    problem: tuple[FloatArray, np.ndarray, FloatArray, FloatArray, FloatArray | None]
+    n_s: int
+    ranks: list[int]
+    up: list[list[int]]
+
+    @staticmethod
+    def build(
+        R: ReducedRows,
+        B: FloatArray,
+        A: FloatArray,
+        N_c: FloatArray,
+        n_s: int,
+        S: np.ndarray,
+        points: FloatArray,
+        ranks: list[int],
+        up: list[list[int]],
+    ) -> _Candidates:
+        """Candidates from faces in reduced coordinates.
+
+        Args:
+            R: The preprocessing the reduced rows came from.
+            B: Basis of ``Null(N_c)``, shape (d, d0).
+            A: The input rows ``[N_s; T_c]``, shape (n_s + m, d).
+            N_c: Contacting normal rows, shape (n_c, d).
+            n_s: Number of leading input rows that are separating normals.
+            S: The faces' signs over the reduced rows, shape (n_faces, m_reduced).
+            points: Their interior points in reduced coordinates, shape (n_faces, r).
+            ranks: Their dimensions in twist space.
+            up: Their covers (indices into the faces).
+        """
+        signs = R.original_sign_matrix(S)  # (n_faces, n_s + m)
+        lift = R.basis.T @ B.T  # (r, d): reduced point -> twist
+        twists = points @ lift  # (n_faces, d)
+        space = B if N_c.shape[0] else None  # B = I without contacting contacts
+        return _Candidates((A, signs, twists, N_c, space), n_s, ranks, up)
+
+    def certified(self) -> Lattice:
+        """The lattice of the faces :func:`~amp_gym.modes.interior.certify_faces` keeps."""
+        A, signs, twists, N_c, space = self.problem
+        return self.lattice(*certify_faces(A, signs, twists, A_zero=N_c, space=space))
+
+    def lattice(self, ok: np.ndarray, twists: FloatArray) -> Lattice:
+        """The lattice of the faces that exist (covers re-derived when one was dropped).
+
+        Args:
+            ok: Which faces exist, shape (n_faces,).
+            twists: Their certified points, shape (n_faces, d).
+        """
+        signs, n_s = self.problem[1], self.n_s
+        if np.all(ok):
+            return Lattice(sign_strings(signs[:, n_s:]), self.ranks, twists, self.up)
+        keep = np.flatnonzero(ok)
+        ranks = [self.ranks[i] for i in keep]
+        return Lattice(sign_strings(signs[keep, n_s:]), ranks, twists[keep], None)
 
 
 def _one_bit(x: int) -> bool:
