@@ -5,7 +5,8 @@ Two sub-commands::
     # step each task with the greedy and the random agent (default variation), record the
     # scene every step enumerates, one JSON line per step
     python scripts/bench_env_scenes.py collect --steps 1000 --out /tmp/env_scenes.jsonl
-    # time cs (Alg. 1) and ss (Alg. 3, all cs-modes) on every recorded scene: p50/p99/max
+    # time cs (Alg. 1) and all modes (enumerate_modes) on every recorded scene: p50/p99/max
+    # of the thread's CPU time (min over repeats)
     python scripts/bench_env_scenes.py time /tmp/env_scenes.jsonl
     # the same with another checkout's amp_gym (e.g. the code before a change), for a
     # side-by-side ratio under the same machine load
@@ -95,11 +96,11 @@ def time_scenes(path: Path, root: Path | None, repeats: int) -> None:
         before = COMPLETION_STATS.n_completions
         cs_t, all_t = [], []
         for _ in range(repeats):
-            t0 = time.perf_counter()
+            t0 = time.thread_time()  # CPU time of this thread: robust to a loaded machine
             enumerate_cs_modes(rows.N)
-            t1 = time.perf_counter()
+            t1 = time.thread_time()
             enumerate_modes(scene)
-            t2 = time.perf_counter()
+            t2 = time.thread_time()
             cs_t.append(t1 - t0)
             all_t.append(t2 - t1)
         after = COMPLETION_STATS.n_completions

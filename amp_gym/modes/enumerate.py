@@ -3,7 +3,9 @@
 Method names select the algorithm: cs-modes by ``"hull"`` (AMP Alg. 1) or ``"brute"``
 (oracle); ss-modes by ``"arrangement"`` (Alg. 3), ``"zonotope"`` (Alg. 2) or ``"brute"``.
 Rows are built length-scaled (:func:`~amp_gym.contact.rows.scene_rows`) and interior points
-are converted back to physical twists here, once.
+are converted back to physical twists here, once. A scene's ss-modes are enumerated for all
+its cs-modes in one call (:func:`enumerate_ss_all`), which shares the per-cs-mode set-up
+where the method has a batched form (:data:`SS_BATCHED`).
 """
 
 from __future__ import annotations

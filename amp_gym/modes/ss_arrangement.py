@@ -60,6 +60,13 @@ read exactly its sign vector on the input rows with a margin above ``INTERIOR_MA
 the face's largest-margin LP must (the rare sliver); a face thinner than that is dropped.
 
 Ray sets and sign vectors are Python ``int`` bitsets; ray coordinates live in one numpy array.
+
+Batched. :func:`enumerate_ss_arrangement_all` runs Alg. 3 for every cs-mode of a scene and
+shares what is per-cs-mode set-up in the paper's loop: the null spaces of the ``N_c`` and
+Alg. 6's column spaces are one batched SVD per matrix shape, and the existence rule's
+cheap check runs on all cs-modes' candidates stacked by shape
+(:func:`~amp_gym.modes.interior.certify_faces_many`). Each lattice is the one the cs-mode
+gives alone (checked bitwise on the benchmark scenes and 800 env scenes).
 """
 
 from __future__ import annotations
