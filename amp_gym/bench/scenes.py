@@ -21,7 +21,6 @@ than float noise.
 from __future__ import annotations
 
 import argparse
-import difflib
 import math
 import sys
 from collections.abc import Callable, Sequence
@@ -31,8 +30,8 @@ from typing import Any, TypeAlias
 
 import numpy as np
 
-from amp_gym.errors import InvalidOption
-from amp_gym.scene import Scene, dump_scene, scene_from_dict, scene_to_dict
+from amp_gym.errors import InvalidOption, did_you_mean
+from amp_gym.scene import STANDARD_GRAVITY, Scene, dump_scene, scene_from_dict, scene_to_dict
 
 __all__ = [
     "BenchmarkScene",
@@ -58,8 +57,6 @@ __all__ = [
     "parallelogram_against_wall",
 ]
 
-#: Gravity acceleration (m/s^2), along the world's downward vertical.
-GRAVITY = 9.81
 
 #: A fingertip placed on a box face: ``(face, *fractions)``, e.g. ``("+z", 0.0, 0.5)``.
 #: ``face`` is a sign and an axis letter; the fractions (one per other axis, in x, y, z
@@ -122,9 +119,9 @@ def benchmark_scene(name: str) -> Scene:
         InvalidOption: ``name`` is not a benchmark scene (the message suggests the closest).
     """
     if name not in BENCHMARK_SCENES:
-        hint = difflib.get_close_matches(name, list(BENCHMARK_SCENES), n=1)
-        suggestion = f"; did you mean `{hint[0]}`?" if hint else ""
-        raise InvalidOption(f"benchmark scene `{name}` doesn't exist{suggestion}")
+        raise InvalidOption(
+            f"benchmark scene {name!r} doesn't exist{did_you_mean(name, BENCHMARK_SCENES)}"
+        )
     return BENCHMARK_SCENES[name].build(name)
 
 
@@ -618,7 +615,7 @@ def parallelogram_against_wall(
         _contact((-w - shear, h), (1.0, 0.0), mu=mu),
     ]
     fingers = [_finger((0.0, h), (0.0, -1.0))]
-    return _scene(name, contacts, fingers, mass, [0.0, -GRAVITY])
+    return _scene(name, contacts, fingers, mass, [0.0, -STANDARD_GRAVITY])
 
 
 # --------------------------------------------------------------------------- scaling study
@@ -1000,7 +997,7 @@ def _tilted_gravity(angle_deg: float) -> list[float]:
     ``R^T [0, 0, -g] = [g sin, 0, -g cos]``.
     """
     c, s = _unit(angle_deg)
-    return [GRAVITY * s, 0.0, -GRAVITY * c]
+    return [STANDARD_GRAVITY * s, 0.0, -STANDARD_GRAVITY * c]
 
 
 def _slope_gravity(slope_deg: float, dim: int) -> list[float]:
@@ -1008,7 +1005,7 @@ def _slope_gravity(slope_deg: float, dim: int) -> list[float]:
     if dim == 2:
         if slope_deg:
             raise InvalidOption(f"slope_deg: planar scenes have no slope, got {slope_deg}")
-        return [0.0, -GRAVITY]
+        return [0.0, -STANDARD_GRAVITY]
     return _tilted_gravity(-slope_deg)
 
 

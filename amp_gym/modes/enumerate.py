@@ -10,7 +10,6 @@ where the method has a batched form (:data:`SS_BATCHED`).
 
 from __future__ import annotations
 
-import difflib
 import importlib
 import time
 from collections.abc import Callable
@@ -20,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from amp_gym.contact.rows import ContactRows, scene_rows
-from amp_gym.errors import DegenerateGeometryError, InvalidOption
+from amp_gym.errors import DegenerateGeometryError, InvalidOption, did_you_mean
 from amp_gym.modes.cs_hull import COMPLETION_STATS
 from amp_gym.modes.lattice import Lattice
 from amp_gym.modes.preprocess import zero_noise_rows
@@ -57,8 +56,7 @@ SS_BATCHED: dict[str, str] = {
 
 def _resolve(table: dict[str, str], method: str, what: str) -> Callable[..., Lattice]:
     if method not in table:
-        hint = difflib.get_close_matches(method, table, n=1)
-        more = f"; did you mean {hint[0]!r}?" if hint else ""
+        more = did_you_mean(method, table)
         raise InvalidOption(
             f"{what}: unknown method {method!r} (choose from {', '.join(table)}){more}"
         )

@@ -13,7 +13,6 @@ from scipy.optimize import linprog
 
 from amp_gym.bench.scenes import (
     BENCHMARK_SCENES,
-    GRAVITY,
     SCALING_KINDS,
     benchmark_readme,
     benchmark_scene,
@@ -24,7 +23,7 @@ from amp_gym.bench.scenes import (
     write_benchmark_scenes,
 )
 from amp_gym.errors import InvalidOption
-from amp_gym.scene import Scene, dump_scene, load_scene
+from amp_gym.scene import STANDARD_GRAVITY, Scene, dump_scene, load_scene
 
 SCENE_DIR = Path(__file__).resolve().parents[2] / "assets" / "scenes"
 NAMES = list(BENCHMARK_SCENES)
@@ -258,7 +257,7 @@ def test_scene_conventions(name):
         assert 20.0 <= hand.max_normal_force <= 50.0
     assert 0.1 <= scene.mass <= 2.0
     np.testing.assert_array_equal(scene.com, np.zeros(scene.dim))  # object frame at the COM
-    assert np.linalg.norm(scene.gravity) == pytest.approx(GRAVITY, rel=1e-12)
+    assert np.linalg.norm(scene.gravity) == pytest.approx(STANDARD_GRAVITY, rel=1e-12)
     for c in scene.contacts:
         assert 0.0 < c.mu <= 1.0
     # realistic sizes: everything within 0.2 m of the centre of mass
@@ -292,11 +291,11 @@ def test_gravity_in_the_object_frame():
 
     assert angle_to_down(benchmark_scene("box_on_slope_30deg")) == pytest.approx(30.0)
     np.testing.assert_allclose(
-        benchmark_scene("box_on_slope_30deg").gravity, [-GRAVITY / 2, 0.0, -GRAVITY * 0.75**0.5]
+        benchmark_scene("box_on_slope_30deg").gravity, [-STANDARD_GRAVITY / 2, 0.0, -STANDARD_GRAVITY * 0.75**0.5]
     )
     assert angle_to_down(benchmark_scene("box_tilted_on_edge")) == pytest.approx(0.0, abs=1e-6)
     assert angle_to_down(benchmark_scene("box_on_table")) == 0.0
-    np.testing.assert_array_equal(benchmark_scene("block_corner_2d").gravity, [0.0, -GRAVITY])
+    np.testing.assert_array_equal(benchmark_scene("block_corner_2d").gravity, [0.0, -STANDARD_GRAVITY])
 
 
 # --------------------------------------------------------------------------- exact geometry
@@ -377,7 +376,7 @@ def test_face_oracle_on_shared_single_box():
 
 
 def test_unknown_scene_suggests_the_closest():
-    with pytest.raises(InvalidOption, match=re.escape("did you mean `box_corner_3walls`?")):
+    with pytest.raises(InvalidOption, match=re.escape('did you mean "box_corner_3walls"?')):
         benchmark_scene("box_corner_3wall")
 
 
