@@ -99,6 +99,20 @@ KNOT_SIGN_TOL = 1e-4
 #: contact that stays on its surface is within about 1e-5 of ``L``.
 KNOT_GAP_TOL = 1e-3
 
+#: Single shooting: a vertex of the object on an environment face within
+#: ``KNOT_EDGE_REACH * L`` of the face's boundary (``L`` the scene's length scale; 2.5 mm
+#: for the 20 cm book) may continue past that boundary as a point of the environment
+#: under the object face (the table edge under a book corner), instead of cutting the
+#: plan where it crosses. It is the reach of the fingers that execute the plan: a
+#: force-limited fingertip dragging an object by friction lags its target by the force
+#: over the constraint's stiffness (about 1.2 mm for the book on the table) and static
+#: friction holds the object there once the target stops, so a plan cut exactly at the
+#: edge leaves the corner that short of it, and the next plan, cut at the edge again,
+#: moves it by a few hundredths of a mm. Within the reach the two contact sets differ
+#: only in where along the face the support is (by at most the reach); the mode's rows
+#: are the same plane's.
+KNOT_EDGE_REACH = 2e-2
+
 #: Single shooting: knots whose moved scenes (points in m, unit normals and tangents,
 #: gravity in m/s², the twist in m/s and rad/s) agree to within this, absolute, share one
 #: verdict. Far below every tolerance that decides a verdict (``SIGN_TOL``,

@@ -77,6 +77,7 @@ from amp_gym.control.twist import mode_cone
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.scene import Contact, HandContact, Scene, default_tangent
 from amp_gym.tolerances import (
+    KNOT_EDGE_REACH,
     KNOT_GAP_TOL,
     KNOT_SAME_SCENE,
     KNOT_SIGN_TOL,
@@ -120,21 +121,27 @@ class ContactTrack:
     environment_face: FloatArray | None = None
     object_face: FloatArray | None = None
 
-    def kinds(self, point: FloatArray, normal: FloatArray, tol: float) -> tuple[Kind, ...]:
+    def kinds(
+        self, point: FloatArray, normal: FloatArray, tol: float, reach: float = 0.0
+    ) -> tuple[Kind, ...]:
         """The ways the contact at ``point`` (start object frame) may continue, best first.
 
         Always as a point of the object on the environment face; also as a point of the
         environment on the object face when the point lies on the environment face's
-        boundary (an edge or corner of the fixed body, within ``tol``, m) and the object
-        face is known. A vertex continues with the object first, any other point with
+        boundary (an edge or corner of the fixed body, within ``tol``, m; a vertex of
+        the object within ``max(tol, reach)``: a corner that short of the edge is at the
+        edge to the fingers that carry it there, see
+        :data:`~amp_gym.tolerances.KNOT_EDGE_REACH`) and the object face is known. A
+        vertex continues with the object first, any other point with
         the environment first -- after the crossings (:class:`EdgeCrossing`) of each
         object edge through it with each environment boundary edge through it that is
         not parallel to it within ``tol`` (a point on both faces' boundaries, not a vertex
         of the object).
         """
+        near = max(tol, reach) if self.on_object_vertex else tol
         on_edge = self.object_face is not None and (
             self.environment_face is None
-            or not inside_polygon(point, self.environment_face, normal, -tol)
+            or not inside_polygon(point, self.environment_face, normal, -near)
         )
         if not on_edge:
             return (_OBJECT,)
@@ -236,8 +243,9 @@ class ModeAlongPlan:
         self.gravity_snap = gravity_snap
         self._gap_tol = KNOT_GAP_TOL * scene.length_scale
         self._drift = 0.0 if interval is None else self._gap_tol / float(interval)  # m/s
+        reach = KNOT_EDGE_REACH * scene.length_scale  # m: a corner this near an edge is on it
         self._kinds = [
-            list(t.kinds(c.point, c.normal, self._gap_tol))
+            list(t.kinds(c.point, c.normal, self._gap_tol, reach))
             for t, c in zip(tracks, scene.contacts, strict=True)
         ]
         # each contact's faces as edge planes, in the face's frame: the environment face
