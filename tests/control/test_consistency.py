@@ -14,7 +14,7 @@ from amp_gym.errors import DegenerateGeometryError
 from amp_gym.modes.signs import sign_vector
 from amp_gym.scene import Scene, scene_from_dict
 from amp_gym.sim.transforms import rotation_matrix
-from amp_gym.tolerances import KNOT_GAP_TOL
+from amp_gym.tolerances import KNOT_EDGE_REACH, KNOT_GAP_TOL
 
 HALF = 0.05  # m: half width of the block's square base
 
@@ -111,6 +111,45 @@ def test_a_book_sliding_past_the_table_edge_is_cut_where_its_corners_leave_the_t
     # without the face's extents the same plan runs to the end
     unbounded = ModeAlongPlan(scene, "0000", "0-0-0-0-", twist)
     assert single_shoot(np.eye(4), twist, 1.0, 10, np.zeros((1, 3)), unbounded).feasible
+
+
+def test_a_book_corner_within_the_fingers_reach_of_the_edge_slides_on_past_it():
+    """A press-pull leaves the book its fingers' tracking lag short of a cut at the edge:
+    a corner that near the edge continues past it as the table edge under the book."""
+    scene = _book_scene(BOOK_BOTTOM)
+    reach = KNOT_EDGE_REACH * scene.length_scale
+    assert 1.5e-3 < reach < 5e-3  # m: above the ~1.2 mm lag, far below a slide step
+    twist = np.array([0.1, 0, 0, 0, 0, 0])  # +x, 1 cm per knot below
+    short = 0.1 + 0.6 * reach  # the table edge, just ahead of the +x corners
+    tracks = [ContactTrack(True, _table_top(short), BOOK_BOTTOM)] * 4
+    check = ModeAlongPlan(scene, "0000", "0-0-0-0-", twist, tracks)
+    plan = single_shoot(np.eye(4), twist, 0.5, 5, np.zeros((1, 3)), check, refine=5)
+    assert plan.feasible, check.last_failure  # 5 cm: the book overhangs by 5 cm less that
+    for d in (0.01, 0.03, 0.05):
+        moved, _ = check.knot_scene(se3_exp(twist, d / 0.1))
+        # the +x corners became points of the table (fixed in the world), the back ones stay
+        np.testing.assert_allclose(moved.contacts[1].point, [0.1 - d, -0.075, -0.015])
+        np.testing.assert_allclose(moved.contacts[2].point, [0.1 - d, 0.075, -0.015])
+        np.testing.assert_allclose(moved.contacts[0].point, BOOK_BOTTOM[0])
+    # beyond the reach the plan is still cut where the corners reach the edge
+    far = 0.1 + 2 * reach
+    tracks = [ContactTrack(True, _table_top(far), BOOK_BOTTOM)] * 4
+    check = ModeAlongPlan(scene, "0000", "0-0-0-0-", twist, tracks)
+    plan = single_shoot(np.eye(4), twist, 0.5, 5, np.zeros((1, 3)), check, refine=12)
+    assert plan.cut and check.last_failure == "contact set: environment contact 1 left its surface"
+    slack = KNOT_GAP_TOL * scene.length_scale / 0.1  # s
+    assert 2 * reach / 0.1 <= plan.times[plan.n_feasible - 1] <= 2 * reach / 0.1 + slack + 1e-3
+    # the reach is for vertices of the object: a patch point that near the edge is not on it
+    point = np.array([0.1 - 0.1 * reach, 0.0, -0.015])
+    table = _table_top(0.1 + 0.5 * reach)
+    normal = np.array([0.0, 0.0, 1.0])
+    gap = KNOT_GAP_TOL * scene.length_scale
+    assert ContactTrack(False, table, BOOK_BOTTOM).kinds(point, normal, gap, reach) == ("object",)
+    assert ContactTrack(True, table, BOOK_BOTTOM).kinds(point, normal, gap, reach) == (
+        "object",
+        "world",
+    )
+    assert ContactTrack(True, table, BOOK_BOTTOM).kinds(point, normal, gap) == ("object",)
 
 
 def test_an_overhanging_book_keeps_sliding_on_the_table_edge_until_its_back_leaves():

@@ -125,3 +125,34 @@ def test_a_book_turned_by_pi_is_slid_and_pinched_at_its_minus_x_end():
         assert terminated and info["is_success"] and reward > 10.0
     finally:
         env.close()
+
+
+@pytest.mark.sim
+def test_press_pulls_carry_the_book_to_the_table_edge_and_past_it():
+    """A press-pull is cut where the book's front corners reach the table edge; the
+    fingers' tracking lag leaves them about a mm short, and the next press-pulls must
+    still carry the book on over the edge (they once crept 0.04 mm a step)."""
+    env = gym.make("amp_gym/PickUpBook-v1", randomize=False)  # the nominal book
+    try:
+        _, info = env.reset(seed=1)
+        u = env.unwrapped
+        pull = u.slot_names.index("top/+x")
+        n_knots = u.execution.n_knots
+        overhangs, knots = [float(u.task.extra_observation(u.world)[0])], []
+        assert overhangs[0] < -0.05  # 7 cm of the book's +x end on the table
+        for _ in range(6):
+            assert info["action_mask"][pull]
+            _, _, terminated, _, info = env.step(pull)
+            assert not terminated
+            overhangs.append(float(u.task.extra_observation(u.world)[0]))
+            knots.append(info["plan_knots"])
+        cut = [i for i, k in enumerate(knots) if k < n_knots + 1]
+        assert cut, knots  # some press-pull stopped at the edge ...
+        at_edge = cut[0] + 1
+        assert abs(overhangs[at_edge]) < 3e-3, overhangs  # ... within a few mm of it
+        # and the press-pulls after it pass the edge, a slide step (2.5 cm) at a time
+        assert overhangs[-1] - overhangs[at_edge] > 0.02, overhangs
+        steps = np.diff(overhangs[at_edge:])
+        assert np.all(steps > 0.02), overhangs
+    finally:
+        env.close()
