@@ -33,6 +33,10 @@ faces are still flush, a corner of one face came onto the other (a new patch ver
 the contact set changes; once the faces part, it continues as the other two kinds (a
 table edge under a book that tips over it). A point inside its face
 at the start keeps its kind: a book corner reaching the table edge changes the contact set.
+A vertex of the object within :data:`~amp_gym.tolerances.KNOT_EDGE_REACH` of its face's
+boundary counts as on it (the fingers that carried it there lag their plan by about that
+much, and static friction keeps it short of the cut): a book corner left a mm short of
+the table edge by the last plan slides on past it as the table edge under the book.
 
 A contacting contact may **let go**: when no kind keeps it on its surface and it is beyond
 the gap tolerance on the free side of its surface's plane, or its moved normal row is
