@@ -290,7 +290,7 @@ def _add_bench_env(sub: argparse._SubParsersAction) -> None:
 
 
 def _run_bench_env(args: argparse.Namespace) -> dict[str, Any] | int:
-    from amp_gym.envs.bench_env import DEFAULT_CONFIGS, bench_env, format_table
+    from amp_gym.bench.env import DEFAULT_CONFIGS, bench_env, format_table
     from amp_gym.errors import InvalidOption
 
     if args.steps < 1:

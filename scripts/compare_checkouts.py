@@ -5,13 +5,14 @@ seed, an episode of random masked actions (the action drawn from ``default_rng(s
 among the legal ones) in *this* checkout and in a baseline checkout (each in its own
 subprocess, ``PYTHONPATH`` set to the checkout), alternating the two runs, and compares
 every step: action, observation, reward, termination, info, object pose and simulated
-time. Floats agree when within ``--rtol`` (default 1e-9: round-off); anything else is a
-difference. It also prints the median ``shooting``, ``physics`` and ``total`` times per
-step of both checkouts and their ratio (new / baseline), measured side by side::
+time (with ``--no-cache`` AMP runs afresh on every step, as in ``amp-gym bench-env
+--no-cache``). Floats agree when within ``--rtol`` (default 1e-9: round-off); anything else is a
+difference. It also prints the median time per step of every stage of both checkouts and their ratio (new / baseline), measured side by side::
 
     python scripts/compare_checkouts.py --baseline /work/base
     python scripts/compare_checkouts.py --baseline ../old --tasks PushBox --seeds 0,1,2 --steps 20
     python scripts/compare_checkouts.py --baseline /work/base --rounds 2 --cpu  # CPU time
+    python scripts/compare_checkouts.py --baseline ../old --no-cache --cpu --steps 30  # issue 13
 
 Exit status: 0 when the trajectories agree, 1 when they differ, 2 on bad arguments (one
 line on stderr).
@@ -33,15 +34,18 @@ from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
 TASKS = ("PushBox", "PivotBlock", "PickUpBook", "RetrieveBottle")
-STAGES = ("shooting", "physics", "total")
+STAGES = ("contacts", "enumeration", "amp", "slots", "shooting", "physics", "total")
 
 
-def record(tasks: list[str], seeds: list[int], n_steps: int, cpu: bool = False) -> dict[str, Any]:
+def record(
+    tasks: list[str], seeds: list[int], n_steps: int, cpu: bool = False, no_cache: bool = False
+) -> dict[str, Any]:
     """Episodes of random masked actions in the amp_gym found on ``sys.path``.
 
     ``cpu``: the env's stage clocks read this process's CPU time instead of wall time
     (``time`` as the executor and the env see it is replaced, in this process only): on
-    a loaded machine wall time mostly measures waiting.
+    a loaded machine wall time mostly measures waiting. ``no_cache``: AMP runs afresh on
+    every step (``amp_cache=False``, as ``amp-gym bench-env --no-cache``).
 
     Returns:
         ``{"amp_gym": path, "runs": [{"task", "seed", "steps": [...]}]}``; each step holds
@@ -60,7 +64,7 @@ def record(tasks: list[str], seeds: list[int], n_steps: int, cpu: bool = False) 
     runs = []
     for task in tasks:
         for seed in seeds:
-            env = gym.make(f"amp_gym/{task}-v1")
+            env = gym.make(f"amp_gym/{task}-v1", **({"amp_cache": False} if no_cache else {}))
             rng = np.random.default_rng(seed)
             _, info = env.reset(seed=seed)
             steps = []
@@ -167,6 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rounds", type=int, default=1, help="alternating runs per checkout")
     parser.add_argument("--rtol", type=float, default=1e-9, help="relative float tolerance")
     parser.add_argument("--cpu", action="store_true", help="stage times in CPU time, not wall")
+    parser.add_argument("--no-cache", action="store_true", help="AMP afresh on every step")
     parser.add_argument("--record", help=argparse.SUPPRESS)  # internal: write a record here
     args = parser.parse_args(argv)
     try:
@@ -184,7 +189,9 @@ def main(argv: list[str] | None = None) -> int:
         print("--steps, --rounds, --seeds: expected at least 1 each", file=sys.stderr)
         return 2
     if args.record:
-        Path(args.record).write_text(json.dumps(record(tasks, seeds, args.steps, args.cpu)))
+        Path(args.record).write_text(
+            json.dumps(record(tasks, seeds, args.steps, args.cpu, args.no_cache))
+        )
         return 0
     if not args.baseline or not (Path(args.baseline) / "amp_gym" / "__init__.py").is_file():
         print(
@@ -210,6 +217,7 @@ def main(argv: list[str] | None = None) -> int:
                         "--steps",
                         str(args.steps),
                         *(["--cpu"] if args.cpu else []),
+                        *(["--no-cache"] if args.no_cache else []),
                     ]
                     env = {**os.environ, "PYTHONPATH": str(root)}
                     subprocess.run(command, check=True, cwd=root, env=env)

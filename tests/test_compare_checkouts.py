@@ -69,12 +69,15 @@ def test_stage_medians_are_per_task_medians():
     module = _module()
     rec = _record()
     rec["runs"][0]["steps"][1] = {**rec["runs"][0]["steps"][1], "timing": {"shooting": 5.0}}
-    assert module.stage_medians(rec, "PushBox") == {"shooting": 4.0, "physics": 4.5, "total": 10.0}
-    assert module.stage_medians(rec, "PivotBlock") == {
-        "shooting": 0.0,
-        "physics": 0.0,
-        "total": 0.0,
+    medians = module.stage_medians(rec, "PushBox")
+    assert set(medians) == set(module.STAGES)
+    assert {k: medians[k] for k in ("shooting", "physics", "total")} == {
+        "shooting": 4.0,
+        "physics": 4.5,
+        "total": 10.0,
     }
+    assert medians["amp"] == 0.0  # a stage the record lacks
+    assert module.stage_medians(rec, "PivotBlock") == dict.fromkeys(module.STAGES, 0.0)
 
 
 @pytest.mark.parametrize(

@@ -6,7 +6,7 @@ import warnings
 
 import pytest
 
-from amp_gym.envs import bench_env as be
+from amp_gym.bench import env as be
 
 
 def test_non_exact_step_record_counts_each_path_and_passes_other_warnings_on():

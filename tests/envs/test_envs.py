@@ -204,7 +204,7 @@ def test_subproc_vec_env_with_two_envs():
 
 
 def test_bench_env_times_the_configurations_side_by_side_on_one_trajectory():
-    from amp_gym.envs.bench_env import DEFAULT_CONFIGS, STAGES, bench_env, format_table
+    from amp_gym.bench.env import DEFAULT_CONFIGS, STAGES, bench_env, format_table
 
     result = bench_env(n_steps=3)
     assert set(result["configs"]) == set(DEFAULT_CONFIGS)

@@ -58,7 +58,7 @@ def test_an_invalid_action_is_not_a_planning_error():
 
 
 def test_bench_env_reports_planning_errors_per_configuration(monkeypatch):
-    from amp_gym.envs.bench_env import bench_env, format_table
+    from amp_gym.bench.env import bench_env, format_table
 
     result = bench_env(n_steps=2)
     assert [c["planning_errors"] for c in result["configs"].values()] == [0, 0]
