@@ -134,11 +134,6 @@ class ExecutionResult:
     fingers: tuple[int, ...] = ()
     timing_ms: dict[str, float] = field(default_factory=dict)
 
-    @property
-    def position_error(self) -> float:
-        """Distance (m) between the planned and achieved object origins."""
-        return float(np.linalg.norm(self.planned_pose[:3, 3] - self.achieved_pose[:3, 3]))
-
 
 def pose_matrix(position: FloatArray, quaternion: FloatArray) -> FloatArray:
     """World-from-object homogeneous transform, shape (4, 4), from a position and xyzw."""

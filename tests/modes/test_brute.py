@@ -19,6 +19,17 @@ def test_reproduces_the_reference_cases(reference_case):
         assert list(modes.ss[cs].signs) == sorted(ss)
 
 
+def test_full_modes_list_every_cs_ss_pair_of_the_reference_cases(reference_case):
+    scene, expected = reference_case
+    modes = enumerate_modes(scene)
+    full = modes.full_modes()
+    assert len(full) == len(set(full)) == expected["n_ss_total"]
+    assert full == sorted(full, key=lambda m: (m.split("|")[0], m.split("|")[1]))
+    assert {m.split("|")[0] for m in full} == set(expected["cs_modes"])
+    for cs, ss_modes in expected["ss_modes"].items():
+        assert {m for m in full if m.split("|")[0] == cs} == {f"{cs}|{ss}" for ss in ss_modes}
+
+
 def test_single_contact_k2_counts():
     s = scene_from_dict({"dim": 3, "contacts": [{"point": [0, 0, 0], "normal": [0, 0, 1]}]})
     modes = enumerate_modes(s, "brute", "brute")

@@ -80,3 +80,25 @@ def test_sign_helpers():
     assert sign_leq("0+0", "++-") and not sign_leq("+", "-") and sign_leq("", "")
     with pytest.raises(ValueError, match="different lengths"):
         sign_leq("0", "00")
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_order_and_ranks_agree_with_the_closures_on_random_scenes(seed):
+    from amp_gym.modes import enumerate_cs_modes
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 6))
+    normals = rng.normal(size=(n, 3))
+    normals[:, 2] = np.abs(normals[:, 2]) + 0.3  # contacts below a body: a pointed cone
+    points = rng.normal(size=(n, 3))
+    N = np.hstack([normals, np.cross(points, normals)])
+    lat = enumerate_cs_modes(N)
+    for j in range(len(lat)):
+        below = set(lat.below(j))
+        for i in range(len(lat)):
+            assert lat.leq(i, j) == (i == j or i in below), (lat.signs[i], lat.signs[j])
+    ranks = sorted({r for r in lat.f_vector()})
+    by_rank = [lat.elements_of_rank(r) for r in ranks]
+    assert sorted(i for part in by_rank for i in part) == list(range(len(lat)))
+    assert [len(part) for part in by_rank] == [lat.f_vector()[r] for r in ranks]
+    assert lat.elements_of_rank(max(ranks) + 1) == []
