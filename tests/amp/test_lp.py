@@ -212,7 +212,9 @@ def test_column_upper_is_shared_read_only_and_matches_the_active_mask():
         assert not upper.flags.writeable
         np.testing.assert_array_equal(upper > 0, dyn.active_mask(cs, ss))
         columns = dyn.mode_columns(cs, ss)
-        assert columns.upper is upper and not columns.active.flags.writeable
+        # equal, not necessarily the same object: the two memos evict independently
+        np.testing.assert_array_equal(columns.upper, upper)
+        assert not columns.upper.flags.writeable and not columns.active.flags.writeable
         np.testing.assert_array_equal(columns.active, dyn.active_mask(cs, ss))
         assert columns.active_bits == sum(1 << int(m) for m in np.flatnonzero(columns.active))
     with pytest.raises(Exception, match="cs_mode"):
