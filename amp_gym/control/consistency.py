@@ -2,70 +2,13 @@
 
 Single shooting holds one body twist ``ξ`` (object frame) and checks the mode at every
 knot. The check must move the *environment* with the plan, not only gravity: the table is
-fixed in the world, so in the object frame its contacts move. Each environment contact is
-one of two kinds (:class:`ContactTrack`):
+fixed in the world, so in the object frame its contacts move. Each environment contact has
+a kind (:class:`ContactTrack`): a point of the object on an environment face, a point of
+the environment under an object face, or the crossing of an object edge and a face's
+boundary edge; the plan is cut at the first knot where a contact leaves its surface.
 
-- a point **of the object** on an environment face (a box corner on the table): the point
-  is fixed in the object frame; the face, hence the normal, is fixed in the world and
-  turns in the object frame (a pivoting block sees the table normal rotate);
-- a point **of the environment** under an object face (the table edge under an
-  overhanging book): the point is fixed in the world and moves in the object frame; the
-  normal is the object face's and stays fixed in the object frame;
-- the **crossing of an object edge and an environment face's boundary edge** (a patch
-  vertex where a carton's side edge crosses the top edge of the obstacle it is flush
-  against): when the object turns in the face's plane the point moves along both edges,
-  so it is neither of the above. It stays in contact while the two edges still cross
-  within both segments, the crossing stays on the face's plane and the faces stay
-  coplanar (the object face's normal within ``KNOT_GAP_TOL`` rad of the environment's:
-  across the scene's length the faces part by at most the gap tolerance); the normal is
-  the environment face's (fixed in the world).
-
-At knot ``k`` (the object frame moved by ``G_k = exp(t_k ξ)`` from the start) every
-contacting contact must stay on its surface: on the face's plane (gap within
-:data:`~amp_gym.tolerances.KNOT_GAP_TOL`) and inside its polygon (the extents the
-simulator passes in as data); otherwise the contact set changes there (a book corner sliding
-past the table edge) and the plan is cut. A contact on the boundary of both faces (a
-book corner exactly at the table edge) may continue as either kind: the first that stays on
-its surface is kept. A point that is not a vertex of the object but lies on an object edge
-and on the environment face's boundary continues as the crossing of those edges first (the
-patch vertex, exact while it holds): once the crossing leaves either edge while the
-faces are still flush, a corner of one face came onto the other (a new patch vertex) and
-the contact set changes; once the faces part, it continues as the other two kinds (a
-table edge under a book that tips over it). A point inside its face
-at the start keeps its kind: a book corner reaching the table edge changes the contact set.
-A vertex of the object within :data:`~amp_gym.tolerances.KNOT_EDGE_REACH` of its face's
-boundary counts as on it (the fingers that carried it there lag their plan by about that
-much, and static friction keeps it short of the cut): a book corner left a mm short of
-the table edge by the last plan slides on past it as the table edge under the book.
-
-A contacting contact may **let go**: when no kind keeps it on its surface and it is beyond
-the gap tolerance on the free side of its surface's plane, or its moved normal row is
-clearly separating, the knot judges the mode with it separating (its ss characters
-dropped). The start's mode labels it contacting when the twist moves it along its surface
-only at first order: a carton tilting out of its corner on its far bottom edge slides its
-near bottom edge up the wall for an instant and then leaves the wall (at second order,
-towards the axis). Physics lets the contact go; the forces must then do without it, which
-Problem 7.1 at the knot decides. A contact that slides off its face's extent or into its
-surface still changes the contact set.
-
-Separating contacts must not penetrate. Then the held twist must realize the mode in the
-moved rows (``N_c v = 0``, ``N_s v > 0``, tangent signs): a row fails when it is beyond
-its tolerance on the wrong side (a zero row clearly non-zero, a signed row clearly of the
-other sign; a contacting normal row clearly positive lets go). The tolerance is the larger of
-:data:`~amp_gym.tolerances.KNOT_SIGN_TOL` (solver noise) and, given the knot interval, the
-speed that would move the contact by the gap tolerance within one interval: a constant
-twist whose rows drift at second order is cut where its drift shows, not at once. Problem
-7.1 must be feasible for the moved
-scene (contacts, gravity; the sticking hand contacts move with the object).
-
-The friction pyramid's tangent axes stay attached to the object (the start tangent,
-projected onto the moved tangent plane): AMP reads every scene in the object frame, so
-that is the pyramid it will use there; a box sliding and turning about a corner keeps
-its ss-mode.
-
-The same check runs in the world frame (``frame="world"``: every vector of the knot's
-scene and the twist mapped by the knot's pose); the answers agree, which the tests check
-on random plans. Pure numpy and HiGHS: no simulator here.
+How it follows the paper, its departures and its numerics: ``docs/algorithms.md``
+("Consistent single shooting: a contact mode along a plan").
 """
 
 from __future__ import annotations

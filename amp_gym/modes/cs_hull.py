@@ -13,48 +13,8 @@ and merges parallel rows (Alg. 6), and takes the polar: with
 The face lattice of ``P*`` comes from its point–facet incidences by the closure
 algorithm of Kaibel and Pfetsch (2002), rank by rank.
 
-Departures from the paper's text, fixed by DESIGN.md's "Reading the paper right":
-
-- The paper writes ``z = -N̂ r`` (its constraints read ``N v <= 0``); with DESIGN.md's
-  ``N v >= 0`` the offsets are ``z = U r > 0``.
-- The incidences are not Qhull's: each Qhull facet of ``P*`` is turned into its extreme
-  ray ``ρ`` of ``K`` (``ρ · p = 0`` on the facet, ``>= 0`` on ``P*``), and which rows lie
-  on the facet is decided by :func:`~amp_gym.modes.signs.sign_array` of the *input* rows
-  at ``ρ``. So the triangulated pieces of a non-simplicial facet merge (same zero set),
-  non-vertex points (redundant contacts) are placed on exactly the faces they lie on,
-  duplicate contacts share one reduced row and hence one sign, and '0' is decided by
-  the same function and tolerance as everywhere else (:data:`SIGN_TOL`).
-- Existence and rank are decided as for every enumerator: a face of the hull is a mode
-  when :func:`~amp_gym.modes.interior.certify_faces` certifies it (its interior point, the
-  sum of the unit extreme rays of the face lifted back to the coordinates of ``N`` and
-  scaled to ``‖v‖_∞ = 1``, reads its sign vector with a margin above ``INTERIOR_MARGIN``;
-  otherwise the face's largest-margin LP must), and its rank is
-  :func:`~amp_gym.modes.preprocess.face_dims` of its contacting rows (the brute force's
-  rule), not the hull's level. On exact and snapped input the two agree and every face is
-  certified by its ray sum. Near a degenerate configuration (relative offsets of ten to a
-  hundred times ``INTERIOR_MARGIN``, e.g. a simulator's contact points on a box flush
-  against two walls) the twists that read a sign vector with margin do not make the face
-  lattice of one polytope: two extreme rays of the hull can be a few margins apart and
-  read different signs on rows that nearly vanish, and their join is a "face" whose
-  contacting rows have the rank of a ray. Such faces are dropped or get their numerical
-  rank, and the covers are then those of the sign-vector order among the kept faces
-  (:func:`~amp_gym.modes.lattice.covers_from_signs`), as the oracle's. The lineality
-  space (all rows contacting) gets the twist 0.
-- On such input the existence rule also accepts faces the hull's polytope does not have
-  (it snaps each face's zero rows on its own; Alg. 6 snaps the lineality space of all rows
-  at once, and the sign function joins rows within ``SIGN_TOL`` of an extreme ray to its
-  zero set). Whenever the hull's lattice is not certified exactly (a face needed the LP
-  or was dropped, a facet's zero set lies inside another's, a cover skips a rank, Alg. 6
-  dropped a singular value above round-off, or an implicit equality can be positive on
-  its own), the sign vectors one row group away from the faces found are tried by the
-  existence rule, repeatedly (:func:`_complete`). What this local search cannot reach is stated in
-  ``tests/modes/test_noisy_boxes.py``: faces that exist only because a singular value of
-  their zero rows lies in ``(0, RANK_TOL]`` and that differ from every face found in more
-  than one row group.
-- A row positive at the relative-interior point only through implicit equalities that
-  are themselves positive there, below the margin, vanishes on ``Null(N_c)``; it is then
-  an implicit equality too (and so is a row that the reduced cone cannot make strictly
-  positive), and the split is made again.
+How it follows the paper, its departures and its numerics: ``docs/algorithms.md``
+("cs-modes: polar convex hull and face lattice (Alg. 1)").
 """
 
 from __future__ import annotations

@@ -7,66 +7,13 @@ projected onto ``Null(N_c)`` and preprocessed (Alg. 6), which makes the arrangem
 determined by its extreme rays. The face poset is then built the way Edelsbrunner's
 incremental algorithm builds an arrangement (Edelsbrunner 2005, Procedures 7.3–7.5) on its
 incidence graph, with rays in the role of vertices (the arrangement cut by the unit sphere)
-and 2-faces in the role of edges:
+and 2-faces in the role of edges: initialised from independent rows (orthant faces), each
+remaining row inserted by colouring the rays and splitting the faces it cuts, and the faces
+positive on every ``N_s`` row read off. :func:`enumerate_ss_arrangement_all` runs it for
+every cs-mode of a scene with the per-cs-mode set-up batched.
 
-- **Initialise** from ``d_eff`` linearly independent rows, halfspaces (``N_s``) first: in
-  their coordinates the partial arrangement is the set of ``2^{d_s} 3^{d_eff - d_s}``
-  orthant faces (the paper's mixed initialisation). When ``rank(N_s) = d_eff`` the paper
-  builds the cone ``H(N_s, 0)`` with a polar convex hull instead; here the remaining ``N_s``
-  rows are inserted first, as halfspaces, which yields the same face lattice of that cone
-  before any tangent row is added (a documented departure: one code path, no Qhull).
-- **Insert** every remaining row ``h``: colour the rays by the sign of ``h · r``
-  (:func:`~amp_gym.modes.signs.sign_array`); a face is *red* (cut) when it has rays
-  strictly on both sides. A red 2-face, whose two rays ``r₁ (+)`` and ``r₂ (-)`` span it,
-  gives the new ray ``(h · r₁) r₂ - (h · r₂) r₁`` on ``h``; a red face ``f`` splits into
-  ``f⁺``, ``f⁻`` and ``g = f ∩ h`` with the covers Edelsbrunner's update prescribes (``g``
-  under ``f⁺`` and ``f⁻``; ``f⁺`` over the ``+`` facets, the ``+`` parts of the red facets
-  and ``g``; ``g`` over the ``h``-parts of the red facets and the faces of ``f`` that lie
-  in ``h``). A halfspace row drops every face on its negative side. Only red faces are
-  rebuilt; the others get one bitset test and their new sign.
-- **Read off** the faces whose ``N_s`` signs are all ``+``: their sign vectors over the
-  original ``T_c`` rows (Alg. 6's map undone), dimensions (plus the lineality of the reduced
-  rows), interior points (the sum of the unit extreme rays, lifted back to twists) and
-  covers.
-
-A cs-mode whose tangent rows all vanish on ``Null(N_c)`` or merge into separating rows
-(every reduced row a halfspace: the box in a corner, where no contact can slide) has one
-ss-mode, the interior of the cone; it is read off directly (:func:`_cone_interior`, interior
-point the normalized sum of the unit reduced rows), without building the arrangement.
-
-Numerics. Rays are coloured against the unit reduced rows with ``SIGN_TOL`` relative to
-*them* (a ray within that of ``h`` lies on it), so the arrangement cuts by every hyperplane
-of the reduced geometry: the hyperplanes are the ones whose independence the existence rule
-decides on unit rows too (:func:`~amp_gym.modes.preprocess.face_dims`). (Measuring the
-tolerance against the *input* row instead, ``SIGN_TOL ‖a‖ / ‖h‖``, would agree with
-:func:`~amp_gym.modes.signs.sign_vector` on the input rows, but a row that ``Null(N_c)``
-shortens to a few ``INTERIOR_MARGIN`` of its length then gets a tolerance of some per cent,
-its hyperplane no longer cuts, and the faces on it are lost: a box flush against two
-walls.) Near-degenerate input snaps in Alg. 6 (rank, parallel rows) and in the colouring.
-An insertion whose colouring no arrangement realizes (the row passes within the tolerance
-of some rays of a face it cuts, so that the face has a facet "on" the row and rays strictly
-on both sides) is coloured again with a finer tolerance, down to ``COLOURING_FINEST_TOL``: the slivers
-this splits off are at most ``SIGN_TOL`` thin, below ``INTERIOR_MARGIN``, and the existence
-rule drops them. On boxes flush against planes with a simulator's offsets (the RetrieveBottle
-scenes) this makes every such cs-mode equal the brute force (11 of 2,560 cs-modes of 100
-drawn scenes needed it); with normal noise added (the noisy boxes of tests/modes), 62 of 9,394 needed it and
-2 of those still differ from the brute force on faces thinner than the tolerances make well
-defined (the colouring used to warn on all 62, with the same 2 differences).
-Sign vectors are tracked combinatorially (a new face inherits its parent's signs), never
-re-derived numerically, so every face's sign vector is consistent with the incidences.
-Which faces are modes is the project's one existence rule,
-:func:`~amp_gym.modes.interior.certify_faces` (the brute force's): the face's ray sum must
-read exactly its sign vector on the input rows with a margin above ``INTERIOR_MARGIN``, or
-the face's largest-margin LP must (the rare sliver); a face thinner than that is dropped.
-
-Ray sets and sign vectors are Python ``int`` bitsets; ray coordinates live in one numpy array.
-
-Batched. :func:`enumerate_ss_arrangement_all` runs Alg. 3 for every cs-mode of a scene and
-shares what is per-cs-mode set-up in the paper's loop: the null spaces of the ``N_c`` and
-Alg. 6's column spaces are one batched SVD per matrix shape, and the existence rule's
-cheap check runs on all cs-modes' candidates stacked by shape
-(:func:`~amp_gym.modes.interior.certify_faces_many`). Each lattice is the one the cs-mode
-gives alone (checked bitwise on the benchmark scenes and 800 env scenes).
+How it follows the paper, its departures and its numerics: ``docs/algorithms.md``
+("ss-modes: incremental partial hyperplane arrangement (Alg. 3)").
 """
 
 from __future__ import annotations
