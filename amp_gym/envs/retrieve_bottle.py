@@ -14,18 +14,22 @@ from amp_gym.envs.task import Motion, ObservationRow, Task
 from amp_gym.envs.variation import Range, object_variation
 from amp_gym.errors import InvalidOption
 from amp_gym.sim import BoxSpec, Layout, ObjectSpec, PlacementGroup, TableSpec, World
+from amp_gym.sim.geometry import EnvironmentBox
 from amp_gym.sim.placements import SIDE_FACES
 from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
 from amp_gym.types import FloatArray
 
-__all__ = ["RetrieveBottleTask", "RetrieveBottleEnv"]
+__all__ = ["RetrieveBottleTask", "RetrieveBottleEnv", "separation"]
 
 # The wall and the obstacle have the fingertips' lateral friction (a rubber-lined shelf;
 # Bullet multiplies it by the object's), drawn with it: the fingertip-object friction then
 # equals the wall-object one, so a fingertip pressing the upright carton against the wall
 # (or the obstacle) with a normal force f_n cannot slide it up: the finger's friction
 # (<= mu f_n) at best cancels the wall's (mu f_n) and nothing is left to carry the weight.
-_SUCCESS_MARGIN = 0.01  # m: success once the lowest point is this close to lift_height
+_SUCCESS_MARGIN = 0.01  # m: success once goal_distance is at most this (and touching nothing)
+_MIN_GOAL_STEP = 0.01  # m: the desired twist is at least this long (straight up at the goal)
+# The bodies the carton must clear at the goal (the table is cleared by the height).
+_CLEARED = ("wall", "obstacle")
 
 
 class RetrieveBottleTask(Task):
@@ -63,6 +67,9 @@ class RetrieveBottleTask(Task):
         "yaw": Range(-math.pi, math.pi, "rad", "corner (and carton) yaw", 0.0),
         "obstacle_gap": Range(
             0.0, 0.03, "m", "gap between the carton's +y face and the obstacle", 0.0, (0.0, 0.1)
+        ),
+        "clearance": Range(
+            0.01, 0.02, "m", "goal clearance from the wall and the obstacle", 0.015, (0.0, 0.05)
         ),
     }
     options: Mapping[str, Any] = {
@@ -130,28 +137,65 @@ class RetrieveBottleTask(Task):
         )
 
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
-        """Upright in the corner (the layout's pose); goal: its lowest point ``lift_height`` up."""
+        """Upright in the corner (the layout's pose); goal: the nearest pose that clears it.
+
+        The goal pose is the start pose moved the least that satisfies :meth:`goal_distance`
+        = 0: ``lift_height`` up, ``clearance`` away from the wall (corner -x) and away from
+        the obstacle (corner -y) by what the gap lacks, ``max(0, clearance - obstacle_gap)``.
+        """
         p = self.parameters
         h = world.object_geometry.half_height
         q = yaw_quaternion(p["yaw"])
         world.set_object_pose([p["x"], p["y"], h], q)
-        self.goal = {
-            "position": np.array([p["x"], p["y"], h + float(self.settings["lift_height"])]),
-            "quaternion": q,
-        }
+        c = p["clearance"]
+        shift = rotation_matrix(q) @ np.array([-c, -max(0.0, c - p["obstacle_gap"]), 0.0])
+        lift = np.array([0.0, 0.0, h + float(self.settings["lift_height"])])
+        self.goal = {"position": np.array([p["x"], p["y"], 0.0]) + shift + lift, "quaternion": q}
+
+    def _shortfalls(self, world: World) -> list[tuple[float, FloatArray]]:
+        """What the carton lacks of the goal region: ``(shortfall (m), direction)`` pairs.
+
+        The height: ``lift_height`` minus the lowest point's height, direction world +z.
+        Each of the wall and the obstacle: ``clearance`` minus :func:`separation`,
+        direction the box's face normal that separation is measured along (world, unit).
+        Shortfalls are >= 0 (0: that condition holds).
+        """
+        lift = float(self.settings["lift_height"])
+        out = [(max(0.0, lift - lowest_height(world)), np.array([0.0, 0.0, 1.0]))]
+        clearance = self.parameters["clearance"]
+        for box in world.environment_boxes():
+            if box.name in _CLEARED:
+                gap, normal = separation(world, box)
+                out.append((max(0.0, clearance - gap), normal))
+        return out
 
     def goal_distance(self, world: World) -> float:
-        """How far (m) the lowest point is below ``lift_height``."""
-        return max(0.0, float(self.settings["lift_height"]) - lowest_height(world))
+        """Distance (m) to the goal region: lifted, and clear of the wall and the obstacle.
+
+        The Euclidean norm of three shortfalls: ``lift_height`` minus the lowest point's
+        height, and ``clearance`` minus the carton's :func:`separation` from the wall and
+        from the obstacle (each floored at 0). Zero exactly when the lowest point is at
+        least ``lift_height`` up and the carton is at least ``clearance`` (> 0) from both
+        boxes: it then touches no environment body, and a carton at rest there is held.
+        """
+        return float(math.sqrt(sum(s * s for s, _ in self._shortfalls(world))))
 
     def desired_twist(self, world: World) -> FloatArray:
-        """Straight up (world +z) by the lift still to do, object frame."""
+        """The translation that makes up the shortfalls, object frame, at least 1 cm long.
+
+        ``sum(shortfall * direction)`` over :meth:`_shortfalls` (world, m), lengthened to
+        ``_MIN_GOAL_STEP`` when shorter (straight up when zero); no rotation.
+        """
+        step = sum((s * d for s, d in self._shortfalls(world)), np.zeros(3))
+        length = float(np.linalg.norm(step))
+        if length < _MIN_GOAL_STEP:
+            up = np.array([0.0, 0.0, 1.0])
+            step = _MIN_GOAL_STEP * (step / length if length > 0.0 else up)
         R = rotation_matrix(world.object_pose()[1])
-        up = max(self.goal_distance(world), 0.01)
-        return np.concatenate([R.T @ np.array([0.0, 0.0, up]), np.zeros(3)])
+        return np.concatenate([R.T @ step, np.zeros(3)])
 
     def is_success(self, world: World) -> bool:
-        """Lowest point within 1 cm of ``lift_height``, no environment contact, held."""
+        """Within 1 cm of the goal region, touching no environment body, held."""
         if self.goal_distance(world) > _SUCCESS_MARGIN or world.environment_contacts():
             return False
         return bool(world.hand_contacts())
@@ -171,6 +215,38 @@ class RetrieveBottleTask(Task):
     def camera(self) -> dict[str, Any]:
         """From the open side of the corner."""
         return {"distance": 0.55, "yaw": -135.0, "pitch": -25.0, "target": (0.0, 0.0, 0.07)}
+
+
+def separation(world: World, box: EnvironmentBox) -> tuple[float, FloatArray]:
+    """How far the object is from an environment box, along the box's best face normal.
+
+    For each of the box's six outward face normals ``n``: the object's support point
+    towards ``-n`` (its nearest point along ``n``) minus the box's face plane. The largest
+    is a separating-plane distance: a lower bound on the Euclidean distance between the
+    two, exact when their nearest features are a box face and an object point.
+
+    Args:
+        world: The world (the object's pose and geometry).
+        box: An environment box, world frame.
+
+    Returns:
+        ``(separation (m), n)``: > 0 when the object is clear of the box by at least that
+        much (<= 0: touching or overlapping along every face normal); ``n``, shape (3,),
+        world, unit: the face normal it is measured along (out of the box).
+    """
+    position, quaternion = world.object_pose()
+    R = rotation_matrix(quaternion)
+    axes = rotation_matrix(box.quaternion)
+    geometry = world.object_geometry
+    best, best_normal = -math.inf, axes[:, 0]
+    for k in range(3):
+        for sign in (1.0, -1.0):
+            n = sign * axes[:, k]
+            nearest = geometry.support(R.T @ -n, 0.0).points[0]  # object frame
+            gap = float(n @ (R @ nearest + position - box.position)) - box.half_extents[k]
+            if gap > best:
+                best, best_normal = gap, n
+    return best, best_normal
 
 
 class RetrieveBottleEnv(PrimitiveEnv):
@@ -229,8 +305,23 @@ class RetrieveBottleEnv(PrimitiveEnv):
 
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step (``- 0.1``
-    more if invalid, ``- 1`` on a blow-up); ``goal_distance = max(0, lift_height - lowest
-    point height)`` (m), ``lift_height`` = 6 cm: tilting earns nothing by itself.
+    more if invalid, ``- 1`` on a blow-up).
+
+    The goal is a region, not a pose: the carton lifted and clear of its corner. ``goal_distance``
+    (m) is the Euclidean norm of three shortfalls, each floored at 0: ``lift_height``
+    (6 cm) minus the height of the lowest point; ``clearance`` minus the carton's
+    distance from the wall; ``clearance`` minus its distance from the obstacle (each
+    distance along the box's best separating face normal, :func:`separation`, a lower
+    bound on the true distance). It is 0 exactly when the carton is ``lift_height`` up
+    and ``clearance`` (1-2 cm, drawn) away from both boxes, where it touches no
+    environment body: a distance of 0 is never a failed state (a carton at rest there
+    is held). The goal pose of the observation and of the marker is the nearest upright
+    pose in the region: the start pose ``lift_height`` up, ``clearance`` from the wall
+    (corner -x) and ``max(0, clearance - obstacle_gap)`` away from the obstacle (corner
+    -y). The desired twist ranking the slots is the translation that makes up the
+    shortfalls (``sum`` of shortfall times the direction that reduces it: world +z,
+    the boxes' separating normals), at least 1 cm long; a tilt that frees the carton
+    from the wall earns progress.
 
     ## Starting State
     Drawn per ``reset(seed=...)`` from ``np_random``, uniform, in this order (option
@@ -247,17 +338,19 @@ class RetrieveBottleEnv(PrimitiveEnv):
     | ``x``, ``y`` | [-0.1, 0.1] each | m | position of the corner (the carton's start centre) |
     | ``yaw`` | [-π, π] | rad | yaw of the corner and the carton |
     | ``obstacle_gap`` | [0, 0.03] | m | gap between the carton's +y face and the box |
+    | ``clearance`` | [0.01, 0.02] | m | the goal's clearance from the wall and the box (see Rewards) |
 
-    The carton stands upright, flush against the wall, at rest; the goal is its start
-    pose ``lift_height`` up. A gap above about 2 cm leaves room for a fingertip behind
+    The carton stands upright, flush against the wall, at rest; the goal region is
+    described under Rewards. A gap above about 2 cm leaves room for a fingertip behind
     the carton (a grasp across y may be free at once); a narrower one calls for a tilt
     first. ``randomize=False``: the nominal carton flush in the corner at the table
-    centre, yaw 0 (nothing random).
+    centre, yaw 0, clearance 1.5 cm (nothing random).
 
     ## Episode End
-    Terminated: success (the lowest point within 1 cm of ``lift_height``, i.e. >= 5 cm
-    above the table -- two lifts --, touching nothing but the fingertips); fell off;
-    diverged. Truncated: after 20 steps.
+    Terminated: success (checked on the state the step leaves, after the primitive and
+    the settling: ``goal_distance`` <= 1 cm, touching no environment body -- neither the
+    table, the wall nor the box --, held by a fingertip); fell off; diverged. Truncated:
+    after 20 steps.
 
     ## Arguments
     :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``object_shape`` ``"box"`` or
@@ -270,7 +363,11 @@ class RetrieveBottleEnv(PrimitiveEnv):
 
     ## Version History
     * v1: the carton's size, mass, frictions, the corner's pose and the gap to the box
-      are drawn per episode (``randomize``, on by default).
+      are drawn per episode (``randomize``, on by default). The goal is a region clear
+      of the corner (Rewards; ``clearance`` drawn last, so the other draws of a seed are
+      unchanged): before, it was the start pose lifted, flush with the wall, and its
+      distance (the lift still to do) reached 0 with the carton lifted along the wall,
+      touching it -- a failure (the greedy agent lifted such cartons to the time limit).
     * v0: first version (flush start, wall and box friction 0.8, 6 cm lift, mass drawn
       per episode).
     """
