@@ -4,7 +4,10 @@
 physics, and records the scene read for AMP, the world's scene, the free placements and
 their hand contacts, and (for the first states) the slots the env fills. The fixture
 ``tests/data/stage_states_9f5e831.json`` holds its output at commit 9f5e831 (before the
-fast paths of the scene and slot stages); run this module to record it again.
+fast paths of the scene and slot stages); run this module to record it again. One change
+since: RetrieveBottle's goal became a region clear of the corner (issue 11), so the
+``progress`` of its ``fills`` (the slots' alignment with the goal twist) was re-recorded;
+every other value is still 9f5e831's.
 """
 
 from __future__ import annotations
