@@ -106,7 +106,9 @@ class _Poisoned(dict):
     get = __getitem__
 
 
-@pytest.mark.parametrize("env_id", ["amp_gym/PivotBlock-v1", "amp_gym/PushBox-v1"])
+@pytest.mark.parametrize(
+    "env_id", ["amp_gym/PivotBlock-v1", "amp_gym/PushBox-v1", "amp_gym/RetrieveBottle-v1"]
+)
 def test_the_goal_is_never_read_while_the_physics_runs(env_id, monkeypatch):
     """Every executor call runs with a poisoned goal and goal methods that raise."""
     env = gym.make(env_id)
