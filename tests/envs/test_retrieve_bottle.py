@@ -257,3 +257,23 @@ def test_separation_bounds_the_distance_from_below_and_is_negative_on_overlap():
             n_overlap += 1
             assert value < 0.0
     assert n_clear > 30 and n_overlap > 30  # both cases are exercised
+
+
+def test_the_desired_twist_makes_up_the_shortfalls_and_is_at_least_1_cm(env):
+    env.reset(seed=0)
+    u = env.unwrapped
+    world, task = u.world, u.task
+    p = u.parameters
+    c, lift = p["clearance"], task.settings["lift_height"]
+
+    def world_twist():
+        twist = task.desired_twist(world)
+        np.testing.assert_array_equal(twist[3:], 0.0)  # a translation
+        return rotation_matrix(world.object_pose()[1]) @ twist[:3]
+
+    # nominal world: yaw 0, flush with the wall (+x) and the obstacle (+y, gap 0)
+    np.testing.assert_allclose(world_twist(), [-c, -c, lift], atol=2e-4)
+    world.set_object_pose(task.goal["position"], task.goal["quaternion"])
+    np.testing.assert_allclose(world_twist(), [0.0, 0.0, 0.01], atol=1e-12)  # at the goal
+    world.set_object_pose(task.goal["position"] - [0.0, 0.0, 0.004], task.goal["quaternion"])
+    np.testing.assert_allclose(world_twist(), [0.0, 0.0, 0.01], atol=1e-12)  # lengthened
