@@ -69,7 +69,7 @@ class RetrieveBottleTask(Task):
             0.0, 0.03, "m", "gap between the carton's +y face and the obstacle", 0.0, (0.0, 0.1)
         ),
         "clearance": Range(
-            0.01, 0.02, "m", "goal clearance from the wall and the obstacle", 0.015, (0.0, 0.05)
+            0.005, 0.03, "m", "goal clearance from the wall and the obstacle", 0.015, (0.002, 0.05)
         ),
     }
     options: Mapping[str, Any] = {
@@ -313,7 +313,7 @@ class RetrieveBottleEnv(PrimitiveEnv):
     distance from the wall; ``clearance`` minus its distance from the obstacle (each
     distance along the box's best separating face normal, :func:`separation`, a lower
     bound on the true distance). It is 0 exactly when the carton is ``lift_height`` up
-    and ``clearance`` (1-2 cm, drawn) away from both boxes, where it touches no
+    and ``clearance`` (0.5-3 cm, drawn) away from both boxes, where it touches no
     environment body: a distance of 0 is never a failed state (a carton at rest there
     is held). The goal pose of the observation and of the marker is the nearest upright
     pose in the region: the start pose ``lift_height`` up, ``clearance`` from the wall
@@ -338,7 +338,7 @@ class RetrieveBottleEnv(PrimitiveEnv):
     | ``x``, ``y`` | [-0.1, 0.1] each | m | position of the corner (the carton's start centre) |
     | ``yaw`` | [-π, π] | rad | yaw of the corner and the carton |
     | ``obstacle_gap`` | [0, 0.03] | m | gap between the carton's +y face and the box |
-    | ``clearance`` | [0.01, 0.02] | m | the goal's clearance from the wall and the box (see Rewards) |
+    | ``clearance`` | [0.005, 0.03] | m | the goal's clearance from the wall and the box (see Rewards) |
 
     The carton stands upright, flush against the wall, at rest; the goal region is
     described under Rewards. A gap above about 2 cm leaves room for a fingertip behind

@@ -130,7 +130,7 @@ def test_the_goal_pose_is_lifted_and_clear_of_the_wall_and_the_obstacle(seed):
         world, task = u.world, u.task
         p = u.parameters
         c, lift = p["clearance"], task.settings["lift_height"]
-        assert 0.01 <= c <= 0.02
+        assert 0.005 <= c <= 0.03
         boxes = _boxes(world)
         # at the start, flush with the wall (settled: within 0.1 mm of its face), so its
         # clearance is short by all of c
