@@ -19,6 +19,7 @@ from amp_gym.types import FloatArray
 __all__ = ["PivotBlockTask", "PivotBlockEnv"]
 
 _SUCCESS_ANGLE = math.radians(10.0)  # rad between the block's z axis and the goal's
+_SUCCESS_POSITION = 0.02  # m: horizontal distance of the lying block's centre to the goal's
 _REST_SPEED = 0.02  # m/s: the block must be (nearly) at rest to count as lying
 _TABLE_HALF = 0.4  # m: the table's edges are at x, y = ±0.4 (0.8 m table)
 _TABLE_MARGIN = 0.01  # m: the lying block stays this far inside the table's edges
@@ -32,7 +33,8 @@ class PivotBlockTask(Task):
     placements = (
         PlacementGroup("side_high", ("face-edge",), faces=("+x", "-x"), toward=("+z",)),
         PlacementGroup("top_edge", ("face-edge",), faces=("+z",), toward=("+x", "-x")),
-        PlacementGroup("side", ("face-centre",), faces=("+x", "-x")),
+        # the end faces (±z) are free once the block lies: its slides push on them
+        PlacementGroup("centre", ("face-centre",), faces=("+x", "-x", "+z", "-z")),
     )
     table_friction = 0.8
     variation = {
@@ -60,6 +62,14 @@ class PivotBlockTask(Task):
             (0.0, 0.6),
         ),
         "yaw": Range(-math.pi, math.pi, "rad", "start yaw of the block", 0.0),
+        "goal_offset": Range(
+            -0.12,
+            0.12,
+            "m",
+            "goal position of the lying block past (+) or short of (-) where a pivot lays it",
+            0.0,
+            (-0.15, 0.15),
+        ),
     }
     options: Mapping[str, Any] = {
         "rotation_step": math.radians(15.0),  # rad per step
@@ -78,15 +88,20 @@ class PivotBlockTask(Task):
             raise InvalidOption(f"goal_side: expected 1, -1 or None, got {settings['goal_side']!r}")
 
     def make_motions(self) -> tuple[Motion, ...]:
-        """Pivots about the bottom ±x edges (object y axis) and slides along ±x."""
+        """Pivots about the bottom ±x edges (object y axis) and slides along ±z.
+
+        The slides move the block along its z axis, which is horizontal (the heading)
+        once it lies on a side; standing, they would lift it or push it into the table
+        (slots empty).
+        """
         a = float(self.settings["rotation_step"])
         d = float(self.settings["translation_step"])
         plus, minus = self._edges()
         return (
             Motion("pivot+x", angular=(0.0, a, 0.0), pivot=plus),
             Motion("pivot-x", angular=(0.0, -a, 0.0), pivot=minus),
-            Motion("+x", linear=(d, 0.0, 0.0)),
-            Motion("-x", linear=(-d, 0.0, 0.0)),
+            Motion("+z", linear=(0.0, 0.0, d)),
+            Motion("-z", linear=(0.0, 0.0, -d)),
         )
 
     def _edges(
@@ -116,49 +131,53 @@ class PivotBlockTask(Task):
         )
 
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
-        """Block upright at the drawn pose; goal: lying on the +x or -x side.
+        """Block upright at the drawn pose; goal: lying on a side at a drawn position.
 
         The goal side is sampled first (``goal_side`` None); the block, at yaw ``yaw``,
         then stands ``edge_distance`` before the table edge its goal side faces (measured
-        from its centre along its ±x axis), moved back as far as needed for the block
-        lying on that side to stay 1 cm inside the table.
+        from its centre along its ±x axis), moved back as far as needed for the goal
+        (below) to stay 1 cm inside the table. The goal: the block turned about that
+        bottom edge onto the side face, then moved ``goal_offset`` along the heading
+        (the direction it falls towards), so that it asks for slides as well as a pivot.
         """
         p = self.parameters
         side = self.settings["goal_side"]
         if side is None:
             side = 1 if rng.uniform() < 0.5 else -1
         geometry = world.object_geometry  # this episode's (size variation)
+        offset = float(p["goal_offset"])
         q0 = yaw_quaternion(p["yaw"])
         R0 = rotation_matrix(q0)
         heading = side * R0[:, 0]  # world direction the block falls towards
-        start = self._start_position(heading, geometry)
+        start = self._start_position(heading, geometry, max(offset, 0.0))
         world.set_object_pose(start, q0)
         angle = self._lying_angle(side, geometry)
         q = quaternion_multiply(q0, np.array([0.0, math.sin(angle / 2), 0.0, math.cos(angle / 2)]))
         edge = np.array(self._edges(geometry)[0 if side > 0 else 1])
         # lying on the side face: rotated about the bottom edge until that face is flat
         R = rotation_matrix(q)
-        position = start + R0 @ edge - R @ edge  # the bottom edge stays where it was
+        position = start + R0 @ edge - R @ edge + offset * heading  # edge kept, then moved
         lowest = geometry.support(R.T @ np.array([0, 0, -1.0]), 0.0).points @ R.T
         position[2] = -float(lowest[:, 2].min())  # resting on the side face
         self.goal = {"position": position, "quaternion": q, "side": np.array(float(side))}
 
-    def _start_position(self, heading: FloatArray, geometry: Geometry) -> FloatArray:
+    def _start_position(self, heading: FloatArray, geometry: Geometry, ahead: float) -> FloatArray:
         """Start centre, world (m), standing: ``edge_distance`` before the edge ahead.
 
         Args:
             heading: Unit horizontal direction the block falls towards, world, shape (3,).
             geometry: The episode's geometry.
+            ahead: How far past the pivot the goal lies along the heading (m, >= 0).
         """
         # distance from the table centre along the heading to the first edge |x| or |y| = 0.4
         reach = _TABLE_HALF / float(np.max(np.abs(heading[:2])))
         # every point of the lying block is within the diagonal of the pivot edge, which is
         # within the width of the centre: a bound r on its distance from the start centre;
-        # a start at (reach - d) along the heading keeps a coordinate below 0.39 m if
-        # (reach - d) max|heading| + r <= 0.39
+        # the goal, ``ahead`` further along the heading, keeps a coordinate below 0.39 m if
+        # (reach - d + ahead) max|heading| + r <= 0.39
         extents = np.asarray(geometry.extents, dtype=np.float64)
         r = float(np.linalg.norm(extents) + extents[0])
-        d_min = reach * (1.0 - (_TABLE_HALF - _TABLE_MARGIN - r) / _TABLE_HALF)
+        d_min = reach * (1.0 - (_TABLE_HALF - _TABLE_MARGIN - r) / _TABLE_HALF) + ahead
         distance = max(float(self.parameters["edge_distance"]), d_min)
         position = heading * (reach - distance)
         position[2] = geometry.half_height
@@ -181,9 +200,20 @@ class PivotBlockTask(Task):
         goal_axis = rotation_matrix(self.goal["quaternion"])[:, 2]
         return float(math.acos(float(np.clip(R[:, 2] @ goal_axis, -1.0, 1.0))))
 
+    def _position_error(self, world: World) -> FloatArray:
+        """Goal centre - block centre, horizontal, world (m), shape (3,) (z = 0)."""
+        delta = self.goal["position"] - world.object_pose()[0]
+        delta[2] = 0.0
+        return delta
+
     def goal_distance(self, world: World) -> float:
-        """``ℓ × angle`` between the block's z axis and the goal's (m), ℓ = half height."""
-        return self.length_scale * self._angle_error(world)
+        """``‖Δxy‖ + ℓ × angle`` (m).
+
+        ``Δxy``: the goal centre minus the block's, horizontal; ℓ: half the block's
+        height; angle: between the block's z axis and the goal's.
+        """
+        error = self._position_error(world)
+        return float(np.linalg.norm(error)) + self.length_scale * self._angle_error(world)
 
     @property
     def length_scale(self) -> float:
@@ -191,19 +221,33 @@ class PivotBlockTask(Task):
         return float(self._spec().geometry().extents[2]) / 2.0
 
     def desired_twist(self, world: World) -> FloatArray:
-        """The rotation to the goal about the goal-side bottom edge, object frame."""
-        q = world.object_pose()[1]
+        """The displacement twist to the goal, object frame, shape (6,) (m, rad).
+
+        The rotation to the goal about the goal-side bottom edge, plus the slide that
+        takes the centre from where that rotation would leave it to the goal's centre
+        (horizontal). Once the block lies, the rotation is ~0 and the slide remains.
+        """
+        position, q = world.object_pose()
         R = rotation_matrix(q)
         rv = R.T @ rotation_vector(q, self.goal["quaternion"])
         edges = self._edges(world.object_geometry)
         edge = np.array(edges[0 if float(self.goal["side"]) > 0 else 1])
-        return np.concatenate([-np.cross(rv, edge), rv])
+        # centre after the rotation about the edge: edge point + rotated (centre - edge)
+        pivoted = position + R @ edge - rotation_matrix(self.goal["quaternion"]) @ edge
+        slide = self.goal["position"] - pivoted
+        slide[2] = 0.0
+        return np.concatenate([-np.cross(rv, edge) + R.T @ slide, rv])
 
     def is_success(self, world: World) -> bool:
-        """Within 10° of lying on the goal side, and at rest."""
+        """Lying on the goal side and at the goal position, at rest.
+
+        Within 10° of the goal orientation, the centre within 2 cm of the goal's
+        (horizontally), and slower than 2 cm/s.
+        """
         linear, _ = world.object_velocity()
         resting = float(np.linalg.norm(linear)) < _REST_SPEED
-        return bool(self._angle_error(world) < _SUCCESS_ANGLE and resting)
+        near = float(np.linalg.norm(self._position_error(world))) < _SUCCESS_POSITION
+        return bool(self._angle_error(world) < _SUCCESS_ANGLE and near and resting)
 
     def extra_rows(self) -> tuple[ObservationRow, ...]:
         """The tilt about world y and the goal side."""
