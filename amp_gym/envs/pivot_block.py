@@ -26,7 +26,7 @@ _TABLE_MARGIN = 0.01  # m: the lying block stays this far inside the table's edg
 
 
 class PivotBlockTask(Task):
-    """Tip a standing block (height = 2 x width) onto its ±x side."""
+    """Tip a standing block (height = 2 x width) onto its ±x side, at a goal position."""
 
     name = "PivotBlock"
     shapes = ("block", "rhomboid")
@@ -278,10 +278,13 @@ class PivotBlockEnv(PrimitiveEnv):
     ## Description
     A block (nominal 5 x 8 x 10 cm, 0.3 kg: height = 2 x width in the x-z plane; drawn
     per episode, see Starting State) stands on a table with friction 0.8 nominal (high,
-    so the pivot edge sticks). The goal is to lay it on
-    its +x or -x side face (sampled per episode). The library holds pivots about a
-    bottom edge pushed from near the top of a side, tipping past the balance point,
-    lowering with a finger on the other side, and slides. With ``object_shape="rhomboid"``
+    so the pivot edge sticks). The goal is to lay it on its +x or -x side face (sampled
+    per episode) at a goal position: where the pivot about that bottom edge lays it,
+    moved by ``goal_offset`` (drawn, up to ±12 cm) along the direction it falls, so that
+    most seeds ask for a number of slides of the lying block, forwards or back, after
+    the pivot. The library holds pivots about a bottom edge pushed from near the top of
+    a side, tipping past the balance point, lowering with a finger on the other side,
+    and slides along the block's z axis (horizontal once it lies). With ``object_shape="rhomboid"``
     the block's sides lean (0.3 rad, top shifted towards +x), as in Fig. 19; the goal
     then lays the leaning side face flat on the table, a turn of π/2 - 0.3 rad onto +x
     (with the lean) or π/2 + 0.3 rad onto -x (against it).
@@ -289,10 +292,12 @@ class PivotBlockEnv(PrimitiveEnv):
     ## Action Space
     ``Discrete(13)``: slot ``i = 4 g + m`` pairs placement group ``g`` of (``side_high``:
     the ±x side faces off-centre towards the top edge, ``face±x@+z``; ``top_edge``: the top
-    face towards its ±x edges, ``face+z@±x``; ``side``: the ±x side faces' centres) with
-    motion ``m`` of (``pivot+x``: rotate by ``rotation_step`` = 15° about the bottom +x
-    edge, top towards +x; ``pivot-x``: the mirror; ``+x``, ``-x``: slide 2.5 cm along the
-    block's x axis). The groups are kinds of placement generated from the block's geometry
+    face towards its ±x edges, ``face+z@±x``; ``centre``: the centres of the ±x side faces and of the ±z end
+    faces, the bottom one free once the block lies) with motion ``m`` of (``pivot+x``:
+    rotate by ``rotation_step`` = 15° about the bottom +x edge, top towards +x;
+    ``pivot-x``: the mirror; ``+z``, ``-z``: slide ``translation_step`` = 2.5 cm along the
+    block's z axis, i.e. along the heading once it lies; standing, these slots are
+    empty). The groups are kinds of placement generated from the block's geometry
     (:mod:`amp_gym.sim.placements`), the same for every size and for the rhomboid; a slot
     holds the best-ranked feasible primitive over its group's free placements, and
     ``info["placement"]`` names the one a step used. Masked / out-of-range actions are
@@ -322,8 +327,9 @@ class PivotBlockEnv(PrimitiveEnv):
 
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step
-    (``- 0.1`` more if invalid, ``- 1`` on a blow-up); ``goal_distance`` = half the
-    block's height (m) × the angle between its z axis and the goal's.
+    (``- 0.1`` more if invalid, ``- 1`` on a blow-up); ``goal_distance`` = the horizontal
+    distance of the block's centre to the goal's (m) + half the block's height (m) × the
+    angle between its z axis and the goal's.
 
     ## Starting State
     Drawn per ``reset(seed=...)`` from ``np_random``, uniform, in this order (option
@@ -338,17 +344,22 @@ class PivotBlockEnv(PrimitiveEnv):
     | ``fingertip_friction`` | [0.85, 1.15] | x nominal (0.8) | fingertip lateral friction |
     | ``edge_distance`` | [0.2, 0.4] | m | from the block's centre to the table edge ahead of its goal side |
     | ``yaw`` | [-π, π] | rad | start yaw |
+    | ``goal_offset`` | [-0.12, 0.12] | m | goal position past (+) or short of (-) where the pivot lays the block, along its heading |
 
     Then the goal side, uniform in {+x, -x} of the block's own axes (option
     ``goal_side`` fixes it). The block stands upright at yaw ``yaw``, ``edge_distance``
     before the table edge its goal side faces (along its ±x axis), moved back as far as
-    needed for the block lying on that side to stay 1 cm inside the table. The goal:
-    the block turned about that bottom edge onto the side face. ``randomize=False``: the
-    nominal block at the table centre, yaw 0; the goal side is still sampled.
+    needed for the goal to stay 1 cm inside the table. The goal: the block turned about
+    that bottom edge onto the side face, then moved ``goal_offset`` along the heading
+    (the goal side's direction; up to 4-5 slides of 2.5 cm). ``randomize=False``: the
+    nominal block at the table centre, yaw 0, ``goal_offset`` 0 (the goal is where the
+    pivot lays it); the goal side is still sampled.
 
     ## Episode End
-    Terminated: the block lies within 10° of the goal and is at rest; it fell off the
-    table; the physics diverged. Truncated: after 20 steps.
+    Terminated: success -- the block lies within 10° of the goal orientation, its centre
+    within 2 cm of the goal's (horizontally), at rest (below 2 cm/s), checked on the
+    settled physics after the step; it fell off the table; the physics diverged.
+    Truncated: after 20 steps.
 
     ## Arguments
     :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``object_shape`` ``"block"`` or
@@ -362,7 +373,12 @@ class PivotBlockEnv(PrimitiveEnv):
     ## Version History
     * v1: the block's size, mass, frictions, yaw and distance to the table edge are
       drawn per episode (``randomize``, on by default); the tilt observation (row 17)
-      is towards the block's own heading, not world +x.
+      is towards the block's own heading, not world +x. The goal has a position too
+      (``goal_offset``; success within 2 cm), the slides are along the block's z axis
+      (``+z``, ``-z``; were ``+x``, ``-x``, which tip a standing block rather than
+      slide it) and the ``side`` group became ``centre`` (the end faces added): with
+      the orientation-only goal, all 100 seeds 0-99 were solved by the same two
+      pivots (2 distinct greedy sequences).
     * v0: first version. The rhomboid's goal was first a ±π/2 turn, which leaves it on
       an edge (unreachable within 10°); it now lays the side face flat.
     """

@@ -79,3 +79,126 @@ def test_goal_follows_the_size_drawn_for_the_episode():
         assert task._edges(geometry)[0][0] == pytest.approx(x_edge)
     assert len(heights) == 3  # the size really changed between the episodes
     env.close()
+
+
+class _PoseWorld:
+    """What the goal methods read of a World: geometry, object pose and velocity."""
+
+    def __init__(self, geometry, position=None, quaternion=None, speed=0.0):
+        self.object_geometry = geometry
+        self.position = None if position is None else np.asarray(position, dtype=float)
+        self.quaternion = None if quaternion is None else np.asarray(quaternion, dtype=float)
+        self.speed = speed
+
+    def set_object_pose(self, position, quaternion):
+        self.position = np.asarray(position, dtype=float)
+        self.quaternion = np.asarray(quaternion, dtype=float)
+
+    def object_pose(self):
+        return self.position.copy(), self.quaternion.copy()
+
+    def object_velocity(self):
+        return np.array([self.speed, 0.0, 0.0]), np.zeros(3)
+
+
+def _episode(seed, active):
+    """A block task after initialize_episode with only the ``active`` ranges drawn."""
+    from amp_gym.envs.variation import draw_parameters
+
+    task = _task("block")
+    rng = np.random.default_rng(seed)
+    obj = task.begin_episode(draw_parameters(task.variation, active, rng))
+    world = _PoseWorld(obj.geometry())
+    task.initialize_episode(world, rng)
+    return task, world
+
+
+def test_goal_offset_range_is_documented():
+    spec = PivotBlockTask.variation["goal_offset"]
+    assert (spec.low, spec.high, spec.unit, spec.nominal) == (-0.12, 0.12, "m", 0.0)
+    assert list(PivotBlockTask.variation)[-1] == "goal_offset"  # drawn last: others keep seeds
+
+
+@pytest.mark.parametrize("offset", [-0.12, -0.05, 0.07, 0.12])
+def test_goal_offset_moves_the_goal_along_the_heading(offset):
+    """Same seed, same yaw and side: the goal (relative to the start) moves by exactly
+    ``offset`` along the direction the block falls, horizontally."""
+    for seed in range(5):
+        yaw = {"yaw": (-math.pi, math.pi)}
+        task0, world0 = _episode(seed, {**yaw, "goal_offset": (0.0, 0.0)})
+        task1, world1 = _episode(seed, {**yaw, "goal_offset": (offset, offset)})
+        side = float(task1.goal["side"])
+        assert float(task0.goal["side"]) == side
+        heading = side * rotation_matrix(world1.quaternion)[:, 0]
+        shift = (task1.goal["position"] - world1.position) - (
+            task0.goal["position"] - world0.position
+        )
+        assert shift == pytest.approx(offset * heading, abs=1e-9)
+        assert task1.goal["quaternion"] == pytest.approx(task0.goal["quaternion"], abs=1e-12)
+
+
+def _lying(seed=3):
+    """A task and a world with the block exactly at its goal pose (drawn offset)."""
+    task, world = _episode(seed, {"yaw": (-math.pi, math.pi), "goal_offset": (-0.12, 0.12)})
+    world.set_object_pose(task.goal["position"], task.goal["quaternion"])
+    return task, world
+
+
+def test_success_needs_the_goal_position_orientation_and_rest():
+    task, world = _lying()
+    goal = task.goal["position"].copy()
+    assert task.is_success(world)
+    for dxy, expected in [(0.015, True), (0.019, True), (0.021, False), (0.05, False)]:
+        for direction in ([1.0, 0.0, 0.0], [0.6, -0.8, 0.0]):
+            world.set_object_pose(goal + dxy * np.array(direction), task.goal["quaternion"])
+            assert task.is_success(world) is expected, (dxy, direction)
+    # a block 15° short of lying, at the goal position: not lying
+    q = task.goal["quaternion"]
+    turn = np.array([0.0, math.sin(math.radians(7.5)), 0.0, math.cos(math.radians(7.5))])
+    from amp_gym.sim.transforms import quaternion_multiply
+
+    world.set_object_pose(goal, quaternion_multiply(q, turn))
+    assert not task.is_success(world)
+    world.set_object_pose(goal, q)
+    world.speed = 0.05  # m/s: still moving
+    assert not task.is_success(world)
+
+
+def test_goal_distance_adds_the_position_error():
+    task, world = _lying()
+    assert task.goal_distance(world) == pytest.approx(0.0, abs=1e-7)
+    goal = task.goal["position"]
+    world.set_object_pose(goal + np.array([0.03, -0.04, 0.0]), task.goal["quaternion"])
+    assert task.goal_distance(world) == pytest.approx(0.05, abs=1e-7)
+
+
+def test_desired_twist_of_a_lying_block_is_the_slide_to_the_goal():
+    """At the goal orientation the rotation part vanishes and the linear part is the
+    horizontal goal error in the object frame (random errors)."""
+    task, world = _lying()
+    rng = np.random.default_rng(0)
+    q = task.goal["quaternion"]
+    R = rotation_matrix(q)
+    for _ in range(20):
+        error = np.array([*rng.uniform(-0.1, 0.1, 2), 0.0])
+        world.set_object_pose(task.goal["position"] - error, q)
+        twist = task.desired_twist(world)
+        assert twist[3:] == pytest.approx(np.zeros(3), abs=1e-9)
+        assert twist[:3] == pytest.approx(R.T @ error, abs=1e-9)
+
+
+def test_desired_twist_of_a_standing_block_pivots_then_slides():
+    """Upright at the start: the rotation about the goal-side bottom edge (the v0 twist)
+    plus the goal offset along the heading, in the object frame."""
+    for seed in range(6):
+        task, world = _episode(seed, {"yaw": (-math.pi, math.pi), "goal_offset": (-0.12, 0.12)})
+        side = float(task.goal["side"])
+        twist = task.desired_twist(world)
+        R0 = rotation_matrix(world.quaternion)
+        angle = task._lying_angle(int(side), world.object_geometry)
+        assert twist[3:] == pytest.approx([0.0, angle, 0.0], abs=1e-9)
+        edge = np.array(task._edges(world.object_geometry)[0 if side > 0 else 1])
+        offset = task.parameters["goal_offset"] * side * np.array([1.0, 0.0, 0.0])
+        expected = -np.cross(twist[3:], edge) + offset
+        expected_world = R0 @ expected
+        assert (R0 @ twist[:3])[:2] == pytest.approx(expected_world[:2], abs=1e-9)
