@@ -33,8 +33,9 @@ class PivotBlockTask(Task):
     placements = (
         PlacementGroup("side_high", ("face-edge",), faces=("+x", "-x"), toward=("+z",)),
         PlacementGroup("top_edge", ("face-edge",), faces=("+z",), toward=("+x", "-x")),
-        # the end faces (±z) are free once the block lies: its slides push on them
-        PlacementGroup("centre", ("face-centre",), faces=("+x", "-x", "+z", "-z")),
+        # every face centre: the ends (±z) are free once the block lies (its slides along
+        # the heading push on them), the ±y faces push it sideways
+        PlacementGroup("centre", ("face-centre",), faces=("+x", "-x", "+y", "-y", "+z", "-z")),
     )
     table_friction = 0.8
     variation = {
@@ -70,6 +71,14 @@ class PivotBlockTask(Task):
             0.0,
             (-0.15, 0.15),
         ),
+        "goal_lateral": Range(
+            -0.08,
+            0.08,
+            "m",
+            "goal position of the lying block sideways, along the block's y (pivot) axis",
+            0.0,
+            (-0.1, 0.1),
+        ),
     }
     options: Mapping[str, Any] = {
         "rotation_step": math.radians(15.0),  # rad per step
@@ -88,11 +97,11 @@ class PivotBlockTask(Task):
             raise InvalidOption(f"goal_side: expected 1, -1 or None, got {settings['goal_side']!r}")
 
     def make_motions(self) -> tuple[Motion, ...]:
-        """Pivots about the bottom ±x edges (object y axis) and slides along ±z.
+        """Pivots about the bottom ±x edges (object y axis), slides along ±z and ±y.
 
-        The slides move the block along its z axis, which is horizontal (the heading)
+        The ±z slides move the block along its z axis, which is horizontal (the heading)
         once it lies on a side; standing, they would lift it or push it into the table
-        (slots empty).
+        (slots empty). The ±y slides move it along the pivot axis, standing or lying.
         """
         a = float(self.settings["rotation_step"])
         d = float(self.settings["translation_step"])
@@ -102,6 +111,8 @@ class PivotBlockTask(Task):
             Motion("pivot-x", angular=(0.0, -a, 0.0), pivot=minus),
             Motion("+z", linear=(0.0, 0.0, d)),
             Motion("-z", linear=(0.0, 0.0, -d)),
+            Motion("+y", linear=(0.0, d, 0.0)),
+            Motion("-y", linear=(0.0, -d, 0.0)),
         )
 
     def _edges(
@@ -138,7 +149,8 @@ class PivotBlockTask(Task):
         from its centre along its ±x axis), moved back as far as needed for the goal
         (below) to stay 1 cm inside the table. The goal: the block turned about that
         bottom edge onto the side face, then moved ``goal_offset`` along the heading
-        (the direction it falls towards), so that it asks for slides as well as a pivot.
+        (the direction it falls towards) and ``goal_lateral`` along its y axis, so that
+        it asks for slides as well as a pivot.
         """
         p = self.parameters
         side = self.settings["goal_side"]
@@ -149,34 +161,40 @@ class PivotBlockTask(Task):
         q0 = yaw_quaternion(p["yaw"])
         R0 = rotation_matrix(q0)
         heading = side * R0[:, 0]  # world direction the block falls towards
-        start = self._start_position(heading, geometry, max(offset, 0.0))
+        lateral = float(p["goal_lateral"])
+        start = self._start_position(heading, geometry, max(offset, 0.0), abs(lateral))
         world.set_object_pose(start, q0)
         angle = self._lying_angle(side, geometry)
         q = quaternion_multiply(q0, np.array([0.0, math.sin(angle / 2), 0.0, math.cos(angle / 2)]))
         edge = np.array(self._edges(geometry)[0 if side > 0 else 1])
         # lying on the side face: rotated about the bottom edge until that face is flat
         R = rotation_matrix(q)
-        position = start + R0 @ edge - R @ edge + offset * heading  # edge kept, then moved
+        # the edge kept, then moved along the heading and the pivot axis
+        position = start + R0 @ edge - R @ edge + offset * heading + lateral * R0[:, 1]
         lowest = geometry.support(R.T @ np.array([0, 0, -1.0]), 0.0).points @ R.T
         position[2] = -float(lowest[:, 2].min())  # resting on the side face
         self.goal = {"position": position, "quaternion": q, "side": np.array(float(side))}
 
-    def _start_position(self, heading: FloatArray, geometry: Geometry, ahead: float) -> FloatArray:
+    def _start_position(
+        self, heading: FloatArray, geometry: Geometry, ahead: float, aside: float
+    ) -> FloatArray:
         """Start centre, world (m), standing: ``edge_distance`` before the edge ahead.
 
         Args:
             heading: Unit horizontal direction the block falls towards, world, shape (3,).
             geometry: The episode's geometry.
             ahead: How far past the pivot the goal lies along the heading (m, >= 0).
+            aside: How far sideways the goal lies (m, >= 0).
         """
         # distance from the table centre along the heading to the first edge |x| or |y| = 0.4
         reach = _TABLE_HALF / float(np.max(np.abs(heading[:2])))
         # every point of the lying block is within the diagonal of the pivot edge, which is
         # within the width of the centre: a bound r on its distance from the start centre;
-        # the goal, ``ahead`` further along the heading, keeps a coordinate below 0.39 m if
+        # the goal, ``ahead`` further along the heading and ``aside`` sideways (a bound
+        # added to r), keeps a coordinate below 0.39 m if
         # (reach - d + ahead) max|heading| + r <= 0.39
         extents = np.asarray(geometry.extents, dtype=np.float64)
-        r = float(np.linalg.norm(extents) + extents[0])
+        r = float(np.linalg.norm(extents) + extents[0]) + aside
         d_min = reach * (1.0 - (_TABLE_HALF - _TABLE_MARGIN - r) / _TABLE_HALF) + ahead
         distance = max(float(self.parameters["edge_distance"]), d_min)
         position = heading * (reach - distance)
@@ -280,37 +298,38 @@ class PivotBlockEnv(PrimitiveEnv):
     per episode, see Starting State) stands on a table with friction 0.8 nominal (high,
     so the pivot edge sticks). The goal is to lay it on its +x or -x side face (sampled
     per episode) at a goal position: where the pivot about that bottom edge lays it,
-    moved by ``goal_offset`` (drawn, up to ±12 cm) along the direction it falls, so that
-    most seeds ask for a number of slides of the lying block, forwards or back, after
-    the pivot. The library holds pivots about a bottom edge pushed from near the top of
-    a side, tipping past the balance point, lowering with a finger on the other side,
-    and slides along the block's z axis (horizontal once it lies). With ``object_shape="rhomboid"``
+    moved by ``goal_offset`` (drawn, up to ±12 cm) along the direction it falls and by
+    ``goal_lateral`` (up to ±8 cm) along the pivot axis, so that most seeds ask for a
+    number of slides of the lying block, forwards or back and sideways, after the
+    pivot. The library holds pivots about a bottom edge pushed from near the top of a
+    side, tipping past the balance point, lowering with a finger on the other side, and
+    slides along the block's z axis (horizontal once it lies) and y axis. With ``object_shape="rhomboid"``
     the block's sides lean (0.3 rad, top shifted towards +x), as in Fig. 19; the goal
     then lays the leaning side face flat on the table, a turn of π/2 - 0.3 rad onto +x
     (with the lean) or π/2 + 0.3 rad onto -x (against it).
 
     ## Action Space
-    ``Discrete(13)``: slot ``i = 4 g + m`` pairs placement group ``g`` of (``side_high``:
+    ``Discrete(19)``: slot ``i = 6 g + m`` pairs placement group ``g`` of (``side_high``:
     the ±x side faces off-centre towards the top edge, ``face±x@+z``; ``top_edge``: the top
-    face towards its ±x edges, ``face+z@±x``; ``centre``: the centres of the ±x side faces and of the ±z end
-    faces, the bottom one free once the block lies) with motion ``m`` of (``pivot+x``:
+    face towards its ±x edges, ``face+z@±x``; ``centre``: the centres of every face, the bottom one free once the
+    block lies) with motion ``m`` of (``pivot+x``:
     rotate by ``rotation_step`` = 15° about the bottom +x edge, top towards +x;
     ``pivot-x``: the mirror; ``+z``, ``-z``: slide ``translation_step`` = 2.5 cm along the
     block's z axis, i.e. along the heading once it lies; standing, these slots are
-    empty). The groups are kinds of placement generated from the block's geometry
+    empty; ``+y``, ``-y``: slide ``translation_step`` along its y axis, the pivot axis). The groups are kinds of placement generated from the block's geometry
     (:mod:`amp_gym.sim.placements`), the same for every size and for the rhomboid; a slot
     holds the best-ranked feasible primitive over its group's free placements, and
     ``info["placement"]`` names the one a step used. Masked / out-of-range actions are
     no-ops with ``info["invalid_action"] = True``.
 
-    The last slot, ``12`` (``held/release``), opens the fingers: the holding
+    The last slot, ``18`` (``held/release``), opens the fingers: the holding
     fingertips back off and park and the physics goes on (the object may fall back
     or drop). It is valid exactly while fingertips hold the object. After a
     primitive the fingers keep holding exactly when the object could not rest on
     its environment contacts alone (AMP's quasi-static model; no goal is read).
 
     ## Observation Space
-    ``Box(float32, (123,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`
+    ``Box(float32, (171,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`
     (goal position error in world and object frames (m), rotation vector to the goal
     (world, rad), goal_distance (m), number of environment contacts, six face-contact
     flags), then:
@@ -323,7 +342,7 @@ class PivotBlockEnv(PrimitiveEnv):
     | 20-25 + 8i | slot i: unit ranked twist ``[v, L w] / ‖·‖`` | -1 | 1 | object |
     | 26 + 8i | slot i: cos(ranked twist, twist to the goal) | -1 | 1 | 1 |
 
-    Slot 12 (release): mask bit = fingertips hold the object; twist and cosine 0.
+    Slot 18 (release): mask bit = fingertips hold the object; twist and cosine 0.
 
     ## Rewards
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step
@@ -345,15 +364,17 @@ class PivotBlockEnv(PrimitiveEnv):
     | ``edge_distance`` | [0.2, 0.4] | m | from the block's centre to the table edge ahead of its goal side |
     | ``yaw`` | [-π, π] | rad | start yaw |
     | ``goal_offset`` | [-0.12, 0.12] | m | goal position past (+) or short of (-) where the pivot lays the block, along its heading |
+    | ``goal_lateral`` | [-0.08, 0.08] | m | goal position sideways, along the block's y (pivot) axis |
 
     Then the goal side, uniform in {+x, -x} of the block's own axes (option
     ``goal_side`` fixes it). The block stands upright at yaw ``yaw``, ``edge_distance``
     before the table edge its goal side faces (along its ±x axis), moved back as far as
     needed for the goal to stay 1 cm inside the table. The goal: the block turned about
     that bottom edge onto the side face, then moved ``goal_offset`` along the heading
-    (the goal side's direction; up to 4-5 slides of 2.5 cm). ``randomize=False``: the
-    nominal block at the table centre, yaw 0, ``goal_offset`` 0 (the goal is where the
-    pivot lays it); the goal side is still sampled.
+    (the goal side's direction; up to 4-5 slides of 2.5 cm) and ``goal_lateral`` along
+    the block's y axis (up to 3). ``randomize=False``: the nominal block at the table
+    centre, yaw 0, both offsets 0 (the goal is where the pivot lays it); the goal side
+    is still sampled.
 
     ## Episode End
     Terminated: success -- the block lies within 10° of the goal orientation, its centre
@@ -374,11 +395,12 @@ class PivotBlockEnv(PrimitiveEnv):
     * v1: the block's size, mass, frictions, yaw and distance to the table edge are
       drawn per episode (``randomize``, on by default); the tilt observation (row 17)
       is towards the block's own heading, not world +x. The goal has a position too
-      (``goal_offset``; success within 2 cm), the slides are along the block's z axis
-      (``+z``, ``-z``; were ``+x``, ``-x``, which tip a standing block rather than
-      slide it) and the ``side`` group became ``centre`` (the end faces added): with
-      the orientation-only goal, all 100 seeds 0-99 were solved by the same two
-      pivots (2 distinct greedy sequences).
+      (``goal_offset``, ``goal_lateral``; success within 2 cm); the slides are along
+      the block's z axis (``+z``, ``-z``; were ``+x``, ``-x``, which tip a standing
+      block rather than slide it) and y axis (``+y``, ``-y``, new: ``Discrete(19)``,
+      observation (171,)), and the ``side`` group became ``centre`` (every face
+      centre). With the orientation-only goal, all 100 seeds 0-99 were solved by the
+      same two pivots (2 distinct greedy sequences).
     * v0: first version. The rhomboid's goal was first a ±π/2 turn, which leaves it on
       an edge (unreachable within 10°); it now lays the side face flat.
     """

@@ -1,6 +1,8 @@
-"""PivotBlock-v1's goal position: the pivot alone misses it, slides of the lying block reach it."""
+"""PivotBlock-v1's goal position: the pivot alone misses it; slides of the lying block reach it."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
@@ -19,7 +21,7 @@ def test_a_far_goal_needs_slides_after_the_pivot(seed, slide):
     env = make_real("amp_gym/PivotBlock-v1")
     obs, info = env.reset(seed=seed)
     u = env.unwrapped
-    offset = u.parameters["goal_offset"]
+    offset, lateral = u.parameters["goal_offset"], u.parameters["goal_lateral"]
     assert abs(offset) > 0.1 and np.sign(offset) == (1 if slide == "+z" else -1)
     agent = GreedyAgent(env)
     names, lying_error = [], None
@@ -33,10 +35,13 @@ def test_a_far_goal_needs_slides_after_the_pivot(seed, slide):
             lying_error = float(np.linalg.norm(u.task._position_error(u.world)))
             assert not info["is_success"]  # lying, but not at the goal position
     assert info["is_success"]
-    assert lying_error == pytest.approx(abs(offset), abs=0.02)  # the pivot left it all
+    # the pivot left the whole offset to the slides
+    assert lying_error == pytest.approx(math.hypot(offset, lateral), abs=0.02)
     pivots = [n for n in names if "/pivot" in n]
     slides = [n for n in names if "/pivot" not in n]
     assert names[: len(pivots)] == pivots  # pivot first, then slide
-    assert slides and all(n.endswith("/" + slide) for n in slides), names
-    assert len(slides) >= round(abs(offset) / 0.025) - 1  # 2.5 cm per slide, 2 cm tolerance
+    along = [n for n in slides if n.endswith("/" + slide)]
+    aside = [n for n in slides if n.endswith(("/+y", "/-y"))]
+    assert len(along) + len(aside) == len(slides), names  # never the other way along
+    assert len(along) >= 2  # > 10 cm to go, 2 cm tolerance: several slides along the heading
     env.close()

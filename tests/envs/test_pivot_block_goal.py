@@ -113,33 +113,45 @@ def _episode(seed, active):
     return task, world
 
 
-def test_goal_offset_range_is_documented():
+def test_goal_offset_ranges_are_declared_last():
     spec = PivotBlockTask.variation["goal_offset"]
     assert (spec.low, spec.high, spec.unit, spec.nominal) == (-0.12, 0.12, "m", 0.0)
-    assert list(PivotBlockTask.variation)[-1] == "goal_offset"  # drawn last: others keep seeds
+    spec = PivotBlockTask.variation["goal_lateral"]
+    assert (spec.low, spec.high, spec.unit, spec.nominal) == (-0.08, 0.08, "m", 0.0)
+    # drawn last, so the other quantities of a seed are what they were without them
+    assert list(PivotBlockTask.variation)[-2:] == ["goal_offset", "goal_lateral"]
 
 
-@pytest.mark.parametrize("offset", [-0.12, -0.05, 0.07, 0.12])
-def test_goal_offset_moves_the_goal_along_the_heading(offset):
+@pytest.mark.parametrize(
+    ("offset", "lateral"), [(-0.12, 0.0), (-0.05, 0.08), (0.07, -0.03), (0.12, -0.08)]
+)
+def test_goal_offsets_move_the_goal_along_the_heading_and_the_pivot_axis(offset, lateral):
     """Same seed, same yaw and side: the goal (relative to the start) moves by exactly
-    ``offset`` along the direction the block falls, horizontally."""
+    ``offset`` along the direction the block falls and ``lateral`` along its y axis."""
     for seed in range(5):
         yaw = {"yaw": (-math.pi, math.pi)}
         task0, world0 = _episode(seed, {**yaw, "goal_offset": (0.0, 0.0)})
-        task1, world1 = _episode(seed, {**yaw, "goal_offset": (offset, offset)})
+        task1, world1 = _episode(
+            seed, {**yaw, "goal_offset": (offset, offset), "goal_lateral": (lateral, lateral)}
+        )
         side = float(task1.goal["side"])
         assert float(task0.goal["side"]) == side
-        heading = side * rotation_matrix(world1.quaternion)[:, 0]
+        R0 = rotation_matrix(world1.quaternion)
+        assert R0 == pytest.approx(rotation_matrix(world0.quaternion))
+        heading = side * R0[:, 0]
         shift = (task1.goal["position"] - world1.position) - (
             task0.goal["position"] - world0.position
         )
-        assert shift == pytest.approx(offset * heading, abs=1e-9)
+        assert shift == pytest.approx(offset * heading + lateral * R0[:, 1], abs=1e-9)
         assert task1.goal["quaternion"] == pytest.approx(task0.goal["quaternion"], abs=1e-12)
+
+
+_GOALS = {"yaw": (-math.pi, math.pi), "goal_offset": (-0.12, 0.12), "goal_lateral": (-0.08, 0.08)}
 
 
 def _lying(seed=3):
     """A task and a world with the block exactly at its goal pose (drawn offset)."""
-    task, world = _episode(seed, {"yaw": (-math.pi, math.pi), "goal_offset": (-0.12, 0.12)})
+    task, world = _episode(seed, _GOALS)
     world.set_object_pose(task.goal["position"], task.goal["quaternion"])
     return task, world
 
@@ -189,16 +201,18 @@ def test_desired_twist_of_a_lying_block_is_the_slide_to_the_goal():
 
 def test_desired_twist_of_a_standing_block_pivots_then_slides():
     """Upright at the start: the rotation about the goal-side bottom edge (the v0 twist)
-    plus the goal offset along the heading, in the object frame."""
+    plus the goal offsets along the heading and the pivot axis, in the object frame."""
     for seed in range(6):
-        task, world = _episode(seed, {"yaw": (-math.pi, math.pi), "goal_offset": (-0.12, 0.12)})
+        task, world = _episode(seed, _GOALS)
         side = float(task.goal["side"])
         twist = task.desired_twist(world)
         R0 = rotation_matrix(world.quaternion)
         angle = task._lying_angle(int(side), world.object_geometry)
         assert twist[3:] == pytest.approx([0.0, angle, 0.0], abs=1e-9)
         edge = np.array(task._edges(world.object_geometry)[0 if side > 0 else 1])
-        offset = task.parameters["goal_offset"] * side * np.array([1.0, 0.0, 0.0])
+        offset = np.array(
+            [task.parameters["goal_offset"] * side, task.parameters["goal_lateral"], 0.0]
+        )
         expected = -np.cross(twist[3:], edge) + offset
         expected_world = R0 @ expected
         assert (R0 @ twist[:3])[:2] == pytest.approx(expected_world[:2], abs=1e-9)
