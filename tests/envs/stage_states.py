@@ -4,7 +4,9 @@
 physics, and records the scene read for AMP, the world's scene, the free placements and
 their hand contacts, and (for the first states) the slots the env fills. The fixture
 ``tests/data/stage_states_9f5e831.json`` holds its output at commit 9f5e831 (before the
-fast paths of the scene and slot stages); run this module to record it again.
+fast paths of the scene and slot stages), except PivotBlock's entry, re-recorded at the
+commit that gave PivotBlock-v1 its goal position (issue 11: start poses and slots changed);
+run this module to record it again.
 """
 
 from __future__ import annotations
