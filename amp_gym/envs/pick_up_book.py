@@ -59,9 +59,10 @@ class PickUpBookTask(Task):
     # fingertip-book friction >= nominal: every drawn book can be lifted within 25 N. The
     # book is never shorter than nominal: the slides are 2.5 cm, so the overhang can
     # overshoot the goal's 6.5 cm by up to 2.5 cm, which tips a book shorter than 2 x 9 cm.
-    # The yaw is 0 unless asked for (randomize={"yaw": (low, high)}): with a yawed book
-    # the table contacts are not symmetric, the separating lift's certificate turns the
-    # book, and the knot check then cuts every pinch lift after its first knot.
+    # The yaw varies by ±0.15 rad: with a yawed book the executor cuts the pinch lift
+    # after 4 of its 6 knots (the lowest point rises ~1 cm, short of the 2 cm to count as
+    # held), so a yawed book needs more slides, releases and a second lift, and the plans
+    # differ; at ±0.3 rad greedy fails a third of the seeds (lift, release, repeat).
     variation = {
         # mass 0.24-0.36 kg; length 20-22 cm, width 12.75-17.25 cm, thickness 3-3.9 cm;
         # table 0.24-0.36, fingertips 0.8-0.96
@@ -77,7 +78,7 @@ class PickUpBookTask(Task):
         # from 5 to 13 slides of 2.5 cm to the goal's overhang
         "x": Range(0.05, 0.26, "m", "start x of the book centre", 0.23, (-0.1, 0.28)),
         "y": Range(-0.03, 0.03, "m", "start y of the book centre", 0.0, (-0.2, 0.2)),
-        "yaw": Range(0.0, 0.0, "rad", "start yaw of the book", 0.0, (-0.4, 0.4)),
+        "yaw": Range(-0.15, 0.15, "rad", "start yaw of the book", 0.0, (-0.4, 0.4)),
         # which end faces the table edge: the book turned by π (its -x end towards the
         # edge) half of the time, so the mirror slots (``-x`` slides, the ``-x`` pinch)
         # solve those problems
@@ -270,14 +271,17 @@ class PickUpBookEnv(PrimitiveEnv):
     | ``fingertip_friction`` | [1.0, 1.2] | x nominal (0.8) | fingertip lateral friction |
     | ``x`` | [0.05, 0.26] | m | start x of the centre (the table edge is at 0.4 m) |
     | ``y`` | [-0.03, 0.03] | m | start y of the centre |
-    | ``yaw`` | [0, 0] (on request, e.g. ``randomize={"yaw": (-0.25, 0.25)}``) | rad | start yaw |
+    | ``yaw`` | [-0.15, 0.15] | rad | start yaw (plus π when ``end`` >= 0.5) |
     | ``end`` | [0, 1] | 1 | the end facing the table edge: +x below 0.5, else -x (yaw + π) |
 
     The ranges keep every book liftable within 25 N (the pinch's force grows with mass
     and length, falls with friction and thickness) and long enough not to tip when a
-    2.5 cm slide overshoots the goal's overhang. The yaw stays 0 by default: with a
-    yawed book the executor's knot check cuts every pinch lift after one knot (the
-    lift's certificate turns the book), a limitation of the executor, not of the task.
+    2.5 cm slide overshoots the goal's overhang. With a yaw a corner of the book reaches
+    the edge first and the plans differ: the executor cuts a yawed book's pinch lift
+    after 4 of its 6 knots (about 1 cm up, short of the 2 cm to count as held), so it
+    may take a release, more slides and a second lift. Wider yaws (±0.3 rad) leave
+    greedy failing a third of the seeds. The corner nearest the edge starts >= 1.5 cm
+    inside it.
     ``end`` turns half of the books by π: their -x end faces the edge, and the mirror
     slots (``-x`` slides, the ``-x`` pinch) solve them. The book rests flat at that pose;
     the goal follows from it (see ``initialize_episode``: its x axis slid to 6.5 cm of
@@ -298,8 +302,8 @@ class PickUpBookEnv(PrimitiveEnv):
     ``plan_knots``, ``n_env_contacts``.
 
     ## Version History
-    * v1: the book's size, mass, frictions, start pose (x, y, yaw) and which end faces
-      the table edge (``end``) are drawn per episode (``randomize``; the
+    * v1: the book's size, mass, frictions, start pose (x, y, yaw ±0.15 rad) and which
+      end faces the table edge (``end``) are drawn per episode (``randomize``; the
       ``start_x_range`` option is now ``randomize={"x": (low, high)}``); the goal keeps
       the start yaw.
     * v0: first version; before release: ``lift`` slots take only primitives that clear

@@ -211,7 +211,8 @@ def test_the_world_is_built_from_the_drawn_quantities(env_id):
                 from amp_gym.envs.task import wrap_angle, yaw_of
 
                 yaw = yaw_of(w.object_pose()[1])
-                assert abs(wrap_angle(yaw - p["yaw"])) < 0.02
+                turn = np.pi if p.get("end", 0.0) >= 0.5 else 0.0  # PickUpBook's -x end
+                assert abs(wrap_angle(yaw - p["yaw"] - turn)) < 0.02
     finally:
         env.close()
 
@@ -347,7 +348,7 @@ def test_start_and_goal_stay_on_the_table(task_cls):
 def test_pick_up_book_goal_overhangs_the_edge_and_the_start_does_not():
     for task, world, _ in _episodes(PickUpBookTask):
         start = _corners(world, *world.pose)
-        assert start[:, 0].max() < 0.4 - 0.02  # the end facing the edge starts on the table
+        assert start[:, 0].max() < 0.4 - 0.015  # every corner starts on the table
         x_end = task.goal["position"][0] + world.object_geometry.extents[0] / 2
         assert x_end - 0.4 == pytest.approx(0.065)  # 6.5 cm of overhang at the goal
 
@@ -360,10 +361,22 @@ def test_pick_up_book_turns_half_of_the_books_to_face_the_edge_with_their_minus_
         axis = rotation_matrix(world.pose[1])[:, 0]  # the book's x axis, world
         flipped = task.parameters["end"] >= 0.5
         ends.append(flipped)
-        assert axis[0] == pytest.approx(-1.0 if flipped else 1.0)
+        yaw = task.parameters["yaw"]
+        sign = -1.0 if flipped else 1.0
+        np.testing.assert_allclose(axis, [sign * np.cos(yaw), sign * np.sin(yaw), 0.0], atol=1e-9)
         np.testing.assert_allclose(task.goal["quaternion"], world.pose[1])  # same yaw
-        assert task.goal["position"][1] == pytest.approx(world.pose[0][1])  # slid along x
+        slide = task.goal["position"][:2] - world.pose[0][:2]  # along the book's x axis
+        assert slide[0] * axis[1] - slide[1] * axis[0] == pytest.approx(0.0, abs=1e-9)
     assert 0.3 < np.mean(ends) < 0.7  # both problems occur
+
+
+def test_pick_up_book_yaws_the_book_both_ways_within_its_range():
+    """The default yaw spans ±0.15 rad (docstring); the draws use both signs and most of it."""
+    r = PickUpBookTask.variation["yaw"]
+    assert (r.low, r.high) == (-0.15, 0.15)
+    yaws = np.array([task.parameters["yaw"] for task, _, _ in _episodes(PickUpBookTask)])
+    assert np.all(np.abs(yaws) <= 0.15)
+    assert yaws.min() < -0.12 and yaws.max() > 0.12
 
 
 def test_retrieve_bottle_carton_is_flush_against_the_wall_and_the_corner_on_the_table():
