@@ -60,7 +60,7 @@ class PickUpBookTask(Task):
     # book is never shorter than nominal: the slides are 2.5 cm, so the overhang can
     # overshoot the goal's 6.5 cm by up to 2.5 cm, which tips a book shorter than 2 x 9 cm.
     # The yaw varies by ±0.15 rad: with a yawed book the executor cuts the pinch lift
-    # after 4 of its 6 knots (the lowest point rises ~1 cm, short of the 2 cm to count as
+    # after 3-4 of its 6 knots (the lowest point rises ~1 cm, short of the 2 cm to count as
     # held), so a yawed book needs more slides, releases and a second lift, and the plans
     # differ; at ±0.3 rad greedy fails a third of the seeds (lift, release, repeat).
     variation = {
@@ -278,7 +278,7 @@ class PickUpBookEnv(PrimitiveEnv):
     and length, falls with friction and thickness) and long enough not to tip when a
     2.5 cm slide overshoots the goal's overhang. With a yaw a corner of the book reaches
     the edge first and the plans differ: the executor cuts a yawed book's pinch lift
-    after 4 of its 6 knots (about 1 cm up, short of the 2 cm to count as held), so it
+    after 3-4 of its 6 knots (about 1 cm up, short of the 2 cm to count as held), so it
     may take a release, more slides and a second lift. Wider yaws (±0.3 rad) leave
     greedy failing a third of the seeds. The corner nearest the edge starts >= 1.5 cm
     inside it.
