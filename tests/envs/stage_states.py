@@ -6,7 +6,8 @@ their hand contacts, and (for the first states) the slots the env fills. The fix
 ``tests/data/stage_states_9f5e831.json`` holds its output at commit 9f5e831 (before the
 fast paths of the scene and slot stages); run this module to record it again. Changed
 since, by issue 11's task changes: PivotBlock's entry was re-recorded when PivotBlock-v1 got
-its goal position (start poses and slots changed), and RetrieveBottle's ``fills``
+its goal position (start poses and slots changed), PickUpBook's when its start drew `end`
+and the yaw (the world's scene and gravity in the object frame changed), and RetrieveBottle's ``fills``
 ``progress`` when its goal became a region clear of the corner; every other value is still
 9f5e831's.
 """
