@@ -107,7 +107,7 @@ def provenance(repo: str | Path | None = None) -> dict[str, Any]:
         "versions": package_versions(),
         "python": platform.python_version(),
         "machine": f"{os.cpu_count()}-core {platform.machine()}",
-        "created_utc": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "created_utc": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
     }
 
 

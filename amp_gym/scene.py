@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -236,6 +236,30 @@ def scene_from_dict(data: Any) -> Scene:
         com=com,
         gravity=gravity,
     )
+
+
+@overload
+def make_contacts(
+    points: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray | Sequence[float],
+    tangents: FloatArray | None = ...,
+    max_normal_force: Sequence[float | None] | None = ...,
+    *,
+    hand: Literal[True],
+) -> tuple[HandContact, ...]: ...
+
+
+@overload
+def make_contacts(
+    points: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray | Sequence[float],
+    tangents: FloatArray | None = ...,
+    max_normal_force: Sequence[float | None] | None = ...,
+    *,
+    hand: bool = ...,
+) -> tuple[Contact, ...]: ...
 
 
 def make_contacts(

@@ -28,11 +28,14 @@ import platform
 import time
 import warnings
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from amp_gym.modes.cs_hull import COMPLETION_STATS
+
+if TYPE_CHECKING:
+    from amp_gym.envs.base import PrimitiveEnv
 
 __all__ = ["bench_env", "format_table", "STAGES", "DEFAULT_CONFIGS"]
 
@@ -81,9 +84,9 @@ def bench_env(
 
     configs = dict(DEFAULT_CONFIGS if configs is None else configs)
     envs = {name: gym.make(env_id, **{**options, **cfg}) for name, cfg in configs.items()}
-    stages = {name: {s: [] for s in STAGES} for name in configs}
-    wall = {name: [] for name in configs}
-    cpu = {name: [] for name in configs}
+    stages: dict[str, dict[str, list[float]]] = {name: {s: [] for s in STAGES} for name in configs}
+    wall: dict[str, list[float]] = {name: [] for name in configs}
+    cpu: dict[str, list[float]] = {name: [] for name in configs}
     odd: dict[str, list[dict[str, Any]]] = {name: [] for name in configs}
     same = True
     try:
@@ -99,7 +102,8 @@ def bench_env(
                     np.argmax(np.where(info["action_mask"], info["slot_progress"], -np.inf))
                 )
                 actions.append(action)
-                runner = env.unwrapped.runner
+                unwrapped = cast("PrimitiveEnv", env.unwrapped)
+                runner = unwrapped.runner
                 before = (COMPLETION_STATS.snapshot(), runner.n_fallbacks)
                 with warnings.catch_warnings(record=True) as caught:
                     warnings.simplefilter("always")
@@ -107,7 +111,7 @@ def bench_env(
                     _, _, terminated, truncated, infos[name] = env.step(action)
                     cpu[name].append(time.process_time() - c0)
                     wall[name].append(time.perf_counter() - w0)
-                timing = env.unwrapped.timing_ms
+                timing = unwrapped.timing_ms
                 for s in STAGES:
                     stages[name][s].append(float(timing.get(s, 0.0)))
                 paths = _non_exact(before, runner.n_fallbacks, caught)
@@ -123,7 +127,10 @@ def bench_env(
                 step_in_episode = 0
                 infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
         # steps whose planning failed (executed as no-ops; the env warns once)
-        errors = {name: int(env.unwrapped.n_planning_errors) for name, env in envs.items()}
+        errors = {
+            name: int(cast("PrimitiveEnv", env.unwrapped).n_planning_errors)
+            for name, env in envs.items()
+        }
     finally:
         for env in envs.values():
             env.close()

@@ -23,6 +23,7 @@ import json
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -148,7 +149,7 @@ def bench_scene(
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     cs_modes = reference.cs.signs
 
-    def ss_all(method: str) -> Callable[[], None]:
+    def ss_all(method: str) -> Callable[[], Any]:
         return lambda: enumerate_ss_all(rows.N, rows.T, list(cs_modes), rows.k, method)
 
     cs_fns: dict[str, Callable[[], Any]] = {"hull": lambda: enumerate_cs_modes(rows.N, "hull")}
@@ -243,7 +244,7 @@ def amp_columns(scene: Scene, modes: ContactModes, repeats: int) -> dict[str, An
 
     first = {k: run(k) for k in variants}
     feasible = {k: tuple(f.feasible_modes()) for k, (f, _) in first.items()}
-    times = interleaved_medians_ms({k: (lambda k=k: run(k)) for k in variants}, repeats)
+    times = interleaved_medians_ms({k: partial(run, k) for k in variants}, repeats)
 
     def library() -> None:
         SOLVER_CACHE.clear()  # a fresh solver, as on a new scene

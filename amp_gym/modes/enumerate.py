@@ -54,7 +54,7 @@ SS_BATCHED: dict[str, str] = {
 }
 
 
-def _resolve(table: dict[str, str], method: str, what: str) -> Callable[..., Lattice]:
+def _resolve(table: dict[str, str], method: str, what: str) -> Callable[..., Any]:
     if method not in table:
         more = did_you_mean(method, table)
         raise InvalidOption(

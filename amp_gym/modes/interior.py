@@ -27,6 +27,7 @@ The brute-force oracle applies it through :func:`realizing_point` to every sign 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Literal, cast, overload
 
 import numpy as np
 
@@ -77,6 +78,18 @@ def _solve(
         return np.asarray(h.getSolution().col_value, dtype=np.float64)
 
 
+@overload
+def relative_interior_point(
+    A: FloatArray, margin: float = ..., *, return_bound: Literal[False] = ...
+) -> tuple[FloatArray, np.ndarray]: ...
+
+
+@overload
+def relative_interior_point(
+    A: FloatArray, margin: float = ..., *, return_bound: Literal[True]
+) -> tuple[FloatArray, np.ndarray, float]: ...
+
+
 def relative_interior_point(
     A: FloatArray, margin: float = INTERIOR_MARGIN, *, return_bound: bool = False
 ) -> tuple[FloatArray, np.ndarray] | tuple[FloatArray, np.ndarray, float]:
@@ -114,7 +127,7 @@ def relative_interior_point(
     remaining = norms > 0
     if np.any(remaining):  # the cheap certificate of a full-dimensional cone
         U = A[remaining] / norms[remaining, None]
-        v0 = np.linalg.lstsq(U, np.ones(U.shape[0]), rcond=None)[0]
+        v0 = cast(FloatArray, np.linalg.lstsq(U, np.ones(U.shape[0]), rcond=None)[0])
         size = float(np.max(np.abs(v0)))
         if size > 0.0 and np.all(U @ v0 > margin * size):
             return (

@@ -376,7 +376,7 @@ def build_scene(
     )
     return make_scene(
         env,
-        hands,  # type: ignore[arg-type]
+        hands,
         name=name,
         k=k,
         mass=float(mass),

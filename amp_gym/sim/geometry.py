@@ -12,6 +12,7 @@ contact polygons (:mod:`amp_gym.sim.contacts`) and places fingertips
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Literal
@@ -288,7 +289,7 @@ class CylinderGeometry(Geometry):
         return np.diag([side, side, mass * r * r / 2.0])
 
 
-def box_geometry(size: FloatArray) -> PrismGeometry:
+def box_geometry(size: FloatArray | Sequence[float]) -> PrismGeometry:
     """A rectangular box centred at the origin.
 
     Args:

@@ -129,7 +129,7 @@ class Placement:
         return int(self.points.shape[0])
 
     def fingertip_centres(
-        self, radii: float | Sequence[float], standoff: float = 0.0
+        self, radii: float | Sequence[float] | FloatArray, standoff: float = 0.0
     ) -> FloatArray:
         """Centres of the fingertip spheres touching (or ``standoff`` away from) the points.
 
@@ -176,8 +176,8 @@ class Placement:
                     array.setflags(write=False)
             if len(self._hands) >= _HAND_CACHE_SIZE:
                 del self._hands[next(iter(self._hands))]
-            self._hands[key] = hands  # type: ignore[assignment]
-        return hands  # type: ignore[return-value]
+            self._hands[key] = hands
+        return hands
 
 
 @dataclass(frozen=True)
@@ -429,13 +429,13 @@ def _cylinder_patches(geometry: CylinderGeometry) -> tuple[list[_Patch], list[Pl
         patches.append(_Patch(label, u, points, antipode))
     for sign, label in ((1.0, "+z"), (-1.0, "-z")):
         centre = np.array([0.0, 0.0, sign * h])
-        points = [("face-centre", "", centre)]
-        points += [
+        cap_points = [("face-centre", "", centre)]
+        cap_points += [
             ("face-edge", name, centre + NEAR_EDGE * r * u)
             for u, name in zip(radial, names, strict=True)
         ]
         antipode = _across_caps if sign > 0 else None
-        patches.append(_Patch(label, np.array([0.0, 0.0, sign]), tuple(points), antipode))
+        patches.append(_Patch(label, np.array([0.0, 0.0, sign]), tuple(cap_points), antipode))
     edges = []
     for sign, cap in ((1.0, "+z"), (-1.0, "-z")):
         for u, name in zip(radial, names, strict=True):
@@ -502,7 +502,7 @@ def _finger_values(value: float | Sequence[float], n: int, where: str) -> tuple[
     return tuple(_per_finger(value, n, where).tolist())
 
 
-def _per_finger(value: float | Sequence[float], n: int, where: str) -> FloatArray:
+def _per_finger(value: float | Sequence[float] | FloatArray, n: int, where: str) -> FloatArray:
     if isinstance(value, float) and math.isfinite(value):  # the common case, quickly
         return np.full(n, value)
     arr = np.atleast_1d(np.asarray(value, dtype=np.float64))

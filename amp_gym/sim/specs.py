@@ -79,7 +79,7 @@ class ObjectSpec:
                 f"shape: expected one of {', '.join(SHAPES)}, got {self.shape!r}{more}"
             )
         default_size, default_mass = SHAPES[self.shape]
-        size = default_size if self.size is None else self.size
+        size: tuple[float, ...] = default_size if self.size is None else self.size
         size = _floats(check_vector(size, "size", 3, "m", positive=True))
         if self.shape == "cylinder" and not math.isclose(size[0], size[1], rel_tol=1e-9):
             raise InvalidOption(

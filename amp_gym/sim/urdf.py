@@ -12,6 +12,7 @@ Bullet uses it (by default Bullet would approximate a mesh by its bounding box).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -67,7 +68,9 @@ def object_urdf(spec: ObjectSpec, mesh_filename: str = "object.obj") -> tuple[st
     return _link_urdf(spec.shape, shape, spec.mass, inertia, _COLOURS["object"]), None
 
 
-def box_urdf(name: str, size: FloatArray, mass: float = 0.0, kind: str = "box") -> str:
+def box_urdf(
+    name: str, size: FloatArray | Sequence[float], mass: float = 0.0, kind: str = "box"
+) -> str:
     """URDF of a box link centred on its origin.
 
     Args:
