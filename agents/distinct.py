@@ -17,12 +17,15 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import gymnasium as gym
 import numpy as np
 
 from agents.greedy import GreedyAgent
+
+if TYPE_CHECKING:
+    from amp_gym.envs.base import PrimitiveEnv
 
 __all__ = [
     "DistinctCount",
@@ -69,7 +72,7 @@ def initial_condition(env: gym.Env, decimals: int = DECIMALS) -> tuple[float, ..
         The drawn quantities (``parameters``, in their order), the object's position (3,)
         and quaternion (4,), then the goal's arrays (by key name), flattened and rounded.
     """
-    u = env.unwrapped
+    u = cast("PrimitiveEnv", env.unwrapped)
     position, quaternion = u.world.object_pose()
     goal = u.task.goal
     values = [

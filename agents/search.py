@@ -16,7 +16,7 @@ import itertools
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any, ClassVar, cast
 
 import gymnasium as gym
 import numpy as np
@@ -116,7 +116,7 @@ class SearchAgent(Agent):
     ) -> None:
         self.n_actions = n_actions_of(env)
         self.env = env
-        self.base = env.unwrapped
+        self.base: Any = env.unwrapped  # duck-typed: the snapshot methods checked below
         missing = [m for m in _SNAPSHOT_METHODS if not callable(getattr(self.base, m, None))]
         if missing:
             raise TypeError(
@@ -315,9 +315,10 @@ class SearchAgent(Agent):
         nodes = [n for n in root.subtree() if n.key is not None]
         count: dict[bytes, int] = {}
         for n in nodes:
-            count[n.key] = count.get(n.key, 0) + 1  # type: ignore[index]
+            key = cast(bytes, n.key)  # nodes holds the keyed nodes only
+            count[key] = count.get(key, 0) + 1
         for n in nodes:
-            if n.transposition and count[n.key] == 1:  # type: ignore[index]
+            if n.transposition and count[cast(bytes, n.key)] == 1:
                 n.expanded = n.transposition = False
         self._seen = set(count)
 

@@ -154,7 +154,7 @@ def map_tasks(fn: Callable[[T], R], items: Sequence[T], num_cpus_per_task: float
     """
     import ray
 
-    task = ray.remote(num_cpus=num_cpus_per_task, max_retries=0)(_call)
+    task: Any = ray.remote(num_cpus=num_cpus_per_task, max_retries=0)(_call)
     fn_ref = ray.put(fn)
     return list(ray.get([task.remote(fn_ref, item) for item in items]))
 

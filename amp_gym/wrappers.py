@@ -11,7 +11,7 @@ counts the masked actions it is sent, which is how a test proves that.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
@@ -70,7 +70,9 @@ class DictActionMask(gym.Wrapper):
         obs, info = self.env.reset(seed=seed, options=options)
         return self._wrap(obs, info), info
 
-    def step(self, action: Any) -> tuple[dict[str, np.ndarray], float, bool, bool, dict]:
+    def step(
+        self, action: Any
+    ) -> tuple[dict[str, np.ndarray], SupportsFloat, bool, bool, dict[str, Any]]:
         """Step the env, counting a masked action first; the observation carries the new mask."""
         self._count(action)
         obs, reward, terminated, truncated, info = self.env.step(action)

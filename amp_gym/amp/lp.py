@@ -279,7 +279,7 @@ class FeasibilitySolver:
                 return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
             return None
         if status == _INFEASIBLE:
-            _, has_ray, ray = h.getDualRay()
+            _, has_ray, ray = h.getDualRay()  # type: ignore[attr-defined]  # not in highspy's stubs
             ray = np.asarray(ray, dtype=np.float64)
             if has_ray and self._certifies_infeasible(ray, upper):
                 return FeasibilityResult(False, None)

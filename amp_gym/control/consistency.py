@@ -679,7 +679,7 @@ def _to_frame(scene: Scene, pose: FloatArray) -> Scene:
     """A scene's vectors mapped by a rigid transform (points by the pose, directions by R)."""
     R, p = pose[:3, :3], pose[:3, 3]
 
-    def moved(c: Contact) -> dict[str, object]:
+    def moved(c: Contact) -> dict[str, FloatArray]:
         return {"point": R @ c.point + p, "normal": R @ c.normal, "tangent": R @ c.tangent}
 
     return Scene(

@@ -399,7 +399,7 @@ class PrimitiveEnv(gym.Env):
             step_info["execution_error"] = str(exc).splitlines()[0]
         return self._finish_step(step_info, -REWARD["step"], timing, t0)
 
-    def render(self) -> np.ndarray | None:
+    def render(self) -> np.ndarray | None:  # type: ignore[override]  # gymnasium: unbound TypeVar
         """An RGB frame (``"rgb_array"``) or a window update (``"human"``); None otherwise.
 
         The frame shows the current state (the end of the last step), the goal marker

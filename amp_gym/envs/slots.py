@@ -39,7 +39,7 @@ import weakref
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -204,7 +204,8 @@ class AmpRunner:
         if self.model_fingertip_friction is None:
             return hands
         mu = combined_friction(world.lateral_friction("object"), self.model_fingertip_friction)
-        forces = [h.max_normal_force for h in hands]
+        # the world's hand contacts carry the fingertips' force limits (never None)
+        forces = [cast(float, h.max_normal_force) for h in hands]
         return placement.hand_contacts([mu] * placement.n_fingers, forces)
 
     # ------------------------------------------------------------------ AMP

@@ -444,7 +444,9 @@ class World:
         com = np.array(com)
         return com - R @ self._inertial_position, quaternion, R, com
 
-    def set_object_pose(self, position: FloatArray, quaternion: FloatArray) -> None:
+    def set_object_pose(
+        self, position: FloatArray | Sequence[float], quaternion: FloatArray | Sequence[float]
+    ) -> None:
         """Place the object frame (teleport) and zero its velocity.
 
         Args:
