@@ -25,7 +25,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -139,7 +139,8 @@ def render_gif(
         _, info = env.reset(seed=seed)
         unwrapped.take_frames()
         unwrapped.render_camera = _resolve_view(view, unwrapped)
-        frames.append(caption(env.render(), f"{name}  start", "green: goal"))
+        first = cast(np.ndarray, env.render())  # render_mode "rgb_array": one RGB frame
+        frames.append(caption(first, f"{name}  start", "green: goal"))
         for step in range(1, max_steps + 1):
             mask = np.asarray(info["action_mask"], dtype=bool)
             if actions is not None:
@@ -226,11 +227,13 @@ def caption(
         draw.text((pad + 1, h - line + pad), bottom, fill=(235, 235, 235), font=font)
     if badge:
         text, colour = badge
-        x0, y0, x1, y1 = draw.textbbox((0, 0), text, font=font)
-        bw, bh = x1 - x0 + 2 * pad, y1 - y0 + 2 * pad
+        left, upper, right, lower = draw.textbbox((0, 0), text, font=font)
+        bw, bh = right - left + 2 * pad, lower - upper + 2 * pad
         box = (w - bw - pad, line + pad, w - pad, line + pad + bh)
         draw.rectangle(box, fill=tuple(colour))
-        draw.text((box[0] + pad - x0, box[1] + pad - y0), text, fill=(255, 255, 255), font=font)
+        draw.text(
+            (box[0] + pad - left, box[1] + pad - upper), text, fill=(255, 255, 255), font=font
+        )
     return np.asarray(image)
 
 
@@ -261,10 +264,14 @@ def save_gif(
     picks = np.linspace(0, len(frames) - 1, min(len(frames), _PALETTE_SAMPLES)).astype(int)
     mosaic = Image.fromarray(np.concatenate([frames[i] for i in picks], axis=0))
     base = mosaic.quantize(colors=_BASE_COLOURS, method=Image.Quantize.MEDIANCUT)
-    colours = np.array(base.getpalette()[: 3 * _BASE_COLOURS], dtype=np.uint8).reshape(-1, 3)
+    # a quantized (mode P) image always has a palette
+    base_palette = cast(list[int], base.getpalette())
+    colours = np.array(base_palette[: 3 * _BASE_COLOURS], dtype=np.uint8).reshape(-1, 3)
     misses = []
     for frame in frames:
-        mapped = np.asarray(Image.fromarray(frame).quantize(palette=base, dither=0).convert("RGB"))
+        mapped = np.asarray(
+            Image.fromarray(frame).quantize(palette=base, dither=Image.Dither.NONE).convert("RGB")
+        )
         error = np.abs(mapped.astype(np.int16) - frame.astype(np.int16)).sum(axis=2)
         misses.append(frame[error > _MISS_ERROR])
     missed = np.concatenate(misses)
@@ -273,11 +280,14 @@ def save_gif(
             colors=min(255 - _BASE_COLOURS, len(missed)), method=Image.Quantize.MEDIANCUT
         )
         n_extra = min(255 - _BASE_COLOURS, len(missed))
-        more = np.array(extra.getpalette()[: 3 * n_extra], dtype=np.uint8).reshape(-1, 3)
+        extra_palette = cast(list[int], extra.getpalette())
+        more = np.array(extra_palette[: 3 * n_extra], dtype=np.uint8).reshape(-1, 3)
         colours = np.concatenate([colours, more])
     palette = Image.new("P", (1, 1))
     palette.putpalette(colours.reshape(-1).tolist())
-    images = [Image.fromarray(f).quantize(palette=palette, dither=0) for f in frames]
+    images = [
+        Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames
+    ]
     images[0].save(
         path,
         save_all=True,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +17,7 @@ from amp_gym.errors import InvalidOption, did_you_mean
 __all__ = ["AGENTS", "make_agent"]
 
 #: The agents known by name; anything else must be a saved SB3 model (``PATH.zip``).
-AGENTS: dict[str, type[Agent]] = {
+AGENTS: dict[str, Callable[..., Agent]] = {
     "random": RandomAgent,
     "greedy": GreedyAgent,
     "search": SearchAgent,

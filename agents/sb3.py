@@ -12,12 +12,15 @@ import json
 import zipfile
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from agents.base import Agent, action_mask, no_valid_action
 from amp_gym.errors import DependencyNotInstalled, InvalidOption
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
 
 __all__ = ["ALGOS", "SB3Agent", "algo_class", "detect_algo", "model_path"]
 
@@ -32,7 +35,7 @@ _POLICY_MODULES = {
 }
 
 
-def algo_class(algo: str) -> type:
+def algo_class(algo: str) -> type[BaseAlgorithm]:
     """The SB3 class of an algorithm name.
 
     Args:
