@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from agents import experiments as ex
 from agents.harness import Cell, task_name
@@ -85,7 +85,8 @@ def _header(cells: Sequence[Cell], records: Mapping[str, Mapping[str, Any]], com
     versions = now.get("versions", {})
     pkgs = ", ".join(f"{k} {versions[k]}" for k in _KEY_VERSIONS if versions.get(k))
     seeds = ex.heldout_seeds(_n_episodes(cells))
-    train_seeds = sorted({c.train_seed for c in cells if c.kind == "train"})
+    # train cells carry their training seed (harness.plan_cells)
+    train_seeds = sorted({cast(int, c.train_seed) for c in cells if c.kind == "train"})
     trained = (
         f" (MaskablePPO trains with seeds {', '.join(map(str, train_seeds))}: its envs reset "
         "with seed + i, its periodic evaluation with seed + 1000)"

@@ -21,13 +21,16 @@ import sys
 import time
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from agents.base import Agent, action_mask
 from amp_gym.errors import InvalidOption
 from amp_gym.provenance import package_versions
+
+if TYPE_CHECKING:
+    from gymnasium import spaces
 
 __all__ = [
     "OUTPUT_FILES",
@@ -183,7 +186,7 @@ def train_rllib(
     require_ray("--backend rllib")
     env_kwargs = dict(env_kwargs or {})
     probe = make_env(env_id, env_kwargs)  # fail fast, in-process, on a bad id or keyword
-    n_actions = int(probe.action_space.n)
+    n_actions = int(cast("spaces.Discrete", probe.action_space).n)  # amp_gym: Discrete
     probe.close()
     hyper = {**RLLIB_PPO_PARAMS, **dict(hyperparams or {})}
     env_name = env_id.split(":")[-1].split("/")[-1]
@@ -423,7 +426,8 @@ def _write_progress(path: Path, rows: list[dict[str, Any]]) -> None:
 
 def _write_evaluations(path: Path, evals: dict[str, list]) -> None:
     if evals["timesteps"]:
-        np.savez(path, **{k: np.asarray(v) for k, v in evals.items()})
+        arrays: dict[str, Any] = {k: np.asarray(v) for k, v in evals.items()}
+        np.savez(path, **arrays)  # (typed Any: numpy's stub lets ** reach allow_pickle)
 
 
 def _plot_learning_curve(

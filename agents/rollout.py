@@ -18,12 +18,13 @@ from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import MISSING, Field, asdict, dataclass, field, fields, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from amp_gym.errors import InvalidOption
 
 if TYPE_CHECKING:
     import gymnasium as gym
+    import numpy as np
 
     from agents.base import Agent
 
@@ -470,7 +471,7 @@ def take_frames(env: gym.Env) -> list[Any]:
         frames = list(take())
         if frames:
             return frames
-    frame = env.render()
+    frame = cast("np.ndarray | None", env.render())  # rgb_array: one frame or None
     return [] if frame is None else [frame]
 
 
@@ -541,7 +542,7 @@ def run_rollouts(
     if n_episodes < 1:
         raise InvalidOption(f"--episodes: expected a positive integer, got {n_episodes}")
     own_env = isinstance(env, str)
-    if own_env:
+    if isinstance(env, str):
         the_env = make_env(env, env_kwargs)
         env_id = str(env)
     else:
@@ -572,7 +573,7 @@ def run_rollouts(
         if not isinstance(agent, Agent):
             the_agent.close()
         if gif_path:
-            _write_gif(the_env, env if own_env else None, env_kwargs, episodes[0], gif_path)
+            _write_gif(the_env, env_id if own_env else None, env_kwargs, episodes[0], gif_path)
     finally:
         if own_env:
             the_env.close()
