@@ -436,7 +436,7 @@ def certify_faces(
 
 
 def certify_faces_many(
-    problems: Sequence[tuple[FloatArray, np.ndarray, FloatArray, FloatArray, FloatArray]],
+    problems: Sequence[tuple[FloatArray, np.ndarray, FloatArray, FloatArray, FloatArray | None]],
     margin: float = INTERIOR_MARGIN,
 ) -> list[tuple[np.ndarray, FloatArray]]:
     """:func:`certify_faces` of many face sets (e.g. the cs-modes of a scene) at once.
@@ -462,8 +462,15 @@ def certify_faces_many(
         key = (A.shape, signs.shape, A_zero.shape, None if space is None else space.shape)
         groups.setdefault(key, []).append(i)
     for key, members in groups.items():
-        A, signs, points, A_zero = (np.stack([problems[i][j] for i in members]) for j in range(4))
-        space = None if key[3] is None else np.stack([problems[i][4] for i in members])
+        A, signs, points, A_zero = (
+            np.stack([cast(np.ndarray, problems[i][j]) for i in members]) for j in range(4)
+        )
+        # the group shares its key: every member's space is None or none is
+        space = (
+            None
+            if key[3] is None
+            else np.stack([cast(FloatArray, problems[i][4]) for i in members])
+        )
         ok, pts = _certify_stack(
             A.astype(np.float64),
             signs.astype(np.int8),

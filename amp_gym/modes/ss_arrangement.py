@@ -73,6 +73,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -288,7 +289,7 @@ class PartialArrangement:
         r = self.dim_space
         # Column i of inv(A0) is the direction with A0 x = e_i: on every basis row but i.
         C = np.linalg.inv(self.rows[basis]) if r else np.zeros((0, 0))
-        C = C / np.linalg.norm(C, axis=0)[None, :] if r else C
+        C = cast(FloatArray, C / np.linalg.norm(C, axis=0)[None, :] if r else C)
         radix = [2 if self.one_sided[j] else 3 for j in basis]
         ray_bit: list[tuple[int, int, int]] = []  # per coordinate: 0, bit of +ray, bit of -ray
         for i in range(r):
