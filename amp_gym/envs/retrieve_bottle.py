@@ -120,8 +120,8 @@ class RetrieveBottleTask(Task):
         origin = np.array([p["x"], p["y"], 0.0])
 
         def box(name: str, size: tuple[float, float, float], centre: FloatArray) -> BoxSpec:
-            position = tuple(float(c) for c in origin + R @ np.asarray(centre))
-            return BoxSpec(name, size, position, yaw=p["yaw"], lateral_friction=mu)
+            x, y, z = (float(c) for c in origin + R @ np.asarray(centre))
+            return BoxSpec(name, size, (x, y, z), yaw=p["yaw"], lateral_friction=mu)
 
         wall = box("wall", (0.02, 0.4, 0.25), np.array([hx + 0.01, 0.0, 0.125]))
         obstacle = box(
