@@ -236,6 +236,10 @@ CHECKS: dict[str, Callable] = {
             ("python -m amp_gym bench --workers 2", 4),
             ("python scripts/make_results.py --workers 2", 2),
             ("python scripts/bench_ray.py", 2),
+            ("python scripts/compare_checkouts.py --baseline OLD --tasks PushBox --seeds 0,1 "
+             "--steps 15 --rounds 2 --cpu", 2),
+            ("python scripts/compare_checkouts.py --baseline OLD --tasks PushBox --seeds 0,1 "
+             "--steps 15 --rounds 2 --cpu --no-cache", 2),
         )
     },  # fmt: skip
 }
