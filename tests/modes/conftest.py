@@ -38,6 +38,9 @@ from hypothesis import strategies as st
 
 from amp_gym.bench.scenes import box_against_planes
 from amp_gym.modes import sign_vector
+from amp_gym.modes.preprocess import preprocess_rows, project_rows, split_rows
+from amp_gym.modes.signs import sign_codes
+from amp_gym.modes.ss_zonotope import build_zonotope, zonotope_face_lattice
 from amp_gym.scene import Scene, load_scene, scene_from_dict, scene_to_dict
 from amp_gym.tolerances import INTERIOR_MARGIN
 from tests.conftest import CASES, case_names, load_expected
@@ -443,3 +446,18 @@ _BUILDERS = {
     "parallel": _parallel_contacts,
     "duplicates": _duplicate_contacts,
 }
+
+
+def combinatorial_ranks(N, T, cs, k) -> list[int]:
+    """Sorted ranks ``d0 - dim`` of every zonotope face with '+' on N_s (Eq. 22).
+
+    The faces of the exact arrangement, before the existence rule and the numerical
+    dimension; a lattice with these ranks lost no face and moved none.
+    """
+    N_c, N_s, T_c = split_rows(N, T, cs, k)
+    proj = project_rows(N_c, N_s, T_c)
+    reduced = preprocess_rows(proj.H, row_scale=proj.norm_A)
+    signs, dims, _, _ = zonotope_face_lattice(build_zonotope(reduced.rows))
+    full = reduced.original_sign_matrix(sign_codes(signs, reduced.rows.shape[0]))
+    plus = np.all(full[:, : N_s.shape[0]] == 1, axis=1)
+    return sorted((proj.B.shape[1] - dims[plus]).tolist())

@@ -59,6 +59,7 @@ from amp_gym.scene import scene_from_dict
 from tests.modes.conftest import (
     box_in_corner,
     check_ss_points,
+    combinatorial_ranks,
     partition_rows,
     random_scene_dicts,
     ranks_of,
@@ -99,7 +100,11 @@ def check_lattice(N, T, cs, k, lattice, order=True):
             assert below == expect
     D = d - (np.linalg.matrix_rank(N_c) if N_c.shape[0] else 0)
     assert {lattice.rank(i) for i in lattice.maximal()} == {D}
-    assert lattice.euler_characteristic() == (-1) ** D
+    # Σ(-1)^rank = (-1)^D holds for the exact arrangement's faces. Near a degenerate
+    # configuration the existence rule drops faces thinner than INTERIOR_MARGIN, as the
+    # brute force does (the random tests compare with it): then it need not hold.
+    if sorted(lattice.ranks.tolist()) == combinatorial_ranks(N, T, cs, k):
+        assert lattice.euler_characteristic() == (-1) ** D
 
 
 def _reversed(scene_dict):
@@ -365,6 +370,28 @@ def test_random_scenes_against_brute_and_properties(data):
 def test_random_scenes_slow_variant(data):
     scene_dict = data.draw(random_scene_dicts(max_contacts=6))
     _check_random_scene(scene_dict, data, 10, 16)
+
+
+#: A random scene of the slow sweep (3 contacts, k = 3) whose all-contacting cs-mode has 10
+#: faces thinner than INTERIOR_MARGIN: Alg. 3 equals brute force (245 modes), the exact
+#: arrangement has 255 faces, so Σ(-1)^rank is -3, not (-1)^3.
+THIN_FACES_SCENE = {
+    "name": "random-random", "dim": 3, "k": 3,
+    "contacts": [
+        {"point": [0.0, 0.0, -0.345], "normal": [0.128, 0.221, -0.766]},
+        {"point": [0.0, 0.943, -0.03], "normal": [-0.25, -0.031, 0.062]},
+        {"point": [-0.097, -0.43, 0.097], "normal": [-0.062, 0.219, -0.75]},
+    ],
+}  # fmt: skip
+
+
+def test_thin_faces_scene_equals_brute_and_is_not_held_to_euler():
+    rows = scene_rows(scene_from_dict(THIN_FACES_SCENE))
+    lattice = enumerate_ss_arrangement(rows.N, rows.T, "000", 3)
+    assert ranks_of(lattice) == ranks_of(enumerate_ss_brute(rows.N, rows.T, "000", 3))
+    assert len(lattice) == 245 and lattice.euler_characteristic() == -3
+    assert len(combinatorial_ranks(rows.N, rows.T, "000", 3)) == 255
+    check_lattice(rows.N, rows.T, "000", 3, lattice, order=False)
 
 
 @pytest.mark.slow

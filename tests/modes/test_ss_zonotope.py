@@ -19,8 +19,7 @@ from amp_gym.modes import (
     enumerate_ss_modes,
     sign_vector,
 )
-from amp_gym.modes.preprocess import null_space, preprocess_rows, project_rows, split_rows
-from amp_gym.modes.signs import sign_codes
+from amp_gym.modes.preprocess import null_space
 from amp_gym.modes.ss_zonotope import (
     build_zonotope,
     enumerate_ss_zonotope,
@@ -29,6 +28,7 @@ from amp_gym.modes.ss_zonotope import (
 from amp_gym.scene import scene_from_dict
 from tests.modes.conftest import (
     check_ss_points,
+    combinatorial_ranks,
     partition_rows,
     random_scene_dicts,
     ranks_of,
@@ -61,21 +61,6 @@ def check_lattice(N, T, cs, k, lattice):
         else:
             assert lattice.up[i]
     assert lattice.euler_characteristic() == (-1) ** d0
-
-
-def combinatorial_ranks(N, T, cs, k) -> list[int]:
-    """Sorted ranks ``d0 - dim`` of every zonotope face with '+' on N_s (Eq. 22).
-
-    The faces of the exact arrangement, before the existence rule and the numerical
-    dimension; a lattice with these ranks lost no face and moved none.
-    """
-    N_c, N_s, T_c = split_rows(N, T, cs, k)
-    proj = project_rows(N_c, N_s, T_c)
-    reduced = preprocess_rows(proj.H, row_scale=proj.norm_A)
-    signs, dims, _, _ = zonotope_face_lattice(build_zonotope(reduced.rows))
-    full = reduced.original_sign_matrix(sign_codes(signs, reduced.rows.shape[0]))
-    plus = np.all(full[:, : N_s.shape[0]] == 1, axis=1)
-    return sorted((proj.B.shape[1] - dims[plus]).tolist())
 
 
 #: A 5-contact random scene whose points carry ~1e-6 m of noise (3-decimal grid plus
