@@ -15,19 +15,18 @@ from __future__ import annotations
 
 import fnmatch
 import hashlib
-import importlib.util
 import json
-import sys
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from agents import experiments as ex
 from agents.replay import ReplayAgent
 from agents.rollout import RolloutReport, make_env, run_rollouts
-from amp_gym.provenance import git_state, provenance, repo_root, reuse_verdict, same_code
+from agents.training import EVAL_SEED_OFFSET, TrainConfig, learning_curve_data, train
+from amp_gym.provenance import git_state, provenance, reuse_verdict, same_code
 
 __all__ = [
     "Cell",
@@ -36,7 +35,6 @@ __all__ = [
     "cells_matching",
     "check_seeds",
     "estimate_s",
-    "load_trainer",
     "plan_cells",
     "read_record",
     "record_path",
@@ -140,18 +138,16 @@ def task_name(env_id: str) -> str:
     return env_id.split("/")[-1].split(":")[-1].rsplit("-v", 1)[0]
 
 
-def training_reset_seeds(train_seed: int, n_envs: int, trainer: Any = None) -> set[int]:
-    """The seeds a ``train.py`` run passes to ``env.reset``.
+def training_reset_seeds(train_seed: int, n_envs: int) -> set[int]:
+    """The seeds a training run (:func:`agents.training.train`) passes to ``env.reset``.
 
     SB3 seeds training env ``i`` with ``seed + i`` and the periodic-evaluation env with
-    ``seed + EVAL_OFFSET`` (``train.py``); later resets continue those envs' generators.
+    ``seed + EVAL_SEED_OFFSET``; later resets continue those envs' generators.
     """
-    trainer = trainer or load_trainer()
-    offset = int(trainer._EVAL_SEED_OFFSET)
-    return set(range(train_seed, train_seed + n_envs)) | {train_seed + offset}
+    return set(range(train_seed, train_seed + n_envs)) | {train_seed + EVAL_SEED_OFFSET}
 
 
-def check_seeds(config: Config, trainer: Any = None) -> None:
+def check_seeds(config: Config) -> None:
     """Assert the held-out seeds are disjoint from every seed a training run resets with.
 
     Raises:
@@ -160,7 +156,7 @@ def check_seeds(config: Config, trainer: Any = None) -> None:
     held = set(ex.heldout_seeds(config.n_episodes))
     used: set[int] = set()
     for s in config.train_seeds:
-        used |= training_reset_seeds(s, int(config.ppo["n_envs"]), trainer)
+        used |= training_reset_seeds(s, int(config.ppo["n_envs"]))
     both = sorted(held & used)
     if both:
         raise ValueError(f"held-out seeds overlap training seeds: {both[:5]}")
@@ -453,42 +449,34 @@ def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],
     return replace(report, agent=cell.label or cell.agent, agent_kwargs=kwargs)
 
 
-def load_trainer() -> Any:
-    """``train.py`` of the repository as a module (it is a script at the root, not a package)."""
-    if "train" in sys.modules and hasattr(sys.modules["train"], "train"):
-        return sys.modules["train"]
-    path = repo_root() / "train.py"
-    spec = importlib.util.spec_from_file_location("train", path)
-    if spec is None or spec.loader is None:
-        raise FileNotFoundError(f"train.py: not found at {path}")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["train"] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 def _train(cell: Cell, runs: Path) -> dict[str, Any]:
-    trainer = load_trainer()
     rel = Path("models") / f"{task_name(cell.env_id)}_s{cell.train_seed}"
     out = runs / rel
     t = cell.train
-    argv = [
-        "--algo", "maskable_ppo", "--env", cell.env_id, "--timesteps", str(t["timesteps"]),
-        "--n-envs", str(t["n_envs"]), "--seed", str(cell.train_seed), "-f", str(out),
-        "--no-progress", "--no-gif", "--eval-freq", str(t["eval_freq"]),
-        "--eval-episodes", str(t["eval_episodes"]), "--final-episodes", "0",
-        "--overwrite",  # a re-run cell (no valid record) retrains into its own folder
-    ]  # fmt: skip
-    config = trainer.train(trainer.build_parser().parse_args(argv))
-    curve = trainer.learning_curve_data(out)
+    config = TrainConfig(
+        algo="maskable_ppo",
+        env=cell.env_id,
+        timesteps=int(t["timesteps"]),
+        seed=int(cast(int, cell.train_seed)),
+        n_envs=int(t["n_envs"]),
+        eval_freq=int(t["eval_freq"]),
+        eval_episodes=int(t["eval_episodes"]),
+        final_episodes=0,
+        out=str(out),
+        overwrite=True,  # a re-run cell (no valid record) retrains into its own folder
+        no_progress=True,
+        no_gif=True,
+    )
+    result = train(config)
+    curve = learning_curve_data(out)
     ev, tr = curve["eval"], curve["train"]
     wall = _wall_at(ev["timesteps"], tr["timesteps"], tr.get("time_s", []))
     best = out / "best_model.zip"
     model = (rel / "best_model.zip") if best.is_file() else (rel / "model.zip")
     eval_curve = {"timesteps": ev["timesteps"], "success": ev["success"], "wall_s": wall}
     return {
-        "summary": config["summary"],
-        "hyperparams": config["hyperparams"],
+        "summary": result.summary,
+        "hyperparams": result.config["hyperparams"],
         "model": model.as_posix(),
         "eval_curve": eval_curve,
         "train_curve": _thin(tr),

@@ -15,7 +15,6 @@ the rollout tool, masked, deterministic) and ``config.json``.
 from __future__ import annotations
 
 import csv
-import json
 import math
 import sys
 import time
@@ -26,8 +25,15 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 
 from agents.base import Agent, action_mask
+from agents.training import (
+    EVAL_SEED_OFFSET,
+    FINAL_SEED_OFFSET,
+    N_EVALS,
+    TrainResult,
+    check_at_least,
+    finish_run,
+)
 from amp_gym.errors import InvalidOption
-from amp_gym.provenance import package_versions
 
 if TYPE_CHECKING:
     from gymnasium import spaces
@@ -63,9 +69,6 @@ OUTPUT_FILES = {
     "eval.json": "held-out evaluation of the final policy (JSON)",
     "config.json": "arguments, hyper-parameters, summary, versions",
 }
-_N_EVALS = 5  # periodic evaluations in a run when eval_freq is not given
-_EVAL_SEED_OFFSET = 1_000  # periodic evaluations use seeds seed + 1000, ...
-_FINAL_SEED_OFFSET = 10_000  # the final evaluation table uses seeds seed + 10000, ...
 _PROGRESS_COLUMNS = (
     "iteration",
     "env_steps",
@@ -141,7 +144,8 @@ def train_rllib(
     final_episodes: int = 20,
     hyperparams: Mapping[str, Any] | None = None,
     num_cpus: int | None = None,
-) -> dict[str, Any]:
+    command: str | None = None,
+) -> TrainResult:
     """Train masked PPO with RLlib, evaluate with the mask, write the outputs.
 
     Args:
@@ -161,9 +165,11 @@ def train_rllib(
         final_episodes: Episodes of the final evaluation table (0: none).
         hyperparams: Overrides of :data:`RLLIB_PPO_PARAMS` (``PPOConfig.training`` keywords).
         num_cpus: CPUs of the local Ray.
+        command: The command line recorded in ``config.json`` (default: this process's
+            arguments after ``python train.py``).
 
     Returns:
-        ``{"summary": ..., "config": ...}``; the summary has ``env_steps_per_s`` (training
+        The summary and ``config.json``'s content; the summary has ``env_steps_per_s`` (training
         wall time only), ``n_masked_actions`` (actions the env runners sent whose mask was 0
         while some action was valid: 0 for a correct masking) and the final evaluation.
 
@@ -172,17 +178,15 @@ def train_rllib(
             unreachable ``address``.
         DependencyNotInstalled: Ray / RLlib is missing (names ``pip install "amp_gym[ray]"``).
     """
-    from agents.rollout import make_env, run_rollouts, write_evaluation
+    from agents.rollout import make_env, run_rollouts
     from amp_gym.parallel import ray_session, require_ray
 
-    for flag, value, low in (
+    check_at_least(
         ("--timesteps", timesteps, 1),
         ("--workers", workers, 0),
         ("--eval-episodes", eval_episodes, 1),
         ("--final-episodes", final_episodes, 0),
-    ):
-        if value < low:
-            raise InvalidOption(f"{flag}: expected an integer >= {low}, got {value}")
+    )
     require_ray("--backend rllib")
     env_kwargs = dict(env_kwargs or {})
     probe = make_env(env_id, env_kwargs)  # fail fast, in-process, on a bad id or keyword
@@ -192,7 +196,7 @@ def train_rllib(
     env_name = env_id.split(":")[-1].split("/")[-1]
     out = Path(out_dir or f"runs/rllib_ppo_{env_name}_s{seed}")
     out.mkdir(parents=True, exist_ok=True)
-    eval_every = eval_freq if eval_freq is not None else max(timesteps // _N_EVALS, 1)
+    eval_every = eval_freq if eval_freq is not None else max(timesteps // N_EVALS, 1)
 
     with ray_session("--backend rllib", address, num_cpus or max(workers, 1)):
         algo = build_masked_ppo(env_id, env_kwargs, seed, workers, hyper)
@@ -215,7 +219,7 @@ def train_rllib(
             env_id,
             agent,
             n_episodes=final_episodes,
-            seed=seed + _FINAL_SEED_OFFSET,
+            seed=seed + FINAL_SEED_OFFSET,
             env_kwargs=env_kwargs,
         )
     n_steps = rows[-1]["env_steps"] if rows else 0
@@ -238,41 +242,31 @@ def train_rllib(
     if evals["timesteps"]:
         summary["best_eval_success"] = float(np.max(np.mean(evals["successes"], axis=1)))
     if report is not None:
-        summary.update(
-            success_rate=report.success_rate,
-            success_ci95=list(report.success_ci95),
-            mean_return=round(report.mean_return, 3),
-            mean_steps=report.mean_steps,
-        )
-    config = {
-        "args": {
-            "env": env_id,
-            "seed": seed,
-            "timesteps": timesteps,
-            "eval_freq": eval_freq,
-            "eval_episodes": eval_episodes,
-            "workers": workers,
-            "address": address,
-            "env_kwargs": env_kwargs,
-            "final_episodes": final_episodes,
-        },
-        "hyperparams": hyper,
-        "summary": summary,
-        "versions": package_versions(),
-        "command": "python train.py " + " ".join(sys.argv[1:]),
+        summary.update(report.headline())
+    args = {
+        "env": env_id,
+        "seed": seed,
+        "timesteps": timesteps,
+        "eval_freq": eval_freq,
+        "eval_episodes": eval_episodes,
+        "workers": workers,
+        "address": address,
+        "env_kwargs": env_kwargs,
+        "final_episodes": final_episodes,
     }
-    if report is not None:
-        write_evaluation(
-            out, report, summary, "RLlib PPO (masked)",
-            f"Trained {summary['timesteps']} env steps in {summary['train_time_s']} s "
-            f"({summary['env_steps_per_s']} env steps/s, {summary['workers']} env runners, "
-            f"{summary['n_masked_actions']} masked actions sent), deterministic masked actions",
-        )  # fmt: skip
-    summary["files"] = [
-        name for name in OUTPUT_FILES if name == "config.json" or (out / name).exists()
-    ]
-    (out / "config.json").write_text(json.dumps(config, indent=1, default=str) + "\n")
-    return {"summary": summary, "config": config}
+    how = (
+        f"Trained {summary['timesteps']} env steps in {summary['train_time_s']} s "
+        f"({summary['env_steps_per_s']} env steps/s, {summary['workers']} env runners, "
+        f"{summary['n_masked_actions']} masked actions sent), deterministic masked actions"
+    )
+
+    def files() -> list[str]:
+        return [name for name in OUTPUT_FILES if name == "config.json" or (out / name).exists()]
+
+    if command is None:
+        command = "python train.py " + " ".join(sys.argv[1:])
+    return finish_run(out, args, hyper, summary, report, "RLlib PPO (masked)", how, files,
+                      command)  # fmt: skip
 
 
 def build_masked_ppo(
@@ -381,7 +375,7 @@ def _train_loop(
         if n_steps >= next_eval:
             agent = RLlibAgent(algo.get_module(), n_actions)
             report = run_rollouts(
-                env_id, agent, eval_episodes, seed + _EVAL_SEED_OFFSET, env_kwargs=env_kwargs
+                env_id, agent, eval_episodes, seed + EVAL_SEED_OFFSET, env_kwargs=env_kwargs
             )
             evals["timesteps"].append(n_steps)
             evals["results"].append([e.episode_return for e in report.episodes])

@@ -150,6 +150,15 @@ class RolloutReport:
         """Number of different initial conditions among the episodes (fingerprints)."""
         return len({e.initial_condition for e in self.episodes})
 
+    def headline(self) -> dict[str, Any]:
+        """The figures a training summary quotes: success rate and interval, return, steps."""
+        return {
+            "success_rate": self.success_rate,
+            "success_ci95": list(self.success_ci95),
+            "mean_return": round(self.mean_return, 3),
+            "mean_steps": self.mean_steps,
+        }
+
     def to_dict(self, episodes: bool = True) -> dict[str, Any]:
         """JSON-ready dict (``episodes=False`` drops the per-episode list)."""
         d = asdict(self)

@@ -235,16 +235,16 @@ def test_real_total_is_what_learn_runs_and_the_bar_stops_there(
 ):
     from stable_baselines3.common.env_util import make_vec_env
 
-    import train
     from agents.rollout import make_env
     from agents.sb3 import algo_class
+    from agents.training import _progress_callback, _real_total
 
     venv = make_vec_env(lambda: make_env(FAKE_ID), n_envs=n_envs, seed=0)
     try:
         model = algo_class(algo)("MlpPolicy", venv, seed=0, **params)
-        total = train._real_total(model, timesteps)
+        total = _real_total(model, timesteps)
         assert total == expected
-        model.learn(timesteps, callback=train._progress_callback(total, "bar", tty=True))
+        model.learn(timesteps, callback=_progress_callback(total, "bar", tty=True))
         assert model.num_timesteps == total
     finally:
         venv.close()
