@@ -1,8 +1,7 @@
 """Running the experiments of docs/results.md: cells, records, reuse and resumption.
 
-An experiment is a list of :class:`Cell`: a MaskablePPO training run, or a rollout of one
-agent on one env over explicit seeds. :func:`run_cell` runs one cell from plain
-arguments and returns its *record* (JSON: the cell, the provenance of the code, wall time
+:func:`run_cell` runs one :class:`agents.experiments.Cell` from plain arguments and
+returns its *record* (JSON: the cell, the provenance of the code, wall time
 and the result). :func:`run_cells` writes each record as soon as its cell finishes, so an
 interrupted run loses at most the cell it was in; with ``reuse=True`` a cell whose record
 exists and is valid (:func:`check_record`) is not run again. A record is valid when it is
@@ -13,36 +12,30 @@ there now.
 
 from __future__ import annotations
 
-import fnmatch
 import hashlib
 import json
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, cast
 
 from agents import experiments as ex
+from agents.experiments import Cell, task_name
 from agents.replay import ReplayAgent
-from agents.rollout import RolloutReport, make_env, run_rollouts
-from agents.training import EVAL_SEED_OFFSET, TrainConfig, learning_curve_data, train
+from agents.rollout import RolloutReport, run_rollouts
+from agents.training import TrainConfig, learning_curve_data, train
 from amp_gym.provenance import git_state, provenance, reuse_verdict, same_code
 
 __all__ = [
-    "Cell",
-    "Config",
+    "RECORD_VERSION",
     "check_record",
-    "cells_matching",
-    "check_seeds",
     "estimate_s",
-    "plan_cells",
     "read_record",
     "record_path",
     "run_cell",
     "run_cells",
     "steps_to_level",
-    "task_name",
-    "training_reset_seeds",
+    "valid_records",
     "write_record",
 ]
 
@@ -60,184 +53,6 @@ _GUESS_EPISODE_S = {
 _GUESS_TRAIN_STEPS_PER_S = {"PushBox": 43.0, "PivotBlock": 43.0, "PickUpBook": 18.0,
                             "RetrieveBottle": 7.3}  # fmt: skip
 _GUESS_DEFAULT_EPISODE_S = 1.0
-
-
-@dataclass(frozen=True)
-class Cell:
-    """One unit of work with one record.
-
-    Attributes:
-        name: The record's path below the runs folder, without ``.json``
-            (``table/PushBox/greedy``, ``train/PushBox/s0``, ``robust/<variant>/...``).
-        kind: ``"train"`` (MaskablePPO) or ``"rollout"``.
-        env_id: The env id.
-        env_kwargs: Keyword arguments of ``gym.make``.
-        agent: ``"random"``, ``"greedy"``, ``"search"``, ``"maskable_ppo"`` (the model of
-            the ``needs`` training cell) or ``"fixed plan"`` (the actions of the ``needs``
-            rollout cell, replayed).
-        agent_kwargs: Keyword arguments of the agent.
-        seeds: Reset seeds of the episodes (consecutive), or ``()`` for training.
-        train_seed: Seed of a training run (``kind="train"``), or of the model evaluated.
-        train: ``train.py`` settings (``timesteps``, ``n_envs``, ``eval_freq``,
-            ``eval_episodes``) of a training cell, else empty.
-        needs: Names of the cells whose records this one is made from.
-        label: The agent's name in the report (``"search (top* only)"``).
-        group: ``"table"`` or ``"robustness"``.
-        variant: The robustness variant's name, or ``""``.
-        world: The variant's world label (``"nominal"`` for the plan), or ``""``.
-    """
-
-    name: str
-    kind: str
-    env_id: str
-    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
-    agent: str = ""
-    agent_kwargs: Mapping[str, Any] = field(default_factory=dict)
-    seeds: tuple[int, ...] = ()
-    train_seed: int | None = None
-    train: Mapping[str, Any] = field(default_factory=dict)
-    needs: tuple[str, ...] = ()
-    label: str = ""
-    group: str = "table"
-    variant: str = ""
-    world: str = ""
-
-    def spec(self) -> dict[str, Any]:
-        """The cell as JSON data (what a record must match to stand for it)."""
-        d = asdict(self)
-        d["seeds"] = list(self.seeds)
-        d["needs"] = list(self.needs)
-        return json.loads(json.dumps(d, default=repr))
-
-
-@dataclass(frozen=True)
-class Config:
-    """What to run: the command line of ``scripts/make_results.py`` as data.
-
-    Attributes:
-        tasks: Env ids of the task × agent table.
-        agents: Agents of the table.
-        n_episodes: Held-out episodes per cell.
-        train_seeds: MaskablePPO training seeds.
-        ppo: MaskablePPO settings (:data:`agents.experiments.PPO` keys).
-        variants: Robustness variants to run (their env must be in ``tasks``).
-        table: Whether to run the task × agent table (and the training it needs).
-    """
-
-    tasks: tuple[str, ...] = ex.TASKS
-    agents: tuple[str, ...] = ex.AGENTS
-    n_episodes: int = ex.N_HELDOUT
-    train_seeds: tuple[int, ...] = ex.TRAIN_SEEDS
-    ppo: Mapping[str, Any] = field(default_factory=lambda: dict(ex.PPO))
-    variants: tuple[ex.Variant, ...] = ex.VARIANTS
-    table: bool = True
-
-
-def task_name(env_id: str) -> str:
-    """``"amp_gym/PushBox-v1"`` → ``"PushBox"`` (also for ``module:Id-v0`` ids)."""
-    return env_id.split("/")[-1].split(":")[-1].rsplit("-v", 1)[0]
-
-
-def training_reset_seeds(train_seed: int, n_envs: int) -> set[int]:
-    """The seeds a training run (:func:`agents.training.train`) passes to ``env.reset``.
-
-    SB3 seeds training env ``i`` with ``seed + i`` and the periodic-evaluation env with
-    ``seed + EVAL_SEED_OFFSET``; later resets continue those envs' generators.
-    """
-    return set(range(train_seed, train_seed + n_envs)) | {train_seed + EVAL_SEED_OFFSET}
-
-
-def check_seeds(config: Config) -> None:
-    """Assert the held-out seeds are disjoint from every seed a training run resets with.
-
-    Raises:
-        ValueError: They overlap (naming the seeds).
-    """
-    held = set(ex.heldout_seeds(config.n_episodes))
-    used: set[int] = set()
-    for s in config.train_seeds:
-        used |= training_reset_seeds(s, int(config.ppo["n_envs"]))
-    both = sorted(held & used)
-    if both:
-        raise ValueError(f"held-out seeds overlap training seeds: {both[:5]}")
-
-
-def plan_cells(config: Config, slot_names: Callable[[str], Sequence[str]] | None = None,
-               ) -> tuple[list[Cell], list[str]]:  # fmt: skip
-    """The cells of an experiment, in an order where every cell comes after its needs.
-
-    Args:
-        config: What to run.
-        slot_names: env id → its slot names (to skip variants whose ``requires`` slots the
-            env lacks); default: made from the env.
-
-    Returns:
-        ``(cells, notes)``: ``notes`` says which variants were skipped and why.
-    """
-    seeds = ex.heldout_seeds(config.n_episodes)
-    cells: list[Cell] = []
-    notes: list[str] = []
-    if config.table:
-        check_seeds(config)
-        for env_id in config.tasks:
-            task = task_name(env_id)
-            for agent in config.agents:
-                if agent != "maskable_ppo":
-                    kwargs = ex.SEARCH_KWARGS if agent == "search" else {}
-                    cells.append(Cell(f"table/{task}/{agent}", "rollout", env_id, {}, agent,
-                                      dict(kwargs), seeds, label=agent))  # fmt: skip
-                    continue
-                for s in config.train_seeds:
-                    train = Cell(f"train/{task}/s{s}", "train", env_id, train_seed=s,
-                                 train=dict(config.ppo), label=agent)  # fmt: skip
-                    cells.append(train)
-                    cells.append(Cell(f"table/{task}/{agent}_s{s}", "rollout", env_id, {}, agent,
-                                      {}, seeds, train_seed=s, needs=(train.name,),
-                                      label=agent))  # fmt: skip
-    names = slot_names or _env_slot_names
-    for v in config.variants:
-        missing = _missing_slots(v, names)
-        if missing:
-            notes.append(f"{v.name} ({v.figure}) skipped: {missing}")
-            continue
-        cells.extend(_variant_cells(v, seeds))
-    return cells, notes
-
-
-def _missing_slots(v: ex.Variant, names: Callable[[str], Sequence[str]]) -> str:
-    if not v.requires:
-        return ""
-    have = names(v.env_id)
-    if any(fnmatch.fnmatchcase(n, p) for n in have for p in v.requires):
-        return ""
-    return f"`{v.env_id}` has no slot matching {', '.join(v.requires)} at this commit"
-
-
-def _env_slot_names(env_id: str) -> Sequence[str]:
-    env = make_env(env_id)
-    try:
-        return tuple(getattr(env.unwrapped, "slot_names", ()))
-    finally:
-        env.close()
-
-
-def _variant_cells(v: ex.Variant, seeds: tuple[int, ...]) -> list[Cell]:
-    base = f"robust/{v.slug}"
-    plan_kwargs = {**ex.SEARCH_KWARGS, "slots": list(v.plan_slots) if v.plan_slots else None}
-    label = "search" + (f" ({', '.join(v.plan_slots)} only)" if v.plan_slots else "")
-    nominal = Cell(f"{base}/nominal", "rollout", v.env_id, dict(v.nominal), "search",
-                   plan_kwargs, seeds, label=label, group="robustness", variant=v.name,
-                   world="nominal")  # fmt: skip
-    cells = [nominal]
-    for i, (world, kwargs) in enumerate(v.worlds):
-        for agent, agent_kwargs in (("fixed plan", {}), ("greedy", {}),
-                                    ("search", dict(ex.SEARCH_KWARGS))):  # fmt: skip
-            needs = (nominal.name,) if agent == "fixed plan" else ()
-            cells.append(Cell(f"{base}/w{i}_{agent.replace(' ', '_')}", "rollout", v.env_id,
-                              dict(kwargs), agent, agent_kwargs, seeds, needs=needs,
-                              label=agent, group="robustness", variant=v.name,
-                              world=world))  # fmt: skip
-    return cells
 
 
 # ----------------------------------------------------------------------------- records
@@ -291,6 +106,32 @@ def check_record(cell: Cell, runs: Path, now: Mapping[str, Any], repo: Path | No
     if cell.kind == "train" and not (Path(runs) / rec["result"]["model"]).is_file():
         return None, f"{where}: not reused: its model file is missing"
     return rec, why
+
+
+def valid_records(
+    cells: Sequence[Cell], runs: Path, now: Mapping[str, Any], repo: Path | None = None
+) -> tuple[dict[str, dict[str, Any]], list[str]]:
+    """The valid records of cells, without running any (``make_results.py --render-only``).
+
+    Args:
+        cells: The cells.
+        runs: The runs folder.
+        now: The current :func:`amp_gym.provenance.provenance`.
+        repo: The git work tree (default the package's).
+
+    Returns:
+        ``(records, missing)``: cell name → valid record (with ``"reuse"``, its verdict),
+        and for each cell without one, in order, why (:func:`check_record`).
+    """
+    records: dict[str, dict[str, Any]] = {}
+    missing: list[str] = []
+    for cell in cells:
+        rec, why = check_record(cell, runs, now, repo)
+        if rec is None:
+            missing.append(why)
+        else:
+            records[cell.name] = {**rec, "reuse": why}
+    return records, missing
 
 
 def run_cells(
@@ -558,26 +399,3 @@ def _bar(total: int, desc: str) -> Any:
     from tqdm.auto import tqdm
 
     return tqdm(total=total, desc=desc, unit="cell")
-
-
-def cells_matching(cells: Iterable[Cell], patterns: Sequence[str] | None) -> list[Cell]:
-    """The cells whose name matches a pattern (shell wildcards), with the cells they need.
-
-    Raises:
-        ValueError: A pattern matches no cell.
-    """
-    cells = list(cells)
-    if not patterns:
-        return cells
-    by_name = {c.name: c for c in cells}
-    for p in patterns:
-        if not any(fnmatch.fnmatchcase(c.name, p) for c in cells):
-            raise ValueError(f"--only-cells: {p!r} matches no cell (see --plan)")
-    chosen = {c.name for c in cells if any(fnmatch.fnmatchcase(c.name, p) for p in patterns)}
-    stack = list(chosen)
-    while stack:
-        for need in by_name[stack.pop()].needs:
-            if need not in chosen:
-                chosen.add(need)
-                stack.append(need)
-    return [c for c in cells if c.name in chosen]

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any, cast
 
 from agents import experiments as ex
-from agents.harness import Cell, task_name
+from agents.experiments import Cell, task_name
 from agents.rollout import RolloutReport, wilson_interval
 from amp_gym.provenance import CODE_PATHS
 
@@ -43,13 +43,13 @@ def render_report(
     """The markdown of docs/results.md.
 
     Args:
-        cells: The experiment's cells (:func:`agents.harness.plan_cells`).
+        cells: The experiment's cells (:func:`agents.experiments.plan_cells`).
         records: Cell name → record (every cell of ``cells`` that has one).
         command: The command line that made the report (for the reproduce line).
         now: The :func:`amp_gym.provenance.provenance` of the rendering.
         figs: The figure folder (figures are linked when they exist).
         out: The markdown file (links are relative to its folder).
-        notes: Lines about skipped variants (:func:`agents.harness.plan_cells`).
+        notes: Lines about skipped variants (:func:`agents.experiments.plan_cells`).
         variants: The robustness variants the cells come from (their stories and notes).
 
     Returns:
@@ -85,7 +85,7 @@ def _header(cells: Sequence[Cell], records: Mapping[str, Mapping[str, Any]], com
     versions = now.get("versions", {})
     pkgs = ", ".join(f"{k} {versions[k]}" for k in _KEY_VERSIONS if versions.get(k))
     seeds = ex.heldout_seeds(_n_episodes(cells))
-    # train cells carry their training seed (harness.plan_cells)
+    # train cells carry their training seed (experiments.plan_cells)
     train_seeds = sorted({cast(int, c.train_seed) for c in cells if c.kind == "train"})
     trained = (
         f" (MaskablePPO trains with seeds {', '.join(map(str, train_seeds))}: its envs reset "

@@ -7,16 +7,19 @@ Reproduce (the full run, hours on the 2-core machine; ``--plan`` estimates it)::
     python scripts/make_results.py --reuse             # resume: skip cells with a valid record
     python scripts/make_results.py --render-only       # the report from the records alone
 
-What it runs (AMP §8.3–8.4; the data is :mod:`agents.experiments`): every task × agent
-(random, greedy, search, MaskablePPO) on 100 held-out seeds; MaskablePPO trained per task
-and training seed (``train.py``'s ``train``), evaluated from its best periodic-evaluation
-model; the robustness experiments of Figs. 18–20 (a plan found by search in the nominal
+What it runs (AMP §8.3–8.4; the data and the cells are :mod:`agents.experiments`): every
+task × agent (random, greedy, search, MaskablePPO) on 100 held-out seeds; MaskablePPO
+trained per task and training seed (:func:`agents.training.train`, what ``train.py``
+runs), evaluated from its best periodic-evaluation model; the robustness experiments of Figs. 18–20 (a plan found by search in the nominal
 world, replayed open loop in changed worlds, against agents that re-generate AMP's library
 there). Each cell's record (JSON with the commit, package versions, env and agent kwargs,
 seeds, wall time and per-episode results) is written to ``--runs`` as soon as the cell
 finishes (:mod:`agents.harness`); the report is rendered from the records
 (:mod:`agents.report`). ``--reuse`` takes a record only when it was made from committed
 code identical to this commit's (``amp_gym agents train.py assets``).
+
+The script imports the installed ``agents`` and ``amp_gym`` (``pip install -e .`` of this
+repository); from another checkout, run it as ``PYTHONPATH=. python scripts/make_results.py``.
 """
 
 from __future__ import annotations
@@ -108,25 +111,21 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
     )  # fmt: skip
     ppo = {"timesteps": args.timesteps, "n_envs": args.n_envs, "eval_freq": args.eval_freq,
            "eval_episodes": args.eval_episodes}  # fmt: skip
-    config = harness.Config(tasks=tuple(args.tasks), agents=tuple(args.agents),
+    config = ex.Config(tasks=tuple(args.tasks), agents=tuple(args.agents),
                             n_episodes=args.episodes, train_seeds=tuple(args.train_seeds),
                             ppo=ppo, variants=variants, table=not args.only_variants)  # fmt: skip
-    cells, notes = harness.plan_cells(config)
-    cells = harness.cells_matching(cells, args.only_cells)
+    cells, notes = ex.plan_cells(config)
+    cells = ex.cells_matching(cells, args.only_cells)
     runs, out = Path(args.runs), Path(args.out)
     now = provenance()
     if args.plan:
         _print_plan(cells, runs, now, notes)
         return 0
     if args.render_only:
-        records = {}
-        for c in cells:
-            rec, why = harness.check_record(c, runs, now)
-            if rec is None:
-                missing = sum(harness.check_record(x, runs, now)[0] is None for x in cells)
-                raise ValueError(f"--render-only: {missing} of {len(cells)} cells lack a valid "
-                                 f"record; first: {why}")  # fmt: skip
-            records[c.name] = {**rec, "reuse": why}
+        records, missing = harness.valid_records(cells, runs, now)
+        if missing:
+            raise ValueError(f"--render-only: {len(missing)} of {len(cells)} cells lack a valid "
+                             f"record; first: {missing[0]}")  # fmt: skip
     else:
         records = harness.run_cells(cells, runs, reuse=args.reuse,
                                     progress=not args.no_progress, log=_log,
@@ -168,6 +167,4 @@ def _log(msg: str) -> None:
 
 
 if __name__ == "__main__":
-    if str(REPO) not in sys.path:  # run as a script: the repository's agents package
-        sys.path.insert(0, str(REPO))
     raise SystemExit(main())

@@ -58,7 +58,7 @@ def repo(tmp_path):
 
 
 def _cell(name="table/FakeReach/greedy", agent="greedy", seeds=SEEDS, **kw):
-    return harness.Cell(name, "rollout", FAKE_ID, kw.pop("env_kwargs", {}), agent,
+    return ex.Cell(name, "rollout", FAKE_ID, kw.pop("env_kwargs", {}), agent,
                         kw.pop("agent_kwargs", {}), tuple(seeds), label=agent, **kw)  # fmt: skip
 
 
@@ -239,13 +239,13 @@ def test_held_out_seeds_are_disjoint_from_every_training_seed(monkeypatch):
     assert len(seeds) == ex.N_HELDOUT == 100 and seeds[0] == ex.HELDOUT_SEED0
     used = set()
     for s in ex.TRAIN_SEEDS:
-        used |= harness.training_reset_seeds(s, ex.PPO["n_envs"])
+        used |= ex.training_reset_seeds(s, ex.PPO["n_envs"])
     assert used and not used & set(seeds)
     assert {0, 1, 1000} <= used
-    harness.check_seeds(harness.Config())
+    ex.check_seeds(ex.Config())
     monkeypatch.setattr(ex, "HELDOUT_SEED0", 1)
     with pytest.raises(ValueError, match="overlap training seeds: \\[1, 2"):
-        harness.check_seeds(harness.Config())
+        ex.check_seeds(ex.Config())
     with pytest.raises(ValueError, match="--episodes"):
         ex.heldout_seeds(0)
 
@@ -260,9 +260,9 @@ def _fake_variants():
 
 
 def test_plan_cells_orders_needs_first_and_skips_variants_without_their_slots():
-    config = harness.Config(tasks=(FAKE_ID,), n_episodes=3, train_seeds=(0, 1),
+    config = ex.Config(tasks=(FAKE_ID,), n_episodes=3, train_seeds=(0, 1),
                             variants=_fake_variants())  # fmt: skip
-    cells, notes = harness.plan_cells(config)
+    cells, notes = ex.plan_cells(config)
     names = [c.name for c in cells]
     assert names[:3] == ["table/FakeReach/random", "table/FakeReach/greedy",
                          "table/FakeReach/search"]  # fmt: skip
@@ -275,10 +275,10 @@ def test_plan_cells_orders_needs_first_and_skips_variants_without_their_slots():
     assert "robust/same/nominal" in names and not any("pinch" in n for n in names)
     assert notes == [f"pinch (Fig. B) skipped: `{FAKE_ID}` has no slot matching pinch* "
                      "at this commit"]  # fmt: skip
-    chosen = harness.cells_matching(cells, ["*maskable_ppo_s1"])
+    chosen = ex.cells_matching(cells, ["*maskable_ppo_s1"])
     assert [c.name for c in chosen] == ["train/FakeReach/s1", "table/FakeReach/maskable_ppo_s1"]
     with pytest.raises(ValueError, match="matches no cell"):
-        harness.cells_matching(cells, ["nope*"])
+        ex.cells_matching(cells, ["nope*"])
 
 
 def test_the_variants_are_well_formed():
@@ -329,9 +329,9 @@ def _train_record(cell, reached):
 
 
 def test_the_report_renders_from_records_alone(tmp_path, repo):
-    config = harness.Config(tasks=(FAKE_ID,), agents=("random", "greedy", "maskable_ppo"),
+    config = ex.Config(tasks=(FAKE_ID,), agents=("random", "greedy", "maskable_ppo"),
                             n_episodes=3, train_seeds=(0, 1), variants=_fake_variants()[:1])  # fmt: skip
-    cells, notes = harness.plan_cells(config, slot_names=lambda env_id: ())
+    cells, notes = ex.plan_cells(config, slot_names=lambda env_id: ())
     rollouts = [c for c in cells if c.kind == "rollout" and c.agent != "maskable_ppo"]
     records = harness.run_cells(rollouts, tmp_path, progress=False, repo=repo)
     for c in cells:
@@ -363,7 +363,7 @@ def test_the_report_renders_from_records_alone(tmp_path, repo):
 
 
 def test_robustness_summary_counts_the_plans_successes_among_planned_seeds(tmp_path, repo):
-    cells, _ = harness.plan_cells(harness.Config(tasks=(FAKE_ID,), n_episodes=3, table=False,
+    cells, _ = ex.plan_cells(ex.Config(tasks=(FAKE_ID,), n_episodes=3, table=False,
                                                  variants=_fake_variants()[:1]))  # fmt: skip
     records = harness.run_cells(cells, tmp_path, progress=False, repo=repo)
     [v] = report.robustness_summary(cells, records, _fake_variants())
