@@ -111,13 +111,9 @@ def check_record(cell: Cell, runs: Path, now: Mapping[str, Any], repo: Path | No
 def valid_records(
     cells: Sequence[Cell], runs: Path, now: Mapping[str, Any], repo: Path | None = None
 ) -> tuple[dict[str, dict[str, Any]], list[str]]:
-    """The valid records of cells, without running any (``make_results.py --render-only``).
+    """The valid records of ``cells``, running none (``make_results.py --render-only``).
 
-    Args:
-        cells: The cells.
-        runs: The runs folder.
-        now: The current :func:`amp_gym.provenance.provenance`.
-        repo: The git work tree (default the package's).
+    The arguments are :func:`check_record`'s, with every cell of ``cells`` checked.
 
     Returns:
         ``(records, missing)``: cell name → valid record (with ``"reuse"``, its verdict),

@@ -7,19 +7,29 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 PACKAGE = Path(__file__).resolve().parents[1] / "amp_gym"
 
 
-def test_math_imports_leave_simulator_and_rl_out_of_sys_modules():
-    # gymnasium itself may load: amp_gym/__init__ registers the env ids (STYLE.md §3)
+@pytest.mark.parametrize(
+    "modules",
+    [
+        # gymnasium itself may load: amp_gym/__init__ registers the env ids (STYLE.md §3)
+        "amp_gym, amp_gym.contact, amp_gym.modes, amp_gym.amp, amp_gym.scene",
+        # the agents and the experiment tooling load torch / SB3 / pybullet only when used
+        "agents, agents.rollout, agents.training, agents.experiments, agents.harness",
+    ],
+)
+def test_imports_leave_simulator_and_rl_out_of_sys_modules(modules):
     code = (
-        "import sys, amp_gym, amp_gym.contact, amp_gym.modes, amp_gym.amp, amp_gym.scene\n"
+        f"import sys, {modules}\n"
         "bad = [m for m in ('pybullet', 'torch', 'stable_baselines3', 'sb3_contrib') "
         "if m in sys.modules]\n"
         "print(','.join(bad))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "", f"math packages imported {out.stdout.strip()}"
+    assert out.stdout.strip() == "", f"{modules} imported {out.stdout.strip()}"
 
 
 def test_math_sources_do_not_name_the_simulator():

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -188,16 +185,6 @@ def test_make_agent_rejects_a_file_that_is_not_a_model(fake, tmp_path):
 def test_make_agent_wraps_bad_keyword_arguments(fake):
     with pytest.raises(InvalidOption, match="agent 'search'"):
         make_agent("search", fake, max_nodez=3)
-
-
-def test_importing_agents_leaves_torch_and_sb3_out():
-    code = (
-        "import sys, agents, agents.rollout\n"
-        "print(','.join(m for m in ('torch', 'stable_baselines3', 'sb3_contrib', 'pybullet') "
-        "if m in sys.modules))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == ""
 
 
 @pytest.mark.parametrize("name", ["greedy", "search"])

@@ -19,6 +19,11 @@ _TINY = {
 }
 
 
+def tiny_model(env, algo="maskable_ppo"):
+    """An untrained SB3 model with the tiny budget's settings."""
+    return algo_class(algo)("MlpPolicy", env, seed=0, device="cpu", **_TINY[algo])
+
+
 def actions_of(agent, seed, n_episodes=2):
     env = gym.make(FAKE_ID)
     out = []
@@ -38,7 +43,7 @@ def actions_of(agent, seed, n_episodes=2):
 @pytest.mark.parametrize("algo", ["maskable_ppo", "ppo", "dqn"])
 def test_tiny_model_saves_loads_and_gives_the_same_actions(tmp_path, algo):
     env = gym.make(FAKE_ID)
-    model = algo_class(algo)("MlpPolicy", env, seed=0, device="cpu", **_TINY[algo])
+    model = tiny_model(env, algo)
     model.learn(total_timesteps=128)
     path = tmp_path / f"{algo}.zip"
     model.save(path)
@@ -55,9 +60,7 @@ def test_tiny_model_saves_loads_and_gives_the_same_actions(tmp_path, algo):
 
 def test_stochastic_actions_repeat_for_the_same_seed(tmp_path):
     env = gym.make(FAKE_ID)
-    model = algo_class("maskable_ppo")(
-        "MlpPolicy", env, seed=0, device="cpu", **_TINY["maskable_ppo"]
-    )
+    model = tiny_model(env)
     model.save(tmp_path / "m")
     a = make_agent(str(tmp_path / "m.zip"), env, deterministic=False)
     b = make_agent(str(tmp_path / "m"), env, deterministic=False)  # SB3 adds the .zip
@@ -67,9 +70,7 @@ def test_stochastic_actions_repeat_for_the_same_seed(tmp_path):
 
 def test_maskable_agent_only_picks_valid_slots_and_noops_on_an_empty_mask(tmp_path):
     env = gym.make(FAKE_ID)
-    model = algo_class("maskable_ppo")(
-        "MlpPolicy", env, seed=0, device="cpu", **_TINY["maskable_ppo"]
-    )
+    model = tiny_model(env)
     agent = SB3Agent(model)
     obs, info = env.reset(seed=0)
     for _ in range(20):
