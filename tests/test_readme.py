@@ -268,3 +268,18 @@ def test_readme_python_block_runs_and_prints_what_it_says(index):
     for line in block.splitlines():
         if line.startswith("print(") and "  # " in line:
             assert line.partition("  # ")[2].strip() in out, line
+
+
+def test_layout_names_every_top_level_folder_and_amp_gym_subpackage_once():
+    section = README[README.index("## Layout\n") :]
+    block = _BLOCK.search(section)
+    assert block is not None, "the Layout section has no code block"
+    named = [line.split()[0].rstrip("/") for line in block.group(2).splitlines() if line.strip()]
+    tracked = subprocess.run(["git", "-C", str(REPO), "ls-files"], capture_output=True,
+                             text=True, check=True).stdout.split()  # fmt: skip
+    folders = {path.split("/")[0] for path in tracked if "/" in path}
+    packages = {f"amp_gym/{p.parent.name}" for p in (REPO / "amp_gym").glob("*/__init__.py")}
+    assert folders and packages
+    missing = sorted((folders | packages) - set(named))
+    assert not missing, f"README's Layout does not name {missing}"
+    assert len(named) == len(set(named)), f"README's Layout names one twice: {named}"
