@@ -59,7 +59,7 @@ def repo(tmp_path):
 
 def _cell(name="table/FakeReach/greedy", agent="greedy", seeds=SEEDS, **kw):
     return ex.Cell(name, "rollout", FAKE_ID, kw.pop("env_kwargs", {}), agent,
-                        kw.pop("agent_kwargs", {}), tuple(seeds), label=agent, **kw)  # fmt: skip
+                   kw.pop("agent_kwargs", {}), tuple(seeds), label=agent, **kw)  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- provenance
@@ -261,7 +261,7 @@ def _fake_variants():
 
 def test_plan_cells_orders_needs_first_and_skips_variants_without_their_slots():
     config = ex.Config(tasks=(FAKE_ID,), n_episodes=3, train_seeds=(0, 1),
-                            variants=_fake_variants())  # fmt: skip
+                       variants=_fake_variants())  # fmt: skip
     cells, notes = ex.plan_cells(config)
     names = [c.name for c in cells]
     assert names[:3] == ["table/FakeReach/random", "table/FakeReach/greedy",
@@ -330,7 +330,7 @@ def _train_record(cell, reached):
 
 def test_the_report_renders_from_records_alone(tmp_path, repo):
     config = ex.Config(tasks=(FAKE_ID,), agents=("random", "greedy", "maskable_ppo"),
-                            n_episodes=3, train_seeds=(0, 1), variants=_fake_variants()[:1])  # fmt: skip
+                       n_episodes=3, train_seeds=(0, 1), variants=_fake_variants()[:1])  # fmt: skip
     cells, notes = ex.plan_cells(config, slot_names=lambda env_id: ())
     rollouts = [c for c in cells if c.kind == "rollout" and c.agent != "maskable_ppo"]
     records = harness.run_cells(rollouts, tmp_path, progress=False, repo=repo)
@@ -364,7 +364,7 @@ def test_the_report_renders_from_records_alone(tmp_path, repo):
 
 def test_robustness_summary_counts_the_plans_successes_among_planned_seeds(tmp_path, repo):
     cells, _ = ex.plan_cells(ex.Config(tasks=(FAKE_ID,), n_episodes=3, table=False,
-                                                 variants=_fake_variants()[:1]))  # fmt: skip
+                                       variants=_fake_variants()[:1]))  # fmt: skip
     records = harness.run_cells(cells, tmp_path, progress=False, repo=repo)
     [v] = report.robustness_summary(cells, records, _fake_variants())
     nominal, fixed = v["rows"][0], v["rows"][1]
@@ -460,6 +460,15 @@ def test_render_only_refuses_missing_records_in_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1
     assert err.startswith("make_results: error: --render-only: 1 of 1 cells lack a valid record")
+
+
+def test_valid_records_returns_the_valid_ones_and_why_the_others_are_missing(tmp_path, repo):
+    done, todo = _cell(seeds=SEEDS[:1]), _cell("table/FakeReach/random", "random", SEEDS[:1])
+    ran = harness.run_cells([done], tmp_path, progress=False, repo=repo)
+    records, missing = harness.valid_records([done, todo], tmp_path, provenance(repo), repo)
+    assert list(records) == [done.name] and missing == [f"{tmp_path}/{todo.name}.json: no record"]
+    assert records[done.name]["result"] == ran[done.name]["result"]
+    assert records[done.name]["reuse"].startswith("same commit")
 
 
 @pytest.mark.parametrize(

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import re
 import subprocess
 import sys
 
 import pytest
 
+from amp_gym.errors import InvalidOption
 from tests.agents.conftest import FAKE_ID, REAL_IDS, REPO_ROOT
 
 pytestmark = pytest.mark.rl
@@ -250,3 +253,73 @@ def test_real_total_is_what_learn_runs_and_the_bar_stops_there(
         venv.close()
     err = capsys.readouterr().err.replace("\r", "\n")
     assert f"{total}/{total}" in err and f"/{total + 1}" not in err
+
+
+# --------------------------------------------------------------------------- TrainConfig
+
+
+def test_the_cli_defaults_are_train_configs_and_every_flag_is_a_field():
+    import train
+    from agents.training import TrainConfig
+
+    assert train.config_from_args(train.build_parser().parse_args([])) == TrainConfig()
+    args = train.build_parser().parse_args(
+        ["--algo", "dqn", "-n", "99", "--env-kwargs", "mass:2.5", "-params", "gamma:0.9"]
+    )
+    config = train.config_from_args(args)
+    assert (config.algo, config.timesteps) == ("dqn", 99)
+    assert config.env_kwargs == {"mass": 2.5} and config.hyperparams == {"gamma": 0.9}
+    assert set(vars(args)) == {f.name for f in dataclasses.fields(TrainConfig)}
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        config.seed = 1  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("timesteps", 0, "--timesteps: expected an integer >= 1, got 0"),
+        ("n_envs", 0, "--n-envs: expected an integer >= 1, got 0"),
+        ("n_eval_envs", -1, "--n-eval-envs: expected an integer >= 1, got -1"),
+        ("eval_episodes", 0, "--eval-episodes: expected an integer >= 1, got 0"),
+        ("final_episodes", -1, "--final-episodes: expected an integer >= 0, got -1"),
+        ("vec_env", "fork", "--vec-env: expected one of dummy, subproc, got 'fork'"),
+        ("backend", "jax", "--backend: expected one of sb3, rllib, got 'jax'"),
+    ],
+)
+def test_a_train_config_refuses_bad_values_naming_the_flag(field, value, message):
+    from agents.training import TrainConfig, check_at_least
+
+    with pytest.raises(InvalidOption, match=f"^{re.escape(message)}$"):
+        TrainConfig(**{field: value})
+    TrainConfig(final_episodes=0, eval_freq=0)  # the minimums themselves are fine
+    check_at_least(("--x", 3, 3))
+    with pytest.raises(InvalidOption, match="^--y: expected an integer >= 1, got 0$"):
+        check_at_least(("--x", 5, 1), ("--y", 0, 1), ("--z", -9, 0))
+
+
+def test_train_as_a_function_is_the_command_line_run(tmp_path, capsys):
+    """train(TrainConfig) and train.py with the same flags: the same model and evaluation."""
+    import torch
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    from agents.training import TrainConfig, TrainResult, train
+
+    assert _train_main(*TINY, "--no-progress", "-f", str(tmp_path / "cli")) == 0
+    printed = json.loads(capsys.readouterr().out)
+    config = TrainConfig(env=FAKE_ID, timesteps=60, n_envs=1, vec_env="dummy", eval_freq=0,
+                         final_episodes=1, no_gif=True, no_progress=True, out=str(tmp_path / "fn"),
+                         hyperparams={"n_steps": 32, "batch_size": 16, "n_epochs": 1})  # fmt: skip
+    result = train(config, command="python train.py (test)")
+    assert isinstance(result, TrainResult) and capsys.readouterr().out == ""
+    written = json.loads((tmp_path / "fn" / "config.json").read_text())
+    assert written == json.loads(json.dumps(result.config)) and written["summary"] == result.summary
+    assert written["command"] == "python train.py (test)"
+    cli_args = json.loads((tmp_path / "cli" / "config.json").read_text())["args"]
+    assert written["args"] == {**cli_args, "out": str(tmp_path / "fn")}  # the same fields
+    for key in ("timesteps", "success_rate", "success_ci95", "mean_return", "mean_steps"):
+        assert result.summary[key] == printed[key], key
+    params = [load_from_zip_file(tmp_path / d / "model.zip")[1] for d in ("cli", "fn")]
+    assert all(torch.equal(params[0]["policy"][k], v) for k, v in params[1]["policy"].items())
+    report = json.loads((tmp_path / "fn" / "eval.json").read_text())["report"]
+    assert result.summary["mean_steps"] == report["mean_steps"]
+    assert result.summary["success_ci95"] == report["success_ci95"]
