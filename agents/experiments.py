@@ -244,6 +244,9 @@ VARIANTS = (
 )
 
 
+# ----------------------------------------------------------------------------- cells
+
+
 @dataclass(frozen=True)
 class Cell:
     """One unit of work with one record.
