@@ -1,7 +1,8 @@
-"""Rendering docs/results.md and its figures from the records of :mod:`agents.harness`.
+"""The markdown of docs/results.md, rendered from the records of :mod:`agents.harness`.
 
 Nothing here runs an env: every number of the report is read from a record, so the report
-can be rendered again (``make_results.py --render-only``) from the records alone.
+can be rendered again (``make_results.py --render-only``) from the records alone. The
+figures it links are drawn by :mod:`agents.plots`.
 """
 
 from __future__ import annotations
@@ -13,13 +14,12 @@ from typing import Any, cast
 
 from agents import experiments as ex
 from agents.experiments import Cell, task_name
+from agents.plots import plot_learning_curves, plot_robustness
 from agents.rollout import RolloutReport, wilson_interval
 from amp_gym.provenance import CODE_PATHS
 
 __all__ = [
     "duration",
-    "plot_learning_curves",
-    "plot_robustness",
     "render_report",
     "render_robustness",
     "robustness_summary",
@@ -122,10 +122,6 @@ def _header(cells: Sequence[Cell], records: Mapping[str, Mapping[str, Any]], com
 
 def _n_episodes(cells: Sequence[Cell]) -> int:
     return max((len(c.seeds) for c in cells if c.seeds), default=ex.N_HELDOUT)
-
-
-def _ppo_cells(table: Sequence[Cell], task: str) -> list[Cell]:
-    return [c for c in table if c.env_id == task and c.agent == "maskable_ppo"]
 
 
 def _table_sections(table: Sequence[Cell], reports: Mapping[str, RolloutReport]) -> list[str]:
@@ -247,39 +243,6 @@ def _learning_sections(train: Sequence[Cell], records: Mapping[str, Mapping[str,
     plot_learning_curves(train, records, png)
     lines += ["", f"![learning curves]({_relative(png, out.parent)})", ""]
     return lines
-
-
-def plot_learning_curves(train: Sequence[Cell], records: Mapping[str, Mapping[str, Any]],
-                         path: Path) -> None:  # fmt: skip
-    """Success vs env steps and vs wall-clock, one row per task, one line per training seed."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    tasks = list(dict.fromkeys(c.env_id for c in train))
-    fig, axes = plt.subplots(len(tasks), 2, figsize=(9, 2.8 * len(tasks)), squeeze=False)
-    for row, t in zip(axes, tasks, strict=True):
-        for i, c in enumerate(x for x in train if x.env_id == t):
-            ev = records[c.name]["result"]["eval_curve"]
-            color = f"C{i}"
-            row[0].plot(ev["timesteps"], ev["success"], "o-", ms=3, color=color,
-                        label=f"seed {c.train_seed}")  # fmt: skip
-            walls = [w / 60 if w is not None else float("nan") for w in ev["wall_s"]]
-            row[1].plot(walls, ev["success"], "o-", ms=3, color=color)
-        for ax, xlabel in zip(row, ("env steps", "wall-clock (min)"), strict=True):
-            ax.axhline(ex.SUCCESS_LEVEL, color="gray", lw=0.8, ls="--")
-            ax.set_ylim(-0.05, 1.05)
-            ax.set_xlabel(xlabel)
-            ax.set_ylabel("eval success")
-            ax.grid(alpha=0.3)
-        row[0].set_title(f"{task_name(t)}: success vs env steps", fontsize=9)
-        row[1].set_title(f"{task_name(t)}: success vs wall-clock", fontsize=9)
-        row[0].legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 # ----------------------------------------------------------------------------- robustness
@@ -441,62 +404,3 @@ def _count(row: Mapping[str, Any]) -> str:
 
 def _relative(path: Path, base: Path) -> str:
     return Path(os.path.relpath(path.resolve(), base.resolve())).as_posix()
-
-
-def plot_robustness(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
-    """Grouped bars: one panel per variant, one group per world, one bar per agent (95% CI)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    colors = {"fixed plan": "tab:red", "greedy": "tab:blue", "search": "tab:green"}
-    n_cols = min(3, len(summary))
-    n_rows = -(-len(summary) // n_cols)
-    fig, axes = plt.subplots(
-        n_rows, n_cols, figsize=(4.2 * n_cols, 3.4 * n_rows + 0.6), sharey=True, squeeze=False
-    )
-    flat = list(axes.flat)
-    for ax in flat[len(summary) :]:
-        ax.set_visible(False)
-    handles: dict[str, Any] = {}
-    for ax, v in zip(flat, summary, strict=False):
-        worlds = list(dict.fromkeys(row["world"] for row in v["rows"]))
-        agents = list(colors)
-        width = 0.8 / len(agents)
-        for i, world in enumerate(worlds):
-            for row in (r for r in v["rows"] if r["world"] == world):
-                if world == "nominal":  # one bar: the search that made the plan
-                    label, x = "nominal plan", float(i)
-                else:
-                    label = row["agent"]
-                    x = i + (agents.index(label) - (len(agents) - 1) / 2) * width
-                k, n = row["n_successes"], row["n_episodes"]
-                rate = k / n
-                lo, hi = row["success_ci95"]
-                bar = ax.bar(x, rate, width, color=colors.get(label, "tab:gray"))
-                handles.setdefault(label, bar)
-                ax.errorbar(x, rate, yerr=[[max(rate - lo, 0.0)], [max(hi - rate, 0.0)]],
-                            color="k", capsize=2, lw=0.8)  # fmt: skip
-                ax.text(x, 1.02, f"{k}", ha="center", va="bottom", fontsize=6)
-        ax.set_xticks(range(len(worlds)))
-        ax.set_xticklabels([_wrap(w) for w in worlds], fontsize=7)
-        ax.set_title(f"{v['variant']} ({v['figure']})", fontsize=9)
-        ax.set_ylim(0, 1.12)
-    for row_axes in axes:
-        row_axes[0].set_ylabel(f"success of {summary[0]['rows'][0]['n_episodes']} seeds")
-    labels = [g for g in ("nominal plan", *colors) if g in handles]
-    fig.legend([handles[g] for g in labels], labels, loc="lower center", ncol=len(labels),
-               fontsize=8, frameon=False)  # fmt: skip
-    fig.suptitle("Robustness (AMP Figs. 18–20): success with 95% Wilson intervals "
-                 "(count of successes above each bar)", fontsize=9)  # fmt: skip
-    fig.tight_layout(rect=(0, 0.05, 1, 0.97))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def _wrap(text: str, width: int = 18) -> str:
-    import textwrap
-
-    return "\n".join(textwrap.wrap(text, width)) or text
