@@ -39,7 +39,7 @@ def collect(steps: int, out: Path, tasks: list[str], agents: list[str], seed: in
     import amp_gym  # noqa: F401 -- registers the ids
     from agents.greedy import GreedyAgent
     from agents.random_agent import RandomAgent
-    from amp_gym.envs.slots import AmpRunner
+    from amp_gym.envs.amp_runner import AmpRunner
     from amp_gym.scene import scene_to_dict
 
     recorded: list[dict] = []

@@ -6,14 +6,24 @@ only registers the ids with string entry points.
 
 from __future__ import annotations
 
+from typing import Any
+
 from amp_gym import ENV_IDS
-from amp_gym.envs.base import COMMON_OPTIONS, REWARD, PrimitiveEnv
+from amp_gym.envs.amp_runner import AmpRunner
+from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.executor import ExecutionResult, ExecutionSettings, execute_primitive
-from amp_gym.envs.pick_up_book import PickUpBookEnv, PickUpBookTask
-from amp_gym.envs.pivot_block import PivotBlockEnv, PivotBlockTask
-from amp_gym.envs.push_box import PushBoxEnv, PushBoxTask
-from amp_gym.envs.retrieve_bottle import RetrieveBottleEnv, RetrieveBottleTask
-from amp_gym.envs.slots import AmpRunner, Slot, SlotFill, fill_slots, make_slots
+from amp_gym.envs.observation import ObservationLayout
+from amp_gym.envs.options import CommonOptions, option_defaults, resolve_options
+from amp_gym.envs.pick_up_book import PickUpBookEnv, PickUpBookOptions, PickUpBookTask
+from amp_gym.envs.pivot_block import PivotBlockEnv, PivotBlockOptions, PivotBlockTask
+from amp_gym.envs.push_box import PushBoxEnv, PushBoxOptions, PushBoxTask
+from amp_gym.envs.retrieve_bottle import (
+    RetrieveBottleEnv,
+    RetrieveBottleOptions,
+    RetrieveBottleTask,
+)
+from amp_gym.envs.reward import REWARD, RewardTerms
+from amp_gym.envs.slots import Slot, SlotFill, fill_slots, make_slots
 from amp_gym.envs.task import Motion, Task
 
 __all__ = [
@@ -30,6 +40,14 @@ __all__ = [
     "PivotBlockTask",
     "PickUpBookTask",
     "RetrieveBottleTask",
+    # options
+    "CommonOptions",
+    "PushBoxOptions",
+    "PivotBlockOptions",
+    "PickUpBookOptions",
+    "RetrieveBottleOptions",
+    "resolve_options",
+    "option_defaults",
     # machinery
     "AmpRunner",
     "Slot",
@@ -39,7 +57,18 @@ __all__ = [
     "ExecutionSettings",
     "ExecutionResult",
     "execute_primitive",
-    "COMMON_OPTIONS",
+    "ObservationLayout",
     "REWARD",
+    "RewardTerms",
     "ENV_IDS",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Removed names fail loudly, naming the new spelling."""
+    if name == "COMMON_OPTIONS":
+        raise ImportError(
+            "amp_gym.envs.COMMON_OPTIONS is now the frozen dataclass amp_gym.envs.CommonOptions "
+            "(defaults: amp_gym.envs.option_defaults(CommonOptions))"
+        )
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,10 +1,13 @@
 """The Gymnasium env owning the loop: AMP every step, slots, execution, snapshots.
 
 :class:`PrimitiveEnv` pairs a :class:`~amp_gym.envs.task.Task` with a
-:class:`~amp_gym.sim.World` (STYLE.md §4): every step it reads the object-frame scene from
-the world, enumerates the environment contact modes once, runs AMP (Alg. 5) for every
-free placement the task uses, fills the action slots (:mod:`amp_gym.envs.slots`) and, on
-an action, executes the slot's primitive (:mod:`amp_gym.envs.executor`). It implements
+:class:`~amp_gym.sim.World` (STYLE.md §4; the world comes from a factory, so the loop
+runs on a fake world in tests): every step it runs AMP on the world's scene for every
+free placement the task uses (:mod:`amp_gym.envs.amp_runner`), fills the action slots
+(:mod:`amp_gym.envs.slots`), builds the observation (:mod:`amp_gym.envs.observation`)
+and, on an action, executes the slot's primitive (:mod:`amp_gym.envs.executor`) and
+scores it (:mod:`amp_gym.envs.reward`); frames are kept by :mod:`amp_gym.envs.frames`.
+It implements
 docs/env_contract.md: ``Discrete(n_slots)`` actions (the primitive slots, then the
 release action, :data:`RELEASE_SLOT`), ``action_masks()``, the documented info keys, and
 ``save_state`` / ``restore_state`` / ``remove_state`` snapshots.
@@ -16,120 +19,49 @@ model AMP itself uses; :meth:`PrimitiveEnv.stands_alone`), unless the task force
 choice for the cs-mode (:meth:`Task.release_after <amp_gym.envs.task.Task.release_after>`).
 The release action opens held fingers at any time. Nothing is tried and undone.
 
-Options come as keyword arguments of ``gym.make`` (the table in :data:`COMMON_OPTIONS`
-and each task's own); an unknown option raises :class:`~amp_gym.errors.InvalidOption`
-naming it, with a suggestion.
+Options come as keyword arguments of ``gym.make`` (the fields of the task's
+:attr:`~amp_gym.envs.task.Task.options_class`, :mod:`amp_gym.envs.options`); an unknown
+option raises :class:`~amp_gym.errors.InvalidOption` naming it, with a suggestion.
 """
 
 from __future__ import annotations
 
 import copy
-import math
 import time
-from collections.abc import Callable, Mapping
-from typing import Any
+from collections.abc import Callable
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from amp_gym.amp import contact_dynamics, solve_feasibility
+from amp_gym.envs.amp_runner import AmpRunner
 from amp_gym.envs.executor import (
     ExecutionSettings,
     execute_primitive,
     release_fingertips,
     settle,
 )
-from amp_gym.envs.slots import AmpRunner, Slot, SlotFill, fill_slots, make_slots, scaled_twist
-from amp_gym.envs.task import ObservationRow, Task, face_contact_flags, rotation_vector
-from amp_gym.envs.variation import draw_parameters, resolve_randomize
-from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError, did_you_mean
-from amp_gym.modes import CS_METHODS, SS_METHODS
+from amp_gym.envs.frames import FrameRecorder, HumanWindow, episode_camera
+from amp_gym.envs.observation import COMMON_ROWS, ObservationLayout, observe
+from amp_gym.envs.options import resolve_options
+from amp_gym.envs.reward import step_reward
+from amp_gym.envs.slots import Slot, SlotFill, fill_slots, make_slots
+from amp_gym.envs.task import Task
+from amp_gym.envs.variation import draw_parameters
+from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError
 from amp_gym.sim import FingertipSpec, Layout, World
-from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray
 
-__all__ = ["PrimitiveEnv", "COMMON_OPTIONS", "COMMON_ROWS", "SLOT_ROWS", "REWARD", "RELEASE_SLOT"]
+__all__ = ["PrimitiveEnv", "RELEASE_SLOT"]
 
 #: Name of the last action slot: open the holding fingers (park them) and let the physics
 #: go on. Valid (mask True) exactly while fingertips hold the object; its
 #: ``slot_progress`` is 0 then (no planned motion), ``-inf`` otherwise.
 RELEASE_SLOT = "held/release"
 
-#: Options every env accepts (``gym.make(id, **options)``), with their defaults. ``None``
-#: means "the task's (or the simulator's) value".
-COMMON_OPTIONS: dict[str, Any] = {
-    "object_shape": None,  # one of the task's shapes; None: the task's default
-    "object_size": None,  # (x, y, z) full extents (m); None: the task's default
-    "object_mass": None,  # kg; None: the task's default
-    "object_friction": 1.0,  # PyBullet lateral friction of the object
-    "table_friction": None,  # lateral friction of the table; None: the task's default
-    "fingertip_friction": 0.8,  # lateral friction of both fingertips
-    "fingertip_max_force": 20.0,  # N: force limit of each fingertip's constraint
-    "randomize": True,  # per-reset variation: True (the task's ranges), False, {key: range}
-    "model_mass": None,  # kg AMP assumes (None: the true mass) -- model-error studies (§8.4)
-    "model_fingertip_friction": None,  # fingertip friction AMP assumes (None: the true one)
-    "cs_method": "hull",  # cs-mode enumeration: "hull" (Alg. 1) or "brute"
-    "ss_method": "arrangement",  # ss-mode enumeration: "arrangement", "zonotope", "brute"
-    "amp_cache": True,  # reuse AMP results of identical snapped scenes (exact; slots.py)
-    "min_alignment": 0.3,  # a slot's primitive needs cos(ranked twist, motion) > this
-    "horizon": 0.25,  # s: duration of one primitive's held twist
-    "render_width": 320,  # pixels
-    "render_height": 240,  # pixels
-    "render_substeps": 10,  # physics steps between frames recorded during a step (0: none)
-}
-
-#: Reward terms (documented in every env's docstring).
-REWARD = {
-    "progress": 10.0,  # per metre of goal_distance reduction
-    "success": 10.0,  # once, on the step that reaches the goal
-    "step": 0.01,  # cost of every step
-    "invalid": 0.1,  # extra penalty of a masked or out-of-range action
-    "diverged": 1.0,  # penalty of a physics blow-up (the episode ends)
-}
-
-#: Observation rows shared by every task (then the task's extra rows, then the slots).
-COMMON_ROWS: tuple[ObservationRow, ...] = (
-    ObservationRow("goal position - object position, x", -1.0, 1.0, "world, m"),
-    ObservationRow("goal position - object position, y", -1.0, 1.0, "world, m"),
-    ObservationRow("goal position - object position, z", -1.0, 1.0, "world, m"),
-    ObservationRow("goal position - object position, x", -1.0, 1.0, "object, m"),
-    ObservationRow("goal position - object position, y", -1.0, 1.0, "object, m"),
-    ObservationRow("goal position - object position, z", -1.0, 1.0, "object, m"),
-    ObservationRow("rotation vector object -> goal, x", -math.pi, math.pi, "world, rad"),
-    ObservationRow("rotation vector object -> goal, y", -math.pi, math.pi, "world, rad"),
-    ObservationRow("rotation vector object -> goal, z", -math.pi, math.pi, "world, rad"),
-    ObservationRow("goal_distance", 0.0, 2.0, "m"),
-    ObservationRow("number of environment contacts", 0.0, 32.0, "count"),
-    ObservationRow("env contact on face +x", 0.0, 1.0, "object, flag"),
-    ObservationRow("env contact on face -x", 0.0, 1.0, "object, flag"),
-    ObservationRow("env contact on face +y", 0.0, 1.0, "object, flag"),
-    ObservationRow("env contact on face -y", 0.0, 1.0, "object, flag"),
-    ObservationRow("env contact on face +z", 0.0, 1.0, "object, flag"),
-    ObservationRow("env contact on face -z", 0.0, 1.0, "object, flag"),
-)
-
-#: Rows per slot, in order. The twist rows are the unit twist the slot's primitive was ranked
-#: by (``SlotFill.unit_twist``): its certificate, or, for a mode without strict rows (all
-#: contacts sticking, e.g. a block tilted on an edge), the projection ``P_V d`` of the slot's
-#: motion onto the mode's velocity subspace, the twist the executor holds.
-SLOT_ROWS: tuple[ObservationRow, ...] = (
-    ObservationRow("mask bit (slot holds a feasible primitive)", 0.0, 1.0, "flag"),
-    ObservationRow("unit ranked twist, v_x", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("unit ranked twist, v_y", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("unit ranked twist, v_z", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("unit ranked twist, L w_x", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("unit ranked twist, L w_y", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("unit ranked twist, L w_z", -1.0, 1.0, "object, [v, L w] normalized"),
-    ObservationRow("progress: cos(ranked twist, goal twist); 0 if empty", -1.0, 1.0, "1"),
-)
-
 _RESET_SETTLE_SUBSTEPS = 30  # physics steps after placing the object at reset
-# Render camera distance (m) = base + per_size x object size (the mean of its extents)
-# + per_offset x the goal's offset from the object.
-_CAMERA_BASE = 0.3
-_CAMERA_PER_SIZE = 1.8
-_CAMERA_PER_OFFSET = 1.2
 
 
 class PrimitiveEnv(gym.Env):
@@ -145,9 +77,13 @@ class PrimitiveEnv(gym.Env):
             copy of the object; with ``"rgb_array"``, :meth:`step` also records a frame
             every ``render_substeps`` physics steps while the primitive executes
             (:meth:`take_frames`). With None, nothing is rendered.
-        **options: :data:`COMMON_OPTIONS` and the task's ``options``.
+        world_factory: Builds the world from the episode's layout (default:
+            :class:`~amp_gym.sim.World`); a test passes a fake world's class.
+        **options: The fields of the task's ``options_class`` (common and task-specific).
 
     Attributes:
+        options: The resolved options (frozen; :mod:`amp_gym.envs.options`).
+        observation_layout: Rows, offsets and bounds of the observation.
         render_camera: Overrides of the camera (keys of :meth:`World.render
             <amp_gym.sim.World.render>`: ``distance``, ``yaw``, ``pitch``, ``target``); by
             default each episode frames the object's start and its goal (the midpoint as
@@ -161,7 +97,12 @@ class PrimitiveEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
 
     def __init__(
-        self, task_cls: type[Task], render_mode: str | None = None, **options: Any
+        self,
+        task_cls: type[Task],
+        render_mode: str | None = None,
+        *,
+        world_factory: Callable[[Layout], World] = World,
+        **options: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InvalidOption(
@@ -169,31 +110,28 @@ class PrimitiveEnv(gym.Env):
                 f"got {render_mode!r}"
             )
         self.render_mode = render_mode
-        self.settings = _resolve_options(task_cls, options)
-        self.task = task_cls(self.settings)
-        s = self.settings
+        self.options = resolve_options(task_cls, options)
+        self.task = task_cls(self.options)
+        s = self.options
         self._layout = self._episode_layout()
-        self.world = World(self._layout)
-        self.execution = ExecutionSettings(horizon=float(s["horizon"]))
+        self.world = world_factory(self._layout)
+        self.execution = ExecutionSettings(horizon=float(s.horizon))
         self.runner = AmpRunner(
-            cs_method=s["cs_method"],
-            ss_method=s["ss_method"],
-            cache=bool(s["amp_cache"]),
-            model_mass=s["model_mass"],
-            model_fingertip_friction=s["model_fingertip_friction"],
+            cs_method=s.cs_method,
+            ss_method=s.ss_method,
+            cache=bool(s.amp_cache),
+            model_mass=s.model_mass,
+            model_fingertip_friction=s.model_fingertip_friction,
         )
         self.slots = self._make_slots()
         self.slot_names = (*(slot.name for slot in self.slots), RELEASE_SLOT)
         self.n_slots = len(self.slots) + 1
         self.release_action = self.n_slots - 1
         self._groups = tuple(dict.fromkeys(slot.group for slot in self.slots))
-        rows = (*COMMON_ROWS, *self.task.extra_rows())
-        self.observation_rows = rows
-        low = [r.low for r in rows] + [r.low for r in SLOT_ROWS] * self.n_slots
-        high = [r.high for r in rows] + [r.high for r in SLOT_ROWS] * self.n_slots
-        self._obs_low = np.array(low, dtype=np.float32)
-        self._obs_high = np.array(high, dtype=np.float32)
-        self.observation_space = spaces.Box(self._obs_low, self._obs_high, dtype=np.float32)
+        layout = ObservationLayout((*COMMON_ROWS, *self.task.extra_rows()), self.n_slots)
+        self.observation_layout = layout
+        self.observation_rows = layout.rows
+        self.observation_space = spaces.Box(layout.low, layout.high, dtype=np.float32)
         self.action_space = spaces.Discrete(self.n_slots)
         self._fills: list[SlotFill] | None = None
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float32)
@@ -203,15 +141,14 @@ class PrimitiveEnv(gym.Env):
         self._holding: tuple[str, tuple[int, ...]] | None = None
         self._snapshots: dict[int, dict[str, Any]] = {}
         self._next_token = 0
-        self._figure: Any = None
         self.timing_ms: dict[str, float] = {}
         #: Steps whose planning raised an AmpGymError (a no-op) since the env was made;
         #: neither reset nor restore_state rewinds it. ``info["n_planning_errors"]``.
         self.n_planning_errors = 0
         self.render_camera: dict[str, Any] = {}
         self._camera: dict[str, Any] = dict(self.task.camera())
-        self._frames: list[np.ndarray] = []
-        self._frame_time = 0.0  # simulated time (s) of the last recorded frame
+        self._recorder = FrameRecorder(self._render_frame, every=int(s.render_substeps))
+        self._window = HumanWindow(self.task.name, self.metadata["render_fps"])
 
     # ------------------------------------------------------------------ gym API
 
@@ -243,7 +180,7 @@ class PrimitiveEnv(gym.Env):
         self._drop_snapshots()
         rng = self.np_random
         self.task.begin_episode(
-            draw_parameters(self.task.variation, self.settings["randomize"], rng)
+            draw_parameters(self.task.variation, self.options.randomize, rng)
         )
         self.slots = self._make_slots()  # motions pivoting about an edge follow the size
         # A fresh simulation every episode: restoreState leaves Bullet's warm-start
@@ -258,7 +195,7 @@ class PrimitiveEnv(gym.Env):
         self._holding = None
         self._refresh()
         self._distance = float(self._info["goal_distance"])
-        self._frames = []
+        self._recorder.clear()
         if self.render_mode is not None:
             self._start_rendering()
         return self._obs.copy(), self._public_info()
@@ -277,7 +214,7 @@ class PrimitiveEnv(gym.Env):
             raise gym.error.ResetNeeded("Call reset before using step method.")
         t0 = time.perf_counter()
         self._n_steps += 1
-        self._frames = []
+        self._recorder.clear()
         index = _as_index(action, self.n_slots)
         if index == self.release_action and self._holding is not None:
             return self._release_step(t0)
@@ -293,10 +230,9 @@ class PrimitiveEnv(gym.Env):
             "execution_error": "",
             "n_planning_errors": self.n_planning_errors,
         }
-        reward = -REWARD["step"]
         timing: dict[str, float] = {}
         if step_info["invalid_action"]:
-            reward -= REWARD["invalid"]
+            reward = step_reward(invalid=True)
             self._info = {**self._info, **step_info}
             self.timing_ms = {"total": 1e3 * (time.perf_counter() - t0)}
             self._record_final_frame()
@@ -346,23 +282,23 @@ class PrimitiveEnv(gym.Env):
             except (SimulationError, SceneError) as inner:
                 step_info["diverged"] = True
                 step_info["execution_error"] = str(inner).splitlines()[0]
-        return self._finish_step(step_info, reward, timing, t0)
+        return self._finish_step(step_info, timing, t0)
 
     def _finish_step(
-        self, step_info: dict[str, Any], reward: float, timing: dict[str, float], t0: float
+        self, step_info: dict[str, Any], timing: dict[str, float], t0: float
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Reward, termination, info, timing and the final frame of an executed step."""
         if step_info["diverged"]:
-            reward -= REWARD["diverged"]
+            reward = step_reward(diverged=True)
             terminated = True
             self._info = {**self._info, **step_info, "is_success": False}
         else:
             distance = float(self._info["goal_distance"])
-            reward += REWARD["progress"] * (self._distance - distance)
-            self._distance = distance
             success = bool(self._info["is_success"])
-            if success:
-                reward += REWARD["success"]
+            reward = step_reward(
+                distance_before=self._distance, distance_after=distance, success=success
+            )
+            self._distance = distance
             terminated = success or bool(self._info["failure"])
             self._info = {**self._info, **step_info}
         timing.update(self.runner.timing_ms)
@@ -397,7 +333,7 @@ class PrimitiveEnv(gym.Env):
         except (SimulationError, SceneError) as exc:
             step_info["diverged"] = True
             step_info["execution_error"] = str(exc).splitlines()[0]
-        return self._finish_step(step_info, -REWARD["step"], timing, t0)
+        return self._finish_step(step_info, timing, t0)
 
     def render(self) -> np.ndarray | None:  # type: ignore[override]  # gymnasium: unbound TypeVar
         """An RGB frame (``"rgb_array"``) or a window update (``"human"``); None otherwise.
@@ -414,24 +350,12 @@ class PrimitiveEnv(gym.Env):
         frame = self._render_frame()
         if self.render_mode == "rgb_array":
             return frame
-        import matplotlib.pyplot as plt  # the "human" window; not used in tests
-
-        if self._figure is None:
-            self._figure = plt.figure(self.task.name)
-            self._image = plt.imshow(frame)
-            plt.axis("off")
-        else:
-            self._image.set_data(frame)
-        plt.pause(1.0 / self.metadata["render_fps"])
+        self._window.show(frame)
         return None
 
     def close(self) -> None:
         """Free the PyBullet client (and the window). Idempotent."""
-        if self._figure is not None:
-            import matplotlib.pyplot as plt
-
-            plt.close(self._figure)
-            self._figure = None
+        self._window.close()
         if not self.world.closed:
             self._snapshots.clear()
             self.world.close()
@@ -458,8 +382,7 @@ class PrimitiveEnv(gym.Env):
         Returns:
             Frames of shape (render_height, render_width, 3), uint8, in time order.
         """
-        frames, self._frames = self._frames, []
-        return frames
+        return self._recorder.take()
 
     # ------------------------------------------------------------------ contract
 
@@ -558,54 +481,33 @@ class PrimitiveEnv(gym.Env):
         goal_position, goal_quaternion = self.task.goal_pose(world)
         goal_position = np.asarray(goal_position, dtype=np.float64)
         world.set_goal_marker(goal_position, goal_quaternion)
-        position = world.object_pose()[0]
-        separation = float(np.linalg.norm(goal_position - position))
         size = float(np.mean(world.object_geometry.extents))
-        view = self.task.camera()
-        self._camera = {
-            "distance": _CAMERA_BASE + _CAMERA_PER_SIZE * size + _CAMERA_PER_OFFSET * separation,
-            "yaw": float(view["yaw"]),
-            "pitch": float(view["pitch"]),
-            "target": tuple(float(x) for x in (position + goal_position) / 2.0),
-        }
-        self._frame_time = world.time
+        self._camera = episode_camera(
+            self.task.camera(), world.object_pose()[0], goal_position, size
+        )
         if self.render_mode == "rgb_array":
-            self._frames.append(self._render_frame())
+            self._recorder.record(world.time)
         else:
             self.render()
 
     def _render_frame(self) -> np.ndarray:
         return self.world.render(
-            int(self.settings["render_width"]),
-            int(self.settings["render_height"]),
-            **self.camera,
+            int(self.options.render_width), int(self.options.render_height), **self.camera
         )
 
     def _frame_hook(self) -> Callable[[], None] | None:
         """The executor's ``on_substep``: records frames while rendering, else None."""
-        every = int(self.settings["render_substeps"])
-        if self.render_mode != "rgb_array" or every == 0:
+        if self.render_mode != "rgb_array":
             return None
-        interval = (every - 0.5) * self.world.timestep
-        self._frame_time = self.world.time
-
-        def record() -> None:
-            now = self.world.time
-            if now - self._frame_time >= interval:
-                self._frames.append(self._render_frame())
-                self._frame_time = now
-
-        return record
+        world = self.world
+        return self._recorder.hook(lambda: world.time, world.timestep)
 
     def _record_final_frame(self) -> None:
         """After a step: the final state as the last frame (or the window update)."""
         if self.render_mode == "human":
             self.render()
         elif self.render_mode == "rgb_array":
-            if self._frames and self._frame_time == self.world.time:
-                return  # the last recorded frame is the final state already
-            self._frames.append(self._render_frame())
-            self._frame_time = self.world.time
+            self._recorder.record_final(self.world.time)
 
     # ------------------------------------------------------------------ internals
 
@@ -656,7 +558,7 @@ class PrimitiveEnv(gym.Env):
             by_name,
             motion_twists,
             goal_twist,
-            min_alignment=float(self.settings["min_alignment"]),
+            min_alignment=float(self.options.min_alignment),
         )
         t2 = time.perf_counter()
         self.runner.timing_ms["contacts"] += 1e3 * (t_free - t0)
@@ -679,29 +581,20 @@ class PrimitiveEnv(gym.Env):
         world, task = self.world, self.task
         position, quaternion = world.object_pose()
         goal_position, goal_quaternion = task.goal_pose(world)
-        error = np.asarray(goal_position, dtype=np.float64) - position
-        R = rotation_matrix(quaternion)
-        normals = np.array([c.normal for c in scene.contacts]).reshape(-1, 3)
-        common = np.concatenate(
-            [
-                error,
-                R.T @ error,
-                rotation_vector(quaternion, goal_quaternion),
-                [task.goal_distance(world), scene.n_contacts],
-                face_contact_flags(normals),
-                task.extra_observation(world),
-            ]
+        return observe(
+            self.observation_layout,
+            position=position,
+            quaternion=quaternion,
+            goal_position=goal_position,
+            goal_quaternion=goal_quaternion,
+            goal_distance=task.goal_distance(world),
+            normals=np.array([c.normal for c in scene.contacts]).reshape(-1, 3),
+            extra=task.extra_observation(world),
+            fills=self._fills or (),
+            holding=self._holding is not None,
+            goal_twist=goal_twist,
+            length_scale=scene.length_scale,
         )
-        L = scene.length_scale
-        goal_size = float(np.linalg.norm(scaled_twist(goal_twist, L)))
-        per_slot = []
-        for f in self._fills or ():
-            cosine = f.progress / goal_size if f.filled and goal_size > 0.0 else 0.0
-            per_slot.append([float(f.filled), *f.unit_twist, cosine])
-        per_slot.append([float(self._holding is not None), *np.zeros(6), 0.0])  # release
-        obs = np.concatenate([common, np.array(per_slot, dtype=np.float64).reshape(-1)])
-        obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
-        return np.clip(obs.astype(np.float32), self._obs_low, self._obs_high)
 
     def _public_info(self) -> dict[str, Any]:
         info = dict(self._info)
@@ -711,17 +604,16 @@ class PrimitiveEnv(gym.Env):
 
     def _episode_layout(self) -> Layout:
         """The layout of the task's current :attr:`~amp_gym.envs.task.Task.parameters`."""
-        s, p = self.settings, self.task.parameters
+        s, p = self.options, self.task.parameters
         fingertips = tuple(
             FingertipSpec(
-                lateral_friction=s["fingertip_friction"] * p["fingertip_friction"],
-                max_force=s["fingertip_max_force"],
+                lateral_friction=s.fingertip_friction * p["fingertip_friction"],
+                max_force=s.fingertip_max_force,
             )
             for _ in range(2)
         )
-        return self.task.layout(
-            self.task.object, s["table_friction"] * p["table_friction"], fingertips
-        )
+        table_friction = cast(float, s.table_friction)  # resolved: the task's if not given
+        return self.task.layout(self.task.object, table_friction * p["table_friction"], fingertips)
 
     def _make_slots(self) -> tuple[Slot, ...]:
         return make_slots(
@@ -762,67 +654,3 @@ def _as_index(action: Any, n: int) -> int | None:
         return None
     value = int(arr.reshape(()))
     return value if 0 <= value < n else None
-
-
-def _resolve_options(task_cls: type[Task], options: Mapping[str, Any]) -> dict[str, Any]:
-    """Defaults, then the task's, then the given options; validates names and values.
-
-    ``randomize`` comes out as the active ranges ``{key: (low, high)}``
-    (:func:`~amp_gym.envs.variation.resolve_randomize`).
-    """
-    defaults = {**COMMON_OPTIONS, **task_cls.options}
-    unknown = [k for k in options if k not in defaults]
-    if unknown:
-        name = unknown[0]
-        more = did_you_mean(name, defaults)
-        raise InvalidOption(
-            f"{task_cls.name}: unknown option {name!r}{more} "
-            f"(options: {', '.join(sorted(defaults))})"
-        )
-    settings = {**defaults, **options}
-    if settings["table_friction"] is None:
-        settings["table_friction"] = task_cls.table_friction
-    for key in ("table_friction", "fingertip_friction", "object_friction"):
-        settings[key] = _number(settings[key], key, minimum=0.0)
-    settings["min_alignment"] = _number(settings["min_alignment"], "min_alignment", minimum=0.0)
-    if settings["min_alignment"] >= 1.0:
-        raise InvalidOption(
-            f"min_alignment: expected a cosine in [0, 1), got {settings['min_alignment']!r}"
-        )
-    for key in ("fingertip_max_force", "horizon"):
-        settings[key] = _number(settings[key], key, minimum=0.0, strict=True)
-    for key in ("object_mass", "model_mass"):
-        if settings[key] is not None:
-            settings[key] = _number(settings[key], key, minimum=0.0, strict=True)
-    if settings["model_fingertip_friction"] is not None:
-        settings["model_fingertip_friction"] = _number(
-            settings["model_fingertip_friction"], "model_fingertip_friction", minimum=0.0
-        )
-    for key, table in (("cs_method", CS_METHODS), ("ss_method", SS_METHODS)):
-        if settings[key] not in table:
-            more = did_you_mean(settings[key], table)
-            raise InvalidOption(
-                f"{key}: expected one of {', '.join(table)}, got {settings[key]!r}{more}"
-            )
-    for key in ("render_width", "render_height"):
-        value = settings[key]
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-            raise InvalidOption(f"{key}: expected a positive integer (pixels), got {value!r}")
-    value = settings["render_substeps"]
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
-        raise InvalidOption(
-            f"render_substeps: expected an integer >= 0 (physics steps), got {value!r}"
-        )
-    settings["randomize"] = resolve_randomize(settings["randomize"], task_cls.variation)
-    task_cls.check_options(settings)
-    return settings
-
-
-def _number(value: Any, where: str, minimum: float, strict: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InvalidOption(f"{where}: expected a number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x) or x < minimum or (strict and x <= minimum):
-        bound = f"> {minimum}" if strict else f">= {minimum}"
-        raise InvalidOption(f"{where}: expected a finite number {bound}, got {value!r}")
-    return x

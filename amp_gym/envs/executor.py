@@ -44,7 +44,7 @@ from amp_gym.control import (
     inside_polygon,
     single_shoot,
 )
-from amp_gym.envs.slots import snap_gravity
+from amp_gym.envs.amp_runner import snap_gravity
 from amp_gym.scene import Scene
 from amp_gym.sim import TOUCH_DISTANCE, EnvironmentBox, Placement, World
 from amp_gym.sim.transforms import rotation_matrix

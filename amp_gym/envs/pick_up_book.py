@@ -3,20 +3,21 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from amp_gym.envs.base import PrimitiveEnv
-from amp_gym.envs.task import Motion, ObservationRow, Task, rotation_vector
+from amp_gym.envs.observation import ObservationRow
+from amp_gym.envs.options import CommonOptions, option, positive, positive_number
+from amp_gym.envs.task import Motion, Task, rotation_vector
 from amp_gym.envs.variation import Range, object_variation
-from amp_gym.errors import InvalidOption
-from amp_gym.sim import Layout, ObjectSpec, PlacementGroup, TableSpec, World
+from amp_gym.sim import PlacementGroup, World
 from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
 from amp_gym.types import FloatArray
 
-__all__ = ["PickUpBookTask", "PickUpBookEnv", "lowest_height"]
+__all__ = ["PickUpBookTask", "PickUpBookEnv", "PickUpBookOptions", "lowest_height"]
 
 _TABLE_HALF = 0.4  # m: the table's +x edge is at world x = 0.4 (0.8 m table)
 _HELD_CLEARANCE = 0.02  # m: the book's lowest point above the table top to count as held
@@ -39,6 +40,22 @@ def lowest_height(world: World) -> float:
     return float((points @ R.T + position)[:, 2].min())
 
 
+@dataclass(frozen=True, kw_only=True)
+class PickUpBookOptions(CommonOptions):
+    """PickUpBook's options: the common ones (a higher fingertip force limit) and its own.
+
+    Attributes:
+        fingertip_max_force: N: 25 here, over the common 20 (see ``_FINGERTIP_MAX_FORCE``).
+        translation_step: m per slide.
+        lift_step: m per lift: the held book sags a few degrees in the pinch (see
+            ``_HELD_CLEARANCE``).
+    """
+
+    fingertip_max_force: float = option(_FINGERTIP_MAX_FORCE, positive)
+    translation_step: float = option(0.025, positive_number)
+    lift_step: float = option(0.04, positive_number)
+
+
 class PickUpBookTask(Task):
     """A 20 x 15 x 3 cm book must end up held above the table."""
 
@@ -52,6 +69,8 @@ class PickUpBookTask(Task):
         PlacementGroup("pinch", ("pinch",), faces=("+z",), toward=("+x", "-x")),
     )
     table_friction = 0.3
+    options_class = PickUpBookOptions
+    options: PickUpBookOptions
     # The pinch that lifts the book needs about 21 N of its 25 N at the nominal book
     # (see _FINGERTIP_MAX_FORCE): the force grows with the mass and the length (the
     # lever, up to 1.13 x at 22 cm) and falls with the finger friction and the thickness
@@ -91,40 +110,18 @@ class PickUpBookTask(Task):
             (0.0, 1.0),
         ),
     }
-    options: Mapping[str, Any] = {
-        "translation_step": 0.025,  # m per slide
-        "lift_step": 0.04,  # m per lift: the held book sags a few degrees in the pinch (see _HELD_CLEARANCE)
-        "fingertip_max_force": _FINGERTIP_MAX_FORCE,  # N: overrides the common 20 N
-    }
-
-    @classmethod
-    def check_options(cls, settings: Mapping[str, Any]) -> None:
-        """Positive steps."""
-        for key in ("translation_step", "lift_step"):
-            value = settings[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
-                raise InvalidOption(f"{key}: expected a positive number, got {value!r}")
-
     def make_motions(self) -> tuple[Motion, ...]:
         """Slides along the book's ±x and a lift along world +z off the table.
 
         The lift is ``separating``: only a primitive that breaks every table contact fills
         it, so a lever that keeps an edge or a corner on the table never stands in for it.
         """
-        d = float(self.settings["translation_step"])
-        h = float(self.settings["lift_step"])
+        d = float(self.options.translation_step)
+        h = float(self.options.lift_step)
         return (
             Motion("+x", linear=(d, 0.0, 0.0)),
             Motion("-x", linear=(-d, 0.0, 0.0)),
             Motion("lift", linear=(0.0, 0.0, h), frame="world", separating=True),
-        )
-
-    def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
-        """The book on the table, its long axis towards the table's +x edge."""
-        return Layout(
-            object=obj,
-            table=TableSpec(lateral_friction=table_friction),
-            fingertips=tuple(fingertips),
         )
 
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
@@ -153,7 +150,7 @@ class PickUpBookTask(Task):
 
         ``Δθ`` is the rotation (rad) from the book's orientation to the goal's (flat), so a
         book levered up with an edge or a corner still on the table is not at the goal;
-        ℓ is :attr:`length_scale` (the ``length_scale`` option, 5 cm).
+        ℓ is :attr:`length_scale` (5 cm).
         """
         position, quaternion = world.object_pose()
         turn = rotation_vector(quaternion, self.goal["quaternion"])
@@ -174,10 +171,6 @@ class PickUpBookTask(Task):
         if world.environment_contacts():
             return False
         return bool(world.hand_contacts())
-
-    def is_failure(self, world: World) -> bool:
-        """The book fell off the table (its centre below the table top)."""
-        return bool(world.object_pose()[0][2] < 0.0)
 
     def extra_rows(self) -> tuple[ObservationRow, ...]:
         """Overhang and height."""
@@ -294,7 +287,7 @@ class PickUpBookEnv(PrimitiveEnv):
     Truncated: after 30 steps.
 
     ## Arguments
-    :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``fingertip_max_force`` defaults to 25 N)
+    :class:`PickUpBookOptions` (``fingertip_max_force`` defaults to 25 N)
     plus ``translation_step`` (m), ``lift_step`` (m).
 
     ## Info

@@ -3,26 +3,49 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from amp_gym.envs.base import PrimitiveEnv
-from amp_gym.envs.task import Motion, ObservationRow, Task, rotation_vector
+from amp_gym.envs.observation import ObservationRow
+from amp_gym.envs.options import CommonOptions, option, positive_number
+from amp_gym.envs.task import Motion, Task, rotation_vector
 from amp_gym.envs.variation import Range, object_variation
 from amp_gym.errors import InvalidOption
-from amp_gym.sim import Geometry, Layout, ObjectSpec, PlacementGroup, TableSpec, World
+from amp_gym.sim import Geometry, ObjectSpec, PlacementGroup, World
 from amp_gym.sim.transforms import quaternion_multiply, rotation_matrix, yaw_quaternion
 from amp_gym.types import FloatArray
 
-__all__ = ["PivotBlockTask", "PivotBlockEnv"]
+__all__ = ["PivotBlockTask", "PivotBlockEnv", "PivotBlockOptions"]
 
 _SUCCESS_ANGLE = math.radians(10.0)  # rad between the block's z axis and the goal's
 _SUCCESS_POSITION = 0.02  # m: horizontal distance of the lying block's centre to the goal's
 _REST_SPEED = 0.02  # m/s: the block must be (nearly) at rest to count as lying
 _TABLE_HALF = 0.4  # m: the table's edges are at x, y = ±0.4 (0.8 m table)
 _TABLE_MARGIN = 0.01  # m: the lying block stays this far inside the table's edges
+
+
+def _goal_side(value: Any, name: str, task_cls: type[Task]) -> Any:
+    if value not in (None, 1, -1):
+        raise InvalidOption(f"{name}: expected 1, -1 or None, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True, kw_only=True)
+class PivotBlockOptions(CommonOptions):
+    """PivotBlock's options: the common ones and its own.
+
+    Attributes:
+        rotation_step: rad per pivot.
+        translation_step: m per slide.
+        goal_side: +1 (lie on the +x side), -1, or None: sampled per episode.
+    """
+
+    rotation_step: float = option(math.radians(15.0), positive_number)
+    translation_step: float = option(0.025, positive_number)
+    goal_side: int | None = option(None, _goal_side)
 
 
 class PivotBlockTask(Task):
@@ -38,6 +61,8 @@ class PivotBlockTask(Task):
         PlacementGroup("centre", ("face-centre",), faces=("+x", "-x", "+y", "-y", "+z", "-z")),
     )
     table_friction = 0.8
+    options_class = PivotBlockOptions
+    options: PivotBlockOptions
     variation = {
         # mass 0.21-0.39 kg; width 4.5-5.5 cm, depth 7.2-8.8 cm, height 9-11 cm; table
         # 0.6-1.0 (the pivot edge sticks), fingertips 0.68-0.92. The size decides whether
@@ -80,22 +105,6 @@ class PivotBlockTask(Task):
             (-0.1, 0.1),
         ),
     }
-    options: Mapping[str, Any] = {
-        "rotation_step": math.radians(15.0),  # rad per step
-        "translation_step": 0.025,  # m per step
-        "goal_side": None,  # +1 (lie on the +x side), -1, or None: sampled per episode
-    }
-
-    @classmethod
-    def check_options(cls, settings: Mapping[str, Any]) -> None:
-        """Step sizes positive; ``goal_side`` one of +1, -1, None."""
-        for key in ("rotation_step", "translation_step"):
-            value = settings[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
-                raise InvalidOption(f"{key}: expected a positive number, got {value!r}")
-        if settings["goal_side"] not in (None, 1, -1):
-            raise InvalidOption(f"goal_side: expected 1, -1 or None, got {settings['goal_side']!r}")
-
     def make_motions(self) -> tuple[Motion, ...]:
         """Pivots about the bottom ±x edges (object y axis), slides along ±z and ±y.
 
@@ -103,8 +112,8 @@ class PivotBlockTask(Task):
         once it lies on a side; standing, they would lift it or push it into the table
         (slots empty). The ±y slides move it along the pivot axis, standing or lying.
         """
-        a = float(self.settings["rotation_step"])
-        d = float(self.settings["translation_step"])
+        a = float(self.options.rotation_step)
+        d = float(self.options.translation_step)
         plus, minus = self._edges()
         return (
             Motion("pivot+x", angular=(0.0, a, 0.0), pivot=plus),
@@ -133,14 +142,6 @@ class PivotBlockTask(Task):
     def _spec(self) -> ObjectSpec:
         return self.object  # this episode's (size variation)
 
-    def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
-        """The block standing alone on the table."""
-        return Layout(
-            object=obj,
-            table=TableSpec(lateral_friction=table_friction),
-            fingertips=tuple(fingertips),
-        )
-
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
         """Block upright at the drawn pose; goal: lying on a side at a drawn position.
 
@@ -153,7 +154,7 @@ class PivotBlockTask(Task):
         it asks for slides as well as a pivot.
         """
         p = self.parameters
-        side = self.settings["goal_side"]
+        side = self.options.goal_side
         if side is None:
             side = 1 if rng.uniform() < 0.5 else -1
         geometry = world.object_geometry  # this episode's (size variation)
@@ -383,8 +384,8 @@ class PivotBlockEnv(PrimitiveEnv):
     Truncated: after 20 steps.
 
     ## Arguments
-    :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``object_shape`` ``"block"`` or
-    ``"rhomboid"``, ...) plus ``rotation_step`` (rad), ``translation_step`` (m),
+    :class:`PivotBlockOptions`: those of :class:`~amp_gym.envs.options.CommonOptions`
+    (``object_shape`` ``"block"`` or ``"rhomboid"``, ...) plus ``rotation_step`` (rad), ``translation_step`` (m),
     ``goal_side`` (+1, -1 or None).
 
     ## Info

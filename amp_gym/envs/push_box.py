@@ -3,25 +3,51 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from amp_gym.envs.base import PrimitiveEnv
-from amp_gym.envs.task import Motion, ObservationRow, Task, wrap_angle, yaw_of
+from amp_gym.envs.observation import ObservationRow
+from amp_gym.envs.options import CommonOptions, option, positive_number
+from amp_gym.envs.task import Motion, Task, wrap_angle, yaw_of
 from amp_gym.envs.variation import Range, object_variation
 from amp_gym.errors import InvalidOption
-from amp_gym.sim import Layout, ObjectSpec, PlacementGroup, TableSpec, World
+from amp_gym.sim import PlacementGroup, World
 from amp_gym.sim.placements import SIDE_FACES
 from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
 from amp_gym.types import FloatArray
 
-__all__ = ["PushBoxTask", "PushBoxEnv"]
+__all__ = ["PushBoxTask", "PushBoxEnv", "PushBoxOptions"]
 
 _SUCCESS_POSITION = 0.02  # m
 _SUCCESS_YAW = math.radians(10.0)  # rad
 _MIN_GOAL_DISTANCE = 0.04  # m: goals closer than this are not sampled
+
+
+def _goal_radius(value: Any, name: str, task_cls: type[Task]) -> Any:
+    value = positive_number(value, name, task_cls)
+    if value <= _MIN_GOAL_DISTANCE:
+        raise InvalidOption(f"{name}: expected > {_MIN_GOAL_DISTANCE} m, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True, kw_only=True)
+class PushBoxOptions(CommonOptions):
+    """PushBox's options: the common ones and its own.
+
+    Attributes:
+        goal_position_range: m: goal offset radius (uniform in the ring 4 cm..range).
+        goal_yaw_range: rad: goal yaw offset uniform in [-range, range].
+        translation_step: m per step.
+        rotation_step: rad per step.
+    """
+
+    goal_position_range: float = option(0.15, _goal_radius)
+    goal_yaw_range: float = option(math.pi / 4, positive_number)
+    translation_step: float = option(0.025, positive_number)
+    rotation_step: float = option(math.radians(15.0), positive_number)
 
 
 class PushBoxTask(Task):
@@ -37,6 +63,8 @@ class PushBoxTask(Task):
         PlacementGroup("grasp", ("grasp",), faces=SIDE_FACES),
     )
     table_friction = 0.4
+    options_class = PushBoxOptions
+    options: PushBoxOptions
     variation = {
         # mass 0.3-0.7 kg, sides 8-12 cm, height 4.8-7.2 cm (low enough not to tip in a
         # press-pull), table 0.3-0.5, fingertips 0.68-0.92
@@ -53,30 +81,10 @@ class PushBoxTask(Task):
         "y": Range(-0.05, 0.05, "m", "start y of the box centre", 0.0, (-0.15, 0.15)),
         "yaw": Range(-math.pi, math.pi, "rad", "start yaw of the box", 0.0),
     }
-    options: Mapping[str, Any] = {
-        "goal_position_range": 0.15,  # m: goal offset radius (uniform in the ring 0.04..range)
-        "goal_yaw_range": math.pi / 4,  # rad: goal yaw uniform in [-range, range]
-        "translation_step": 0.025,  # m per step
-        "rotation_step": math.radians(15.0),  # rad per step
-    }
-
-    @classmethod
-    def check_options(cls, settings: Mapping[str, Any]) -> None:
-        """Goal ranges and step sizes must be positive numbers."""
-        for key in cls.options:
-            value = settings[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
-                raise InvalidOption(f"{key}: expected a positive number, got {value!r}")
-        if settings["goal_position_range"] <= _MIN_GOAL_DISTANCE:
-            raise InvalidOption(
-                f"goal_position_range: expected > {_MIN_GOAL_DISTANCE} m, "
-                f"got {settings['goal_position_range']!r}"
-            )
-
     def make_motions(self) -> tuple[Motion, ...]:
         """Translations along the object's ±x, ±y and turns about its z axis."""
-        d = float(self.settings["translation_step"])
-        a = float(self.settings["rotation_step"])
+        d = float(self.options.translation_step)
+        a = float(self.options.rotation_step)
         return (
             Motion("+x", linear=(d, 0.0, 0.0)),
             Motion("-x", linear=(-d, 0.0, 0.0)),
@@ -90,23 +98,15 @@ class PushBoxTask(Task):
         """A 10 x 10 x 6 cm box: low enough that a press-pull does not tip it."""
         return (0.10, 0.10, 0.06) if shape == "box" else None
 
-    def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
-        """The box alone on the table."""
-        return Layout(
-            object=obj,
-            table=TableSpec(lateral_friction=table_friction),
-            fingertips=tuple(fingertips),
-        )
-
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
         """Box at the drawn start pose; goal offset from it in a ring, yaw offset uniform."""
         p = self.parameters
         h = world.object_geometry.half_height
         world.set_object_pose([p["x"], p["y"], h], yaw_quaternion(p["yaw"]))
-        r_max = float(self.settings["goal_position_range"])
+        r_max = float(self.options.goal_position_range)
         r = math.sqrt(rng.uniform(_MIN_GOAL_DISTANCE**2, r_max**2))
         phi = rng.uniform(-math.pi, math.pi)
-        yaw = wrap_angle(p["yaw"] + rng.uniform(-1.0, 1.0) * float(self.settings["goal_yaw_range"]))
+        yaw = wrap_angle(p["yaw"] + rng.uniform(-1.0, 1.0) * float(self.options.goal_yaw_range))
         self.goal = {
             "position": np.array([p["x"] + r * math.cos(phi), p["y"] + r * math.sin(phi), h]),
             "quaternion": yaw_quaternion(yaw),
@@ -240,12 +240,13 @@ class PushBoxEnv(PrimitiveEnv):
     ``TimeLimit`` of ``gym.make``).
 
     ## Arguments
-    ``gym.make("amp_gym/PushBox-v1", **options)`` with the options of
-    :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``object_shape`` ``"box"`` or
-    ``"rhomboid"``, ``object_mass``, ``table_friction``, ``fingertip_friction``,
-    ``randomize``, ``model_mass``, ``cs_method``, ``ss_method``, ``render_width``, ...) and
-    ``goal_position_range`` (m), ``goal_yaw_range`` (rad), ``translation_step`` (m),
-    ``rotation_step`` (rad). ``render_mode="rgb_array"`` renders with the TinyRenderer.
+    ``gym.make("amp_gym/PushBox-v1", **options)`` with the fields of
+    :class:`PushBoxOptions`: those of :class:`~amp_gym.envs.options.CommonOptions`
+    (``object_shape`` ``"box"`` or ``"rhomboid"``, ``object_mass``, ``table_friction``,
+    ``fingertip_friction``, ``randomize``, ``model_mass``, ``cs_method``, ``ss_method``,
+    ``render_width``, ...) and ``goal_position_range`` (m), ``goal_yaw_range`` (rad),
+    ``translation_step`` (m), ``rotation_step`` (rad). ``render_mode="rgb_array"``
+    renders with the TinyRenderer.
 
     ## Info
     docs/env_contract.md's keys, plus ``failure`` (the box fell), ``diverged``,

@@ -3,23 +3,25 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from amp_gym.envs.base import PrimitiveEnv
+from amp_gym.envs.observation import ObservationRow
+from amp_gym.envs.options import CommonOptions, option, positive_number
 from amp_gym.envs.pick_up_book import lowest_height
-from amp_gym.envs.task import Motion, ObservationRow, Task
+from amp_gym.envs.task import Motion, Task
 from amp_gym.envs.variation import Range, object_variation
-from amp_gym.errors import InvalidOption
 from amp_gym.sim import BoxSpec, Layout, ObjectSpec, PlacementGroup, TableSpec, World
 from amp_gym.sim.geometry import EnvironmentBox
 from amp_gym.sim.placements import SIDE_FACES
 from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
 from amp_gym.types import FloatArray
 
-__all__ = ["RetrieveBottleTask", "RetrieveBottleEnv", "separation"]
+__all__ = ["RetrieveBottleTask", "RetrieveBottleEnv", "RetrieveBottleOptions", "separation"]
 
 # The wall and the obstacle have the fingertips' lateral friction (a rubber-lined shelf;
 # Bullet multiplies it by the object's), drawn with it: the fingertip-object friction then
@@ -30,6 +32,21 @@ _SUCCESS_MARGIN = 0.01  # m: success once goal_distance is at most this (and tou
 _MIN_GOAL_STEP = 0.01  # m: the desired twist is at least this long (straight up at the goal)
 # The bodies the carton must clear at the goal (the table is cleared by the height).
 _CLEARED = ("wall", "obstacle")
+
+
+@dataclass(frozen=True, kw_only=True)
+class RetrieveBottleOptions(CommonOptions):
+    """RetrieveBottle's options: the common ones and its own.
+
+    Attributes:
+        rotation_step: rad per tilt.
+        lift_step: m per lift.
+        lift_height: m: the lowest point's target height above the table.
+    """
+
+    rotation_step: float = option(math.radians(15.0), positive_number)
+    lift_step: float = option(0.03, positive_number)
+    lift_height: float = option(0.06, positive_number)
 
 
 class RetrieveBottleTask(Task):
@@ -45,6 +62,8 @@ class RetrieveBottleTask(Task):
         PlacementGroup("grasp", ("grasp",), faces=SIDE_FACES),
     )
     table_friction = 0.8
+    options_class = RetrieveBottleOptions
+    options: RetrieveBottleOptions
     variation = {
         # mass 0.225-0.375 kg; carton 5.1-7.2 cm wide and deep, 12.75-17.25 cm tall (a
         # cylinder's diameter takes size_x); table 0.68-0.92 (a pivot edge sticks);
@@ -72,20 +91,6 @@ class RetrieveBottleTask(Task):
             0.005, 0.03, "m", "goal clearance from the wall and the obstacle", 0.015, (0.002, 0.05)
         ),
     }
-    options: Mapping[str, Any] = {
-        "rotation_step": math.radians(15.0),  # rad per tilt
-        "lift_step": 0.03,  # m per lift
-        "lift_height": 0.06,  # m: the lowest point's target height above the table
-    }
-
-    @classmethod
-    def check_options(cls, settings: Mapping[str, Any]) -> None:
-        """Positive step sizes and lift height."""
-        for key in ("rotation_step", "lift_step", "lift_height"):
-            value = settings[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
-                raise InvalidOption(f"{key}: expected a positive number, got {value!r}")
-
     def default_size(self, shape: str) -> tuple[float, float, float] | None:
         """A 6 x 6 x 15 cm carton, or the 7 x 15 cm bottle."""
         return (0.06, 0.06, 0.15) if shape == "box" else None
@@ -99,12 +104,12 @@ class RetrieveBottleTask(Task):
 
     def make_motions(self) -> tuple[Motion, ...]:
         """Tilts away from the wall and from the obstacle (about bottom edges), a lift."""
-        a = float(self.settings["rotation_step"])
+        a = float(self.options.rotation_step)
         hx, hy, hz = self._half_extents()
         return (
             Motion("tilt-x", angular=(0.0, -a, 0.0), pivot=(-hx, 0.0, -hz)),
             Motion("tilt-y", angular=(a, 0.0, 0.0), pivot=(0.0, -hy, -hz)),
-            Motion("lift", linear=(0.0, 0.0, float(self.settings["lift_step"])), frame="world"),
+            Motion("lift", linear=(0.0, 0.0, float(self.options.lift_step)), frame="world"),
         )
 
     def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
@@ -149,7 +154,7 @@ class RetrieveBottleTask(Task):
         world.set_object_pose([p["x"], p["y"], h], q)
         c = p["clearance"]
         shift = rotation_matrix(q) @ np.array([-c, -max(0.0, c - p["obstacle_gap"]), 0.0])
-        lift = np.array([0.0, 0.0, h + float(self.settings["lift_height"])])
+        lift = np.array([0.0, 0.0, h + float(self.options.lift_height)])
         self.goal = {"position": np.array([p["x"], p["y"], 0.0]) + shift + lift, "quaternion": q}
 
     def _shortfalls(self, world: World) -> list[tuple[float, FloatArray]]:
@@ -160,7 +165,7 @@ class RetrieveBottleTask(Task):
         direction the box's face normal that separation is measured along (world, unit).
         Shortfalls are >= 0 (0: that condition holds).
         """
-        lift = float(self.settings["lift_height"])
+        lift = float(self.options.lift_height)
         out = [(max(0.0, lift - lowest_height(world)), np.array([0.0, 0.0, 1.0]))]
         clearance = self.parameters["clearance"]
         for box in world.environment_boxes():
@@ -353,8 +358,8 @@ class RetrieveBottleEnv(PrimitiveEnv):
     after 20 steps.
 
     ## Arguments
-    :data:`~amp_gym.envs.base.COMMON_OPTIONS` (``object_shape`` ``"box"`` or
-    ``"cylinder"``) plus ``rotation_step``
+    :class:`RetrieveBottleOptions`: those of :class:`~amp_gym.envs.options.CommonOptions`
+    (``object_shape`` ``"box"`` or ``"cylinder"``) plus ``rotation_step``
     (rad), ``lift_step`` (m) and ``lift_height`` (m).
 
     ## Info

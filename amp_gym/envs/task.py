@@ -21,10 +21,11 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from amp_gym.envs.options import CommonOptions
 from amp_gym.envs.variation import (
     OBJECT_KEYS,
     Range,
@@ -33,28 +34,16 @@ from amp_gym.envs.variation import (
     scaled_object,
 )
 from amp_gym.errors import InvalidOption, did_you_mean
-from amp_gym.sim import Layout, ObjectSpec, Placement, PlacementGroup, World
+from amp_gym.sim import Layout, ObjectSpec, Placement, PlacementGroup, TableSpec, World
 from amp_gym.sim.transforms import quaternion_conjugate, quaternion_multiply, rotation_matrix
 from amp_gym.types import FloatArray
 
-__all__ = [
-    "Motion",
-    "Task",
-    "ObservationRow",
-    "rotation_vector",
-    "yaw_of",
-    "face_contact_flags",
-    "FACE_NAMES",
-]
+if TYPE_CHECKING:
+    from amp_gym.envs.observation import ObservationRow
 
-#: Object-frame faces of the per-face contact flags, in observation order.
-FACE_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
-_FACE_NORMALS = np.array(
-    [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.float64
-)
-#: A contact counts on a face when its outward direction ``-n`` is within ~45° of the
-#: face normal (cosine above this).
-_FACE_COSINE = 0.7
+__all__ = ["Motion", "Task", "rotation_vector", "yaw_of", "wrap_angle"]
+
+_LENGTH_SCALE = 0.05  # m: the default size that converts angle errors into metres
 
 
 @dataclass(frozen=True)
@@ -101,23 +90,6 @@ class Motion:
         return np.concatenate([v, w])
 
 
-@dataclass(frozen=True)
-class ObservationRow:
-    """One documented observation row (for the class docstring table and bounds).
-
-    Attributes:
-        name: What the row holds.
-        low: Lower bound.
-        high: Upper bound.
-        unit: Unit and frame.
-    """
-
-    name: str
-    low: float
-    high: float
-    unit: str
-
-
 class Task:
     """Base task: the problem an env poses on a :class:`~amp_gym.sim.World`.
 
@@ -133,31 +105,33 @@ class Task:
         table_friction: Default lateral friction of the table.
         slot_pairs: ``(group name, motion name)`` pairs, or None for every combination
             (groups outer, motions inner).
-        options: Task-specific options and their defaults (overridable by ``gym.make``).
+        options_class: The task's options: :class:`~amp_gym.envs.options.CommonOptions`
+            or a subclass with the task's own fields (``gym.make`` keyword arguments).
         variation: The quantities drawn per episode, in draw order
             (:mod:`amp_gym.envs.variation`): the seven object factors plus the task's own
             (the base class: the seven fixed at 1, nothing varies).
         goal: The episode's goal, set by :meth:`initialize_episode`: a dict of arrays.
-        settings: The resolved env options (common and task-specific), read-only;
-            ``settings["randomize"]`` holds the active ranges ``{key: (low, high)}``.
+        options: The resolved env options (an ``options_class`` instance, frozen);
+            ``options.randomize`` holds the active ranges ``{key: (low, high)}``.
         parameters: This episode's drawn quantities ``{key: value}`` (every key of
             :attr:`variation`; nominal before the first reset).
         object: This episode's object (the nominal one scaled by :attr:`parameters`).
 
     Args:
-        settings: The resolved env options.
+        options: The resolved env options
+            (:func:`~amp_gym.envs.options.resolve_options`).
     """
 
     name = "Task"
     shapes: tuple[str, ...] = ("box",)
     placements: tuple[PlacementGroup, ...] = ()
     slot_pairs: tuple[tuple[str, str], ...] | None = None
-    options: Mapping[str, Any] = {}
+    options_class: type[CommonOptions] = CommonOptions
     variation: Mapping[str, Range] = object_variation(**dict.fromkeys(OBJECT_KEYS, (1.0, 1.0)))
     table_friction: float = 0.5
 
-    def __init__(self, settings: Mapping[str, Any]) -> None:
-        self.settings = dict(settings)
+    def __init__(self, options: CommonOptions) -> None:
+        self.options = options
         self.goal: dict[str, FloatArray] = {}
         self.parameters: dict[str, float] = nominal_parameters(self.variation)
         self.object: ObjectSpec = scaled_object(self.nominal_object(), self.parameters)
@@ -187,8 +161,8 @@ class Task:
         Raises:
             InvalidOption: A shape the task does not accept.
         """
-        s = self.settings
-        shape = s.get("object_shape") or self.shapes[0]
+        s = self.options
+        shape = s.object_shape or self.shapes[0]
         if shape not in self.shapes:
             more = did_you_mean(shape, self.shapes)
             raise InvalidOption(
@@ -197,17 +171,13 @@ class Task:
             )
         return ObjectSpec(
             shape=shape,
-            size=s.get("object_size") or self.default_size(shape),
-            mass=s.get("object_mass") or self.default_mass(shape),
-            lateral_friction=float(s.get("object_friction", 1.0)),
+            size=s.object_size or self.default_size(shape),
+            mass=s.object_mass or self.default_mass(shape),
+            lateral_friction=float(s.object_friction),
         )
 
-    @classmethod
-    def check_options(cls, settings: Mapping[str, Any]) -> None:
-        """Validate the task's own options (override); raise InvalidOption naming one."""
-
     def make_motions(self) -> tuple[Motion, ...]:
-        """The desired motions of the slots, from :attr:`settings` (override)."""
+        """The desired motions of the slots, from :attr:`options` (override)."""
         return ()
 
     def default_size(self, shape: str) -> tuple[float, float, float] | None:
@@ -226,10 +196,8 @@ class Task:
         """Whether the episode failed beyond repair (default: the object fell off the table)."""
         return bool(world.object_pose()[0][2] < 0.0)
 
-    # ------------------------------------------------------------- to override
-
     def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
-        """The world layout for an object (override).
+        """The world layout for an object: by default the object alone on the table.
 
         Task-specific drawn quantities (e.g. an obstacle's gap) are in :attr:`parameters`.
 
@@ -238,7 +206,13 @@ class Task:
             table_friction: PyBullet lateral friction of the table.
             fingertips: The fingertip specs.
         """
-        raise NotImplementedError
+        return Layout(
+            object=obj,
+            table=TableSpec(lateral_friction=table_friction),
+            fingertips=tuple(fingertips),
+        )
+
+    # ------------------------------------------------------------- to override
 
     def initialize_episode(self, world: World, rng: np.random.Generator) -> None:
         """Place the object (at :attr:`parameters`' pose) and sample :attr:`goal` (override).
@@ -308,8 +282,8 @@ class Task:
 
     @property
     def length_scale(self) -> float:
-        """The object's size ℓ (m) that converts angle errors into metres."""
-        return float(self.settings.get("length_scale", 0.05))
+        """The object's size ℓ (m) that converts angle errors into metres (default 5 cm)."""
+        return _LENGTH_SCALE
 
 
 # --------------------------------------------------------------------------- helpers
@@ -336,20 +310,3 @@ def yaw_of(quaternion: FloatArray) -> float:
 def wrap_angle(angle: float) -> float:
     """An angle wrapped into (-π, π] (rad)."""
     return math.atan2(math.sin(angle), math.cos(angle))
-
-
-def face_contact_flags(normals: FloatArray) -> FloatArray:
-    """Which object faces touch the environment.
-
-    Args:
-        normals: Environment contact normals, shape (n_contacts, 3), object frame, into
-            the object.
-
-    Returns:
-        Shape (6,), 0 or 1 per face of :data:`FACE_NAMES` (outward normals ±x, ±y, ±z).
-    """
-    normals = np.reshape(np.asarray(normals, dtype=np.float64), (-1, 3))
-    if normals.shape[0] == 0:
-        return np.zeros(6)
-    cosines = (-normals) @ _FACE_NORMALS.T  # (n, 6)
-    return (cosines.max(axis=0) > _FACE_COSINE).astype(np.float64)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import amp_gym  # noqa: F401 (registers the env ids)
-from amp_gym.envs.base import _resolve_options
+from amp_gym.envs.options import resolve_options
 from amp_gym.envs.pick_up_book import PickUpBookTask
-from amp_gym.envs.slots import Slot, fill_slots, snap_gravity
+from amp_gym.envs.slots import Slot, fill_slots
 from amp_gym.envs.task import Motion
 from amp_gym.sim import ObjectSpec, candidate_placements
 from tests.envs.fakes import FakeLibrary, FakePrimitive
@@ -53,23 +53,14 @@ def test_a_separating_lift_never_takes_a_lever_that_keeps_an_edge_down():
 
 
 def test_the_task_lift_is_separating_and_the_slides_are_not():
-    task = PickUpBookTask(_resolve_options(PickUpBookTask, {}))
+    task = PickUpBookTask(resolve_options(PickUpBookTask, {}))
     flags = {m.name: m.separating for m in task.motions}
     assert flags == {"+x": False, "-x": False, "lift": True}
-    assert task.settings["fingertip_max_force"] == pytest.approx(25.0)
-
-
-def test_snap_gravity_keeps_the_magnitude_and_drops_read_out_noise():
-    g = np.array([1e-6, -2e-6, -9.81])
-    np.testing.assert_allclose(snap_gravity(g), [0.0, 0.0, -9.81], rtol=1e-12, atol=0.0)
-    tilted = np.array([-6.14, -9.81e-4, -7.65])
-    snapped = snap_gravity(tilted)
-    assert np.linalg.norm(snapped) == pytest.approx(np.linalg.norm(tilted), rel=1e-4)
-    np.testing.assert_array_equal(snap_gravity(np.zeros(3)), np.zeros(3))
+    assert task.options.fingertip_max_force == pytest.approx(25.0)
 
 
 def test_goal_distance_counts_the_angle_to_the_flat_goal():
-    task = PickUpBookTask(_resolve_options(PickUpBookTask, {}))
+    task = PickUpBookTask(resolve_options(PickUpBookTask, {}))
     goal = np.array([0.365, 0.0, 0.045])
     task.goal = {"position": goal, "quaternion": IDENTITY.copy()}
     assert task.goal_distance(FakeWorld(goal, IDENTITY)) == pytest.approx(0.0)

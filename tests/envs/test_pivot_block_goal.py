@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from amp_gym.envs.options import resolve_options
 from amp_gym.envs.pivot_block import PivotBlockTask
 from amp_gym.sim.transforms import rotation_matrix
 
@@ -14,8 +15,7 @@ _LEAN = 0.3  # rad: the rhomboid's default lean (amp_gym/sim/specs.py)
 
 
 def _task(shape):
-    settings = {**PivotBlockTask.options, "object_shape": shape, "object_size": None}
-    return PivotBlockTask(settings)
+    return PivotBlockTask(resolve_options(PivotBlockTask, {"object_shape": shape}))
 
 
 @pytest.mark.parametrize(

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from agents.greedy import greedy_action
-from amp_gym.envs.base import SLOT_ROWS
+from amp_gym.envs.observation import SLOT_ROWS
 from amp_gym.sim.transforms import rotation_matrix
 
 

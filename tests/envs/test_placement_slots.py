@@ -8,7 +8,8 @@ import pytest
 
 import amp_gym  # noqa: F401 -- registers the ids
 from amp_gym.envs import ENV_IDS
-from amp_gym.envs.slots import AmpRunner, Slot, fill_slots
+from amp_gym.envs.amp_runner import AmpRunner
+from amp_gym.envs.slots import Slot, fill_slots
 from amp_gym.envs.task import Motion
 from amp_gym.sim import PlacementGroup
 from amp_gym.sim.placements import KINDS

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from amp_gym.envs.amp_runner import AmpRunner
 from amp_gym.envs.executor import execute_primitive
-from amp_gym.envs.slots import AmpRunner, Slot, fill_slots
+from amp_gym.envs.slots import Slot, fill_slots
 from amp_gym.envs.task import Motion
 from amp_gym.sim import FingertipSpec, Layout, ObjectSpec, PlacementGroup, TableSpec, World
 from amp_gym.sim.placements import KINDS

@@ -129,7 +129,7 @@ def test_the_goal_pose_is_lifted_and_clear_of_the_wall_and_the_obstacle(seed):
         u = env.unwrapped
         world, task = u.world, u.task
         p = u.parameters
-        c, lift = p["clearance"], task.settings["lift_height"]
+        c, lift = p["clearance"], task.options.lift_height
         assert 0.005 <= c <= 0.03
         boxes = _boxes(world)
         # at the start, flush with the wall (settled: within 0.1 mm of its face), so its
@@ -167,7 +167,7 @@ def test_a_goal_distance_of_zero_is_a_success_and_touching_the_wall_is_not():
             _, info = env.reset(seed=seed)
             u = env.unwrapped
             c = u.parameters["clearance"]
-            lift = u.task.settings["lift_height"]
+            lift = u.task.options.lift_height
             for _ in range(12):
                 _, _, terminated, truncated, info = env.step(greedy_action(info, 16))
                 world = u.world
@@ -264,7 +264,7 @@ def test_the_desired_twist_makes_up_the_shortfalls_and_is_at_least_1_cm(env):
     u = env.unwrapped
     world, task = u.world, u.task
     p = u.parameters
-    c, lift = p["clearance"], task.settings["lift_height"]
+    c, lift = p["clearance"], task.options.lift_height
 
     def world_twist():
         twist = task.desired_twist(world)

@@ -1,17 +1,16 @@
-"""Env logic without a simulator: slot filling, motions, options, action parsing (fakes)."""
+"""Env logic without a simulator: slot filling, motions, action parsing (fakes)."""
 
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 import pytest
 
-from amp_gym.envs.base import _as_index, _resolve_options
-from amp_gym.envs.push_box import PushBoxTask
+from amp_gym.envs.base import _as_index
+from amp_gym.envs.observation import face_contact_flags
 from amp_gym.envs.slots import Slot, fill_slots, make_slots, scaled_twist
-from amp_gym.envs.task import Motion, face_contact_flags, rotation_vector
+from amp_gym.envs.task import Motion, rotation_vector
 from amp_gym.errors import InvalidOption
 from amp_gym.sim import ObjectSpec, Placement, PlacementGroup, candidate_placements
 from tests.envs.fakes import FakeLibrary, FakePrimitive
@@ -177,98 +176,3 @@ def test_helpers():
 )
 def test_actions_outside_the_space_are_not_indices(action, expected):
     assert _as_index(action, 4) == expected
-
-
-def test_unknown_option_names_it_with_a_suggestion():
-    with pytest.raises(
-        InvalidOption,
-        match=re.escape("unknown option 'table_fricton'; did you mean \"table_friction\"?"),
-    ):
-        _resolve_options(PushBoxTask, {"table_fricton": 0.3})
-
-
-@pytest.mark.parametrize(
-    ("options", "field"),
-    [
-        ({"table_friction": -1.0}, "table_friction"),
-        ({"cs_method": "hul"}, 'did you mean "hull"'),
-        ({"randomize": {"mas": 0.1}}, 'did you mean "mass"'),
-        ({"randomize": {"mass": 1.5}}, "randomize['mass']"),
-        ({"render_width": 0}, "render_width"),
-        ({"goal_position_range": 0.01}, "goal_position_range"),
-        ({"object_mass": 0.0}, "object_mass"),
-    ],
-)
-def test_bad_option_values_raise_naming_the_option(options, field):
-    with pytest.raises(InvalidOption, match=re.escape(field)):
-        _resolve_options(PushBoxTask, options)
-
-
-def test_options_resolve_with_task_defaults():
-    s = _resolve_options(PushBoxTask, {"object_mass": 2})
-    assert s["table_friction"] == PushBoxTask.table_friction and s["object_mass"] == 2.0
-    assert s["translation_step"] == 0.025 and s["cs_method"] == "hull"
-
-
-def test_a_crash_of_the_fast_method_warns_counts_and_falls_back_to_the_oracle(monkeypatch):
-    import amp_gym.envs.slots as slots
-    from amp_gym.envs.slots import AmpRunner
-    from amp_gym.scene import scene_from_dict
-
-    scene = scene_from_dict(
-        {"dim": 3, "contacts": [{"point": [0.05, 0.05, -0.03], "normal": [0, 0, 1]}]}
-    )
-    real = slots.enumerate_modes
-
-    def flaky(scene, cs_method="hull", ss_method="arrangement"):
-        if cs_method == "hull":
-            raise IndexError("a bug in the hull")
-        return real(scene, cs_method=cs_method, ss_method=ss_method)
-
-    monkeypatch.setattr(slots, "enumerate_modes", flaky)
-    runner = AmpRunner()
-    with pytest.warns(RuntimeWarning, match="IndexError: a bug in the hull.*brute-force"):
-        modes = runner._enumerate(scene)
-    assert runner.n_fallbacks == 1
-    assert modes.n_cs == 2 and modes.n_ss_total == 10  # the single-contact counts
-
-
-def test_amp_runner_with_and_without_memo_gives_the_same_libraries():
-    from amp_gym.envs.slots import AmpRunner
-    from amp_gym.scene import HandContact, scene_from_dict
-
-    corners = [(x, y) for x in (0.05, -0.05) for y in (0.05, -0.05)]
-    env = scene_from_dict(
-        {
-            "dim": 3,
-            "contacts": [
-                {"point": [x, y, -0.03], "normal": [0, 0, 1], "mu": 0.4} for x, y in corners
-            ],
-            "mass": 0.5,
-        }
-    )
-    fingertips = {  # point, normal (into the object), tangent
-        "face-x": ([-0.05, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
-        "face+x": ([0.05, 0.0, 0.01], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
-        "face+z": ([0.0, 0.0, 0.03], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]),
-    }
-
-    class World:  # the two read-outs AmpRunner.run uses
-        def scene(self, hand_contacts=()):
-            return env
-
-        def placement_hand_contacts(self, placement):
-            point, normal, tangent = (np.array(v) for v in fingertips[placement.name])
-            return (HandContact(point, normal, tangent, 0.8, 20.0),)
-
-    placements = [_placement(name) for name in fingertips]
-    plain, memo = AmpRunner(cache=False), AmpRunner(cache=True)
-    world = World()
-    for _ in range(2):
-        _, _, fresh = plain.run(world, placements)
-        _, _, cached = memo.run(world, placements)
-        assert list(fresh) == list(cached) == list(fingertips)
-        for name in fingertips:
-            assert fresh[name].feasible_modes() == cached[name].feasible_modes()
-    assert plain.n_cache_hits == 0 and memo.n_cache_hits == len(placements)
-    assert any(len(lib) for lib in fresh.values())

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from amp_gym.envs import ENV_IDS
-from amp_gym.envs.base import _resolve_options
+from amp_gym.envs.options import resolve_options
 from amp_gym.envs.pick_up_book import PickUpBookEnv, PickUpBookTask
 from amp_gym.envs.pivot_block import PivotBlockEnv, PivotBlockTask
 from amp_gym.envs.push_box import PushBoxEnv, PushBoxTask
@@ -109,17 +109,17 @@ def test_randomize_true_false_and_a_dict():
 )
 def test_bad_randomize_values_raise_one_line_naming_the_option(value, message):
     with pytest.raises(InvalidOption, match=re.escape(message)) as error:
-        _resolve_options(PushBoxTask, {"randomize": value})
+        resolve_options(PushBoxTask, {"randomize": value})
     assert "\n" not in str(error.value)
 
 
 def test_task_specific_keys_are_checked_against_the_tasks_own_limits():
     with pytest.raises(InvalidOption, match=re.escape("randomize['obstacle_gap']")):
-        _resolve_options(RetrieveBottleTask, {"randomize": {"obstacle_gap": (-0.01, 0.02)}})
+        resolve_options(RetrieveBottleTask, {"randomize": {"obstacle_gap": (-0.01, 0.02)}})
     with pytest.raises(InvalidOption, match="unknown key 'obstacle_gap'"):
-        _resolve_options(PushBoxTask, {"randomize": {"obstacle_gap": (0.0, 0.02)}})
-    s = _resolve_options(RetrieveBottleTask, {"randomize": {"obstacle_gap": (0.0, 0.05)}})
-    assert s["randomize"] == {"obstacle_gap": (0.0, 0.05)}
+        resolve_options(PushBoxTask, {"randomize": {"obstacle_gap": (0.0, 0.02)}})
+    s = resolve_options(RetrieveBottleTask, {"randomize": {"obstacle_gap": (0.0, 0.05)}})
+    assert s.randomize == {"obstacle_gap": (0.0, 0.05)}
 
 
 # ----------------------------------------------------------------- the draws
@@ -201,11 +201,11 @@ def test_the_world_is_built_from_the_drawn_quantities(env_id):
                 nominal.lateral_friction * p["object_friction"]
             )
             assert w.lateral_friction("table") == pytest.approx(
-                u.settings["table_friction"] * p["table_friction"]
+                u.options.table_friction * p["table_friction"]
             )
             for i in range(w.n_fingertips):
                 assert w.lateral_friction(f"fingertip{i}") == pytest.approx(
-                    u.settings["fingertip_friction"] * p["fingertip_friction"]
+                    u.options.fingertip_friction * p["fingertip_friction"]
                 )
             if "yaw" in p and u.task.variation["yaw"].high > 0:
                 from amp_gym.envs.task import wrap_angle, yaw_of
@@ -315,12 +315,12 @@ def _episodes(task_cls, n=150):
     """(task, world) after initialize_episode for n seeds of the default variation."""
     from amp_gym.sim import FingertipSpec
 
-    settings = _resolve_options(task_cls, {})
+    settings = resolve_options(task_cls, {})
     task = task_cls(settings)
     for seed in range(n):
         rng = np.random.default_rng(seed)
-        obj = task.begin_episode(draw_parameters(task.variation, settings["randomize"], rng))
-        layout = task.layout(obj, settings["table_friction"], (FingertipSpec(),) * 2)
+        obj = task.begin_episode(draw_parameters(task.variation, settings.randomize, rng))
+        layout = task.layout(obj, settings.table_friction, (FingertipSpec(),) * 2)
         world = _PoseWorld(obj.geometry())
         task.initialize_episode(world, rng)
         yield task, world, layout
