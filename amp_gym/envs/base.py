@@ -7,10 +7,9 @@ free placement the task uses (:mod:`amp_gym.envs.amp_runner`), fills the action 
 (:mod:`amp_gym.envs.slots`), builds the observation (:mod:`amp_gym.envs.observation`)
 and, on an action, executes the slot's primitive (:mod:`amp_gym.envs.executor`) and
 scores it (:mod:`amp_gym.envs.reward`); frames are kept by :mod:`amp_gym.envs.frames`.
-It implements
-docs/env_contract.md: ``Discrete(n_slots)`` actions (the primitive slots, then the
-release action, :data:`RELEASE_SLOT`), ``action_masks()``, the documented info keys, and
-``save_state`` / ``restore_state`` / ``remove_state`` snapshots.
+It implements docs/env_contract.md: ``Discrete(n_slots)`` actions (the primitive slots,
+then the release action, :data:`RELEASE_SLOT`), ``action_masks()``, the documented info
+keys, and ``save_state`` / ``restore_state`` / ``remove_state`` snapshots.
 
 What the fingers do after a primitive is physics and reads no goal: they keep holding
 exactly when the object could not rest on its environment contacts alone at the pose it

@@ -1,6 +1,6 @@
 """The env loop on a fake world (no PyBullet): reset, step, masks, reward, frames, snapshots.
 
-:class:`FakeWorld` has the read-outs and actions :class:`~amp_gym.envs.base.PrimitiveEnv`
+:class:`~tests.envs.fakes.FakeWorld` has the read-outs and actions :class:`~amp_gym.envs.base.PrimitiveEnv`
 uses, for a box resting on a table with no physics: the table's four corner contacts in
 the object frame, whatever the pose. AMP runs for real on that scene; the executor is
 replaced by :func:`_push`, which moves the box by the slot's motion exactly. What is
@@ -10,8 +10,6 @@ holding fingers and the release action, frames, snapshots.
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -21,93 +19,8 @@ import amp_gym.envs.base as base
 from amp_gym.envs import REWARD, PushBoxEnv
 from amp_gym.envs.executor import ExecutionResult
 from amp_gym.errors import SimulationError
-from amp_gym.scene import make_contacts, make_scene
-from amp_gym.sim import Layout, candidate_placements
 from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
-
-G = 9.81
-
-
-class FakeWorld:
-    """A box on a table: poses set and read, time counted, states kept; nothing simulated."""
-
-    timestep = 1.0 / 240.0
-    n_fingertips = 2
-
-    def __init__(self, layout: Layout) -> None:
-        self.n_loads = 0
-        self.n_renders = 0
-        self.closed = False
-        self.load(layout)
-
-    # -- the world's life
-    def load(self, layout: Layout) -> None:
-        self.layout = layout
-        self.object_geometry = layout.object.geometry()
-        self.position = np.zeros(3)
-        self.quaternion = np.array([0.0, 0.0, 0.0, 1.0])
-        self.time = 0.0
-        self.states: dict[int, tuple[Any, ...]] = {}
-        self.n_loads += 1
-
-    @contextlib.contextmanager
-    def reset_context(self) -> Iterator[FakeWorld]:
-        yield self
-
-    def step(self, n: int) -> None:
-        self.time += n * self.timestep
-
-    def close(self) -> None:
-        self.closed = True
-
-    def save_state(self) -> int:
-        token = len(self.states) + 100
-        self.states[token] = (self.position.copy(), self.quaternion.copy(), self.time)
-        return token
-
-    def restore_state(self, token: int) -> None:
-        position, quaternion, self.time = self.states[token]
-        self.position, self.quaternion = position.copy(), quaternion.copy()
-
-    def remove_state(self, token: int) -> None:
-        del self.states[token]
-
-    # -- read-outs
-    def set_object_pose(self, position: Any, quaternion: Any) -> None:
-        self.position = np.array(position, dtype=np.float64)
-        self.quaternion = np.array(quaternion, dtype=np.float64)
-
-    def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.position.copy(), self.quaternion.copy()
-
-    def object_velocity(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.zeros(3), np.zeros(3)
-
-    def candidate_placements(self) -> tuple[Any, ...]:
-        return candidate_placements(self.layout.object)
-
-    def free_placements(self, wanted: Any) -> tuple[Any, ...]:
-        """Face centres above the table only: the bottom one touches it."""
-        return tuple(p for p in wanted if p.kind == "face-centre" and p.face != "-z")
-
-    def placement_hand_contacts(self, placement: Any) -> Any:
-        n = placement.n_fingers
-        return placement.hand_contacts([0.8] * n, [20.0] * n)
-
-    def scene(self, hand_contacts: Any = None, **_: Any) -> Any:
-        hx, hy, hz = np.asarray(self.object_geometry.extents) / 2.0
-        corners = [(sx * hx, sy * hy, -hz) for sx in (1, -1) for sy in (1, -1)]
-        contacts = make_contacts(np.array(corners), np.tile([0.0, 0.0, 1.0], (4, 1)), [0.4] * 4)
-        gravity = rotation_matrix(self.quaternion).T @ np.array([0.0, 0.0, -G])
-        return make_scene(contacts, name="fake", mass=self.layout.object.mass, gravity=gravity)
-
-    # -- rendering
-    def set_goal_marker(self, position: Any, quaternion: Any) -> None:
-        self.marker = np.asarray(position)
-
-    def render(self, width: int, height: int, **camera: Any) -> np.ndarray:
-        self.n_renders += 1
-        return np.full((height, width, 3), self.n_renders % 256, dtype=np.uint8)
+from tests.envs.fakes import FakeWorld
 
 
 def _push(released: bool = True, substeps: int = 12):
@@ -235,9 +148,7 @@ def test_held_fingers_unmask_the_release_action_which_lets_go(monkeypatch):
     assert info["action_mask"][-1] and obs[release_bit] == 1.0
     assert info["slot_progress"][-1] == 0.0
     # the same placement again continues in contact with the holding fingers
-    same = [
-        i for i, f in enumerate(env.fills) if f.filled and f.placement.name == placement.name
-    ]
+    same = [i for i, f in enumerate(env.fills) if f.filled and f.placement.name == placement.name]
     assert same  # the box moved along the table: the same face centre is still free
     env.step(same[0])
     assert calls[-1]["in_contact"] and calls[-1]["fingers"] == calls[0]["fingers"]
