@@ -6,7 +6,8 @@ runs on a fake world in tests): every step it runs AMP on the world's scene for 
 free placement the task uses (:mod:`amp_gym.envs.amp_runner`), fills the action slots
 (:mod:`amp_gym.envs.slots`), builds the observation (:mod:`amp_gym.envs.observation`)
 and, on an action, executes the slot's primitive (:mod:`amp_gym.envs.executor`) and
-scores it (:mod:`amp_gym.envs.reward`); frames are kept by :mod:`amp_gym.envs.frames`.
+scores it (:mod:`amp_gym.envs.reward`); frames are kept by :mod:`amp_gym.envs.frames`,
+snapshots by :mod:`amp_gym.envs.snapshots`.
 It implements docs/env_contract.md: ``Discrete(n_slots)`` actions (the primitive slots,
 then the release action, :data:`RELEASE_SLOT`), ``action_masks()``, the documented info
 keys, and ``save_state`` / ``restore_state`` / ``remove_state`` snapshots.
@@ -47,6 +48,7 @@ from amp_gym.envs.observation import COMMON_ROWS, ObservationLayout, observe
 from amp_gym.envs.options import resolve_options
 from amp_gym.envs.reward import step_reward
 from amp_gym.envs.slots import Slot, SlotFill, fill_slots, make_slots
+from amp_gym.envs.snapshots import EnvSnapshot, SnapshotStore
 from amp_gym.envs.task import Task
 from amp_gym.envs.variation import draw_parameters
 from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError
@@ -138,8 +140,7 @@ class PrimitiveEnv(gym.Env):
         self._distance = 0.0
         self._n_steps = 0
         self._holding: tuple[str, tuple[int, ...]] | None = None
-        self._snapshots: dict[int, dict[str, Any]] = {}
-        self._next_token = 0
+        self._snapshots = SnapshotStore()
         self.timing_ms: dict[str, float] = {}
         #: Steps whose planning raised an AmpGymError (a no-op) since the env was made;
         #: neither reset nor restore_state rewinds it. ``info["n_planning_errors"]``.
@@ -416,20 +417,19 @@ class PrimitiveEnv(gym.Env):
         """
         if self._fills is None:
             raise gym.error.ResetNeeded("Call reset before save_state.")
-        token = self._next_token
-        self._next_token += 1
-        self._snapshots[token] = {
-            "world": self.world.save_state(),
-            "n_steps": self._n_steps,
-            "task": self.task.get_state(),
-            "rng": copy.deepcopy(self.np_random.bit_generator.state),
-            "fills": self._fills,
-            "obs": self._obs.copy(),
-            "info": dict(self._info),
-            "distance": self._distance,
-            "holding": self._holding,
-        }
-        return token
+        return self._snapshots.add(
+            EnvSnapshot(
+                world=self.world.save_state(),
+                n_steps=self._n_steps,
+                task=self.task.get_state(),
+                rng=copy.deepcopy(self.np_random.bit_generator.state),
+                fills=self._fills,
+                obs=self._obs.copy(),
+                info=dict(self._info),
+                distance=self._distance,
+                holding=self._holding,
+            )
+        )
 
     def restore_state(self, token: int) -> None:
         """Return to a snapshot of :meth:`save_state` (the token stays valid).
@@ -437,16 +437,16 @@ class PrimitiveEnv(gym.Env):
         Raises:
             InvalidOption: Unknown or removed token.
         """
-        snap = self._snapshot(token)
-        self.world.restore_state(snap["world"])
-        self._n_steps = snap["n_steps"]
-        self.task.set_state(snap["task"])
-        self.np_random.bit_generator.state = copy.deepcopy(snap["rng"])
-        self._fills = snap["fills"]
-        self._obs = snap["obs"].copy()
-        self._info = dict(snap["info"])
-        self._distance = snap["distance"]
-        self._holding = snap["holding"]
+        snap = self._snapshots.get(token)
+        self.world.restore_state(snap.world)
+        self._n_steps = snap.n_steps
+        self.task.set_state(snap.task)
+        self.np_random.bit_generator.state = copy.deepcopy(snap.rng)
+        self._fills = snap.fills
+        self._obs = snap.obs.copy()
+        self._info = dict(snap.info)
+        self._distance = snap.distance
+        self._holding = snap.holding
 
     def remove_state(self, token: int) -> None:
         """Free a snapshot.
@@ -454,9 +454,8 @@ class PrimitiveEnv(gym.Env):
         Raises:
             InvalidOption: Unknown or removed token.
         """
-        snap = self._snapshot(token)
-        self.world.remove_state(snap["world"])
-        del self._snapshots[token]
+        self.world.remove_state(self._snapshots.get(token).world)
+        self._snapshots.pop(token)
 
     @property
     def parameters(self) -> dict[str, float]:
@@ -619,21 +618,12 @@ class PrimitiveEnv(gym.Env):
             self.task.slot_list(), self.world.candidate_placements(), self.task.object.shape
         )
 
-    def _snapshot(self, token: int) -> dict[str, Any]:
-        if token not in self._snapshots:
-            raise InvalidOption(
-                f"token: expected a token of save_state not removed since the last reset, "
-                f"got {token!r}"
-            )
-        return self._snapshots[token]
-
     def _drop_snapshots(self) -> None:
-        for snap in self._snapshots.values():
+        for snap in self._snapshots.clear():
             try:
-                self.world.remove_state(snap["world"])
+                self.world.remove_state(snap.world)
             except InvalidOption:  # dropped by a world.load
                 pass
-        self._snapshots.clear()
 
 
 # --------------------------------------------------------------------------- helpers
