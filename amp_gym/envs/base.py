@@ -52,6 +52,7 @@ from amp_gym.envs.snapshots import EnvSnapshot, SnapshotStore
 from amp_gym.envs.task import Task
 from amp_gym.envs.variation import draw_parameters
 from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError
+from amp_gym.scene import Scene
 from amp_gym.sim import FingertipSpec, Layout, World
 from amp_gym.types import FloatArray
 
@@ -575,7 +576,7 @@ class PrimitiveEnv(gym.Env):
             "n_env_contacts": int(scene.n_contacts),
         }
 
-    def _observation(self, scene: Any, goal_twist: FloatArray) -> np.ndarray:
+    def _observation(self, scene: Scene, goal_twist: FloatArray) -> np.ndarray:
         world, task = self.world, self.task
         position, quaternion = world.object_pose()
         goal_position, goal_quaternion = task.goal_pose(world)

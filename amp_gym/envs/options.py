@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -38,7 +38,6 @@ __all__ = [
 #: A field's check: ``(value, option name, task class) -> the value to keep``; raises
 #: :class:`~amp_gym.errors.InvalidOption` naming the option.
 Check = Callable[[Any, str, "type[Task]"], Any]
-T = TypeVar("T", bound="CommonOptions")
 
 
 def option(default: Any, check: Check | None = None) -> Any:
@@ -122,6 +121,10 @@ def _integer(minimum: int, what: str) -> Check:
     return integer
 
 
+def _flag(value: Any, name: str, task_cls: type[Task]) -> bool:
+    return bool(value)
+
+
 def _randomize(value: Any, name: str, task_cls: type[Task]) -> dict[str, tuple[float, float]]:
     return resolve_randomize(value, task_cls.variation)
 
@@ -177,7 +180,7 @@ class CommonOptions:
     render_height: int = option(240, _integer(1, "a positive integer (pixels)"))
     render_substeps: int = option(10, _integer(0, "an integer >= 0 (physics steps)"))
     randomize: Any = option(True, _randomize)
-    amp_cache: bool = option(True, lambda value, name, task_cls: bool(value))
+    amp_cache: bool = option(True, _flag)
 
 
 def option_defaults(options_class: type[CommonOptions]) -> dict[str, Any]:
