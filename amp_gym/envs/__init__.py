@@ -6,12 +6,11 @@ only registers the ids with string entry points.
 
 from __future__ import annotations
 
-from typing import Any
-
 from amp_gym import ENV_IDS
 from amp_gym.envs.amp_runner import AmpRunner
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.executor import ExecutionResult, ExecutionSettings, execute_primitive
+from amp_gym.envs.moved import moved_names
 from amp_gym.envs.observation import ObservationLayout
 from amp_gym.envs.options import CommonOptions, option_defaults, resolve_options
 from amp_gym.envs.pick_up_book import PickUpBookEnv, PickUpBookOptions, PickUpBookTask
@@ -63,12 +62,4 @@ __all__ = [
     "ENV_IDS",
 ]
 
-
-def __getattr__(name: str) -> Any:
-    """Removed names fail loudly, naming the new spelling."""
-    if name == "COMMON_OPTIONS":
-        raise ImportError(
-            "amp_gym.envs.COMMON_OPTIONS is now the frozen dataclass amp_gym.envs.CommonOptions "
-            "(defaults: amp_gym.envs.option_defaults(CommonOptions))"
-        )
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = moved_names(__name__)

@@ -44,6 +44,7 @@ from amp_gym.envs.executor import (
     settle,
 )
 from amp_gym.envs.frames import FrameRecorder, HumanWindow, episode_camera
+from amp_gym.envs.moved import moved_names
 from amp_gym.envs.observation import COMMON_ROWS, ObservationLayout, observe
 from amp_gym.envs.options import resolve_options
 from amp_gym.envs.reward import step_reward
@@ -64,6 +65,8 @@ __all__ = ["PrimitiveEnv", "RELEASE_SLOT"]
 RELEASE_SLOT = "held/release"
 
 _RESET_SETTLE_SUBSTEPS = 30  # physics steps after placing the object at reset
+
+__getattr__ = moved_names(__name__)
 
 
 class PrimitiveEnv(gym.Env):

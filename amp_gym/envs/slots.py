@@ -35,12 +35,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from amp_gym.amp import Primitive, PrimitiveLibrary, ranking_twists
+from amp_gym.envs.moved import moved_names
 from amp_gym.envs.task import Motion
 from amp_gym.errors import InvalidOption
 from amp_gym.sim import Placement, PlacementGroup
 from amp_gym.types import FloatArray, Twist
 
 __all__ = ["Slot", "SlotFill", "fill_slots", "make_slots", "scaled_twist"]
+
+__getattr__ = moved_names(__name__)
 
 _SCORE_TOL = 1e-6  # aligned: cos(unit ranked twist, motion) > this (absorbs round-off)
 

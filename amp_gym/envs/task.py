@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from amp_gym.envs.moved import moved_names
 from amp_gym.envs.options import CommonOptions
 from amp_gym.envs.variation import (
     OBJECT_KEYS,
@@ -42,6 +43,8 @@ if TYPE_CHECKING:
     from amp_gym.envs.observation import ObservationRow
 
 __all__ = ["Motion", "Task", "rotation_vector", "yaw_of", "wrap_angle"]
+
+__getattr__ = moved_names(__name__)
 
 _LENGTH_SCALE = 0.05  # m: the default size that converts angle errors into metres
 
