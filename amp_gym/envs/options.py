@@ -74,8 +74,13 @@ def positive(value: Any, name: str, task_cls: type[Task]) -> float:
 
 
 def positive_number(value: Any, name: str, task_cls: type[Task]) -> Any:
-    """An int or float > 0, kept as given (the tasks' step sizes and ranges)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
+    """A finite int or float > 0, kept as given (the tasks' step sizes and ranges)."""
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float))
+        or not math.isfinite(value)
+        or value <= 0
+    ):
         raise InvalidOption(f"{name}: expected a positive number, got {value!r}")
     return value
 

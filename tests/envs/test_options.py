@@ -89,6 +89,8 @@ def test_options_resolve_with_task_defaults():
         ({"goal_position_range": -1}, "goal_position_range: expected a positive number, got -1"),
         ({"goal_position_range": 0.01}, "goal_position_range: expected > 0.04 m, got 0.01"),
         ({"rotation_step": True}, "rotation_step: expected a positive number, got True"),
+        ({"translation_step": NAN}, "translation_step: expected a positive number, got nan"),
+        ({"goal_yaw_range": math.inf}, "goal_yaw_range: expected a positive number, got inf"),
         # several bad values: the first in field order (common fields, then the task's)
         (
             {"table_friction": -1, "horizon": -1},
