@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from amp_gym.bench.builders import scaling_scene
 from amp_gym.bench.runner import (
     BenchConfig,
     BenchRow,
@@ -10,12 +11,7 @@ from amp_gym.bench.runner import (
     run_benchmark,
     write_results,
 )
-from amp_gym.bench.scenes import (
-    BENCHMARK_SCENES,
-    benchmark_scene,
-    scaling_scene,
-    write_benchmark_scenes,
-)
+from amp_gym.bench.scenes import BENCHMARK_SCENES, benchmark_scene, write_benchmark_scenes
 
 __all__ = [
     "BENCHMARK_SCENES",

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from amp_gym.bench.scenes import scaling_scene
+from amp_gym.bench.builders import scaling_scene
 from amp_gym.contact import scene_rows
 from amp_gym.modes import enumerate_cs_modes, enumerate_ss_modes
 
@@ -39,7 +39,7 @@ def run_scaling(
 
     Args:
         sizes: Numbers of contacts, increasing.
-        kind: Generator kind of :func:`~amp_gym.bench.scenes.scaling_scene`.
+        kind: Generator kind of :func:`~amp_gym.bench.builders.scaling_scene`.
         repeats: Timed runs per point (median).
         budget_s: A method whose single run exceeds this stops for larger sizes.
         seed: Seed of the scene generator (one scene per size).

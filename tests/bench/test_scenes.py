@@ -11,17 +11,20 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from amp_gym.bench.scenes import (
-    BENCHMARK_SCENES,
+from amp_gym.bench.builders import (
     SCALING_KINDS,
-    benchmark_readme,
-    benchmark_scene,
     box_against_planes,
     box_in_corner,
     peg_in_hole,
     scaling_scene,
+)
+from amp_gym.bench.scenes import (
+    BENCHMARK_SCENES,
+    benchmark_readme,
+    benchmark_scene,
     write_benchmark_scenes,
 )
+from amp_gym.bench.suite import GROUPS, SUITE
 from amp_gym.errors import InvalidOption
 from amp_gym.scene import STANDARD_GRAVITY, Scene, dump_scene, load_scene
 
@@ -125,6 +128,7 @@ def count_faces(R: np.ndarray) -> int:
 
 def test_exactly_32_uniquely_named_scenes():
     assert len(BENCHMARK_SCENES) == 32
+    assert [entry.name for entry in SUITE] == NAMES  # no two suite entries share a name
     names = [benchmark_scene(name).name for name in NAMES]
     assert names == NAMES
     assert len(set(names)) == 32
@@ -136,9 +140,9 @@ def test_every_scene_has_one_line_description_and_group():
     for name, entry in BENCHMARK_SCENES.items():
         assert entry.description and "\n" not in entry.description, name
         assert "|" not in entry.description, name  # it goes into a markdown table
-        assert entry.group in ("open", "constrained", "planar"), name
+        assert entry.group in GROUPS, name
     groups = {entry.group for entry in BENCHMARK_SCENES.values()}
-    assert groups == {"open", "constrained", "planar"}
+    assert groups == set(GROUPS) == {"open", "constrained", "planar"}
 
 
 def test_committed_files_are_exactly_the_registry():
@@ -291,11 +295,14 @@ def test_gravity_in_the_object_frame():
 
     assert angle_to_down(benchmark_scene("box_on_slope_30deg")) == pytest.approx(30.0)
     np.testing.assert_allclose(
-        benchmark_scene("box_on_slope_30deg").gravity, [-STANDARD_GRAVITY / 2, 0.0, -STANDARD_GRAVITY * 0.75**0.5]
+        benchmark_scene("box_on_slope_30deg").gravity,
+        [-STANDARD_GRAVITY / 2, 0.0, -STANDARD_GRAVITY * 0.75**0.5],
     )
     assert angle_to_down(benchmark_scene("box_tilted_on_edge")) == pytest.approx(0.0, abs=1e-6)
     assert angle_to_down(benchmark_scene("box_on_table")) == 0.0
-    np.testing.assert_array_equal(benchmark_scene("block_corner_2d").gravity, [0.0, -STANDARD_GRAVITY])
+    np.testing.assert_array_equal(
+        benchmark_scene("block_corner_2d").gravity, [0.0, -STANDARD_GRAVITY]
+    )
 
 
 # --------------------------------------------------------------------------- exact geometry

@@ -36,7 +36,7 @@ import numpy as np
 import pytest
 from hypothesis import strategies as st
 
-from amp_gym.bench.scenes import box_against_planes
+from amp_gym.bench.builders import box_against_planes
 from amp_gym.modes import sign_vector
 from amp_gym.modes.preprocess import preprocess_rows, project_rows, split_rows
 from amp_gym.modes.signs import sign_codes
@@ -139,7 +139,7 @@ def flush_box(faces: tuple[str, ...], eps: float = 0.0, seed: int = 0) -> Scene:
     """The RetrieveBottle carton flush against planes, optionally perturbed.
 
     Args:
-        faces: The flush faces for :func:`~amp_gym.bench.scenes.box_against_planes`, e.g.
+        faces: The flush faces for :func:`~amp_gym.bench.builders.box_against_planes`, e.g.
             ``("-z", "+x", "+y")`` (table, wall, obstacle), corners only.
         eps: Gaussian noise on the contact points, relative to the scene's length scale.
         seed: Seed of the noise.
