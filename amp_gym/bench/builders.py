@@ -42,12 +42,9 @@ from amp_gym.scene import STANDARD_GRAVITY, Scene
 __all__ = [
     "SCALING_KINDS",
     "box_against_planes",
-    "box_on_table",
-    "box_in_corner",
     "box_tilted_on_edge",
     "cylinder_on_table",
     "cylinder_on_side",
-    "sphere_on_table",
     "sphere_in_bowl",
     "bowl_in_bowl",
     "peg_in_hole",
@@ -56,6 +53,7 @@ __all__ = [
     "scaling_scene",
     "CUBE",
     "CUBE_MASS",
+    "CORNER_FACES",
     "BOOK_FLAT",
     "BOOK_UPRIGHT",
     "BOOK_MASS",
@@ -68,6 +66,9 @@ __all__ = [
 CUBE = (0.1, 0.1, 0.1)
 #: Mass (kg) of the wooden cube.
 CUBE_MASS = 0.5
+#: The faces of a box in a trihedral corner: on the table, against a back wall at -x and a
+#: side wall at -y (DESIGN.md's three-wall corner with the faces' corners: 136 cs-modes).
+CORNER_FACES = ("-z", "-x", "-y")
 #: Extents (m) of a hardcover book lying on its cover: length x width x thickness.
 BOOK_FLAT = (0.2, 0.15, 0.03)
 #: Extents (m) of the same book standing on a shelf: thickness x width x height.
@@ -110,7 +111,7 @@ def box_against_planes(
         n_grid: Contacts per face axis (2: the face's corners).
         mass: Object mass (kg).
         mu: Friction coefficient of the environment contacts.
-        hands: Fingertips, see :data:`FacePoint`; each presses into its face.
+        hands: Fingertips, see :data:`~amp_gym.bench.geometry.FacePoint`; each presses into its face.
         slope_deg: Incline of the supporting surface (degrees, 3D only): the object frame
             is the slope's, rising along +x, so gravity is ``[-g sin, 0, -g cos]``.
 
@@ -127,74 +128,6 @@ def box_against_planes(
     contacts = [c for face in faces for c in box_face(half, face, n_grid, mu)]
     fingers = [box_finger(half, hand) for hand in hands]
     return assemble_scene(name, contacts, fingers, mass, slope_gravity(slope_deg, len(half)))
-
-
-def box_on_table(
-    size: Sequence[float] = CUBE,
-    *,
-    name: str = "box_on_table",
-    n_grid: int = 2,
-    mass: float = CUBE_MASS,
-    mu: float = 0.5,
-    hands: Sequence[FacePoint] = (("+z", 0.0, 0.0),),
-    slope_deg: float = 0.0,
-) -> Scene:
-    """A box resting on a table (or a slope) on its -z face; see :func:`box_against_planes`.
-
-    Args:
-        size: Box extents (x, y, z), object frame (m).
-        name: Scene name.
-        n_grid: Contacts per axis of the bottom face (2: its four corners).
-        mass: Object mass (kg).
-        mu: Friction coefficient of the table.
-        hands: Fingertips (default: one pressing the centre of the top face).
-        slope_deg: Incline of the table (degrees), rising along +x.
-
-    Returns:
-        The validated scene with ``n_grid ** 2`` coplanar contacts, normals ``+z``.
-    """
-    return box_against_planes(
-        size, ("-z",), name=name, n_grid=n_grid, mass=mass, mu=mu, hands=hands, slope_deg=slope_deg
-    )
-
-
-def box_in_corner(
-    size: Sequence[float] = CUBE,
-    n_walls: int = 3,
-    *,
-    name: str = "box_in_corner",
-    n_grid: int = 2,
-    mass: float = CUBE_MASS,
-    mu: float = 0.5,
-    hands: Sequence[FacePoint] = (("+z", 0.0, 0.0),),
-) -> Scene:
-    """A box pushed into a corner formed by ``n_walls`` planes, the table counted.
-
-    With ``n_walls = 3`` and ``n_grid = 2`` this is DESIGN.md's three-wall corner (12
-    contacts, the corners of the -z, -x and -y faces; exactly 136 cs-modes).
-
-    Args:
-        size: Box extents (x, y, z), object frame (m).
-        n_walls: 1 = table only, 2 = table and a back wall at -x (a dihedral corner),
-            3 = table, back wall and a side wall at -y (a trihedral corner).
-        name: Scene name.
-        n_grid: Contacts per face axis (2: each flush face's corners).
-        mass: Object mass (kg).
-        mu: Friction coefficient of the table and walls.
-        hands: Fingertips (default: one pressing the centre of the top face).
-
-    Returns:
-        The validated scene with ``n_walls * n_grid ** 2`` contacts.
-
-    Raises:
-        InvalidOption: ``n_walls`` is not 1, 2 or 3.
-    """
-    corner = ("-z", "-x", "-y")
-    if n_walls not in (1, 2, 3):
-        raise InvalidOption(f"n_walls: expected 1, 2 or 3 (table counted), got {n_walls}")
-    return box_against_planes(
-        size, corner[:n_walls], name=name, n_grid=n_grid, mass=mass, mu=mu, hands=hands
-    )
 
 
 def box_tilted_on_edge(
@@ -339,13 +272,6 @@ def sphere_in_bowl(
     contacts = ring(rounded(radius * s), rounded(-radius * c), n, (s, c), mu=mu)
     fingers = [finger((0.0, 0.0, radius), (0.0, 0.0, -1.0))]
     return assemble_scene(name, contacts, fingers, mass, tilted_gravity(0.0))
-
-
-def sphere_on_table(
-    radius: float = _SPHERE_RADIUS, *, name: str = "sphere_on_table", mass: float = 0.2
-) -> Scene:
-    """A ball on a table: one contact under its centre (``sphere_in_bowl`` with n = 1)."""
-    return sphere_in_bowl(radius, 1, contact_polar_deg=0.0, name=name, mass=mass)
 
 
 def bowl_in_bowl(
@@ -562,10 +488,9 @@ def scaling_scene(n_contacts: int, rng: np.random.Generator, kind: str = "ellips
         return assemble_scene(name, contacts, fingers, CUBE_MASS, tilted_gravity(0.0))
     if kind == "corner":
         half = [rounded(s / 2.0) for s in CUBE]
-        corner = ("-z", "-x", "-y")
         contacts = []
         for i in range(n_contacts):
-            sign, axis = parse_face(corner[i % 3], 3)
+            sign, axis = parse_face(CORNER_FACES[i % 3], 3)
             point = rng.uniform(-1.0, 1.0, size=3) * half
             point[axis] = sign * half[axis]
             contacts.append(contact(point, axis_vector(axis, -sign, 3), mu=0.5))

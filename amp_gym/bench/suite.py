@@ -18,11 +18,10 @@ from amp_gym.bench.builders import (
     BOOK_MASS,
     BOOK_MU,
     BOOK_UPRIGHT,
+    CORNER_FACES,
     CUBE,
     bowl_in_bowl,
     box_against_planes,
-    box_in_corner,
-    box_on_table,
     box_tilted_on_edge,
     cylinder_on_side,
     cylinder_on_table,
@@ -30,7 +29,6 @@ from amp_gym.bench.builders import (
     peg_in_hole,
     peg_jammed,
     sphere_in_bowl,
-    sphere_on_table,
 )
 from amp_gym.scene import Scene
 
@@ -73,7 +71,8 @@ SUITE: tuple[BenchmarkScene, ...] = (
         "sphere_on_table",
         "open",
         "6 cm ball on a table, one contact; finger presses the top",
-        sphere_on_table,
+        sphere_in_bowl,
+        {"n": 1, "contact_polar_deg": 0.0},
     ),
     BenchmarkScene(
         "cylinder_on_side",
@@ -92,31 +91,38 @@ SUITE: tuple[BenchmarkScene, ...] = (
         "box_on_table",
         "open",
         "0.1 m cube on a table, 4 bottom corners; finger presses the top face",
-        box_on_table,
+        box_against_planes,
+        {"size": CUBE, "faces": ("-z",)},
     ),
     BenchmarkScene(
         "box_on_slope_30deg",
         "open",
         "0.1 m cube on a 30° slope (gravity [-4.905, 0, -8.496]), 4 corners; "
         "finger pushes it uphill",
-        box_on_table,
-        {"slope_deg": 30.0, "hands": (("-x", 0.0, 0.0),)},
+        box_against_planes,
+        {"size": CUBE, "faces": ("-z",), "slope_deg": 30.0, "hands": (("-x", 0.0, 0.0),)},
     ),
     BenchmarkScene(
         "book_flat",
         "open",
         "0.2 x 0.15 x 0.03 m book lying flat, 4 cover corners; finger presses the cover "
         "near one end",
-        box_on_table,
-        {"size": BOOK_FLAT, **_BOOK, "hands": (("+z", 0.5, 0.0),)},
+        box_against_planes,
+        {"size": BOOK_FLAT, "faces": ("-z",), **_BOOK, "hands": (("+z", 0.5, 0.0),)},
     ),
     BenchmarkScene(
         "book_flat_grid",
         "open",
         "book lying flat, 4 x 4 grid of coplanar contacts on its cover; two fingers "
         "squeeze its short edges",
-        box_on_table,
-        {"size": BOOK_FLAT, "n_grid": 4, **_BOOK, "hands": (("-x", 0.0, 0.0), ("+x", 0.0, 0.0))},
+        box_against_planes,
+        {
+            "size": BOOK_FLAT,
+            "faces": ("-z",),
+            "n_grid": 4,
+            **_BOOK,
+            "hands": (("-x", 0.0, 0.0), ("+x", 0.0, 0.0)),
+        },
     ),
     BenchmarkScene(
         "cup_on_table_4",
@@ -160,16 +166,16 @@ SUITE: tuple[BenchmarkScene, ...] = (
         "constrained",
         "0.1 m cube on a table against a wall (dihedral corner), 4 corners per face; "
         "finger presses the top",
-        box_in_corner,
-        {"n_walls": 2},
+        box_against_planes,
+        {"size": CUBE, "faces": CORNER_FACES[:2]},
     ),
     BenchmarkScene(
         "box_corner_3walls",
         "constrained",
         "0.1 m cube in a table + two walls corner, 4 corners per face (DESIGN.md: "
         "n_cs = 136); finger presses the top",
-        box_in_corner,
-        {"n_walls": 3},
+        box_against_planes,
+        {"size": CUBE, "faces": CORNER_FACES},
     ),
     BenchmarkScene(
         "box_in_bin",
@@ -200,7 +206,7 @@ SUITE: tuple[BenchmarkScene, ...] = (
         "upright book flush in a bookshelf corner: shelf, side wall and back wall, "
         "4 corners each (AMP's 136-mode case); finger pushes its free cover",
         box_against_planes,
-        {"size": BOOK_UPRIGHT, "faces": ("-z", "-x", "-y"), **_BOOK, "hands": (("+x", 0.5, 0.5),)},
+        {"size": BOOK_UPRIGHT, "faces": CORNER_FACES, **_BOOK, "hands": (("+x", 0.5, 0.5),)},
     ),
     BenchmarkScene(
         "peg_in_hole_4",

@@ -12,9 +12,9 @@ import pytest
 from scipy.optimize import linprog
 
 from amp_gym.bench.builders import (
+    CUBE,
     SCALING_KINDS,
     box_against_planes,
-    box_in_corner,
     peg_in_hole,
     scaling_scene,
 )
@@ -376,7 +376,7 @@ def test_cs_mode_counts(name):
 
 def test_face_oracle_on_shared_single_box():
     # one box on a table: empty, 4 vertices, 4 edges, the face = 10 cs-modes (DESIGN.md cases)
-    assert count_faces(normal_rows(box_in_corner(n_walls=1))) == 10
+    assert count_faces(normal_rows(box_against_planes(CUBE, ("-z",)))) == 10
 
 
 # --------------------------------------------------------------------------- lookup
@@ -388,8 +388,8 @@ def test_unknown_scene_suggests_the_closest():
 
 
 def test_bad_builder_arguments():
-    with pytest.raises(InvalidOption, match="n_walls"):
-        box_in_corner(n_walls=4)
+    with pytest.raises(InvalidOption, match=re.escape("n_grid: expected >= 2")):
+        box_against_planes(CUBE, ("-z",), n_grid=1)
     with pytest.raises(InvalidOption, match=re.escape("face: expected a sign and an axis")):
         box_against_planes((0.1, 0.1), ("-z",), hands=(("+y", 0.0),))
     with pytest.raises(InvalidOption, match="hands"):
