@@ -6,7 +6,7 @@ Two sub-commands::
     # scene every step enumerates, one JSON line per step
     python scripts/bench_env_scenes.py collect --steps 1000 --out /tmp/env_scenes.jsonl
     # time cs (Alg. 1) and all modes (enumerate_modes) on every recorded scene: p50/p99/max
-    # of the thread's CPU time (min over repeats)
+    # of the process's CPU time (median over repeats, amp_gym/bench/timing.py)
     python scripts/bench_env_scenes.py time /tmp/env_scenes.jsonl
     # the same with another checkout's amp_gym (e.g. the code before a change), for a
     # side-by-side ratio under the same machine load
@@ -20,9 +20,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import runpy
 import sys
-import time
 import warnings
+from functools import partial
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -74,9 +75,15 @@ def collect(steps: int, out: Path, tasks: list[str], agents: list[str], seed: in
 
 
 def time_scenes(path: Path, root: Path | None, repeats: int) -> None:
-    """Time cs and ss enumeration on every recorded scene; print p50/p99/max per task."""
-    if root is not None:
-        sys.path.insert(0, str(root))
+    """Time cs and all-mode enumeration on every recorded scene; print p50/p99/max per task.
+
+    Each scene is timed by ``amp_gym/bench/timing.py`` (a warm-up call, the garbage
+    collector off, the two interleaved over ``repeats`` rounds); a scene's time is the
+    median CPU time of the process.
+    """
+    # this checkout's timer, loaded by path: amp_gym may be another checkout's (--root)
+    timer = runpy.run_path(str(REPO / "amp_gym" / "bench" / "timing.py"))
+    sys.path.insert(0, str(REPO if root is None else root))
     import numpy as np
 
     import amp_gym
@@ -94,20 +101,15 @@ def time_scenes(path: Path, root: Path | None, repeats: int) -> None:
         scene = scene_from_dict(record["scene"])
         rows = scene_rows(scene)
         before = COMPLETION_STATS.n_completions
-        cs_t, all_t = [], []
-        for _ in range(repeats):
-            t0 = time.thread_time()  # CPU time of this thread: robust to a loaded machine
-            enumerate_cs_modes(rows.N)
-            t1 = time.thread_time()
-            enumerate_modes(scene)
-            t2 = time.thread_time()
-            cs_t.append(t1 - t0)
-            all_t.append(t2 - t1)
+        samples = timer["interleaved_samples"](
+            {"cs": partial(enumerate_cs_modes, rows.N), "modes": partial(enumerate_modes, scene)},
+            repeats,
+        )
         after = COMPLETION_STATS.n_completions
         task = record["task"]
         times = by_task.setdefault(task, {"cs": [], "modes": []})
-        times["cs"].append(1e3 * min(cs_t))
-        times["modes"].append(1e3 * min(all_t))
+        for key in ("cs", "modes"):  # CPU time: robust to a loaded machine
+            times[key].append(timer["median_of"](samples[key], "cpu"))
         non_exact[task] = non_exact.get(task, 0) + (after > before)
     print(f"{'task':<16}{'scenes':>7}{'cs p50':>9}{'cs p99':>9}{'cs max':>9}"
           f"{'all p50':>9}{'all p99':>9}{'all max':>9}{'non-exact':>10}   (ms)")
@@ -133,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     t = sub.add_parser("time", help="time the enumeration on recorded scenes")
     t.add_argument("scenes", type=Path, help="file written by collect")
     t.add_argument("--root", type=Path, default=None, help="checkout whose amp_gym to time")
-    t.add_argument("--repeats", type=int, default=3, help="timed runs per scene (min taken)")
+    t.add_argument("--repeats", type=int, default=3, help="timed runs per scene (median)")
     args = parser.parse_args(argv)
     if args.command == "collect":
         if args.steps < 1:

@@ -4,12 +4,13 @@
     python scripts/bench_ray.py --rounds 3 --json runs/bench_ray.json
 
 Two measurements, each with 1 and with 2 workers, interleaved round by round (1, 2, 1, 2,
-...) in one local Ray, so that both see the same machine load:
+...) in one local Ray, so that both see the same machine load, by the benchmark timer
+(:mod:`amp_gym.bench.timing`: one warm-up round first, not counted, the garbage collector
+off in this process):
 
 - **RLlib PPO training** (masked, :func:`agents.rllib.build_masked_ppo`): env steps sampled
-  per second of ``algo.train()`` wall time, per iteration, with 1 and 2 env runners (one
-  warm-up iteration each first, not counted). The batch is the same for both, so 2 runners
-  sample half of it each.
+  per second of ``algo.train()`` wall time, per iteration, with 1 and 2 env runners. The
+  batch is the same for both, so 2 runners sample half of it each.
 - **Rollouts** (:func:`agents.rollout.run_seeds_on_ray`, greedy agent): env steps per
   second of wall time for a batch of episodes split over 1 or 2 Ray tasks (each task makes
   its own env, which is part of the cost).
@@ -20,11 +21,14 @@ Prints a markdown table of the medians and the ratio (2 workers / 1 worker).
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import statistics
 import sys
 import time
+from collections.abc import Callable, Iterator
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from agents.rllib import build_masked_ppo  # noqa: E402
 from agents.rollout import run_seeds_on_ray  # noqa: E402
+from amp_gym.bench.timing import interleaved_samples  # noqa: E402
 from amp_gym.parallel import ray_session  # noqa: E402
 
 _WORKERS = (1, 2)
@@ -51,27 +56,27 @@ def main(argv: list[str] | None = None) -> int:
         p.error("--rounds, --episodes must be >= 1 and --batch >= 2")
 
     hyper = {"train_batch_size_per_learner": args.batch, "minibatch_size": 32, "num_epochs": 1}
-    train: dict[int, list[float]] = {w: [] for w in _WORKERS}
-    rollout: dict[int, list[float]] = {w: [] for w in _WORKERS}
     t_start, load_start = time.perf_counter(), _load()
     # 1 + 2 env runners exist at once and keep their CPU reserved while idle (they use no
     # cycles then), and the rollout tasks need up to 2 more: 5 logical CPUs.
     with ray_session("bench_ray", num_cpus=sum(_WORKERS) + max(_WORKERS)):
         algos = {w: build_masked_ppo(args.env, workers=w, hyperparams=hyper) for w in _WORKERS}
-        try:
-            lifetime = {  # warm-up: first-iteration costs are not throughput
-                w: int(a.train()["env_runners"]["num_env_steps_sampled_lifetime"])
-                for w, a in algos.items()
-            }
-            for r in range(args.rounds):
-                for w in _WORKERS:
-                    train[w].append(_train_steps_per_s(algos[w], lifetime, w))
-                    seeds = range(1000 * r, 1000 * r + args.episodes)
-                    rollout[w].append(_rollout_steps_per_s(args.env, args.agent, seeds, w))
-                print(f"round {r + 1}/{args.rounds} done", file=sys.stderr)
+        lifetime = dict.fromkeys(_WORKERS, 0)
+        fns: dict[tuple[str, int], Callable[[], int]] = {}
+        for w in _WORKERS:
+            fns["train", w] = partial(_train_steps, algos[w], lifetime, w)
+            fns["rollout", w] = partial(
+                _rollout_steps, args.env, args.agent, args.episodes, w, itertools.count()
+            )
+        try:  # the warm-up round's first-iteration costs are not throughput
+            samples = interleaved_samples(fns, args.rounds)
         finally:
             for algo in algos.values():
                 algo.stop()
+    train, rollout = (
+        {w: [s.value / (s.wall_ms / 1e3) for s in samples[kind, w]] for w in _WORKERS}
+        for kind in ("train", "rollout")
+    )
     result = {
         "env": args.env,
         "rounds": args.rounds,
@@ -107,25 +112,26 @@ def format_table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _train_steps_per_s(algo: Any, lifetime: dict[int, int], key: int) -> float:
-    """Env steps sampled per second of one ``algo.train()`` (lifetime counter difference)."""
-    t0 = time.perf_counter()
+def _train_steps(algo: Any, lifetime: dict[int, int], key: int) -> int:
+    """Env steps sampled by one ``algo.train()`` (difference of the lifetime counter)."""
     result = algo.train()
-    seconds = time.perf_counter() - t0
     total = int(result["env_runners"]["num_env_steps_sampled_lifetime"])
     steps, lifetime[key] = total - lifetime[key], total
-    return steps / seconds
+    return steps
 
 
 def _load() -> float | None:
     return round(os.getloadavg()[0], 1) if hasattr(os, "getloadavg") else None
 
 
-def _rollout_steps_per_s(env_id: str, agent: str, seeds: range, workers: int) -> float:
-    t0 = time.perf_counter()
+def _rollout_steps(
+    env_id: str, agent: str, n_episodes: int, workers: int, batch: Iterator[int]
+) -> int:
+    """Env steps of one batch of episodes on ``workers`` Ray tasks (seeds 1000 b, ...)."""
+    first = 1000 * next(batch)
+    seeds = range(first, first + n_episodes)
     episodes = run_seeds_on_ray(env_id, agent, seeds, None, None, seeds[0], workers)
-    seconds = time.perf_counter() - t0
-    return sum(e.n_steps for e in episodes) / seconds
+    return sum(e.n_steps for e in episodes)
 
 
 if __name__ == "__main__":

@@ -11,7 +11,9 @@ the scene and the free placements), ``enumeration`` (contact modes, once per ste
 and filling), ``shooting`` (closest-twist QP, single shooting, knot checks) and
 ``physics`` (fingertip tracking, release and settling). Medians over the steps are
 reported, with wall time and the process's CPU time: the CPU time of this
-single-threaded loop is what one core spends, whatever else the machine runs.
+single-threaded loop is what one core spends, whatever else the machine runs. Steps are
+timed by :mod:`amp_gym.bench.timing`'s rules: one untimed warm-up step per configuration
+first (on an env of its own), the garbage collector off while the clocks run.
 
 Every step's scene is also checked for the paths that are not exact by construction: Alg.
 1's completion search on near-degenerate rows (:data:`~amp_gym.modes.cs_hull.
@@ -25,13 +27,14 @@ from __future__ import annotations
 
 import os
 import platform
-import time
 import warnings
 from collections.abc import Mapping
+from functools import partial
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
+from amp_gym.bench.timing import gc_paused, measure
 from amp_gym.modes.cs_hull import COMPLETION_STATS
 
 if TYPE_CHECKING:
@@ -90,42 +93,42 @@ def bench_env(
     odd: dict[str, list[dict[str, Any]]] = {name: [] for name in configs}
     same = True
     try:
-        episode = seed
-        step_in_episode = 0
-        infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
-        for _ in range(n_steps):
-            ends = []
-            actions = []
-            for name, env in envs.items():
-                info = infos[name]
-                action = int(
-                    np.argmax(np.where(info["action_mask"], info["slot_progress"], -np.inf))
-                )
-                actions.append(action)
-                unwrapped = cast("PrimitiveEnv", env.unwrapped)
-                runner = unwrapped.runner
-                before = (COMPLETION_STATS.snapshot(), runner.n_fallbacks)
-                with warnings.catch_warnings(record=True) as caught:
-                    warnings.simplefilter("always")
-                    w0, c0 = time.perf_counter(), time.process_time()
-                    _, _, terminated, truncated, infos[name] = env.step(action)
-                    cpu[name].append(time.process_time() - c0)
-                    wall[name].append(time.perf_counter() - w0)
-                timing = unwrapped.timing_ms
-                for s in STAGES:
-                    stages[name][s].append(float(timing.get(s, 0.0)))
-                paths = _non_exact(before, runner.n_fallbacks, caught)
-                if paths["any"]:
-                    paths["where"] = f"episode {episode} step {step_in_episode}"
-                    paths["enumeration_ms"] = float(timing.get("enumeration", 0.0))
-                    odd[name].append(paths)
-                ends.append(terminated or truncated)
-            same = same and len(set(actions)) == 1 and len(set(ends)) == 1
-            step_in_episode += 1
-            if any(ends):
-                episode += 1
-                step_in_episode = 0
-                infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
+        _warm_up(env_id, options, configs, seed)
+        with gc_paused():
+            episode = seed
+            step_in_episode = 0
+            infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
+            for _ in range(n_steps):
+                ends = []
+                actions = []
+                for name, env in envs.items():
+                    info = infos[name]
+                    action = _greedy(info)
+                    actions.append(action)
+                    unwrapped = cast("PrimitiveEnv", env.unwrapped)
+                    runner = unwrapped.runner
+                    before = (COMPLETION_STATS.snapshot(), runner.n_fallbacks)
+                    with warnings.catch_warnings(record=True) as caught:
+                        warnings.simplefilter("always")
+                        sample = measure(partial(env.step, action))
+                    _, _, terminated, truncated, infos[name] = sample.value
+                    cpu[name].append(sample.cpu_ms)
+                    wall[name].append(sample.wall_ms)
+                    timing = unwrapped.timing_ms
+                    for s in STAGES:
+                        stages[name][s].append(float(timing.get(s, 0.0)))
+                    paths = _non_exact(before, runner.n_fallbacks, caught)
+                    if paths["any"]:
+                        paths["where"] = f"episode {episode} step {step_in_episode}"
+                        paths["enumeration_ms"] = float(timing.get("enumeration", 0.0))
+                        odd[name].append(paths)
+                    ends.append(terminated or truncated)
+                same = same and len(set(actions)) == 1 and len(set(ends)) == 1
+                step_in_episode += 1
+                if any(ends):
+                    episode += 1
+                    step_in_episode = 0
+                    infos = {name: env.reset(seed=episode)[1] for name, env in envs.items()}
         # steps whose planning failed (executed as no-ops; the env warns once)
         errors = {
             name: int(cast("PrimitiveEnv", env.unwrapped).n_planning_errors)
@@ -137,9 +140,9 @@ def bench_env(
     results = {}
     for name in configs:
         results[name] = {
-            "steps_per_s": n_steps / sum(wall[name]) if sum(wall[name]) > 0 else float("inf"),
-            "cpu_steps_per_s": n_steps / sum(cpu[name]) if sum(cpu[name]) > 0 else float("inf"),
-            "cpu_median_ms": 1e3 * float(np.median(cpu[name])),
+            "steps_per_s": _per_s(n_steps, wall[name]),
+            "cpu_steps_per_s": _per_s(n_steps, cpu[name]),
+            "cpu_median_ms": float(np.median(cpu[name])),
             "median_ms": {s: float(np.median(v)) for s, v in stages[name].items()},
             "mean_ms": {s: float(np.mean(v)) for s, v in stages[name].items()},
             "options": {k: repr(v) for k, v in configs[name].items()},
@@ -205,6 +208,32 @@ def format_table(result: dict[str, Any]) -> str:
 
 #: Non-exact steps the table names per configuration (the JSON lists all of them).
 _LISTED_STEPS = 5
+
+
+def _warm_up(
+    env_id: str, options: Mapping[str, Any], configs: Mapping[str, Mapping[str, Any]], seed: int
+) -> None:
+    """One untimed greedy step per configuration, on an env of its own (then closed)."""
+    import gymnasium as gym
+
+    for cfg in configs.values():
+        env = gym.make(env_id, **{**options, **cfg})
+        try:
+            _, info = env.reset(seed=seed)
+            env.step(_greedy(info))
+        finally:
+            env.close()
+
+
+def _greedy(info: Mapping[str, Any]) -> int:
+    """The filled slot with the largest ``slot_progress``."""
+    return int(np.argmax(np.where(info["action_mask"], info["slot_progress"], -np.inf)))
+
+
+def _per_s(n_steps: int, ms: list[float]) -> float:
+    """Steps per second of ``n_steps`` steps that took ``ms`` milliseconds in all."""
+    total_s = sum(ms) / 1e3
+    return n_steps / total_s if total_s > 0 else float("inf")
 
 
 def _non_exact(

@@ -244,7 +244,8 @@ def amp_columns(scene: Scene, modes: ContactModes, repeats: int) -> dict[str, An
 
     first = {k: run(k) for k in variants}
     feasible = {k: tuple(f.feasible_modes()) for k, (f, _) in first.items()}
-    times = interleaved_medians_ms({k: partial(run, k) for k in variants}, repeats)
+    # the untimed calls of `first` are the warm-up
+    times = interleaved_medians_ms({k: partial(run, k) for k in variants}, repeats, warmup=0)
 
     def library() -> None:
         SOLVER_CACHE.clear()  # a fresh solver, as on a new scene

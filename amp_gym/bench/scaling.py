@@ -6,13 +6,14 @@ budget; past that it "gives up" (reported as None), which is where its cost expl
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
+from functools import partial
 
 import numpy as np
 
 from amp_gym.bench.builders import scaling_scene
-from amp_gym.contact import scene_rows
+from amp_gym.bench.timing import interleaved_samples, median_of
+from amp_gym.contact import ContactRows, scene_rows
 from amp_gym.modes import enumerate_cs_modes, enumerate_ss_modes
 
 __all__ = ["run_scaling", "SCALING_METHODS"]
@@ -40,8 +41,9 @@ def run_scaling(
     Args:
         sizes: Numbers of contacts, increasing.
         kind: Generator kind of :func:`~amp_gym.bench.builders.scaling_scene`.
-        repeats: Timed runs per point (median).
-        budget_s: A method whose single run exceeds this stops for larger sizes.
+        repeats: Timed rounds per point (median), after one warm-up round; the methods
+            are interleaved (:func:`~amp_gym.bench.timing.interleaved_samples`).
+        budget_s: A method whose single run exceeds this (wall s) stops for larger sizes.
         seed: Seed of the scene generator (one scene per size).
         progress: Show a tqdm bar.
 
@@ -55,22 +57,26 @@ def run_scaling(
     for n in tqdm(sizes, desc=f"scaling ({kind})", disable=not progress):
         rows = scene_rows(scaling_scene(n, np.random.default_rng(seed + n), kind))
         cs_modes = enumerate_cs_modes(rows.N, "hull").signs
-        for label, stage, method in SCALING_METHODS:
-            if label in gave_up:
+        fns = {
+            label: partial(_enumerate, rows, cs_modes, stage, method)
+            for label, stage, method in SCALING_METHODS
+            if label not in gave_up
+        }
+        samples = interleaved_samples(fns, repeats, budget_ms=1e3 * budget_s)
+        for label, _, _ in SCALING_METHODS:
+            if label not in samples:
                 out[label].append((n, None))
                 continue
-
-            times = []
-            for _ in range(repeats):
-                t0 = time.perf_counter()
-                if stage == "cs":
-                    enumerate_cs_modes(rows.N, method)
-                else:
-                    for m in cs_modes:
-                        enumerate_ss_modes(rows.N, rows.T, m, rows.k, method)
-                times.append(time.perf_counter() - t0)
-                if times[-1] > budget_s:
-                    gave_up.add(label)
-                    break
-            out[label].append((n, 1e3 * float(np.median(times))))
+            out[label].append((n, median_of(samples[label])))
+            if max(s.wall_ms for s in samples[label]) > 1e3 * budget_s:
+                gave_up.add(label)
     return out
+
+
+def _enumerate(rows: ContactRows, cs_modes: Sequence[str], stage: str, method: str) -> None:
+    """One timed run: the cs-modes, or the ss-modes of every cs-mode, by ``method``."""
+    if stage == "cs":
+        enumerate_cs_modes(rows.N, method)
+    else:
+        for m in cs_modes:
+            enumerate_ss_modes(rows.N, rows.T, m, rows.k, method)
