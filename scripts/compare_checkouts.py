@@ -24,6 +24,7 @@ import argparse
 import json
 import math
 import os
+import runpy
 import subprocess
 import sys
 import tempfile
@@ -42,9 +43,11 @@ def record(
 ) -> dict[str, Any]:
     """Episodes of random masked actions in the amp_gym found on ``sys.path``.
 
-    ``cpu``: the env's stage clocks read this process's CPU time instead of wall time
-    (``time`` as the executor and the env see it is replaced, in this process only): on
-    a loaded machine wall time mostly measures waiting. ``no_cache``: AMP runs afresh on
+    Per task, one step of a throwaway env first (first-call costs, not recorded), then
+    the episodes with the garbage collector off (``amp_gym/bench/timing.py`` of this
+    checkout, loaded by path). ``cpu``: the env's stage clocks read this process's CPU time
+    instead of wall time (``time`` as the executor and the env see it is replaced, in this
+    process only): on a loaded machine wall time mostly measures waiting. ``no_cache``: AMP runs afresh on
     every step (``amp_cache=False``, as ``amp-gym bench-env --no-cache``).
 
     Returns:
@@ -52,7 +55,6 @@ def record(
         ``a, obs, r, term, trunc, pos, q, t, info`` (JSON values) and ``timing`` (ms).
     """
     import gymnasium as gym
-    import numpy as np
 
     import amp_gym
     import amp_gym.envs.base
@@ -61,38 +63,61 @@ def record(
     if cpu:
         clock = SimpleNamespace(perf_counter=time.process_time, process_time=time.process_time)
         amp_gym.envs.executor.time = amp_gym.envs.base.time = clock
+    # this checkout's benchmark timer, loaded by path (amp_gym is the recorded checkout's)
+    timer = runpy.run_path(str(REPO / "amp_gym" / "bench" / "timing.py"))
+    options = {"amp_cache": False} if no_cache else {}
     runs = []
     for task in tasks:
-        for seed in seeds:
-            env = gym.make(f"amp_gym/{task}-v1", **({"amp_cache": False} if no_cache else {}))
-            rng = np.random.default_rng(seed)
-            _, info = env.reset(seed=seed)
-            steps = []
-            for _ in range(n_steps):
-                legal = np.flatnonzero(info["action_mask"])
-                action = int(rng.choice(legal)) if legal.size else 0
-                obs, reward, terminated, truncated, info = env.step(action)
-                world = env.unwrapped.world
-                position, quaternion = world.object_pose()
-                steps.append(
-                    {
-                        "a": action,
-                        "obs": _plain(obs),
-                        "r": float(reward),
-                        "term": bool(terminated),
-                        "trunc": bool(truncated),
-                        "pos": _plain(position),
-                        "q": _plain(quaternion),
-                        "t": float(world.time),
-                        "info": _plain(info),
-                        "timing": _plain(env.unwrapped.timing_ms),
-                    }
+        _warm_up(gym.make(f"amp_gym/{task}-v1", **options), seeds[0])
+        with timer["gc_paused"]():
+            for seed in seeds:
+                runs.append(
+                    _episode(gym.make(f"amp_gym/{task}-v1", **options), task, seed, n_steps)
                 )
-                if terminated or truncated:
-                    break
-            runs.append({"task": task, "seed": seed, "steps": steps})
-            env.close()
     return {"amp_gym": amp_gym.__file__, "runs": runs}
+
+
+def _warm_up(env: Any, seed: int) -> None:
+    """One step of a throwaway env (first-call costs, not recorded), then closed."""
+    import numpy as np
+
+    _, info = env.reset(seed=seed)
+    legal = np.flatnonzero(info["action_mask"])
+    env.step(int(legal[0]) if legal.size else 0)
+    env.close()
+
+
+def _episode(env: Any, task: str, seed: int, n_steps: int) -> dict[str, Any]:
+    """One recorded episode of random masked actions (then the env is closed)."""
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    _, info = env.reset(seed=seed)
+    steps = []
+    for _ in range(n_steps):
+        legal = np.flatnonzero(info["action_mask"])
+        action = int(rng.choice(legal)) if legal.size else 0
+        obs, reward, terminated, truncated, info = env.step(action)
+        world = env.unwrapped.world
+        position, quaternion = world.object_pose()
+        steps.append(
+            {
+                "a": action,
+                "obs": _plain(obs),
+                "r": float(reward),
+                "term": bool(terminated),
+                "trunc": bool(truncated),
+                "pos": _plain(position),
+                "q": _plain(quaternion),
+                "t": float(world.time),
+                "info": _plain(info),
+                "timing": _plain(env.unwrapped.timing_ms),
+            }
+        )
+        if terminated or truncated:
+            break
+    env.close()
+    return {"task": task, "seed": seed, "steps": steps}
 
 
 def compare(
