@@ -21,7 +21,7 @@ from amp_gym.contact import (
     wrench_rows,
 )
 from amp_gym.errors import DegenerateGeometryError
-from amp_gym.scene import scene_from_dict
+from amp_gym.scene import Scene, scene_from_dict
 
 unit3 = st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 0.1)
 
@@ -154,25 +154,29 @@ def test_wrench_rows_rejects_mismatched_shapes():
         wrench_rows(np.zeros((2, 3)), np.zeros((3, 3)))
 
 
+#: (dim, k) of the random scenes: planar, and 3D with 1 to 3 dividing planes.
+_DIM_K = st.sampled_from([(2, 1), (3, 1), (3, 2), (3, 3)])
+
+
+def random_scene(seed: int, n: int, dim: int, k: int) -> Scene:
+    """``n`` contacts at random points, random normals and friction coefficients."""
+    rng = np.random.default_rng(seed)
+    contacts = [
+        {
+            "point": rng.normal(size=dim).tolist(),
+            "normal": (rng.normal(size=dim) + 0.1).tolist(),
+            "mu": float(rng.uniform(0, 1.5)),
+        }
+        for _ in range(n)
+    ]
+    return scene_from_dict({"dim": dim, "k": k, "contacts": contacts})
+
+
 @settings(max_examples=30, deadline=None, derandomize=True)
-@given(st.integers(0, 10_000), st.integers(1, 6), st.sampled_from([(2, 1), (3, 1), (3, 2), (3, 3)]))
+@given(st.integers(0, 10_000), st.integers(1, 6), _DIM_K)
 def test_stacked_generators_equal_one_contact_at_a_time(seed, n, dim_k):
     dim, k = dim_k
-    rng = np.random.default_rng(seed)
-    scene = scene_from_dict(
-        {
-            "dim": dim,
-            "k": k,
-            "contacts": [
-                {
-                    "point": rng.normal(size=dim).tolist(),
-                    "normal": (rng.normal(size=dim) + 0.1).tolist(),
-                    "mu": float(rng.uniform(0, 1.5)),
-                }
-                for _ in range(n)
-            ],
-        }
-    )
+    scene = random_scene(seed, n, dim, k)
     L = 0.37
     stacked = stacked_friction_generators(scene.contacts, k, L)
     one_by_one = np.vstack([friction_generators(c, k, L) for c in scene.contacts])
@@ -181,20 +185,10 @@ def test_stacked_generators_equal_one_contact_at_a_time(seed, n, dim_k):
 
 
 @settings(max_examples=30, deadline=None, derandomize=True)
-@given(st.integers(0, 10_000), st.integers(1, 8), st.sampled_from([(2, 1), (3, 1), (3, 2), (3, 3)]))
+@given(st.integers(0, 10_000), st.integers(1, 8), _DIM_K)
 def test_stacked_rows_equal_one_contact_at_a_time_bit_for_bit(seed, n, dim_k):
     dim, k = dim_k
-    rng = np.random.default_rng(seed)
-    scene = scene_from_dict(
-        {
-            "dim": dim,
-            "k": k,
-            "contacts": [
-                {"point": rng.normal(size=dim).tolist(), "normal": rng.normal(size=dim).tolist()}
-                for _ in range(n)
-            ],
-        }
-    )
+    scene = random_scene(seed, n, dim, k)
     contacts = scene.contacts
     normals = np.array([c.normal for c in contacts])
     tangents = np.array([c.tangent for c in contacts])
