@@ -12,6 +12,7 @@ from amp_gym.envs.slots import AmpRunner, Slot, fill_slots
 from amp_gym.envs.task import Motion
 from amp_gym.sim import PlacementGroup
 from amp_gym.sim.placements import KINDS
+from tests.envs.helpers import reset_env
 
 pytestmark = pytest.mark.sim
 
@@ -42,9 +43,7 @@ def test_slot_meanings_stay_fixed_across_resets_of_different_sizes(env_id):
 
 
 def test_a_step_reports_the_concrete_placement_it_used():
-    env = gym.make("amp_gym/PushBox-v1")
-    try:
-        _, info = env.reset(seed=0)
+    with reset_env("amp_gym/PushBox-v1") as (env, _, info):
         action = int(np.argmax(np.where(info["action_mask"], info["slot_progress"], -np.inf)))
         expected = env.unwrapped.fills[action].placement.name
         _, _, _, _, info = env.step(action)
@@ -52,8 +51,6 @@ def test_a_step_reports_the_concrete_placement_it_used():
         assert env.unwrapped.slots[action].group.contains(
             {p.name: p for p in env.unwrapped.world.candidate_placements()}[expected]
         )
-    finally:
-        env.close()
 
 
 def _yaw_fill(env, names):

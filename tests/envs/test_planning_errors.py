@@ -10,6 +10,7 @@ import pytest
 
 import amp_gym  # noqa: F401 -- registers the ids
 from amp_gym.errors import SolverError
+from tests.envs.helpers import reset_env
 
 
 def _failing_planner(*args, **kwargs):
@@ -47,14 +48,10 @@ def test_planning_errors_are_counted_in_info_and_warned_once_per_env(monkeypatch
 
 
 def test_an_invalid_action_is_not_a_planning_error():
-    env = gym.make("amp_gym/PushBox-v1")
-    try:
-        _, info = env.reset(seed=0)
+    with reset_env("amp_gym/PushBox-v1") as (env, _, info):
         masked = np.flatnonzero(~info["action_mask"])
         info = env.step(int(masked[0]) if masked.size else env.unwrapped.n_slots)[4]
         assert info["invalid_action"] and info["n_planning_errors"] == 0
-    finally:
-        env.close()
 
 
 def test_bench_env_reports_planning_errors_per_configuration(monkeypatch):

@@ -14,6 +14,7 @@ import amp_gym.envs.base as base
 from amp_gym.envs import ENV_IDS
 from amp_gym.envs.base import RELEASE_SLOT
 from amp_gym.sim.transforms import rotation_matrix
+from tests.envs.helpers import reset_env
 
 pytestmark = pytest.mark.sim
 
@@ -35,10 +36,8 @@ def _pivot(env, info) -> int:
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_the_last_slot_is_the_release_action_and_the_docstring_counts_it(env_id):
-    env = gym.make(env_id)
-    try:
+    with reset_env(env_id) as (env, _, info):
         u = env.unwrapped
-        _, info = env.reset(seed=0)
         assert u.n_slots == len(u.slots) + 1 == env.action_space.n
         assert info["slot_names"][-1] == RELEASE_SLOT and u.release_action == u.n_slots - 1
         assert not info["action_mask"][-1] and np.isneginf(info["slot_progress"][-1])
@@ -49,15 +48,11 @@ def test_the_last_slot_is_the_release_action_and_the_docstring_counts_it(env_id)
         # not holding: the release action is a penalised no-op
         obs, reward, *_, info2 = env.step(u.release_action)
         assert info2["invalid_action"] and info2["primitive"] == ""
-    finally:
-        env.close()
 
 
 def test_a_partial_pivot_holds_then_the_release_action_lets_the_block_fall_back():
-    env = gym.make("amp_gym/PivotBlock-v1")
-    try:
+    with reset_env("amp_gym/PivotBlock-v1") as (env, obs, info):
         u = env.unwrapped
-        obs, info = env.reset(seed=0)
         assert u.stands_alone()  # upright on its bottom face
         obs, _, _, _, info = env.step(_pivot(env, info))
         tilt = _tilt(env)
@@ -77,15 +72,11 @@ def test_a_partial_pivot_holds_then_the_release_action_lets_the_block_fall_back(
         u.restore_state(token)
         np.testing.assert_array_equal(env.step(u.release_action)[0], obs)
         u.remove_state(token)
-    finally:
-        env.close()
 
 
 def test_a_push_that_leaves_the_box_resting_lets_go():
-    env = gym.make("amp_gym/PushBox-v1")
-    try:
+    with reset_env("amp_gym/PushBox-v1") as (env, _, info):
         u = env.unwrapped
-        _, info = env.reset(seed=0)
         side = [
             i
             for i, (n, ok) in enumerate(zip(info["slot_names"], info["action_mask"], strict=True))
@@ -93,8 +84,6 @@ def test_a_push_that_leaves_the_box_resting_lets_go():
         ]
         _, _, _, _, info = env.step(side[0])
         assert u.stands_alone() and u._holding is None and not info["action_mask"][-1]
-    finally:
-        env.close()
 
 
 class _Poisoned(dict):
