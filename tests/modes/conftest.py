@@ -19,6 +19,7 @@ Other test modules import these (``from tests.modes.conftest import scenes``):
   simulator's offsets (1e-5 to 1e-3 of the box) to the points and noise to the normals.
 - :func:`partition_rows`, :func:`ranks_of` and :func:`check_ss_points` are the ss
   enumerators' shared test helpers (a cs-mode's rows, ``{sign: rank}``, interior points).
+- :data:`SCENE_SETTINGS` are the Hypothesis settings of the tests that draw these scenes.
 - :func:`reference_cases` lists ``tests/data/cases/*.json`` with their expected answers;
   :func:`reference_case_params` wraps them for ``parametrize``.
 
@@ -34,6 +35,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
 from amp_gym.bench.builders import box_against_planes
@@ -44,6 +46,15 @@ from amp_gym.modes.ss_zonotope import build_zonotope, zonotope_face_lattice
 from amp_gym.scene import Scene, load_scene, scene_from_dict, scene_to_dict
 from amp_gym.tolerances import INTERIOR_MARGIN
 from tests.conftest import CASES, case_names, load_expected
+
+#: Hypothesis settings of the property tests that enumerate the modes of drawn scenes (an
+#: example may take a second): reproducible examples, no deadline, no health check on slow
+#: or large draws. A test adds its budget: ``@settings(SCENE_SETTINGS, max_examples=200)``.
+SCENE_SETTINGS = settings(
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 
 #: The kinds of random scene :func:`random_scene_dicts` draws.
 SCENE_KINDS = ("random", "faces", "parallel", "duplicates")

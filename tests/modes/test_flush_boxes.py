@@ -28,7 +28,7 @@ from functools import cache
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from amp_gym.contact import scene_rows
@@ -43,7 +43,12 @@ from amp_gym.modes import (
 )
 from amp_gym.modes.preprocess import face_dims, null_space, restrict_rows, split_rows
 from amp_gym.scene import Scene, scene_from_dict
-from tests.modes.conftest import box_like_scene_dicts, flush_box, retrieve_bottle_scene
+from tests.modes.conftest import (
+    SCENE_SETTINGS,
+    box_like_scene_dicts,
+    flush_box,
+    retrieve_bottle_scene,
+)
 
 SS_METHODS = {"arrangement": enumerate_ss_arrangement, "zonotope": enumerate_ss_zonotope}
 
@@ -187,12 +192,7 @@ def test_flush_box_counts():
 # --------------------------------------------------------------------------- random boxes
 
 
-@settings(
-    max_examples=150,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow],
-)
+@settings(SCENE_SETTINGS, max_examples=150)
 @given(box_like_scene_dicts(offsets=(0.0, 1e-9)))
 def test_random_flush_boxes_hull_equals_brute(scene_dict):
     N = scene_rows(scene_from_dict(scene_dict)).N
@@ -202,12 +202,7 @@ def test_random_flush_boxes_hull_equals_brute(scene_dict):
 
 
 @pytest.mark.slow
-@settings(
-    max_examples=100,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow],
-)
+@settings(SCENE_SETTINGS, max_examples=100)
 @given(box_like_scene_dicts(max_contacts=8, offsets=(0.0, 1e-9)), st.data())
 def test_random_flush_boxes_every_method_equals_brute(scene_dict, data):
     rows = scene_rows(scene_from_dict(scene_dict))
@@ -219,12 +214,7 @@ def test_random_flush_boxes_every_method_equals_brute(scene_dict, data):
         assert ranked(method(rows.N, rows.T, m, rows.k)) == want, m
 
 
-@settings(
-    max_examples=60,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow],
-)
+@settings(SCENE_SETTINGS, max_examples=60)
 @given(box_like_scene_dicts(max_contacts=10, offsets=(1e-5, 1e-4, 1e-3)), st.data())
 def test_simulator_offsets_give_self_consistent_lattices(scene_dict, data):
     # Ten to a thousand margins off a degenerate box: no pinned answer, but no method

@@ -45,7 +45,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 
 from amp_gym.contact import scene_rows
 from amp_gym.modes import Lattice, enumerate_cs_brute, enumerate_cs_hull, sign_vector
@@ -53,7 +53,7 @@ from amp_gym.modes.interior import max_margin
 from amp_gym.modes.preprocess import unit_rows
 from amp_gym.scene import load_scene, scene_from_dict
 from amp_gym.tolerances import INTERIOR_MARGIN, RANK_TOL
-from tests.modes.conftest import has_margin, noisy_box_scene_dicts
+from tests.modes.conftest import SCENE_SETTINGS, has_margin, noisy_box_scene_dicts
 
 DATA = Path(__file__).parent / "data"
 
@@ -114,17 +114,14 @@ def test_noisy_boxes_hull_equals_brute(name, face, margin):
     assert margin > 100 * INTERIOR_MARGIN  # no tolerance effect
 
 
-_NOISY = settings(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
-
-
-@settings(_NOISY, max_examples=40)
+@settings(SCENE_SETTINGS, max_examples=40)
 @given(noisy_box_scene_dicts(max_contacts=8))
 def test_noisy_boxes_hull_is_sound_and_misses_only_snapped_faces(scene_dict):
     check_hull(scene_rows(scene_from_dict(scene_dict)).N)
 
 
 @pytest.mark.slow
-@settings(_NOISY, max_examples=300)
+@settings(SCENE_SETTINGS, max_examples=300)
 @given(noisy_box_scene_dicts(max_contacts=10))
 def test_noisy_boxes_sweep(scene_dict):
     check_hull(scene_rows(scene_from_dict(scene_dict)).N)

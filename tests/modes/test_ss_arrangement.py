@@ -39,7 +39,7 @@ from math import comb
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from amp_gym.contact import scene_rows
@@ -57,6 +57,7 @@ from amp_gym.modes.signs import sign_codes, sign_strings
 from amp_gym.modes.ss_arrangement import PartialArrangement, enumerate_ss_arrangement
 from amp_gym.scene import scene_from_dict
 from tests.modes.conftest import (
+    SCENE_SETTINGS,
     box_in_corner,
     check_ss_points,
     combinatorial_ranks,
@@ -347,12 +348,7 @@ def _check_random_scene(scene_dict, data, brute_rows, cs_per_scene):
             assert _covers(lattice) == _covers(brute), cs
 
 
-@settings(
-    max_examples=200,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@settings(SCENE_SETTINGS, max_examples=200)
 @given(data=st.data())
 def test_random_scenes_against_brute_and_properties(data):
     scene_dict = data.draw(random_scene_dicts())
@@ -360,12 +356,7 @@ def test_random_scenes_against_brute_and_properties(data):
 
 
 @pytest.mark.slow
-@settings(
-    max_examples=500,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@settings(SCENE_SETTINGS, max_examples=500)
 @given(data=st.data())
 def test_random_scenes_slow_variant(data):
     scene_dict = data.draw(random_scene_dicts(max_contacts=6))

@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
@@ -27,6 +27,7 @@ from amp_gym.modes.ss_zonotope import (
 )
 from amp_gym.scene import scene_from_dict
 from tests.modes.conftest import (
+    SCENE_SETTINGS,
     check_ss_points,
     combinatorial_ranks,
     partition_rows,
@@ -91,7 +92,9 @@ def test_tolerance_band_scene_equals_brute_and_is_not_held_to_euler():
     assert d0 == 1 and zono.euler_characteristic() == 1  # not (-1) ** d0: faces dropped
     assert sorted(zono.ranks.tolist()) != combinatorial_ranks(rows.N, rows.T, cs, rows.k)
     for every in enumerate_cs_brute(rows.N).signs:  # and every cs-mode passes the checks
-        check_lattice(rows.N, rows.T, every, rows.k, enumerate_ss_zonotope(rows.N, rows.T, every, rows.k))
+        check_lattice(
+            rows.N, rows.T, every, rows.k, enumerate_ss_zonotope(rows.N, rows.T, every, rows.k)
+        )
 
 
 def test_combinatorial_ranks_are_the_lattice_far_from_the_tolerances():
@@ -213,12 +216,7 @@ def test_minkowski_sum_vertices_are_the_hull_of_all_sign_sums(rows):
 # box faces (coplanar, parallel, opposite), parallel normals and repeated contacts.
 
 
-@settings(
-    max_examples=200,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow],
-)
+@settings(SCENE_SETTINGS, max_examples=200)
 @given(random_scene_dicts(max_contacts=6), st.data())
 def test_random_scenes_zonotope_equals_brute(scene_dict, data):
     rows = scene_rows(scene_from_dict(scene_dict))
@@ -228,12 +226,7 @@ def test_random_scenes_zonotope_equals_brute(scene_dict, data):
     check_lattice(rows.N, rows.T, cs, rows.k, zono)
 
 
-@settings(
-    max_examples=60,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow],
-)
+@settings(SCENE_SETTINGS, max_examples=60)
 @given(random_scene_dicts(max_contacts=4))
 def test_random_scenes_lattice_properties_at_every_cs_mode(scene_dict):
     rows = scene_rows(scene_from_dict(scene_dict))
@@ -242,12 +235,7 @@ def test_random_scenes_lattice_properties_at_every_cs_mode(scene_dict):
 
 
 @pytest.mark.slow
-@settings(
-    max_examples=300,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow],
-)
+@settings(SCENE_SETTINGS, max_examples=300)
 @given(random_scene_dicts(max_contacts=6))
 def test_random_scenes_every_cs_mode_equals_brute_slow(scene_dict):
     rows = scene_rows(scene_from_dict(scene_dict))
