@@ -21,6 +21,7 @@ line on stderr).
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import math
 import os
@@ -57,12 +58,17 @@ def record(
     import gymnasium as gym
 
     import amp_gym
-    import amp_gym.envs.base
-    import amp_gym.envs.executor
+    import amp_gym.envs
 
-    if cpu:
+    if cpu:  # every env module that times a stage (AmpRunner's moved from slots to amp_runner)
         clock = SimpleNamespace(perf_counter=time.process_time, process_time=time.process_time)
-        amp_gym.envs.executor.time = amp_gym.envs.base.time = clock
+        for name in ("base", "executor", "slots", "amp_runner"):
+            try:
+                module = importlib.import_module(f"amp_gym.envs.{name}")
+            except ImportError:
+                continue
+            if getattr(module, "time", None) is time:
+                module.time = clock  # type: ignore[attr-defined]
     # this checkout's benchmark timer, loaded by path (amp_gym is the recorded checkout's)
     timer = runpy.run_path(str(REPO / "amp_gym" / "bench" / "timing.py"))
     options = {"amp_cache": False} if no_cache else {}

@@ -1,7 +1,7 @@
 """Env throughput: steps per second and where the time of a step goes (``amp-gym bench-env``).
 
 Several configurations of one env (by default: AMP recomputed on every step, and the
-exact memo of :class:`~amp_gym.envs.slots.AmpRunner`) are stepped **in lockstep** with
+exact memo of :class:`~amp_gym.envs.amp_runner.AmpRunner`) are stepped **in lockstep** with
 the greedy policy (the filled slot with the largest ``slot_progress``), so that they are
 timed side by side under the same machine load. The env is deterministic and the memo is
 exact, so every configuration follows the same trajectory; the table says so when it
@@ -18,7 +18,7 @@ first (on an env of its own), the garbage collector off while the clocks run.
 Every step's scene is also checked for the paths that are not exact by construction: Alg.
 1's completion search on near-degenerate rows (:data:`~amp_gym.modes.cs_hull.
 COMPLETION_STATS`: its LPs and time), the brute-force fallback of
-:class:`~amp_gym.envs.slots.AmpRunner` (``n_fallbacks``) and the ss arrangement's colouring
+:class:`~amp_gym.envs.amp_runner.AmpRunner` (``n_fallbacks``) and the ss arrangement's colouring
 warning. Per configuration the result gives the share of steps that took one, what it
 cost (completion time; enumeration time of those steps) and which steps they were.
 """
