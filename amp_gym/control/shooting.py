@@ -78,7 +78,7 @@ class ShootingPlan:
     poses: FloatArray
     finger_points: FloatArray
     n_feasible: int
-    cut: bool = False
+    cut: bool
 
     @property
     def feasible(self) -> bool:

@@ -557,7 +557,7 @@ class PrimitiveEnv(gym.Env):
         world = self.world
         goal_position, goal_quaternion = self.task.goal_pose(world)
         goal_position = np.asarray(goal_position, dtype=np.float64)
-        world.set_goal_marker(goal_position, goal_quaternion)
+        world.camera.set_goal_marker(goal_position, goal_quaternion)
         position = world.object_pose()[0]
         separation = float(np.linalg.norm(goal_position - position))
         size = float(np.mean(world.object_geometry.extents))

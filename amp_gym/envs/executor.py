@@ -53,6 +53,7 @@ from amp_gym.vec import norm3
 
 __all__ = [
     "ExecutionSettings",
+    "SettleRule",
     "ExecutionResult",
     "execute_primitive",
     "pose_matrix",
@@ -61,18 +62,37 @@ __all__ = [
 
 _SAME_DIRECTION = 0.999  # cosine: a face whose normal is this close to a contact's holds it
 _REST_CHECKS = 4  # speed checks in a row (4 physics steps apart) that must find the object at rest
-_PARK_HEIGHT = 1.0  # m above the table: idle fingertips are out of every task's reach
-_PARK_SPACING = 0.1  # m between idle fingertips (world y)
 _SPEED_NOISE = 1e-5  # m/s: a rise in speed below this is read-out noise, not a start
 #: The constraint rows of the scenes planned in (scenes are immutable; kept while alive).
 _SCENE_ROWS: weakref.WeakKeyDictionary[Scene, ContactRows] = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
-class ExecutionSettings:
-    """How a primitive is executed.
+class SettleRule:
+    """When the physics has settled after a primitive (:func:`settle`).
 
     Attributes:
+        min_substeps: Physics steps after the primitive, at least.
+        max_substeps: Physics steps after the primitive, at most (the object settles
+            when slower than ``speed``).
+        speed: Object speed (m/s, and rad/s times 0.05 m) counted as at rest.
+    """
+
+    min_substeps: int = 6
+    max_substeps: int = 120
+    speed: float = 0.01
+
+
+@dataclass(frozen=True)
+class ExecutionSettings:
+    """How a primitive is executed: physics steps per phase, then the plan and the targets.
+
+    Attributes:
+        approach_substeps: Physics steps from pre-contact into contact.
+        substeps_per_target: Physics steps per fingertip target update while tracking.
+        hold_substeps: Physics steps at the final targets before releasing.
+        release_substeps: Physics steps backing off along the normals.
+        settle: When the physics has settled after the primitive.
         horizon: Duration (s) of the held twist for the full desired displacement.
         n_knots: Shooting intervals (the mode checked at each knot after the start).
         cut_refinement: Bisection steps locating where the mode stops holding inside
@@ -81,28 +101,18 @@ class ExecutionSettings:
         press_depth: How far (m) inside the surface the fingertip targets are: the
             constraint presses with up to its force limit.
         standoff: Pre-contact gap (m) along the outward contact normal.
-        approach_substeps: Physics steps from pre-contact into contact.
-        hold_substeps: Physics steps at the final targets before releasing.
-        release_substeps: Physics steps backing off along the normals.
-        settle_substeps: Physics steps after the primitive, at least.
-        max_settle_substeps: Physics steps after the primitive, at most (the object
-            settles when slower than ``settle_speed``).
-        settle_speed: Object speed (m/s, and rad/s times 0.05 m) counted as at rest.
-        substeps_per_target: Physics steps per fingertip target update while tracking.
     """
 
+    approach_substeps: int = 10
+    substeps_per_target: int = 2
+    hold_substeps: int = 3
+    release_substeps: int = 3
+    settle: SettleRule = SettleRule()
     horizon: float = 0.25
     n_knots: int = 5
     cut_refinement: int = 5
     press_depth: float = 0.002
     standoff: float = 0.005
-    approach_substeps: int = 10
-    hold_substeps: int = 3
-    release_substeps: int = 3
-    settle_substeps: int = 6
-    max_settle_substeps: int = 120
-    settle_speed: float = 0.01
-    substeps_per_target: int = 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -302,7 +312,7 @@ def execute_primitive(
         keep = set(tips) | ({int(j) for j in handover} if not in_contact else set())
         for j in range(world.n_fingertips):
             if j not in keep and not (in_contact and j in tips):
-                world.teleport_fingertip(j, _park_position(j))
+                world.park_fingertip(j)
         if not in_contact:
             pre = points[0] - (radii + settings.standoff)[:, None] * normals[0]
             touch = points[0] - (radii - settings.press_depth)[:, None] * normals[0]
@@ -317,7 +327,7 @@ def execute_primitive(
                     on_substep()
             for j in handover:
                 if j not in tips:
-                    world.teleport_fingertip(int(j), _park_position(int(j)))
+                    world.park_fingertip(int(j))
         every = max(1, int(settings.substeps_per_target))
         targets = tracking_targets(
             plan.times, points, normals, radii - settings.press_depth, world.timestep, n_sub, every
@@ -469,11 +479,6 @@ def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:
         world.move_fingertip(tip, target)
 
 
-def _park_position(j: int) -> FloatArray:
-    """Where an idle fingertip waits: 1 m above the table, 10 cm apart (world, m)."""
-    return np.array([0.0, _PARK_SPACING * j, _PARK_HEIGHT])
-
-
 def _back_off(
     world: World,
     tips: Sequence[int],
@@ -503,14 +508,14 @@ def _back_off(
         if on_substep is not None:
             on_substep()
     for j in tips:
-        world.teleport_fingertip(j, _park_position(j))
+        world.park_fingertip(j)
     return n
 
 
 def _settle(
     world: World, settings: ExecutionSettings, on_substep: Callable[[], None] | None = None
 ) -> int:
-    """Step until the object rests: slower than ``settle_speed`` and not speeding up.
+    """Step until the object rests: slower than ``settings.settle.speed``, not speeding up.
 
     "Not speeding up" matters right after a release: an object let go at rest starts to
     fall or tip slowly (near its balance angle), and its speed alone would say "at rest".
@@ -518,17 +523,18 @@ def _settle(
     240 Hz): a block that falls back and rocks is slow for an instant at the top of each
     rebound, and one instant would stop the settling mid-swing.
     """
+    rule = settings.settle
     n = 0
     calm = 0  # consecutive checks at rest
     previous = _speed(world)
-    if settings.settle_substeps:
-        world.step(settings.settle_substeps)
-        n += settings.settle_substeps
+    if rule.min_substeps:
+        world.step(rule.min_substeps)
+        n += rule.min_substeps
         if on_substep is not None:
             on_substep()
-    while n < settings.max_settle_substeps:
+    while n < rule.max_substeps:
         speed = _speed(world)
-        calm = calm + 1 if speed < settings.settle_speed and speed <= previous + _SPEED_NOISE else 0
+        calm = calm + 1 if speed < rule.speed and speed <= previous + _SPEED_NOISE else 0
         if calm >= _REST_CHECKS:
             break
         previous = speed

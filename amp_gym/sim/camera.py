@@ -4,8 +4,8 @@ A :class:`Camera` draws one PyBullet client: the bodies in render colours (light
 pale blue fixed boxes, orange object, magenta fingertips) before a blue-grey gradient
 background, lit by a key light with ambient fill, and optionally a goal marker: a
 visual-only ghost of a pose (no collision shape, mass 0) that no contact read-out sees and
-that leaves the physics bit-identical. The world owns one camera per load and forwards
-``render`` and the goal-marker calls to it.
+that leaves the physics bit-identical. The world owns one camera per load (``World.camera``)
+and forwards ``render`` to it.
 """
 
 from __future__ import annotations

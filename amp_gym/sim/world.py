@@ -17,9 +17,10 @@ PyBullet conventions converted here, once:
 - ``restoreState`` restores bodies but not constraint targets: the world keeps the
   fingertip targets with each saved state and re-issues them on restore.
 
-Rendering: :meth:`World.render` and the goal marker are :class:`~amp_gym.sim.camera.Camera`'s
-(the TinyRenderer, no display); the marker is a visual-only body that no contact read-out
-sees and that leaves the physics bit-identical.
+Rendering: :attr:`World.camera` (a :class:`~amp_gym.sim.camera.Camera`, the TinyRenderer, no
+display) draws images and the goal marker (``world.camera.set_goal_marker``), a visual-only
+body that no contact read-out sees and that leaves the physics bit-identical;
+:meth:`World.render` is its ``render``.
 
 Divergence: :meth:`World.step` raises :class:`~amp_gym.errors.SimulationError` when the
 object or a fingertip has a non-finite pose or velocity, a speed beyond a blow-up limit,
@@ -47,6 +48,17 @@ with c_output_silenced(1, 2):  # PyBullet prints its build time on C's stderr
 
 from amp_gym.errors import InvalidOption, SimulationError
 from amp_gym.scene import STANDARD_GRAVITY, HandContact, Scene
+from amp_gym.sim.bullet import (
+    CONTACT_DISTANCE,
+    CONTACT_FRICTION_1,
+    CONTACT_FRICTION_2,
+    CONTACT_FRICTION_DIR_1,
+    CONTACT_FRICTION_DIR_2,
+    CONTACT_NORMAL_FORCE,
+    CONTACT_NORMAL_ON_B,
+    CONTACT_POSITION_ON_A,
+    dynamics_info,
+)
 from amp_gym.sim.camera import Camera
 from amp_gym.sim.contacts import (
     TOUCH_DISTANCE,
@@ -186,6 +198,7 @@ class World:
         self._env = []
         self._tips = []
         self._names: dict[str, int] = {}
+        self._frictions: dict[int, float] = {}  # body -> lateral friction, as PyBullet holds it
         with tempfile.TemporaryDirectory(prefix="amp_gym_urdf_") as tmp:
             directory = Path(tmp)
             table = layout.table
@@ -232,16 +245,17 @@ class World:
                     physicsClientId=cid,
                 )
                 self._tips.append(_Fingertip(body, constraint, tip.radius, park, tip.max_force))
+        self._movers = (self._object, *(tip.body for tip in self._tips))  # divergence checks
         # Local inertial frame of the object's link (Bullet's base frame is the inertial one).
-        info = p.getDynamicsInfo(self._object, -1, physicsClientId=cid)
-        self._inertial_position = np.array(info[3], dtype=np.float64)
-        self._inertial_quaternion = np.array(info[4], dtype=np.float64)
+        info = dynamics_info(self._object, cid)
+        self._inertial_position = np.array(info.local_inertial_position, dtype=np.float64)
+        self._inertial_quaternion = np.array(info.local_inertial_orientation, dtype=np.float64)
+        self._mass = float(info.mass)
         self._inertial_conjugate = quaternion_conjugate(self._inertial_quaternion)
         self.park_fingertips()
         position = np.array([*layout.object_xy, self._object_geometry.half_height])
         self.set_object_pose(position, yaw_quaternion(layout.object_yaw))
-        movers = [self._object, *(tip.body for tip in self._tips)]
-        self._camera = Camera(cid, self._names, self._object_geometry, movers)
+        self._camera = Camera(cid, self._names, self._object_geometry, self._movers)
         self._initial_state = self.save_state()
 
     def close(self) -> None:
@@ -294,11 +308,13 @@ class World:
             raise InvalidOption(f"n_substeps: expected a positive integer, got {n_substeps!r}")
         if n_substeps < 1:
             raise InvalidOption(f"n_substeps: expected a positive integer, got {n_substeps}")
-        cid = self._cid
+        cid, step = self._cid, p.stepSimulation
         for _ in range(int(n_substeps)):
-            p.stepSimulation(physicsClientId=cid)
+            step(physicsClientId=cid)
         self._time += n_substeps * self._timestep
-        self.check_divergence()
+        reason = self.divergence()
+        if reason is not None:
+            raise SimulationError(f"physics diverged at t = {self._time:.4f} s: {reason}")
 
     def divergence(self) -> str | None:
         """Why the simulation counts as diverged, or None if it does not.
@@ -312,14 +328,17 @@ class World:
         get_pose, get_velocity = p.getBasePositionAndOrientation, p.getBaseVelocity
         object_position: tuple[float, ...] = ()
         isfinite = math.isfinite
-        for index, body in enumerate((self._object, *(tip.body for tip in self._tips))):
+        for index, body in enumerate(self._movers):
             # plain floats: this runs after every physics step
             position, quaternion = get_pose(body, physicsClientId=cid)
             linear, angular = get_velocity(body, physicsClientId=cid)
-            values = (*position, *quaternion, *linear, *angular)
-            if not all(map(isfinite, values)):
-                name = "object" if index == 0 else f"fingertip{index - 1}"
-                return f"{name} pose or velocity: expected finite values, got {list(values)}"
+            # a finite sum has finite terms; an infinite one (NaN, inf, or an overflow of
+            # finite terms) is looked at term by term
+            if not isfinite(sum(position) + sum(quaternion) + sum(linear) + sum(angular)):
+                values = (*position, *quaternion, *linear, *angular)
+                if not all(map(isfinite, values)):
+                    name = "object" if index == 0 else f"fingertip{index - 1}"
+                    return f"{name} pose or velocity: expected finite values, got {list(values)}"
             if index == 0:
                 object_position = position
                 speed, spin = math.hypot(*linear), math.hypot(*angular)
@@ -485,7 +504,8 @@ class World:
 
     def object_mass(self) -> float:
         """The object's mass (kg)."""
-        return float(p.getDynamicsInfo(self._object, -1, physicsClientId=self._cid)[0])
+        self._cid  # noqa: B018  (raises once the client is closed)
+        return self._mass
 
     def set_object_mass(self, mass: float) -> None:
         """Change the object's mass (kg, > 0), scaling its inertia with it.
@@ -494,8 +514,8 @@ class World:
             InvalidOption: ``mass`` is not a positive number.
         """
         mass = check_positive(mass, "mass", "kg")
-        info = p.getDynamicsInfo(self._object, -1, physicsClientId=self._cid)
-        inertia = np.array(info[2]) * (mass / info[0])
+        info = dynamics_info(self._object, self._cid)
+        inertia = np.array(info.local_inertia_diagonal) * (mass / info.mass)
         p.changeDynamics(
             self._object,
             -1,
@@ -503,6 +523,7 @@ class World:
             localInertiaDiagonal=inertia.tolist(),
             physicsClientId=self._cid,
         )
+        self._mass = float(dynamics_info(self._object, self._cid).mass)  # as PyBullet holds it
 
     def to_world(self, points: FloatArray) -> FloatArray:
         """Object-frame points, shape (n, 3) or (3,), to the world frame (m)."""
@@ -517,7 +538,8 @@ class World:
 
     def lateral_friction(self, body: str) -> float:
         """PyBullet lateral friction coefficient of a body (see :attr:`body_names`)."""
-        return float(p.getDynamicsInfo(self._body(body), -1, physicsClientId=self._cid)[1])
+        self._cid  # noqa: B018  (raises once the client is closed)
+        return self._frictions[self._body(body)]
 
     def set_lateral_friction(self, body: str, mu: float) -> None:
         """Change a body's lateral friction (>= 0); contacts use the product of two bodies'.
@@ -591,14 +613,23 @@ class World:
     def park_fingertips(self) -> None:
         """Teleport every fingertip to its parking spot, 1 m above the table."""
         for i in range(len(self._tips)):
-            self.teleport_fingertip(i, self._park_position(i))
+            self.park_fingertip(i)
+
+    def park_fingertip(self, i: int) -> None:
+        """Teleport fingertip ``i`` to its parking spot: 1 m above the table, at y = 0.1 i m.
+
+        Raises:
+            InvalidOption: Bad index.
+        """
+        self._tip(i)
+        self.teleport_fingertip(i, self._park_position(i))
 
     def fingertip_normal_force(self, i: int) -> float:
         """Total normal force (N, >= 0) between fingertip ``i`` and the object, last step."""
         points = p.getContactPoints(
             bodyA=self._object, bodyB=self._tip(i).body, physicsClientId=self._cid
         )
-        return float(sum(q[9] for q in points))
+        return float(sum(q[CONTACT_NORMAL_FORCE] for q in points))
 
     def fingertip_contact_force(self, i: int) -> FloatArray:
         """Force fingertip ``i`` applied on the object during the last step.
@@ -616,7 +647,11 @@ class World:
             # pair to match the query; they act (+) on the pair's first body, the one
             # created first -- the object, loaded before the fingertips in load(). Pinned
             # by test_fingertip_friction_force_on_the_object_points_along_the_drag.
-            force += q[9] * np.array(q[7]) + q[10] * np.array(q[11]) + q[12] * np.array(q[13])
+            force += (
+                q[CONTACT_NORMAL_FORCE] * np.array(q[CONTACT_NORMAL_ON_B])
+                + q[CONTACT_FRICTION_1] * np.array(q[CONTACT_FRICTION_DIR_1])
+                + q[CONTACT_FRICTION_2] * np.array(q[CONTACT_FRICTION_DIR_2])
+            )
         return force
 
     # ----------------------------------------------------------------------- contacts
@@ -647,15 +682,17 @@ class World:
             manifold = [
                 q
                 for q in p.getContactPoints(bodyA=self._object, bodyB=body, physicsClientId=cid)
-                if q[8] <= TOUCH_DISTANCE
+                if q[CONTACT_DISTANCE] <= TOUCH_DISTANCE
             ]
             if manifold:
                 touching.append((box, geometry, manifold))
         points = [
-            inverse_transform_points(np.array([q[5] for q in m]), position, quaternion)
+            inverse_transform_points(
+                np.array([q[CONTACT_POSITION_ON_A] for q in m]), position, quaternion
+            )
             for _, _, m in touching
         ]
-        normals = [np.array([q[7] for q in m]) @ R_obj for _, _, m in touching]
+        normals = [np.array([q[CONTACT_NORMAL_ON_B] for q in m]) @ R_obj for _, _, m in touching]
         rotations, positions, normals = snap_pose(
             self._object_geometry,
             [geometry for _, geometry, _ in touching],
@@ -686,13 +723,15 @@ class World:
             for q in p.getContactPoints(
                 bodyA=self._object, bodyB=tip.body, physicsClientId=self._cid
             )
-            if q[8] <= TOUCH_DISTANCE
+            if q[CONTACT_DISTANCE] <= TOUCH_DISTANCE
         ]
         if not manifold:
             return None
         position, quaternion = self.object_pose()
-        points = inverse_transform_points(np.array([q[5] for q in manifold]), position, quaternion)
-        normals = np.array([q[7] for q in manifold]) @ rotation_matrix(quaternion)
+        points = inverse_transform_points(
+            np.array([q[CONTACT_POSITION_ON_A] for q in manifold]), position, quaternion
+        )
+        normals = np.array([q[CONTACT_NORMAL_ON_B] for q in manifold]) @ rotation_matrix(quaternion)
         mu = combined_friction(
             self.lateral_friction("object"), self.lateral_friction(f"fingertip{i}")
         )
@@ -814,24 +853,6 @@ class World:
         """An RGB image, shape (height, width, 3) uint8 (``view``: ``Camera.render``'s keywords)."""
         return self.camera.render(width, height, **view)
 
-    def set_goal_marker(
-        self,
-        position: FloatArray,
-        quaternion: FloatArray | None = None,
-        size: FloatArray | None = None,
-    ) -> None:
-        """Show a goal marker in images (``Camera.set_goal_marker``: pose, world frame)."""
-        self.camera.set_goal_marker(position, quaternion, size)
-
-    def clear_goal_marker(self) -> None:
-        """Stop drawing the goal marker."""
-        self.camera.clear_goal_marker()
-
-    @property
-    def goal_marker(self) -> tuple[FloatArray, FloatArray] | None:
-        """The goal marker's ``(position, quaternion)`` (world frame), or None if unset."""
-        return self.camera.goal_marker
-
     # ----------------------------------------------------------------------- helpers
 
     @property
@@ -874,8 +895,9 @@ class World:
         self._env.append((body, box, box_geometry(2.0 * box.half_extents)))
 
     def _set_friction(self, name: str, mu: float) -> None:
+        body = self._body(name)
         p.changeDynamics(
-            self._body(name),
+            body,
             -1,
             lateralFriction=mu,
             spinningFriction=0.0,
@@ -883,6 +905,8 @@ class World:
             restitution=0.0,
             physicsClientId=self._cid,
         )
+        # read back once: the value PyBullet holds (restoreState leaves dynamics alone)
+        self._frictions[body] = float(dynamics_info(body, self._cid).lateral_friction)
 
     def _body(self, name: str) -> int:
         if name not in self._names:

@@ -74,7 +74,7 @@ def test_no_frames_and_no_marker_without_render_mode():
         _, info = env.reset(seed=0)
         env.step(_greedy(info))
         assert env.unwrapped.take_frames() == []
-        assert env.unwrapped.world.goal_marker is None
+        assert env.unwrapped.world.camera.goal_marker is None
     finally:
         env.close()
 
@@ -110,7 +110,7 @@ def test_the_env_sets_the_goal_marker_at_the_task_goal():
     try:
         env.reset(seed=0)
         u = env.unwrapped
-        position, quaternion = u.world.goal_marker
+        position, quaternion = u.world.camera.goal_marker
         goal_position, goal_quaternion = u.task.goal_pose(u.world)
         np.testing.assert_allclose(position, goal_position)
         np.testing.assert_allclose(quaternion, goal_quaternion)
@@ -123,7 +123,7 @@ def test_goal_marker_does_not_change_contact_reading(world):
     before = world.scene()
     env_before = world.environment_contacts()
     # the worst case: a ghost of the object exactly where the object is
-    world.set_goal_marker(*world.object_pose())
+    world.camera.set_goal_marker(*world.object_pose())
     world.render(W, H)
     after = world.scene()
     assert after.n_contacts == before.n_contacts
@@ -137,7 +137,7 @@ def test_goal_marker_leaves_the_physics_bit_identical():
     def trajectory(marker: bool) -> np.ndarray:
         with World(Layout(object=ObjectSpec("box"))) as w:
             if marker:
-                w.set_goal_marker(*w.object_pose())  # overlapping the object
+                w.camera.set_goal_marker(*w.object_pose())  # overlapping the object
                 w.render(W, H)
             w.teleport_fingertip(0, [-0.065, 0.0, 0.03])
             poses = []
@@ -152,22 +152,22 @@ def test_goal_marker_leaves_the_physics_bit_identical():
 
 def test_goal_marker_is_drawn_and_can_be_cleared(world):
     plain = world.render(W, H, distance=0.5, target=(0.1, 0.0, 0.05))
-    world.set_goal_marker([0.1, 0.0, 0.05], [0.0, 0.0, 0.0, 1.0])
+    world.camera.set_goal_marker([0.1, 0.0, 0.05], [0.0, 0.0, 0.0, 1.0])
     marked = world.render(W, H, distance=0.5, target=(0.1, 0.0, 0.05))
     changed = np.any(marked != plain, axis=2)
     assert changed.sum() > 50
     before, after = plain[changed].astype(int), marked[changed].astype(int)
     greener = (after[:, 1] - after[:, 0]) > (before[:, 1] - before[:, 0])  # G - R grew
     assert np.mean(greener) > 0.9
-    world.clear_goal_marker()
-    assert world.goal_marker is None
+    world.camera.clear_goal_marker()
+    assert world.camera.goal_marker is None
     np.testing.assert_array_equal(world.render(W, H, distance=0.5, target=(0.1, 0, 0.05)), plain)
 
 
 def test_states_saved_before_the_marker_still_restore(world):
     state = world.save_state()
     position = world.object_pose()[0]
-    world.set_goal_marker([0.1, 0.0, 0.05], size=[0.1, 0.1, 0.002])  # a flat pad
+    world.camera.set_goal_marker([0.1, 0.0, 0.05], size=[0.1, 0.1, 0.002])  # a flat pad
     world.render(W, H)
     world.set_object_pose(position + [0.05, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
     world.restore_state(state)
@@ -180,7 +180,7 @@ def test_states_saved_before_the_marker_still_restore(world):
 def test_goal_marker_copies_other_shapes(shape):
     with World(Layout(object=ObjectSpec(shape))) as w:
         plain = w.render(W, H, distance=0.5, target=(0.12, 0.0, 0.05))
-        w.set_goal_marker([0.12, 0.0, 0.06])
+        w.camera.set_goal_marker([0.12, 0.0, 0.06])
         assert np.any(w.render(W, H, distance=0.5, target=(0.12, 0.0, 0.05)) != plain)
 
 
@@ -195,7 +195,7 @@ def test_goal_marker_copies_other_shapes(shape):
 )
 def test_goal_marker_rejects_bad_values(world, args):
     with pytest.raises(InvalidOption):
-        world.set_goal_marker(*args)
+        world.camera.set_goal_marker(*args)
 
 
 def test_render_substeps_option_is_validated():

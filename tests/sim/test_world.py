@@ -431,3 +431,78 @@ def test_object_pose_and_velocity_read_outs_match_the_inertial_frame_formulas():
         expected = np.array([0.1, 0.0, 0.0]) + np.cross([0.0, 0.0, 2.0], position - np.array(com))
         assert linear == pytest.approx(expected, abs=1e-12)
         assert angular == pytest.approx([0.0, 0.0, 2.0], abs=0.0)
+
+
+@pytest.mark.sim
+def test_named_contact_fields_read_a_resting_box_as_physics_says(world):
+    """The named indices pick the right fields: normals up, tiny distances, forces carry m g."""
+    import pybullet as p
+
+    from amp_gym.sim.bullet import (
+        CONTACT_DISTANCE,
+        CONTACT_NORMAL_FORCE,
+        CONTACT_NORMAL_ON_B,
+        CONTACT_POSITION_ON_A,
+        dynamics_info,
+    )
+
+    world.step(240)
+    table = world._names["table"]
+    rows = p.getContactPoints(bodyA=world._object, bodyB=table, physicsClientId=world._cid)
+    assert rows
+    for q in rows:
+        assert q[CONTACT_NORMAL_ON_B] == pytest.approx((0.0, 0.0, 1.0), abs=1e-6)
+        assert abs(q[CONTACT_DISTANCE]) < 1e-3
+        assert q[CONTACT_POSITION_ON_A][2] == pytest.approx(0.0, abs=1e-3)  # the box's bottom
+    weight = world.object_mass() * 9.81
+    assert sum(q[CONTACT_NORMAL_FORCE] for q in rows) == pytest.approx(weight, rel=1e-2)
+    info = dynamics_info(world._object, world._cid)
+    assert info.mass == world.object_mass() == 0.5
+    assert info.lateral_friction == world.lateral_friction("object") == 1.0
+    assert info.local_inertial_orientation == pytest.approx((0.0, 0.0, 0.0, 1.0))
+
+
+@pytest.mark.sim
+def test_cached_friction_and_mass_follow_every_change_and_survive_restores(world):
+    state = world.save_state()
+    world.set_lateral_friction("table", 0.3)
+    world.set_object_mass(0.9)
+    world.restore_state(state)  # restoreState leaves dynamics alone, and so do the read-outs
+    from amp_gym.sim.bullet import dynamics_info
+
+    table = world._names["table"]
+    assert world.lateral_friction("table") == dynamics_info(table, world._cid).lateral_friction
+    assert world.lateral_friction("table") == 0.3
+    assert world.object_mass() == dynamics_info(world._object, world._cid).mass == 0.9
+    world.load(world.layout)
+    assert world.lateral_friction("table") == 0.5 and world.object_mass() == 0.5
+    world.close()
+    with pytest.raises(SimulationError, match="closed"):
+        world.object_mass()
+    with pytest.raises(SimulationError, match="closed"):
+        world.lateral_friction("table")
+
+
+@pytest.mark.sim
+def test_park_fingertip_puts_one_fingertip_at_its_spot_at_rest(world):
+    world.teleport_fingertip(1, [0.2, 0.0, 0.3])
+    world.move_fingertip(1, [0.25, 0.0, 0.3])
+    world.park_fingertip(1)
+    np.testing.assert_array_equal(world.fingertip_target(1), [0.0, 0.1, 1.0])
+    np.testing.assert_array_equal(world.fingertip_position(1), [0.0, 0.1, 1.0])
+    world.step(10)
+    assert world.fingertip_position(1) == pytest.approx([0.0, 0.1, 1.0], abs=1e-9)
+    with pytest.raises(InvalidOption, match=r"^i: expected a fingertip index"):
+        world.park_fingertip(2)
+
+
+@pytest.mark.sim
+def test_divergence_fast_path_gives_the_term_by_term_verdict(world):
+    """Finite values whose sum overflows are finite; one NaN among them is not."""
+    import pybullet as p
+
+    cid, tip = world._cid, world._tips[0].body
+    p.resetBaseVelocity(tip, [1e308, 1e308, 0.0], [0.0, 0.0, 0.0], physicsClientId=cid)
+    assert world.divergence() is None  # the sum is inf, every term is finite
+    p.resetBaseVelocity(tip, [1e308, 1e308, float("nan")], [0.0] * 3, physicsClientId=cid)
+    assert world.divergence().startswith("fingertip0 pose or velocity: expected finite values")
