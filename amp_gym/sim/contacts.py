@@ -195,15 +195,18 @@ def snap_points(
             B = np.vstack([B, _next_rows(feature.points)])
     out = P.copy()
     d_vertex = np.linalg.norm(P[:, None, :] - V[None, :, :], axis=2)  # (n, n_v)
+    nearest = np.argmin(d_vertex, axis=1)
+    at_vertex = (d_vertex[np.arange(len(P)), nearest] <= radius).tolist()
+    out[at_vertex] = V[nearest[at_vertex]]
+    if all(at_vertex):  # e.g. the corners of a face: no edge to look at
+        return out
     E = B - A
     length2 = np.maximum(np.sum(E * E, axis=1), np.finfo(np.float64).tiny)
     t = np.clip(np.einsum("nej,ej->ne", P[:, None, :] - A[None], E) / length2, 0.0, 1.0)
     foot = A[None] + t[:, :, None] * E[None]  # (n, n_e, 3)
     d_edge = np.linalg.norm(P[:, None, :] - foot, axis=2)  # (n, n_e)
     for i in range(len(P)):
-        j = int(np.argmin(d_vertex[i]))
-        if d_vertex[i, j] <= radius:
-            out[i] = V[j]
+        if at_vertex[i]:
             continue
         j = int(np.argmin(d_edge[i]))
         if d_edge[i, j] <= radius:
@@ -267,7 +270,8 @@ def snap_pose(
         return rotations, positions, normals
     a = np.array(env_normals)  # (n_pairs, 3): environment faces' outward normals
     b = -np.array(obj_normals)  # (n_pairs, 3): where they must point (exact)
-    if np.all(np.linalg.norm(np.cross(b, b[0]), axis=1) <= angle_tol):
+    # (one pair: b[0] x b[0] is exactly 0, the products being the same)
+    if len(b) == 1 or np.all(np.linalg.norm(np.cross(b, b[0]), axis=1) <= angle_tol):
         Q = _aligning_rotation(a[0], b[0])
     else:
         # Kabsch: Q = argmin sum ||Q a_i - b_i||^2 over rotations.
@@ -303,7 +307,9 @@ def merge_points(points: FloatArray, distance: float = MERGE_DISTANCE) -> FloatA
                 break
         else:
             clusters.append([p])
-    return np.array([np.mean(c, axis=0) for c in clusters]).reshape(-1, 3)
+    # a one-point cluster's mean is its point, bit for bit (sum of one row, divided by 1)
+    means = [c[0] if len(c) == 1 else np.mean(c, axis=0) for c in clusters]
+    return np.array(means).reshape(-1, 3)
 
 
 def hand_contact(
@@ -458,15 +464,16 @@ def _clip(subject: FloatArray, clip: FloatArray, normal: FloatArray) -> FloatArr
         e = b - a
         slack = _CLIP_TOL * _norm(e)
         pts2 = np.array(out3) @ basis.T
-        side = e[0] * (pts2[:, 1] - a[1]) - e[1] * (pts2[:, 0] - a[0])  # > 0: inside (left)
+        # > 0: inside (left); plain floats from here (the same IEEE arithmetic, no scalars)
+        side = (e[0] * (pts2[:, 1] - a[1]) - e[1] * (pts2[:, 0] - a[0])).tolist()
+        inside = [s >= -slack for s in side]
         kept: list[FloatArray] = []
         for i in range(len(out3)):
             j = i - 1  # previous vertex (wraps around)
-            inside_i, inside_j = side[i] >= -slack, side[j] >= -slack
-            if inside_i != inside_j:
+            if inside[i] != inside[j]:
                 t = side[j] / (side[j] - side[i])
                 kept.append(out3[j] + t * (out3[i] - out3[j]))
-            if inside_i:
+            if inside[i]:
                 kept.append(out3[i])
         out3 = kept
     return np.array(out3).reshape(-1, 3)

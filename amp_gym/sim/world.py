@@ -163,6 +163,7 @@ class World:
         self._tips: list[_Fingertip] = []
         self._env: list[tuple[int, EnvironmentBox, Geometry]] = []
         self._time = 0.0
+        self._object_moved()
         self.load(Layout() if layout is None else layout)
 
     # ----------------------------------------------------------------------- lifecycle
@@ -185,6 +186,7 @@ class World:
         cid = self._cid
         self._drop_states()
         p.resetSimulation(physicsClientId=cid)
+        self._object_moved()
         p.setTimeStep(self._timestep, physicsClientId=cid)
         p.setGravity(0.0, 0.0, -self._gravity, physicsClientId=cid)
         p.setPhysicsEngineParameter(
@@ -264,6 +266,7 @@ class World:
             return
         self._states.clear()
         self._client = None
+        self._object_moved()
         self._finalizer()
 
     @property
@@ -309,6 +312,7 @@ class World:
         if n_substeps < 1:
             raise InvalidOption(f"n_substeps: expected a positive integer, got {n_substeps}")
         cid, step = self._cid, p.stepSimulation
+        self._object_moved()
         for _ in range(int(n_substeps)):
             step(physicsClientId=cid)
         self._time += n_substeps * self._timestep
@@ -341,6 +345,8 @@ class World:
                     return f"{name} pose or velocity: expected finite values, got {list(values)}"
             if index == 0:
                 object_position = position
+                self._object_moved()  # read afresh: what the pose read-outs start from
+                self._base_pose = (position, quaternion)
                 speed, spin = math.hypot(*linear), math.hypot(*angular)
                 if speed > _MAX_SPEED or spin > _MAX_ANGULAR_SPEED:
                     return (
@@ -397,6 +403,7 @@ class World:
         """
         snapshot = self._snapshot(state_id)
         p.restoreState(stateId=state_id, physicsClientId=self._cid)
+        self._object_moved()
         # restoreState does not restore constraint targets: re-issue them.
         for tip, target, max_force in zip(
             self._tips, snapshot.targets, snapshot.max_forces, strict=True
@@ -453,15 +460,33 @@ class World:
             orientation, shape (4,), xyzw, world frame.
         """
         position, quaternion, _, _ = self._object_frame()
-        return position, quaternion
+        return position.copy(), quaternion.copy()
 
     def _object_frame(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Object frame origin (3,), quaternion (4,), its rotation (3, 3) and the com (3,), world."""
-        com, q_com = p.getBasePositionAndOrientation(self._object, physicsClientId=self._cid)
+        """Object frame origin (3,), quaternion (4,), its rotation (3, 3) and the com (3,), world.
+
+        Computed once per physics change (:meth:`_object_moved`) from Bullet's base pose,
+        itself read once (the divergence check after a step reads it already); the arrays
+        are shared: callers copy what they hand out.
+        """
+        frame = self._frame
+        if frame is not None:
+            self._cid  # noqa: B018  (raises once the client is closed)
+            return frame
+        raw = self._base_pose
+        if raw is None:
+            raw = p.getBasePositionAndOrientation(self._object, physicsClientId=self._cid)
+        com, q_com = raw
         quaternion = quaternion_multiply(q_com, self._inertial_conjugate)
         R = rotation_matrix(quaternion)
         com = np.array(com)
-        return com - R @ self._inertial_position, quaternion, R, com
+        frame = self._frame = (com - R @ self._inertial_position, quaternion, R, com)
+        return frame
+
+    def _object_moved(self) -> None:
+        """Forget the object pose read-outs: the physics changed (step, restore, teleport)."""
+        self._base_pose: tuple[Sequence[float], Sequence[float]] | None = None
+        self._frame: tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None = None
 
     def set_object_pose(
         self, position: FloatArray | Sequence[float], quaternion: FloatArray | Sequence[float]
@@ -484,6 +509,7 @@ class World:
         q_com = quaternion_multiply(quaternion, self._inertial_quaternion)
         com = position + rotation_matrix(quaternion) @ self._inertial_position
         cid = self._cid
+        self._object_moved()
         p.resetBasePositionAndOrientation(
             self._object, com.tolist(), q_com.tolist(), physicsClientId=cid
         )
@@ -514,6 +540,7 @@ class World:
             InvalidOption: ``mass`` is not a positive number.
         """
         mass = check_positive(mass, "mass", "kg")
+        self._object_moved()  # the inertial frame stays; forgotten all the same
         info = dynamics_info(self._object, self._cid)
         inertia = np.array(info.local_inertia_diagonal) * (mass / info.mass)
         p.changeDynamics(

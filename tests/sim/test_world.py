@@ -506,3 +506,43 @@ def test_divergence_fast_path_gives_the_term_by_term_verdict(world):
     assert world.divergence() is None  # the sum is inf, every term is finite
     p.resetBaseVelocity(tip, [1e308, 1e308, float("nan")], [0.0] * 3, physicsClientId=cid)
     assert world.divergence().startswith("fingertip0 pose or velocity: expected finite values")
+
+
+@pytest.mark.sim
+def test_object_pose_read_once_per_physics_change_is_always_the_current_one(world):
+    """The pose read-outs follow every change and hand out copies."""
+    import pybullet as p
+
+    from amp_gym.sim.transforms import quaternion_multiply, rotation_matrix
+
+    def fresh():
+        com, q_com = p.getBasePositionAndOrientation(world._object, physicsClientId=world._cid)
+        q = quaternion_multiply(q_com, world._inertial_conjugate)
+        return np.array(com) - rotation_matrix(q) @ world._inertial_position, q
+
+    def check():
+        position, quaternion = world.object_pose()
+        expected = fresh()
+        np.testing.assert_array_equal(position, expected[0])
+        np.testing.assert_array_equal(quaternion, expected[1])
+        position[:] = 7.0  # a copy: the next read-out is not changed
+        np.testing.assert_array_equal(world.object_pose()[0], expected[0])
+
+    check()
+    saved = world.save_state()
+    world.teleport_fingertip(0, world.placement_targets(_placement(world, "face-x"), 0.005)[0])
+    world.move_fingertip(0, world.fingertip_target(0) + [0.01, 0.0, 0.0])
+    for _ in range(3):
+        world.step(5)
+        check()
+    world.set_object_pose([0.05, 0.02, 0.06], yaw_quaternion(0.3))
+    check()
+    world.restore_state(saved)
+    check()
+    with world.reset_context():
+        check()
+    world.set_object_mass(0.7)
+    check()
+    world.close()
+    with pytest.raises(SimulationError, match="closed"):
+        world.object_pose()
