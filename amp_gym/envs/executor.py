@@ -46,7 +46,7 @@ from amp_gym.control import (
 )
 from amp_gym.envs.slots import snap_gravity
 from amp_gym.scene import Scene
-from amp_gym.sim import TOUCH_DISTANCE, EnvironmentBox, Placement, World
+from amp_gym.sim import TOUCH_DISTANCE, EnvironmentBox, Geometry, Placement, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray, Twist
 from amp_gym.vec import norm3
@@ -65,6 +65,14 @@ _REST_CHECKS = 4  # speed checks in a row (4 physics steps apart) that must find
 _SPEED_NOISE = 1e-5  # m/s: a rise in speed below this is read-out noise, not a start
 #: The constraint rows of the scenes planned in (scenes are immutable; kept while alive).
 _SCENE_ROWS: weakref.WeakKeyDictionary[Scene, ContactRows] = weakref.WeakKeyDictionary()
+#: Per scene planned in: its geometry and :func:`_object_side`'s answer (kept while alive).
+_OBJECT_SIDES: weakref.WeakKeyDictionary[
+    Scene, tuple[Geometry, tuple[tuple[bool, FloatArray | None], ...]]
+] = weakref.WeakKeyDictionary()
+#: Per fixed box (immutable, kept while alive): its rotation and the faces found so far.
+_BOX_FACES: weakref.WeakKeyDictionary[
+    EnvironmentBox, tuple[FloatArray, dict[tuple[int, float], FloatArray]]
+] = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
@@ -225,29 +233,19 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
     """
     position, quaternion = world.object_pose()
     R = rotation_matrix(quaternion)
-    geometry = world.object_geometry
-    vertices = np.asarray(getattr(geometry, "vertices", np.zeros((0, 3)))).reshape(-1, 3)
-    boxes = [(box, rotation_matrix(box.quaternion)) for box in world.environment_boxes()]
-    faces: dict[tuple[int, int, float], FloatArray] = {}  # (box, axis, side) -> corners
+    boxes = [_box_faces(box) for box in world.environment_boxes()]
     tracks = []
-    for c in scene.contacts:
-        vertex = bool(
-            vertices.shape[0]
-            and float(np.min(np.linalg.norm(vertices - c.point, axis=1))) <= TOUCH_DISTANCE
-        )
+    for c, (vertex, object_face) in zip(
+        scene.contacts, _object_side(scene, world.object_geometry), strict=True
+    ):
         x, normal = R @ c.point + position, R @ c.normal  # world
         env_face = None
-        for index, (box, Rb) in enumerate(boxes):
-            corners = _box_face(box, Rb, normal, faces, index)
+        for box, Rb, faces in boxes:
+            corners = _box_face(box, Rb, normal, faces)
             if corners is None or abs(float((x - corners[0]) @ normal)) > TOUCH_DISTANCE:
                 continue
             if inside_polygon(x, corners, normal, TOUCH_DISTANCE):
                 env_face = (corners - position) @ R  # world -> object frame now
-                break
-        object_face = None
-        for face in geometry.faces:
-            if float(face.normal @ -c.normal) >= _SAME_DIRECTION:
-                object_face = np.asarray(face.vertices, dtype=np.float64)
                 break
         tracks.append(ContactTrack(vertex, env_face, object_face))
     return tuple(tracks)
@@ -441,12 +439,50 @@ def release_fingertips(
 # --------------------------------------------------------------------------- helpers
 
 
+def _object_side(
+    scene: Scene, geometry: Geometry
+) -> tuple[tuple[bool, FloatArray | None], ...]:
+    """Per environment contact: whether its point is an object vertex, the object face it is on.
+
+    Both within ``TOUCH_DISTANCE`` and :data:`_SAME_DIRECTION` as :func:`contact_tracks`
+    says; kept per scene and geometry (a library's scene comes back every step the memo
+    finds it again).
+    """
+    kept = _OBJECT_SIDES.get(scene)
+    if kept is not None and kept[0] is geometry:
+        return kept[1]
+    vertices = np.asarray(getattr(geometry, "vertices", np.zeros((0, 3)))).reshape(-1, 3)
+    sides = []
+    for c in scene.contacts:
+        vertex = bool(
+            vertices.shape[0]
+            and float(np.min(np.linalg.norm(vertices - c.point, axis=1))) <= TOUCH_DISTANCE
+        )
+        object_face = None
+        for face in geometry.faces:
+            if float(face.normal @ -c.normal) >= _SAME_DIRECTION:
+                object_face = np.asarray(face.vertices, dtype=np.float64)
+                break
+        sides.append((vertex, object_face))
+    _OBJECT_SIDES[scene] = (geometry, tuple(sides))
+    return tuple(sides)
+
+
+def _box_faces(
+    box: EnvironmentBox,
+) -> tuple[EnvironmentBox, FloatArray, dict[tuple[int, float], FloatArray]]:
+    """A fixed box, its rotation matrix (3, 3) and its faces found so far (kept per box)."""
+    kept = _BOX_FACES.get(box)
+    if kept is None:
+        kept = _BOX_FACES[box] = (rotation_matrix(box.quaternion), {})
+    return box, kept[0], kept[1]
+
+
 def _box_face(
     box: EnvironmentBox,
     Rb: FloatArray,
     normal: FloatArray,
-    faces: dict[tuple[int, int, float], FloatArray],
-    index: int,
+    faces: dict[tuple[int, float], FloatArray],
 ) -> FloatArray | None:
     """Corners (4, 3), world, of the box face whose outward normal is ``normal`` (world).
 
@@ -454,15 +490,14 @@ def _box_face(
         box: The fixed box.
         Rb: Its rotation matrix, (3, 3) (from ``box.quaternion``).
         normal: The outward normal sought, (3,), world, unit.
-        faces: Faces found so far, ``(index, axis, side)`` -> corners; updated.
-        index: The box's key in ``faces``.
+        faces: The box's faces found so far, ``(axis, side)`` -> corners; updated.
     """
     local = Rb.T @ np.asarray(normal, dtype=np.float64)
     axis = int(np.argmax(np.abs(local)))
     if abs(float(local[axis])) < _SAME_DIRECTION:
         return None
     side = float(np.sign(local[axis]))
-    key = (index, axis, side)
+    key = (axis, side)
     if key not in faces:
         h = np.asarray(box.half_extents, dtype=np.float64)
         a, b = (i for i in range(3) if i != axis)

@@ -78,7 +78,6 @@ from amp_gym.sim.placements import (
 )
 from amp_gym.sim.specs import Layout
 from amp_gym.sim.transforms import (
-    inverse_transform_points,
     quaternion_conjugate,
     quaternion_multiply,
     rotation_matrix,
@@ -700,8 +699,7 @@ class World:
             two lateral frictions.
         """
         cid = self._cid
-        position, quaternion = self.object_pose()
-        R_obj = rotation_matrix(quaternion)
+        position, _, R_obj, _ = self._object_frame()  # shared arrays: read only
         mu_obj = self.lateral_friction("object")
         touching = []
         for body, box, geometry in self._env:
@@ -713,10 +711,8 @@ class World:
             ]
             if manifold:
                 touching.append((box, geometry, manifold))
-        points = [
-            inverse_transform_points(
-                np.array([q[CONTACT_POSITION_ON_A] for q in m]), position, quaternion
-            )
+        points = [  # world -> object frame, as inverse_transform_points
+            (np.array([q[CONTACT_POSITION_ON_A] for q in m]) - position) @ R_obj
             for _, _, m in touching
         ]
         normals = [np.array([q[CONTACT_NORMAL_ON_B] for q in m]) @ R_obj for _, _, m in touching]
@@ -754,11 +750,10 @@ class World:
         ]
         if not manifold:
             return None
-        position, quaternion = self.object_pose()
-        points = inverse_transform_points(
-            np.array([q[CONTACT_POSITION_ON_A] for q in manifold]), position, quaternion
-        )
-        normals = np.array([q[CONTACT_NORMAL_ON_B] for q in manifold]) @ rotation_matrix(quaternion)
+        position, _, R, _ = self._object_frame()  # shared arrays: read only
+        # world -> object frame, as inverse_transform_points
+        points = (np.array([q[CONTACT_POSITION_ON_A] for q in manifold]) - position) @ R
+        normals = np.array([q[CONTACT_NORMAL_ON_B] for q in manifold]) @ R
         mu = combined_friction(
             self.lateral_friction("object"), self.lateral_friction(f"fingertip{i}")
         )
@@ -791,8 +786,8 @@ class World:
         Raises:
             SceneError: The state cannot make a valid scene (e.g. a diverged simulation).
         """
-        position, quaternion = self.object_pose()
-        gravity = rotation_matrix(quaternion).T @ np.array([0.0, 0.0, -self._gravity])
+        R = self._object_frame()[2]
+        gravity = R.T @ np.array([0.0, 0.0, -self._gravity])
         return build_scene(
             self.environment_contacts(),
             self.hand_contacts() if hand_contacts is None else hand_contacts,
