@@ -318,7 +318,7 @@ def execute_primitive(
                 world.teleport_fingertip(tip, pre[j])
             for s in range(1, settings.approach_substeps + 1):
                 alpha = s / settings.approach_substeps
-                _drive(world, tips, pre + alpha * (touch - pre))
+                world.move_fingertips(tips, pre + alpha * (touch - pre))
                 world.step(1)
                 n_steps += 1
                 if on_substep is not None:
@@ -331,7 +331,7 @@ def execute_primitive(
             plan.times, points, normals, radii - settings.press_depth, world.timestep, n_sub, every
         )
         for target in targets:
-            _drive(world, tips, target)
+            world.move_fingertips(tips, target)
             world.step(every)
             n_steps += every
             if on_substep is not None:
@@ -509,11 +509,6 @@ def _box_face(
     return faces[key]
 
 
-def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:
-    for tip, target in zip(tips, targets, strict=True):
-        world.move_fingertip(tip, target)
-
-
 def _back_off(
     world: World,
     tips: Sequence[int],
@@ -537,7 +532,7 @@ def _back_off(
     n = 0
     for s in range(1, settings.release_substeps + 1):
         back = (settings.press_depth + settings.standoff) * s / settings.release_substeps
-        _drive(world, tips, end - back * normals)
+        world.move_fingertips(tips, end - back * normals)
         world.step(1)
         n += 1
         if on_substep is not None:
