@@ -372,14 +372,16 @@ def build_scene(
         np.array([c.normal for c in contacts]).reshape(-1, 3),
         [c.mu for c in contacts],
     )
-    hands = make_contacts(
-        np.array([h.point for h in hand_contacts]).reshape(-1, 3),
-        np.array([h.normal for h in hand_contacts]).reshape(-1, 3),
-        [h.mu for h in hand_contacts],
-        tangents=np.array([h.tangent for h in hand_contacts]).reshape(-1, 3),
-        max_normal_force=[h.max_normal_force for h in hand_contacts],
-        hand=True,
-    )
+    hands: tuple[HandContact, ...] = ()  # none: what make_contacts gives for no rows
+    if len(hand_contacts):
+        hands = make_contacts(
+            np.array([h.point for h in hand_contacts]).reshape(-1, 3),
+            np.array([h.normal for h in hand_contacts]).reshape(-1, 3),
+            [h.mu for h in hand_contacts],
+            tangents=np.array([h.tangent for h in hand_contacts]).reshape(-1, 3),
+            max_normal_force=[h.max_normal_force for h in hand_contacts],
+            hand=True,
+        )
     return make_scene(
         env,
         hands,

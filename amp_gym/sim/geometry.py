@@ -45,6 +45,7 @@ FeatureKind = Literal["point", "segment", "face"]
 
 #: The six body-frame axis directions that name faces, in naming order.
 AXIS_LABELS = ("+x", "-x", "+y", "-y", "+z", "-z")
+_SUPPORTS_KEPT = 16  # support answers kept per geometry (cleared when full)
 _AXIS_DIRECTIONS = np.array(
     [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.float64
 )
@@ -134,6 +135,10 @@ class Geometry:
     def support(self, direction: FloatArray, tol: float) -> Feature:
         """The feature of points extreme along ``direction``.
 
+        The last answers are kept by the exact bytes of ``direction`` and ``tol`` (the
+        contact read-out asks each body twice along the same normal); the feature
+        returned is shared: read it only.
+
         Args:
             direction: Shape (3,), body frame; need not be unit length.
             tol: A point belongs to the feature when its coordinate along the unit
@@ -142,6 +147,19 @@ class Geometry:
         Returns:
             The point, segment or face extreme along ``direction``.
         """
+        key = (np.asarray(direction, dtype=np.float64).tobytes(), float(tol))
+        kept: dict[tuple[bytes, float], Feature] | None = self.__dict__.get("_supports")
+        if kept is None:
+            kept = self.__dict__["_supports"] = {}
+        feature = kept.get(key)
+        if feature is None:
+            if len(kept) >= _SUPPORTS_KEPT:
+                kept.clear()
+            feature = kept[key] = self._support(direction, tol)
+        return feature
+
+    def _support(self, direction: FloatArray, tol: float) -> Feature:
+        """:meth:`support` without the memo (each subclass's own)."""
         raise NotImplementedError
 
     def inertia(self, mass: float) -> FloatArray:
@@ -198,7 +216,7 @@ class PrismGeometry(Geometry):
         self.edges = _edges(self.vertices, self._face_indices)
         self.face_labels = axis_labels(np.array([f.normal for f in self.faces]))
 
-    def support(self, direction: FloatArray, tol: float) -> Feature:
+    def _support(self, direction: FloatArray, tol: float) -> Feature:
         """See :meth:`Geometry.support`."""
         d = _unit(direction)
         values = self.vertices @ d
@@ -268,7 +286,7 @@ class CylinderGeometry(Geometry):
         """Half the cylinder's length (m)."""
         return self._half_height
 
-    def support(self, direction: FloatArray, tol: float) -> Feature:
+    def _support(self, direction: FloatArray, tol: float) -> Feature:
         """See :meth:`Geometry.support`."""
         d = _unit(direction)
         radial = math.hypot(d[0], d[1])

@@ -162,7 +162,9 @@ class World:
         self._tips: list[_Fingertip] = []
         self._env: list[tuple[int, EnvironmentBox, Geometry]] = []
         self._time = 0.0
-        self._object_moved()
+        # the object pose read-outs since the last physics change (see _object_frame)
+        self._base_pose: tuple[Any, Any] | None = None  # Bullet's (com, q_com)
+        self._frame: tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None = None
         self.load(Layout() if layout is None else layout)
 
     # ----------------------------------------------------------------------- lifecycle
@@ -484,8 +486,8 @@ class World:
 
     def _object_moved(self) -> None:
         """Forget the object pose read-outs: the physics changed (step, restore, teleport)."""
-        self._base_pose: tuple[Sequence[float], Sequence[float]] | None = None
-        self._frame: tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None = None
+        self._base_pose = None
+        self._frame = None
 
     def set_object_pose(
         self, position: FloatArray | Sequence[float], quaternion: FloatArray | Sequence[float]

@@ -157,3 +157,21 @@ def test_edge_on_edge_falls_back_to_the_merged_manifold_points():
     assert len(points) == 1
     np.testing.assert_allclose(points[0], touch, atol=2e-4)
     np.testing.assert_allclose(normal, R_obj.T @ [0.0, 0.0, 1.0], atol=1e-12)
+
+
+def test_support_answers_kept_equal_fresh_ones_and_stay_bounded():
+    from amp_gym.sim import geometry as g
+
+    rng = np.random.default_rng(5)
+    shapes = [g.box_geometry([0.1, 0.06, 0.04]), g.CylinderGeometry(0.03, 0.05)]
+    for shape in shapes:
+        directions = [rng.normal(size=3) for _ in range(3 * g._SUPPORTS_KEPT)]
+        directions += [np.array([0.0, 0.0, -1.0]), np.array([-0.0, 0.0, -1.0])]
+        for d in directions + directions[::-1]:
+            for tol in (0.0, 1e-3):
+                kept, fresh = shape.support(d, tol), shape._support(d, tol)
+                assert kept.kind == fresh.kind
+                assert kept.points.tobytes() == fresh.points.tobytes()
+                assert (kept.normal is None) == (fresh.normal is None)
+                assert shape.support(d.copy(), tol) is kept  # the same bytes: kept
+            assert len(shape.__dict__["_supports"]) <= g._SUPPORTS_KEPT
