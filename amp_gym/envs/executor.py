@@ -91,7 +91,7 @@ class SettleRule:
     speed: float = 0.01
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ExecutionSettings:
     """How a primitive is executed: physics steps per phase, then the plan and the targets.
 
@@ -439,9 +439,7 @@ def release_fingertips(
 # --------------------------------------------------------------------------- helpers
 
 
-def _object_side(
-    scene: Scene, geometry: Geometry
-) -> tuple[tuple[bool, FloatArray | None], ...]:
+def _object_side(scene: Scene, geometry: Geometry) -> tuple[tuple[bool, FloatArray | None], ...]:
     """Per environment contact: whether its point is an object vertex, the object face it is on.
 
     Both within ``TOUCH_DISTANCE`` and :data:`_SAME_DIRECTION` as :func:`contact_tracks`

@@ -28,4 +28,5 @@ def test_settle_stops_early_on_a_resting_object_after_four_calm_checks():
         rule = SettleRule(min_substeps=6, max_substeps=120, speed=0.01)
         assert settle(world, ExecutionSettings(settle=rule)) == 6 + 4 * 3
         # a zero speed threshold is never met: the whole budget is spent
-        assert settle(world, ExecutionSettings(settle=SettleRule(6, 30, 0.0))) == 30
+        never = SettleRule(min_substeps=6, max_substeps=30, speed=0.0)
+        assert settle(world, ExecutionSettings(settle=never)) == 30
