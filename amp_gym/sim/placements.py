@@ -44,6 +44,7 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -92,6 +93,11 @@ _CACHE_SIZE = 64  # object specs whose placements are kept (a spec is frozen, so
 #: time, as each placement alone gives it.
 _ROUNDOFF_GUARD = 1e-9
 _HAND_CACHE_SIZE = 4  # (friction, force limit) combinations whose hand contacts a placement keeps
+_STACKED_KEPT = 8  # (placements, radii) whose stacked fingertip centres free_placements keeps
+#: free_placements' stacked layouts: (placements, radii) -> (per_n, r, local, ends).
+_STACKED: dict[
+    tuple[Any, ...], tuple[dict[int, FloatArray], FloatArray, FloatArray, list[int]]
+] = {}
 
 
 @dataclass(frozen=True, eq=False)
@@ -309,23 +315,17 @@ def free_placements(
     """
     if not placements:
         return ()
-    per_n = {n: _per_finger(radii, n, "radii") for n in {p.n_fingers for p in placements}}
-    # every fingertip centre at once (fingertip_centres of each placement, stacked) ...
-    r = np.concatenate([per_n[p.n_fingers] for p in placements])
-    local = np.vstack([p.points for p in placements]) - r[:, None] * np.vstack(
-        [p.normals for p in placements]
-    )
+    per_n, r, local, ends = _stacked(placements, radii)
     centres = transform_points(local, object_position, object_quaternion)
     margins = np.array([box.signed_distance(centres) for box in boxes]).reshape(-1, len(r))
     margins = margins - (r + clearance)
-    rows_clear = np.all(margins >= 0.0, axis=0)
-    rows_close = np.any(np.abs(margins) <= _ROUNDOFF_GUARD, axis=0)
-    ends = np.cumsum([p.n_fingers for p in placements])
+    rows_clear = np.all(margins >= 0.0, axis=0).tolist()
+    rows_close = np.any(np.abs(margins) <= _ROUNDOFF_GUARD, axis=0).tolist()
     kept = []
-    for placement, end in zip(placements, ends.tolist(), strict=True):
+    for placement, end in zip(placements, ends, strict=True):
         n = placement.n_fingers
         rows = slice(end - n, end)
-        if np.any(rows_close[rows]):
+        if any(rows_close[rows]):
             # ... and where a margin is within round-off of 0, the placement's own centres
             # decide, as one placement at a time computes them
             centres_p = transform_points(
@@ -336,10 +336,38 @@ def free_placements(
                 for box in boxes
             )
         else:
-            clear = bool(np.all(rows_clear[rows]))
+            clear = all(rows_clear[rows])
         if clear:
             kept.append(placement)
     return tuple(kept)
+
+
+def _stacked(
+    placements: Sequence[Placement], radii: float | Sequence[float]
+) -> tuple[dict[int, FloatArray], FloatArray, FloatArray, list[int]]:
+    """Every fingertip centre of the placements at once, object frame, kept per input.
+
+    Returns:
+        ``(per_n, r, local, ends)``: the radii per finger count, each centre's radius,
+        shape (m,), the centres (each placement's ``fingertip_centres``, stacked), shape
+        (m, 3), and where each placement's rows end. Arrays shared: read only.
+    """
+    radii_key = (
+        (radii,) if isinstance(radii, float) else tuple(np.asarray(radii, dtype=float).ravel())
+    )
+    key = (tuple(placements), radii_key)
+    stacked = _STACKED.get(key)
+    if stacked is None:
+        per_n = {n: _per_finger(radii, n, "radii") for n in {p.n_fingers for p in placements}}
+        r = np.concatenate([per_n[p.n_fingers] for p in placements])
+        local = np.vstack([p.points for p in placements]) - r[:, None] * np.vstack(
+            [p.normals for p in placements]
+        )
+        ends = np.cumsum([p.n_fingers for p in placements]).tolist()
+        if len(_STACKED) >= _STACKED_KEPT:
+            _STACKED.clear()
+        stacked = _STACKED[key] = (per_n, r, local, ends)
+    return stacked
 
 
 def join_labels(labels: Sequence[str]) -> str:

@@ -295,3 +295,31 @@ def test_one_fingertip_worlds_offer_only_single_finger_placements():
         grasp = {p.name: p for p in world.candidate_placements()}["grasp+x"]
         with pytest.raises(InvalidOption, match=re.escape("grasp+x")):
             world.free_placements([grasp])
+
+
+@pytest.mark.sim
+def test_free_placements_kept_layouts_answer_as_fresh_ones():
+    """The stacked centres kept per (placements, radii) change no answer; radii count."""
+    import amp_gym.sim.placements as placements
+
+    wall = BoxSpec("wall", size=(0.02, 0.6, 0.3), position=(0.09, 0.0, 0.15))
+    with World(Layout(boxes=(wall,))) as world:
+        candidates = [p for p in world.candidate_placements() if p.n_fingers <= 2]
+        position, quaternion = world.object_pose()
+        boxes = world.environment_boxes()
+        for radius in (0.005, 0.01, 0.02, 0.005):
+            kept = placements.free_placements(candidates, position, quaternion, boxes, radius)
+            placements._STACKED.clear()
+            fresh = placements.free_placements(candidates, position, quaternion, boxes, radius)
+            assert [p.name for p in kept] == [p.name for p in fresh]
+        # a 3 cm gap to the wall: a 5 mm fingertip fits on the +x face, a 2 cm one does not
+        names = {
+            r: {
+                p.name
+                for p in placements.free_placements(candidates, position, quaternion, boxes, r)
+            }
+            for r in (0.005, 0.02)
+        }
+        assert "face+x" in names[0.005] and "face+x" not in names[0.02]
+        with pytest.raises(InvalidOption, match=r"^radii: expected one finite number"):
+            placements.free_placements(candidates, position, quaternion, boxes, [0.01, np.nan])
