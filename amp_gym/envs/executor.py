@@ -69,10 +69,10 @@ _SCENE_ROWS: weakref.WeakKeyDictionary[Scene, ContactRows] = weakref.WeakKeyDict
 _OBJECT_SIDES: weakref.WeakKeyDictionary[
     Scene, tuple[Geometry, tuple[tuple[bool, FloatArray | None], ...]]
 ] = weakref.WeakKeyDictionary()
-#: Per fixed box (immutable, kept while alive): its rotation and the faces found so far.
-_BOX_FACES: weakref.WeakKeyDictionary[
-    EnvironmentBox, tuple[FloatArray, dict[tuple[int, float], FloatArray]]
-] = weakref.WeakKeyDictionary()
+#: Per fixed box (immutable, kept while alive): the faces found so far.
+_BOX_FACES: weakref.WeakKeyDictionary[EnvironmentBox, dict[tuple[int, float], FloatArray]] = (
+    weakref.WeakKeyDictionary()
+)
 
 
 @dataclass(frozen=True)
@@ -470,10 +470,10 @@ def _box_faces(
     box: EnvironmentBox,
 ) -> tuple[EnvironmentBox, FloatArray, dict[tuple[int, float], FloatArray]]:
     """A fixed box, its rotation matrix (3, 3) and its faces found so far (kept per box)."""
-    kept = _BOX_FACES.get(box)
-    if kept is None:
-        kept = _BOX_FACES[box] = (rotation_matrix(box.quaternion), {})
-    return box, kept[0], kept[1]
+    faces = _BOX_FACES.get(box)
+    if faces is None:
+        faces = _BOX_FACES[box] = {}
+    return box, box.rotation, faces
 
 
 def _box_face(
@@ -486,7 +486,7 @@ def _box_face(
 
     Args:
         box: The fixed box.
-        Rb: Its rotation matrix, (3, 3) (from ``box.quaternion``).
+        Rb: Its rotation matrix, (3, 3) (``box.rotation``).
         normal: The outward normal sought, (3,), world, unit.
         faces: The box's faces found so far, ``(axis, side)`` -> corners; updated.
     """

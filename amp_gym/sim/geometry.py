@@ -19,7 +19,7 @@ from typing import Literal
 
 import numpy as np
 
-from amp_gym.sim.transforms import inverse_transform_points
+from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray
 
 __all__ = [
@@ -415,6 +415,13 @@ class EnvironmentBox:
     position: FloatArray
     quaternion: FloatArray
 
+    @cached_property
+    def rotation(self) -> FloatArray:
+        """The box frame's rotation, shape (3, 3), world frame (computed once; read only)."""
+        R = rotation_matrix(self.quaternion)
+        R.setflags(write=False)
+        return R
+
     def signed_distance(self, points: FloatArray) -> FloatArray:
         """Signed distance (m) of world points to the box: negative inside.
 
@@ -424,9 +431,11 @@ class EnvironmentBox:
         Returns:
             Shape (n,) (m).
         """
-        local = inverse_transform_points(
-            np.reshape(points, (-1, 3)), self.position, self.quaternion
-        )
+        # world -> box frame, as inverse_transform_points with the rotation computed once
+        local = (
+            np.asarray(np.reshape(points, (-1, 3)), dtype=np.float64)
+            - np.asarray(self.position, dtype=np.float64)
+        ) @ self.rotation
         q = np.abs(local) - self.half_extents
         outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
         inside = np.minimum(q.max(axis=1), 0.0)

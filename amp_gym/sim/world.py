@@ -745,7 +745,7 @@ class World:
         rotations, positions, normals = snap_pose(
             self._object_geometry,
             [geometry for _, geometry, _ in touching],
-            [R_obj.T @ rotation_matrix(box.quaternion) for box, _, _ in touching],
+            [R_obj.T @ box.rotation for box, _, _ in touching],
             [R_obj.T @ (box.position - position) for box, _, _ in touching],
             normals,
         )

@@ -175,3 +175,20 @@ def test_support_answers_kept_equal_fresh_ones_and_stay_bounded():
                 assert (kept.normal is None) == (fresh.normal is None)
                 assert shape.support(d.copy(), tol) is kept  # the same bytes: kept
             assert len(shape.__dict__["_supports"]) <= g._SUPPORTS_KEPT
+
+
+def test_environment_box_rotation_is_its_quaternion_and_signed_distance_uses_it():
+    from amp_gym.sim.geometry import EnvironmentBox
+    from amp_gym.sim.transforms import rotation_matrix, yaw_quaternion
+
+    box = EnvironmentBox(
+        "wall", np.array([0.01, 0.2, 0.1]), np.array([0.3, 0.0, 0.1]), yaw_quaternion(0.4)
+    )
+    np.testing.assert_array_equal(box.rotation, rotation_matrix(box.quaternion))
+    assert box.rotation is box.rotation and not box.rotation.flags.writeable
+    axes = box.rotation.T  # rows: the box's axes in the world
+    centre, x_face = box.position, box.position + 0.01 * axes[0]
+    outside = box.position + 0.05 * axes[0]  # 4 cm beyond the +x face
+    np.testing.assert_allclose(
+        box.signed_distance(np.array([centre, x_face, outside])), [-0.01, 0.0, 0.04], atol=1e-15
+    )
