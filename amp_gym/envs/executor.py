@@ -318,7 +318,7 @@ def execute_primitive(
                 world.teleport_fingertip(tip, pre[j])
             for s in range(1, settings.approach_substeps + 1):
                 alpha = s / settings.approach_substeps
-                world.move_fingertips(tips, pre + alpha * (touch - pre))
+                _drive(world, tips, pre + alpha * (touch - pre))
                 world.step(1)
                 n_steps += 1
                 if on_substep is not None:
@@ -331,7 +331,7 @@ def execute_primitive(
             plan.times, points, normals, radii - settings.press_depth, world.timestep, n_sub, every
         )
         for target in targets:
-            world.move_fingertips(tips, target)
+            _drive(world, tips, target)
             world.step(every)
             n_steps += every
             if on_substep is not None:
@@ -507,6 +507,11 @@ def _box_face(
     return faces[key]
 
 
+def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:
+    for tip, target in zip(tips, targets, strict=True):
+        world.move_fingertip(tip, target)
+
+
 def _back_off(
     world: World,
     tips: Sequence[int],
@@ -530,7 +535,7 @@ def _back_off(
     n = 0
     for s in range(1, settings.release_substeps + 1):
         back = (settings.press_depth + settings.standoff) * s / settings.release_substeps
-        world.move_fingertips(tips, end - back * normals)
+        _drive(world, tips, end - back * normals)
         world.step(1)
         n += 1
         if on_substep is not None:

@@ -619,30 +619,6 @@ class World:
             tip.max_force = check_positive(max_force, "max_force", "N")
         self._issue_target(tip)
 
-    def move_fingertips(self, tips: Sequence[int], positions: FloatArray) -> None:
-        """Drive several fingertips at once: :meth:`move_fingertip` for each, in order.
-
-        Args:
-            tips: Fingertip indices.
-            positions: Target centres, shape (len(tips), 3), world frame (m), row j for
-                ``tips[j]``.
-
-        Raises:
-            InvalidOption: Bad index, or ``positions`` is not len(tips) rows of 3 finite
-                numbers (naming ``positions``).
-        """
-        chosen = [self._tip(i) for i in tips]
-        block = np.array(positions, dtype=np.float64)  # the world's own copy
-        if block.shape != (len(chosen), 3):
-            raise InvalidOption(
-                f"positions: expected shape ({len(chosen)}, 3) (m), got {np.shape(positions)}"
-            )
-        if not bool(np.isfinite(block).all()):
-            raise InvalidOption(f"positions: expected finite numbers (m), got {block.tolist()}")
-        for tip, target, pivot in zip(chosen, block, block.tolist(), strict=True):
-            tip.target = target
-            self._issue_target(tip, pivot)
-
     def teleport_fingertip(self, i: int, position: FloatArray) -> None:
         """Put fingertip ``i`` at ``position`` at rest and make it its target (no motion).
 
@@ -975,11 +951,10 @@ class World:
     def _park_position(self, i: int) -> FloatArray:
         return np.array([0.0, _PARK_SPACING * i, _PARK_HEIGHT])
 
-    def _issue_target(self, tip: _Fingertip, pivot: list[float] | None = None) -> None:
-        """Send a fingertip's target (``pivot``: ``tip.target.tolist()`` if known) and force."""
+    def _issue_target(self, tip: _Fingertip) -> None:
         p.changeConstraint(
             tip.constraint,
-            jointChildPivot=tip.target.tolist() if pivot is None else pivot,
+            jointChildPivot=tip.target.tolist(),
             jointChildFrameOrientation=[0.0, 0.0, 0.0, 1.0],
             maxForce=tip.max_force,
             physicsClientId=self._cid,

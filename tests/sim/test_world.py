@@ -546,34 +546,3 @@ def test_object_pose_read_once_per_physics_change_is_always_the_current_one(worl
     world.close()
     with pytest.raises(SimulationError, match="closed"):
         world.object_pose()
-
-
-@pytest.mark.sim
-def test_move_fingertips_sends_what_move_fingertip_sends_one_by_one():
-    """Same targets, same constraint commands: the same physics, bit for bit."""
-    rng = np.random.default_rng(3)
-    layout = Layout(fingertips=(FingertipSpec(), FingertipSpec(), FingertipSpec()))
-    with World(layout) as one, World(layout) as batch:
-        for w in (one, batch):
-            for i in range(3):
-                w.teleport_fingertip(i, [0.1 * i, 0.2, 0.3])
-        for _ in range(5):
-            targets = np.array([[0.1 * i, 0.2, 0.3] for i in (2, 0)]) + rng.normal(0, 0.01, (2, 3))
-            for i, target in zip((2, 0), targets, strict=True):
-                one.move_fingertip(i, target)
-            batch.move_fingertips((2, 0), targets)
-            targets[:] = 9.0  # the world keeps its own copy
-            one.step(2)
-            batch.step(2)
-            for i in range(3):
-                np.testing.assert_array_equal(one.fingertip_target(i), batch.fingertip_target(i))
-                np.testing.assert_array_equal(
-                    one.fingertip_position(i), batch.fingertip_position(i)
-                )
-        with pytest.raises(InvalidOption, match=r"^positions: expected shape \(2, 3\)"):
-            batch.move_fingertips((0, 1), np.zeros((3, 3)))
-        with pytest.raises(InvalidOption, match=r"^positions: expected finite numbers"):
-            batch.move_fingertips((0, 1), np.array([[0.0, 0.0, 1.0], [np.nan, 0.0, 1.0]]))
-        with pytest.raises(InvalidOption, match=r"^i: expected a fingertip index"):
-            batch.move_fingertips((0, 3), np.zeros((2, 3)))
-        batch.move_fingertips((0, 1), np.array([[1e308, 1e308, 0.0], [0.0, 0.0, 1.0]]))  # finite
