@@ -522,7 +522,8 @@ def _edges_through(
     """
     corners = np.asarray(corners, dtype=np.float64).reshape(-1, 3)
     found = []
-    for a, b in zip(corners, np.roll(corners, -1, axis=0), strict=True):
+    following = np.concatenate((corners[1:], corners[:1]))  # np.roll(corners, -1, axis=0)
+    for a, b in zip(corners, following, strict=True):
         edge = b - a
         length2 = float(edge @ edge)
         if length2 == 0.0:

@@ -18,6 +18,7 @@ import numpy as np
 
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.types import FloatArray, Twist
+from amp_gym.vec import norm3
 
 __all__ = ["ShootingPlan", "se3_exp", "single_shoot"]
 
@@ -42,7 +43,7 @@ def se3_exp(twist: Twist, t: float) -> FloatArray:
     """
     v = np.asarray(twist[:3], dtype=np.float64) * t
     w = np.asarray(twist[3:], dtype=np.float64) * t
-    theta = float(np.linalg.norm(w))
+    theta = norm3(w)
     W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
     W2 = W @ W
     if theta < _SMALL_ANGLE:

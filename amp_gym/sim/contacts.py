@@ -50,7 +50,7 @@ from amp_gym.scene import HandContact, Scene, default_tangent, make_contacts, ma
 from amp_gym.sim.geometry import Feature, Geometry
 from amp_gym.tolerances import CONTACT_SNAP_TOL
 from amp_gym.types import FloatArray
-from amp_gym.vec import cross3
+from amp_gym.vec import cross3, norm3
 
 __all__ = [
     "TOUCH_DISTANCE",
@@ -284,7 +284,7 @@ def snap_pose(
     n_obj = np.array(obj_normals)
     gaps = np.einsum("ij,ij->i", n_obj, np.array(obj_points) - np.array(env_points) @ Q.T)
     c = np.linalg.lstsq(n_obj, gaps, rcond=None)[0]  # shortest c with n_i · c = gap_i
-    if np.linalg.norm(c) > distance_tol or np.max(np.abs(n_obj @ c - gaps)) > distance_tol:
+    if norm3(c) > distance_tol or np.max(np.abs(n_obj @ c - gaps)) > distance_tol:
         return rotations, positions, normals
     return [Q @ R for R in rotations], [Q @ t + c for t in positions], [n @ Q.T for n in normals]
 
