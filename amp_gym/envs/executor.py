@@ -75,7 +75,7 @@ _BOX_FACES: weakref.WeakKeyDictionary[EnvironmentBox, dict[tuple[int, float], Fl
 )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class SettleRule:
     """When the physics has settled after a primitive (:func:`settle`).
 
@@ -123,6 +123,14 @@ class ExecutionSettings:
     standoff: float = 0.005
 
 
+def pose_matrix(position: FloatArray, quaternion: FloatArray) -> FloatArray:
+    """World-from-object homogeneous transform, shape (4, 4), from a position and xyzw."""
+    T = np.eye(4)
+    T[:3, :3] = rotation_matrix(quaternion)
+    T[:3, 3] = position
+    return T
+
+
 @dataclass(frozen=True, eq=False)
 class ExecutionResult:
     """What executing one primitive did.
@@ -151,14 +159,6 @@ class ExecutionResult:
     executed: bool
     fingers: tuple[int, ...] = ()
     timing_ms: dict[str, float] = field(default_factory=dict)
-
-
-def pose_matrix(position: FloatArray, quaternion: FloatArray) -> FloatArray:
-    """World-from-object homogeneous transform, shape (4, 4), from a position and xyzw."""
-    T = np.eye(4)
-    T[:3, :3] = rotation_matrix(quaternion)
-    T[:3, 3] = position
-    return T
 
 
 def plan_primitive(
