@@ -482,7 +482,7 @@ class PrimitiveEnv(gym.Env):
         world = self.world
         goal_position, goal_quaternion = self.task.goal_pose(world)
         goal_position = np.asarray(goal_position, dtype=np.float64)
-        world.set_goal_marker(goal_position, goal_quaternion)
+        world.camera.set_goal_marker(goal_position, goal_quaternion)
         size = float(np.mean(world.object_geometry.extents))
         self._camera = episode_camera(
             self.task.camera(), world.object_pose()[0], goal_position, size

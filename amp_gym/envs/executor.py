@@ -46,13 +46,14 @@ from amp_gym.control import (
 )
 from amp_gym.envs.amp_runner import snap_gravity
 from amp_gym.scene import Scene
-from amp_gym.sim import TOUCH_DISTANCE, EnvironmentBox, Placement, World
+from amp_gym.sim import TOUCH_DISTANCE, EnvironmentBox, Geometry, Placement, World
 from amp_gym.sim.transforms import rotation_matrix
 from amp_gym.types import FloatArray, Twist
 from amp_gym.vec import norm3
 
 __all__ = [
     "ExecutionSettings",
+    "SettleRule",
     "ExecutionResult",
     "execute_primitive",
     "pose_matrix",
@@ -61,18 +62,45 @@ __all__ = [
 
 _SAME_DIRECTION = 0.999  # cosine: a face whose normal is this close to a contact's holds it
 _REST_CHECKS = 4  # speed checks in a row (4 physics steps apart) that must find the object at rest
-_PARK_HEIGHT = 1.0  # m above the table: idle fingertips are out of every task's reach
-_PARK_SPACING = 0.1  # m between idle fingertips (world y)
 _SPEED_NOISE = 1e-5  # m/s: a rise in speed below this is read-out noise, not a start
 #: The constraint rows of the scenes planned in (scenes are immutable; kept while alive).
 _SCENE_ROWS: weakref.WeakKeyDictionary[Scene, ContactRows] = weakref.WeakKeyDictionary()
+#: Per scene planned in: its geometry and :func:`_object_side`'s answer (kept while alive).
+_OBJECT_SIDES: weakref.WeakKeyDictionary[
+    Scene, tuple[Geometry, tuple[tuple[bool, FloatArray | None], ...]]
+] = weakref.WeakKeyDictionary()
+#: Per fixed box (immutable, kept while alive): the faces found so far.
+_BOX_FACES: weakref.WeakKeyDictionary[EnvironmentBox, dict[tuple[int, float], FloatArray]] = (
+    weakref.WeakKeyDictionary()
+)
 
 
-@dataclass(frozen=True)
-class ExecutionSettings:
-    """How a primitive is executed.
+@dataclass(frozen=True, kw_only=True)
+class SettleRule:
+    """When the physics has settled after a primitive (:func:`settle`).
 
     Attributes:
+        min_substeps: Physics steps after the primitive, at least.
+        max_substeps: Physics steps after the primitive, at most (the object settles
+            when slower than ``speed``).
+        speed: Object speed (m/s, and rad/s times 0.05 m) counted as at rest.
+    """
+
+    min_substeps: int = 6
+    max_substeps: int = 120
+    speed: float = 0.01
+
+
+@dataclass(frozen=True, kw_only=True)
+class ExecutionSettings:
+    """How a primitive is executed: physics steps per phase, then the plan and the targets.
+
+    Attributes:
+        approach_substeps: Physics steps from pre-contact into contact.
+        substeps_per_target: Physics steps per fingertip target update while tracking.
+        hold_substeps: Physics steps at the final targets before releasing.
+        release_substeps: Physics steps backing off along the normals.
+        settle: When the physics has settled after the primitive.
         horizon: Duration (s) of the held twist for the full desired displacement.
         n_knots: Shooting intervals (the mode checked at each knot after the start).
         cut_refinement: Bisection steps locating where the mode stops holding inside
@@ -81,28 +109,26 @@ class ExecutionSettings:
         press_depth: How far (m) inside the surface the fingertip targets are: the
             constraint presses with up to its force limit.
         standoff: Pre-contact gap (m) along the outward contact normal.
-        approach_substeps: Physics steps from pre-contact into contact.
-        hold_substeps: Physics steps at the final targets before releasing.
-        release_substeps: Physics steps backing off along the normals.
-        settle_substeps: Physics steps after the primitive, at least.
-        max_settle_substeps: Physics steps after the primitive, at most (the object
-            settles when slower than ``settle_speed``).
-        settle_speed: Object speed (m/s, and rad/s times 0.05 m) counted as at rest.
-        substeps_per_target: Physics steps per fingertip target update while tracking.
     """
 
+    approach_substeps: int = 10
+    substeps_per_target: int = 2
+    hold_substeps: int = 3
+    release_substeps: int = 3
+    settle: SettleRule = SettleRule()
     horizon: float = 0.25
     n_knots: int = 5
     cut_refinement: int = 5
     press_depth: float = 0.002
     standoff: float = 0.005
-    approach_substeps: int = 10
-    hold_substeps: int = 3
-    release_substeps: int = 3
-    settle_substeps: int = 6
-    max_settle_substeps: int = 120
-    settle_speed: float = 0.01
-    substeps_per_target: int = 2
+
+
+def pose_matrix(position: FloatArray, quaternion: FloatArray) -> FloatArray:
+    """World-from-object homogeneous transform, shape (4, 4), from a position and xyzw."""
+    T = np.eye(4)
+    T[:3, :3] = rotation_matrix(quaternion)
+    T[:3, 3] = position
+    return T
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,14 +159,6 @@ class ExecutionResult:
     executed: bool
     fingers: tuple[int, ...] = ()
     timing_ms: dict[str, float] = field(default_factory=dict)
-
-
-def pose_matrix(position: FloatArray, quaternion: FloatArray) -> FloatArray:
-    """World-from-object homogeneous transform, shape (4, 4), from a position and xyzw."""
-    T = np.eye(4)
-    T[:3, :3] = rotation_matrix(quaternion)
-    T[:3, 3] = position
-    return T
 
 
 def plan_primitive(
@@ -215,29 +233,19 @@ def contact_tracks(world: World, scene: Scene) -> tuple[ContactTrack, ...]:
     """
     position, quaternion = world.object_pose()
     R = rotation_matrix(quaternion)
-    geometry = world.object_geometry
-    vertices = np.asarray(getattr(geometry, "vertices", np.zeros((0, 3)))).reshape(-1, 3)
-    boxes = [(box, rotation_matrix(box.quaternion)) for box in world.environment_boxes()]
-    faces: dict[tuple[int, int, float], FloatArray] = {}  # (box, axis, side) -> corners
+    boxes = [_box_faces(box) for box in world.environment_boxes()]
     tracks = []
-    for c in scene.contacts:
-        vertex = bool(
-            vertices.shape[0]
-            and float(np.min(np.linalg.norm(vertices - c.point, axis=1))) <= TOUCH_DISTANCE
-        )
+    for c, (vertex, object_face) in zip(
+        scene.contacts, _object_side(scene, world.object_geometry), strict=True
+    ):
         x, normal = R @ c.point + position, R @ c.normal  # world
         env_face = None
-        for index, (box, Rb) in enumerate(boxes):
-            corners = _box_face(box, Rb, normal, faces, index)
+        for box, Rb, faces in boxes:
+            corners = _box_face(box, Rb, normal, faces)
             if corners is None or abs(float((x - corners[0]) @ normal)) > TOUCH_DISTANCE:
                 continue
             if inside_polygon(x, corners, normal, TOUCH_DISTANCE):
                 env_face = (corners - position) @ R  # world -> object frame now
-                break
-        object_face = None
-        for face in geometry.faces:
-            if float(face.normal @ -c.normal) >= _SAME_DIRECTION:
-                object_face = np.asarray(face.vertices, dtype=np.float64)
                 break
         tracks.append(ContactTrack(vertex, env_face, object_face))
     return tuple(tracks)
@@ -302,7 +310,7 @@ def execute_primitive(
         keep = set(tips) | ({int(j) for j in handover} if not in_contact else set())
         for j in range(world.n_fingertips):
             if j not in keep and not (in_contact and j in tips):
-                world.teleport_fingertip(j, _park_position(j))
+                world.park_fingertip(j)
         if not in_contact:
             pre = points[0] - (radii + settings.standoff)[:, None] * normals[0]
             touch = points[0] - (radii - settings.press_depth)[:, None] * normals[0]
@@ -317,7 +325,7 @@ def execute_primitive(
                     on_substep()
             for j in handover:
                 if j not in tips:
-                    world.teleport_fingertip(int(j), _park_position(int(j)))
+                    world.park_fingertip(int(j))
         every = max(1, int(settings.substeps_per_target))
         targets = tracking_targets(
             plan.times, points, normals, radii - settings.press_depth, world.timestep, n_sub, every
@@ -431,28 +439,63 @@ def release_fingertips(
 # --------------------------------------------------------------------------- helpers
 
 
+def _object_side(scene: Scene, geometry: Geometry) -> tuple[tuple[bool, FloatArray | None], ...]:
+    """Per environment contact: whether its point is an object vertex, the object face it is on.
+
+    Both within ``TOUCH_DISTANCE`` and :data:`_SAME_DIRECTION` as :func:`contact_tracks`
+    says; kept per scene and geometry (a library's scene comes back every step the memo
+    finds it again).
+    """
+    kept = _OBJECT_SIDES.get(scene)
+    if kept is not None and kept[0] is geometry:
+        return kept[1]
+    vertices = np.asarray(getattr(geometry, "vertices", np.zeros((0, 3)))).reshape(-1, 3)
+    sides = []
+    for c in scene.contacts:
+        vertex = bool(
+            vertices.shape[0]
+            and float(np.min(np.linalg.norm(vertices - c.point, axis=1))) <= TOUCH_DISTANCE
+        )
+        object_face = None
+        for face in geometry.faces:
+            if float(face.normal @ -c.normal) >= _SAME_DIRECTION:
+                object_face = np.asarray(face.vertices, dtype=np.float64)
+                break
+        sides.append((vertex, object_face))
+    _OBJECT_SIDES[scene] = (geometry, tuple(sides))
+    return tuple(sides)
+
+
+def _box_faces(
+    box: EnvironmentBox,
+) -> tuple[EnvironmentBox, FloatArray, dict[tuple[int, float], FloatArray]]:
+    """A fixed box, its rotation matrix (3, 3) and its faces found so far (kept per box)."""
+    faces = _BOX_FACES.get(box)
+    if faces is None:
+        faces = _BOX_FACES[box] = {}
+    return box, box.rotation, faces
+
+
 def _box_face(
     box: EnvironmentBox,
     Rb: FloatArray,
     normal: FloatArray,
-    faces: dict[tuple[int, int, float], FloatArray],
-    index: int,
+    faces: dict[tuple[int, float], FloatArray],
 ) -> FloatArray | None:
     """Corners (4, 3), world, of the box face whose outward normal is ``normal`` (world).
 
     Args:
         box: The fixed box.
-        Rb: Its rotation matrix, (3, 3) (from ``box.quaternion``).
+        Rb: Its rotation matrix, (3, 3) (``box.rotation``).
         normal: The outward normal sought, (3,), world, unit.
-        faces: Faces found so far, ``(index, axis, side)`` -> corners; updated.
-        index: The box's key in ``faces``.
+        faces: The box's faces found so far, ``(axis, side)`` -> corners; updated.
     """
     local = Rb.T @ np.asarray(normal, dtype=np.float64)
     axis = int(np.argmax(np.abs(local)))
     if abs(float(local[axis])) < _SAME_DIRECTION:
         return None
     side = float(np.sign(local[axis]))
-    key = (index, axis, side)
+    key = (axis, side)
     if key not in faces:
         h = np.asarray(box.half_extents, dtype=np.float64)
         a, b = (i for i in range(3) if i != axis)
@@ -467,11 +510,6 @@ def _box_face(
 def _drive(world: World, tips: Sequence[int], targets: FloatArray) -> None:
     for tip, target in zip(tips, targets, strict=True):
         world.move_fingertip(tip, target)
-
-
-def _park_position(j: int) -> FloatArray:
-    """Where an idle fingertip waits: 1 m above the table, 10 cm apart (world, m)."""
-    return np.array([0.0, _PARK_SPACING * j, _PARK_HEIGHT])
 
 
 def _back_off(
@@ -503,14 +541,14 @@ def _back_off(
         if on_substep is not None:
             on_substep()
     for j in tips:
-        world.teleport_fingertip(j, _park_position(j))
+        world.park_fingertip(j)
     return n
 
 
 def _settle(
     world: World, settings: ExecutionSettings, on_substep: Callable[[], None] | None = None
 ) -> int:
-    """Step until the object rests: slower than ``settle_speed`` and not speeding up.
+    """Step until the object rests: slower than ``settings.settle.speed``, not speeding up.
 
     "Not speeding up" matters right after a release: an object let go at rest starts to
     fall or tip slowly (near its balance angle), and its speed alone would say "at rest".
@@ -518,17 +556,18 @@ def _settle(
     240 Hz): a block that falls back and rocks is slow for an instant at the top of each
     rebound, and one instant would stop the settling mid-swing.
     """
+    rule = settings.settle
     n = 0
     calm = 0  # consecutive checks at rest
     previous = _speed(world)
-    if settings.settle_substeps:
-        world.step(settings.settle_substeps)
-        n += settings.settle_substeps
+    if rule.min_substeps:
+        world.step(rule.min_substeps)
+        n += rule.min_substeps
         if on_substep is not None:
             on_substep()
-    while n < settings.max_settle_substeps:
+    while n < rule.max_substeps:
         speed = _speed(world)
-        calm = calm + 1 if speed < settings.settle_speed and speed <= previous + _SPEED_NOISE else 0
+        calm = calm + 1 if speed < rule.speed and speed <= previous + _SPEED_NOISE else 0
         if calm >= _REST_CHECKS:
             break
         previous = speed

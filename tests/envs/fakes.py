@@ -45,6 +45,16 @@ class FakeLibrary:
 _G = 9.81  # m/s^2
 
 
+class FakeCamera:
+    """The part of :class:`amp_gym.sim.camera.Camera` the env uses: the goal marker."""
+
+    def __init__(self) -> None:
+        self.marker: np.ndarray | None = None
+
+    def set_goal_marker(self, position: Any, quaternion: Any) -> None:
+        self.marker = np.asarray(position)
+
+
 class FakeWorld:
     """A box on a table: poses set and read, time counted, states kept; nothing simulated."""
 
@@ -54,6 +64,7 @@ class FakeWorld:
     def __init__(self, layout: Layout) -> None:
         self.n_loads = 0
         self.n_renders = 0
+        self._camera = FakeCamera()
         self.closed = False
         self.load(layout)
 
@@ -119,8 +130,9 @@ class FakeWorld:
         return make_scene(contacts, name="fake", mass=self.layout.object.mass, gravity=gravity)
 
     # -- rendering
-    def set_goal_marker(self, position: Any, quaternion: Any) -> None:
-        self.marker = np.asarray(position)
+    @property
+    def camera(self) -> FakeCamera:
+        return self._camera
 
     def render(self, width: int, height: int, **camera: Any) -> np.ndarray:
         self.n_renders += 1
