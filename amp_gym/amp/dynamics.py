@@ -24,6 +24,7 @@ Units and scaling (the one place they are fixed for ``amp_gym.amp``):
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -193,16 +194,32 @@ class ContactDynamics:
                 bound checks (weights already clipped to their bounds).
 
         Returns:
-            ``max(‖B^T λ + w_ext‖_∞, max(-λ), max(λ - upper), hand-row excess)``.
+            ``max(‖B^T λ + w_ext‖_∞, max(-λ), max(λ - upper), hand-row excess)``; ``inf``
+            when a row's residual is not finite.
         """
-        violation = float(np.abs(self.B.T @ lam + self.w_ext).max(initial=0.0))
+        A, rhs = self._rows
+        # the rows' residuals as plain floats: on ~10 numbers, faster than numpy reductions
+        residual = (A @ lam - rhs).tolist()
+        if not math.isfinite(sum(residual)):
+            return math.inf
+        d = self.d
+        violation = max(map(abs, residual[:d]), default=0.0)
+        violation = max(violation, max(residual[d:], default=0.0))  # hand rows: excess only
         if upper is not None:
             violation = max(violation, float((-lam).max(initial=0.0)))
             violation = max(violation, float((lam - upper).max(initial=0.0)))
-        S, limit = self.hand_rows
-        if limit.size:
-            violation = max(violation, float((S @ lam - limit).max(initial=0.0)))
         return violation
+
+    @cached_property
+    def _rows(self) -> tuple[FloatArray, FloatArray]:
+        """Problem 7.1's rows and right-hand side, for :meth:`violation`.
+
+        Returns:
+            ``([B^T; S], [-w_ext, F_max])`` of shapes (d + n_limited, n_gen) and
+            (d + n_limited,) (:attr:`hand_rows`).
+        """
+        S, limit = self.hand_rows
+        return np.vstack([self.B.T, S]), np.concatenate([-self.w_ext, limit])
 
 
 def contact_dynamics(scene: Scene, extra_wrench: FloatArray | None = None) -> ContactDynamics:

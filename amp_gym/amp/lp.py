@@ -36,6 +36,7 @@ arrays in place after a solver was built for it leaves that solver stale.
 
 from __future__ import annotations
 
+import functools
 import math
 import operator
 import time
@@ -48,7 +49,7 @@ import highspy
 import numpy as np
 
 from amp_gym.amp.dynamics import ContactDynamics, ModeColumns, SceneDynamics, contact_dynamics
-from amp_gym.bitsets import bits
+from amp_gym.bitsets import bits, unbits
 from amp_gym.errors import InvalidOption, SolverError
 from amp_gym.highs import INF, new_highs
 from amp_gym.scene import Scene
@@ -128,6 +129,7 @@ class FeasibilitySolver:
         self._n_rows, self._d, self._n_gen = self._A.shape[0], dynamics.d, dynamics.n_gen
         # (z = ±Aᵀy, tol) of the last verified Farkas ray: see _certifies_infeasible
         self._ray: tuple[FloatArray, float] | None = None
+        self._ray_bad = 0  # bit set of the columns where that ray's z > tol
 
     def solve(self, cs_mode: ModeString, ss_mode: ModeString) -> FeasibilityResult:
         """Decide the quasi-static feasibility of one contact mode.
@@ -151,13 +153,13 @@ class FeasibilitySolver:
                 if violation <= LP_FEAS_TOL:
                     return FeasibilityResult(True, np.zeros(0), violation)
                 return FeasibilityResult(False, None)
-            return self._solve(columns, f"{cs_mode}|{ss_mode}")
+            return self._solve(columns, (cs_mode, ss_mode))
         finally:
             self.n_solves += 1
             self.time_s += time.perf_counter() - t0
 
     # ------------------------------------------------------------------ internals
-    def _solve(self, columns: ModeColumns, what: str) -> FeasibilityResult:
+    def _solve(self, columns: ModeColumns, what: tuple[str, str]) -> FeasibilityResult:
         upper = columns.upper
         h = self._fresh_model(upper)
         h.run()
@@ -166,7 +168,9 @@ class FeasibilitySolver:
             return result
         return self._fallback(upper, what, h)
 
-    def _fallback(self, upper: FloatArray, what: str, h: highspy.Highs) -> FeasibilityResult:
+    def _fallback(
+        self, upper: FloatArray, what: tuple[str, str], h: highspy.Highs
+    ) -> FeasibilityResult:
         """Re-solve in fresh models until an answer verifies (after a failed check).
 
         First with presolve on (it removes duplicate and dominated columns, which is what
@@ -192,7 +196,7 @@ class FeasibilitySolver:
             result = self._verified_elastic(h, upper)
         if result is None:
             raise SolverError(
-                f"Problem 7.1 for mode {what}: no HiGHS set-up gave a verified answer "
+                f"Problem 7.1 for mode {what[0]}|{what[1]}: no HiGHS set-up gave a verified answer "
                 f"(model statuses {', '.join(repr(s) for s in statuses)}; an 'Optimal' or "
                 f"'Infeasible' here failed its check)"
             )
@@ -286,7 +290,7 @@ class FeasibilitySolver:
         return None
 
     def _certifies_infeasible(
-        self, y: FloatArray, upper: FloatArray, free: np.ndarray | None = None
+        self, y: FloatArray, upper: FloatArray, free: int | None = None
     ) -> bool:
         """Whether ``y`` (or ``-y``) is a Farkas certificate with margin ``LP_FEAS_TOL``.
 
@@ -298,15 +302,18 @@ class FeasibilitySolver:
         ``r``, so every ``λ`` misses the rows by more than ``LP_FEAS_TOL`` in the ∞-norm --
         infeasible within the tolerance a feasible answer is held to. Entries on the wrong
         side by no more than the ray's round-off (``LP_FEAS_TOL · ‖y‖₁``) count as zero.
-        On success the certificate is kept (see :meth:`_ray_still_certifies`). ``free`` is
-        ``upper == INF`` when the caller has it.
+        On success the certificate is kept (see :meth:`_ray_still_certifies`), with the bit
+        set of its columns where ``z > tol`` (:attr:`_ray_bad`, what the bank stores).
+        ``free`` is the bit set of ``upper == INF`` when the caller has it.
         """
         certificate = self._ray_certificate(y)
         if certificate is None:
             return False
-        if not self._ray_covers(certificate, upper == INF if free is None else free):
+        bad = _bits_above(*certificate)
+        if bad & (bits(upper == INF) if free is None else free):
             return False
         self._ray = certificate
+        self._ray_bad = bad
         return True
 
     def _ray_certificate(self, y: FloatArray) -> tuple[FloatArray, float] | None:
@@ -330,15 +337,9 @@ class FeasibilitySolver:
                 return -(self._A_T @ y), tol
         return None
 
-    @staticmethod
-    def _ray_covers(certificate: tuple[FloatArray, float], free: np.ndarray) -> bool:
-        """Whether the certificate's ``z`` is <= its tolerance on every free column."""
-        z, tol = certificate
-        return float(z.max(where=free, initial=-INF)) <= tol
-
     def _ray_still_certifies(self, upper: FloatArray) -> bool:
         """Whether the last kept Farkas certificate also proves this mode infeasible."""
-        return self._ray is not None and self._ray_covers(self._ray, upper == INF)
+        return self._ray is not None and not self._ray_bad & bits(upper == INF)
 
 
 class UncachedFeasibilitySolver(FeasibilitySolver):
@@ -402,7 +403,7 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             else None
         )
 
-    def _solve(self, columns: ModeColumns, what: str) -> FeasibilityResult:
+    def _solve(self, columns: ModeColumns, what: tuple[str, str]) -> FeasibilityResult:
         upper = columns.upper
         if self.reuse_certificates:
             reused = self._reuse(columns.active_bits)
@@ -411,7 +412,7 @@ class CachedFeasibilitySolver(FeasibilitySolver):
                 return reused
         result = None
         if self._projection is not None:
-            result = self._projected(upper, columns.active)
+            result = self._projected(columns)
             if result is None:
                 self.n_daqp_unverified += 1
             else:
@@ -420,13 +421,13 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             result = self._hot_start(upper, what)
         if self.reuse_certificates:
             if result.feasible and result.forces is not None:
-                lam = result.forces / self.dynamics.force_scale
-                self._bank.add_forces(lam, self.dynamics.violation(lam))
+                # the violation of the verified λ: that of λ·F/F differs by round-off only
+                self._bank.add_forces(result.forces / self.dynamics.force_scale, result.violation)
             elif not result.feasible and self._ray is not None:
-                self._bank.add_ray(*self._ray)
+                self._bank.add_bad_columns(self._ray_bad)
         return result
 
-    def _hot_start(self, upper: FloatArray, what: str) -> FeasibilityResult:
+    def _hot_start(self, upper: FloatArray, what: tuple[str, str]) -> FeasibilityResult:
         """Solve in the kept HiGHS model from its last basis, re-solving what fails."""
         if self._h is None:
             self._h = self._fresh_model(upper)
@@ -453,22 +454,25 @@ class CachedFeasibilitySolver(FeasibilitySolver):
                 result = FeasibilityResult(result.feasible, result.forces, result.violation, True)
         return result
 
-    def _projected(self, upper: FloatArray, free: np.ndarray) -> FeasibilityResult | None:
+    def _projected(self, columns: ModeColumns) -> FeasibilityResult | None:
         """DAQP's answer if it passes the same checks as a HiGHS answer, else None.
 
         ``y*`` near 0 claims feasibility (the residual of ``λ`` is ``y*``), otherwise
-        infeasibility; only the claimed answer is checked. ``free`` is ``upper == INF``.
+        infeasibility; only the claimed answer is checked.
         """
         assert self._projection is not None
-        y = self._projection.solve(free)
+        y = self._projection.solve(columns)
         if y is None:
             return None
-        if float(np.abs(y).max()) <= LP_FEAS_TOL:
-            lam = self._projection.forces(free)
+        ys = y.tolist()  # m <= ~10 numbers: plain floats beat numpy reductions
+        if not math.isfinite(sum(map(abs, ys))):
+            return None
+        if max(map(abs, ys)) <= LP_FEAS_TOL:
+            lam = self._projection.forces(columns.active)
             violation = self.dynamics.violation(lam)
             if violation <= LP_FEAS_TOL:
                 return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
-        elif self._certifies_infeasible(y, upper, free):
+        elif self._certifies_infeasible(y, columns.upper, columns.active_bits):
             return FeasibilityResult(False, None)
         return None
 
@@ -476,7 +480,7 @@ class CachedFeasibilitySolver(FeasibilitySolver):
         """A banked certificate's answer for the mode whose active columns are ``free``."""
         banked = self._bank.forces_for(self._all_columns & ~free)
         if banked is not None:
-            lam, violation = banked
+            lam, violation = banked  # read-only: scaled into a new array
             return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
         if self._bank.certifies(free):
             return FeasibilityResult(False, None)
@@ -513,7 +517,7 @@ class _ConeProjection:
         self._n_gen, m = A_T.shape
         slack = np.eye(m)[d:]  # the slack columns: y_h <= 0 on the hand rows
         constraints = np.ascontiguousarray(np.vstack([A_T, slack]))
-        self._upper = np.zeros(constraints.shape[0])
+        self._n_constraints = constraints.shape[0]
         self._mu: FloatArray = np.zeros(constraints.shape[0])
         self._model = daqp.Model()
         self._model.settings = {"primal_tol": DAQP_PRIMAL_TOL}
@@ -521,22 +525,22 @@ class _ConeProjection:
             np.eye(m),
             -np.asarray(row_upper, dtype=np.float64),
             constraints,
-            self._upper.copy(),
+            np.zeros(self._n_constraints),
             np.full(constraints.shape[0], -_DAQP_INF),
         )
 
-    def solve(self, free: np.ndarray) -> FloatArray | None:
-        """``y*`` for the mode whose free generators are ``free``, or None.
+    def solve(self, columns: ModeColumns) -> FloatArray | None:
+        """``y*`` for the mode whose active generators are ``columns``, or None.
 
         Args:
-            free: Boolean mask, shape (n_gen,): generators the mode leaves active.
+            columns: The mode's :class:`~amp_gym.amp.dynamics.ModeColumns`.
 
         Returns:
             ``y*``, shape (m,); None when DAQP does not report an optimum.
         """
-        upper = self._upper
-        upper[: self._n_gen] = np.where(free, 0.0, _DAQP_INF)
-        self._model.update(bupper=upper)
+        self._model.update(
+            bupper=_daqp_upper(columns.active_bits, self._n_gen, self._n_constraints)
+        )
         y, _, exitflag, info = self._model.solve()
         if exitflag != 1:
             return None
@@ -551,6 +555,32 @@ class _ConeProjection:
 
 #: DAQP's infinite bound (constraints bounded by it are dropped).
 _DAQP_INF = 1e30
+
+
+@functools.lru_cache(maxsize=8192)
+def _daqp_upper(free: int, n_gen: int, n_constraints: int) -> FloatArray:
+    """DAQP constraint upper bounds of a mode, shape (n_constraints,), memoized per mode.
+
+    0 on the generators in the bit set ``free`` and on the slack rows, ``_DAQP_INF`` on
+    the other generators. Writable because DAQP refuses read-only buffers (it copies the
+    bounds); never written to.
+    """
+    upper = np.zeros(n_constraints)
+    upper[:n_gen] = np.where(unbits([free], n_gen)[0], 0.0, _DAQP_INF)
+    return upper
+
+
+def _bits_above(values: FloatArray, threshold: float) -> int:
+    """Bit set of the entries of ``values``, shape (n,), that exceed ``threshold``.
+
+    ``bits(values > threshold)`` in plain Python: cheaper on the few dozen numbers of a
+    generator vector.
+    """
+    out = 0
+    for j, v in enumerate(values.tolist()):
+        if v > threshold:
+            out |= 1 << j
+    return out
 
 #: Certificates of each kind a :class:`CachedFeasibilitySolver` banks (the latest ones).
 BANK_SIZE = 256
@@ -577,20 +607,27 @@ class _CertificateBank:
         The violation of Problem 7.1 by ``λ`` (:meth:`ContactDynamics.violation` without
         bounds) does not depend on the mode, so it is stored with ``λ``.
         """
-        self._lam.append((bits(lam > 0.0), lam.copy(), violation))
+        lam = lam.copy()
+        lam.setflags(write=False)
+        self._lam.append((_bits_above(lam, 0.0), lam, violation))
 
     def add_ray(self, z: FloatArray, tol: float) -> None:
         """Bank a verified Farkas certificate ``(z, tol)``, z of shape (n_gen,)."""
-        self._rays.append(bits(z > tol))
+        self.add_bad_columns(_bits_above(z, tol))
+
+    def add_bad_columns(self, bad: int) -> None:
+        """Bank a verified Farkas certificate by the bit set of its columns with ``z > tol``."""
+        self._rays.append(bad)
 
     def forces_for(self, fixed: int) -> tuple[FloatArray, float] | None:
         """The newest banked ``(λ, violation)`` with ``λ`` zero on every column in ``fixed``.
 
         None when no banked ``λ`` is (those columns have bound 0 in the mode asked about).
+        The ``λ`` is the banked array itself (read-only).
         """
         for support, lam, violation in reversed(self._lam):
             if not support & fixed:
-                return lam.copy(), violation
+                return lam, violation
         return None
 
     def certifies(self, free: int) -> bool:
