@@ -125,7 +125,12 @@ def amp_ss(
     """
     n = len(L_ss)
     signs, up = L_ss.signs, L_ss.up
-    state: list[bool | None] = [None] * n
+    above, below = L_ss.above_sets, L_ss.below_sets
+    # Modes as bits of two sets: not yet decided, and feasible. Every decision closes an
+    # up-set (infeasible) or a down-set (feasible) at once, so a mode the walk meets
+    # already decided has its whole up- or down-set decided too: no second propagation.
+    unknown = (1 << n) - 1
+    feasible = 0
     lam: list[FloatArray | None] = [None] * n
     solved: list[ModeString] = []
     atoms = L_ss.minimal()
@@ -135,21 +140,31 @@ def amp_ss(
         visited[u] = True
     while queue:
         u = queue.popleft()
-        if state[u] is None:  # Unknown-Feasibility(u)
+        bit = 1 << u
+        if unknown & bit:  # Unknown-Feasibility(u)
             result = solver.solve(cs_mode, signs[u])
             solved.append(f"{cs_mode}|{signs[u]}")
-            state[u] = result.feasible
+            unknown ^= bit
+            if not result.feasible:
+                unknown &= ~above[u]  # Set-Parents-As-Infeasible
+                continue
+            feasible |= bit
             lam[u] = result.forces
-        if state[u]:
-            for v in up[u]:
-                if not visited[v]:
-                    queue.appendleft(v)  # Push-Front: depth-first upward
-                    visited[v] = True
-            _set_children_feasible(L_ss, u, state, lam)
-        else:
-            _set_parents_infeasible(L_ss, u, state)
-    flags = dict(zip(signs, map(bool, state), strict=True))
-    forces = {f"{cs_mode}|{signs[i]}": x for i, x in enumerate(lam) if x is not None and state[i]}
+            lower = below[u] & unknown  # Set-Children-As-Feasible, with u's λ
+            unknown ^= lower
+            feasible |= lower
+            while lower:
+                low = lower & -lower
+                lam[low.bit_length() - 1] = result.forces
+                lower ^= low
+        elif not feasible & bit:
+            continue
+        for v in up[u]:
+            if not visited[v]:
+                queue.appendleft(v)  # Push-Front: depth-first upward
+                visited[v] = True
+    flags = {s: bool(feasible >> i & 1) for i, s in enumerate(signs)}
+    forces = {f"{cs_mode}|{signs[i]}": x for i, x in enumerate(lam) if x is not None}
     return flags, forces, solved
 
 
@@ -169,18 +184,4 @@ def _set_parents_infeasible(lattice: Lattice, u: int, state: list[bool | None]) 
         for v in up[queue.popleft()]:
             if state[v] is None:
                 state[v] = False
-                queue.append(v)
-
-
-def _set_children_feasible(
-    lattice: Lattice, u: int, state: list[bool | None], lam: list[FloatArray | None]
-) -> None:
-    """Mark every unknown mode below ``u`` feasible, with ``u``'s ``λ`` (Prop. 7.2)."""
-    down = lattice.down
-    queue = deque([u])
-    while queue:
-        for v in down[queue.popleft()]:
-            if state[v] is None:
-                state[v] = True
-                lam[v] = lam[u]
                 queue.append(v)

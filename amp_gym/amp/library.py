@@ -403,9 +403,7 @@ def _generate(
             parts.dynamics.with_hands(scene.hand_contacts), cache=False, lp_backend=lp_backend
         )
     feasibility = walk(modes, solver)
-    primitives = tuple(
-        _primitive(scene, modes, feasibility, m, parts) for m in feasibility.feasible_modes()
-    )
+    primitives = _feasible_primitives(scene, modes, feasibility, parts)
     t2 = time.perf_counter()
     return PrimitiveLibrary(
         scene=scene,
@@ -424,11 +422,7 @@ def _generate(
 
 
 def _primitive(
-    scene: Scene,
-    modes: ContactModes,
-    feasibility: ModeFeasibility,
-    mode: ModeString,
-    parts: _SceneParts | None = None,
+    scene: Scene, modes: ContactModes, feasibility: ModeFeasibility, mode: ModeString
 ) -> Primitive:
     cs, ss = split_mode(mode)
     lattices = modes.ss
@@ -436,12 +430,7 @@ def _primitive(
         raise KeyError(f"no contact mode {mode!r} in scene {scene.name!r}")
     lattice = lattices[cs]
     i = lattice.index(ss)
-    subspace = None
-    if is_subspace_mode(cs, ss):
-        if parts is None:
-            subspace = velocity_subspace(scene_rows(scene), cs, ss)
-        else:
-            subspace = parts.subspace(scene, cs, ss)
+    subspace = velocity_subspace(scene_rows(scene), cs, ss) if is_subspace_mode(cs, ss) else None
     return Primitive._checked(
         cs,
         ss,
@@ -453,6 +442,40 @@ def _primitive(
         feasibility.forces.get(mode),
         subspace,
     )
+
+
+def _feasible_primitives(
+    scene: Scene, modes: ContactModes, feasibility: ModeFeasibility, parts: _SceneParts
+) -> tuple[Primitive, ...]:
+    """The primitives of every feasible mode, sorted by mode string (as :func:`_primitive`).
+
+    Walks the lattices in their sorted order (cs-modes, then each one's ss-modes): with
+    cs strings of one length that is the order of the ``"cs|ss"`` strings. Certificates
+    are rows of one copy of each lattice's interior points.
+    """
+    hands = tuple(scene.hand_contacts)
+    k = scene.k
+    forces = feasibility.forces
+    out = []
+    for cs in modes.cs.signs:
+        flags = feasibility.ss[cs]
+        lattice = modes.ss[cs]
+        feasible = [i for i, ss in enumerate(lattice.signs) if flags[ss]]
+        if not feasible:
+            continue
+        points = np.array(lattice.interior_points)
+        ranks = lattice.ranks.tolist()
+        sticking = None if "+" in cs else "0" * len(lattice.signs[0])  # is_subspace_mode
+        for i in feasible:
+            ss = lattice.signs[i]
+            mode = f"{cs}|{ss}"
+            subspace = parts.subspace(scene, cs, ss) if ss == sticking else None
+            out.append(
+                Primitive._checked(
+                    cs, ss, hands, points[i], ranks[i], True, k, forces.get(mode), subspace
+                )
+            )
+    return tuple(out)
 
 
 def _algorithm(name: str) -> Callable[..., ModeFeasibility]:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
+from functools import cached_property
 
 import numpy as np
 
@@ -177,6 +178,19 @@ class Lattice:
         """All super-modes of element i (excluding i), by walking ``up``; sorted."""
         return self._closure(i, self._up)
 
+    @cached_property
+    def above_sets(self) -> tuple[int, ...]:
+        """:meth:`above` of every element as a bit set (bit j = element j), built once.
+
+        For walks that mark whole up-sets at a time (AMP's Prop. 7.2): one ``&`` per mark.
+        """
+        return self._closure_sets(self._up, descending=True)
+
+    @cached_property
+    def below_sets(self) -> tuple[int, ...]:
+        """:meth:`below` of every element as a bit set (bit j = element j), built once."""
+        return self._closure_sets(self._down, descending=False)
+
     def f_vector(self) -> dict[int, int]:
         """Number of elements of each rank, ``{rank: count}``."""
         values, counts = np.unique(self._ranks, return_counts=True)
@@ -185,6 +199,24 @@ class Lattice:
     def euler_characteristic(self) -> int:
         """``Σ_i (-1)^rank(i)`` over the elements."""
         return int(np.sum(np.where(self._ranks % 2 == 0, 1, -1)))
+
+    def _closure_sets(
+        self, links: tuple[tuple[int, ...], ...], descending: bool
+    ) -> tuple[int, ...]:
+        """Transitive closure of ``links`` as bit sets, one per element.
+
+        ``links`` go one rank up (``descending``: filled from the top rank down) or one
+        rank down (filled from the bottom up).
+        """
+        ranks = self._ranks.tolist()
+        order = sorted(range(len(self)), key=ranks.__getitem__, reverse=descending)
+        sets = [0] * len(self)
+        for i in order:  # every linked element's set is complete before i's
+            out = 0
+            for j in links[i]:
+                out |= (1 << j) | sets[j]
+            sets[i] = out
+        return tuple(sets)
 
     def _closure(self, i: int, links: tuple[tuple[int, ...], ...]) -> list[int]:
         seen = {i}
