@@ -460,35 +460,95 @@ def preprocess_rows_all(
             for A, scale in zip(mats, row_scales, strict=True)
         ]
     bases = row_spaces(mats, rank_tol)
-    return [
-        _merge_rows(A, sided, basis, parallel_tol)
-        for A, sided, basis in zip(mats, one_sided, bases, strict=True)
+    sided = [
+        np.zeros(A.shape[0], dtype=bool) if o is None else np.asarray(o, dtype=bool)
+        for A, o in zip(mats, one_sided, strict=True)
     ]
+    out: list[ReducedRows | None] = [None] * len(mats)
+    groups: dict[tuple[tuple[int, ...], tuple[int, ...]], list[int]] = {}
+    for i, (A, basis) in enumerate(zip(mats, bases, strict=True)):
+        groups.setdefault((A.shape, basis.shape), []).append(i)
+    for members in groups.values():
+        merged = _merge_rows(mats, sided, bases, members, parallel_tol)
+        for i, R in zip(members, merged, strict=True):
+            out[i] = R
+    return out  # type: ignore[return-value]
 
 
 def _merge_rows(
-    A: FloatArray, one_sided: np.ndarray | None, basis: FloatArray, parallel_tol: float
-) -> ReducedRows:
-    """Alg. 6 after the column space: zero rows, normalization, parallel merge."""
-    m = A.shape[0]
-    sided = np.zeros(m, dtype=bool) if one_sided is None else np.asarray(one_sided, dtype=bool)
-    P = A @ basis
-    norms = np.linalg.norm(P, axis=1)
-    scale = float(norms.max()) if m else 0.0
-    nonzero = (norms > ZERO_ROW_TOL * scale) if scale > 0.0 else np.zeros(m, dtype=bool)
+    mats: list[FloatArray],
+    sided: list[np.ndarray],
+    bases: list[FloatArray],
+    members: list[int],
+    parallel_tol: float,
+) -> list[ReducedRows]:
+    """Alg. 6 after the column space: zero rows, normalization, parallel merge.
+
+    For the row sets ``members`` of ``mats`` (one shape, bases of one shape): the
+    projections, norms and Gram matrices are stacked (matmul and the reductions treat each
+    matrix of a stack on its own: bitwise the results of one matrix at a time), and only
+    a row set with a parallel pair goes through the merge loop.
+    """
+    A = np.stack([mats[i] for i in members])  # (n_sets, m, d)
+    n_sets, m = A.shape[:2]
+    if m == 0:
+        return [
+            ReducedRows(
+                np.zeros((0, bases[i].shape[1])),
+                np.zeros(0, dtype=bool),
+                bases[i],
+                np.zeros(0, dtype=np.int64),
+                np.zeros(0, dtype=np.int64),
+            )
+            for i in members
+        ]
+    P = np.matmul(A, np.stack([bases[i] for i in members]))  # (n_sets, m, r)
+    norms = np.sqrt(np.add.reduce(P * P, axis=2))  # np.linalg.norm(P_i, axis=1), bitwise
+    scale = norms.max(axis=1)
+    nonzero = (norms > ZERO_ROW_TOL * scale[:, None]) & (scale > 0.0)[:, None]
     U = np.zeros_like(P)
-    U[nonzero] = P[nonzero] / norms[nonzero, None]
+    U[nonzero] = P[nonzero] / norms[nonzero][:, None]
     # ‖u - w‖ <= tol  ⟺  u · w >= 1 - tol²/2 for unit rows: one Gram matrix for all pairs.
-    G = U @ U.T
+    G = np.matmul(U, U.transpose(0, 2, 1))
     close = 1.0 - 0.5 * parallel_tol**2
-    live = np.flatnonzero(nonzero)
-    pairs = np.abs(G[np.ix_(live, live)]) >= close
-    np.fill_diagonal(pairs, False)
-    if not pairs.any():  # nothing merges: every non-zero row is its own reduced row
+    pairs = (np.abs(G) >= close) & nonzero[:, :, None] & nonzero[:, None, :]
+    pairs[:, np.arange(m), np.arange(m)] = False
+    any_pair = pairs.any(axis=(1, 2)).tolist()
+    out = []
+    for j, i in enumerate(members):
+        live = np.flatnonzero(nonzero[j])
+        if any_pair[j]:
+            out.append(_merge_parallel(U[j], G[j], live, sided[i], bases[i], close))
+            continue
+        # nothing merges: every non-zero row is its own reduced row
         row_map = -np.ones(m, dtype=np.int64)
         row_map[live] = np.arange(live.size)
-        rows = U[live].reshape(live.size, basis.shape[1])
-        return ReducedRows(rows, sided[live].copy(), basis, row_map, nonzero.astype(np.int64))
+        rows = U[j][live].reshape(live.size, bases[i].shape[1])
+        out.append(
+            ReducedRows(rows, sided[i][live].copy(), bases[i], row_map, nonzero[j].astype(np.int64))
+        )
+    return out
+
+
+def _merge_parallel(
+    U: FloatArray,
+    G: FloatArray,
+    live: np.ndarray,
+    sided: np.ndarray,
+    basis: FloatArray,
+    close: float,
+) -> ReducedRows:
+    """The parallel merge of one row set: unit rows U (zero rows 0), Gram matrix G.
+
+    Args:
+        U: Unit projected rows, shape (m, r); zero rows are 0.
+        G: ``U Uᵀ``, shape (m, m).
+        live: Indices of the non-zero rows.
+        sided: Shape (m,), which rows are halfspaces.
+        basis: The column-space basis, shape (d, r).
+        close: ``|u · w| >= close`` is parallel.
+    """
+    m = U.shape[0]
     row_map_l = [-1] * m
     row_sign_l = [0] * m
     Gl = G.tolist()
