@@ -449,32 +449,31 @@ def _feasible_primitives(
 ) -> tuple[Primitive, ...]:
     """The primitives of every feasible mode, sorted by mode string (as :func:`_primitive`).
 
-    Walks the lattices in their sorted order (cs-modes, then each one's ss-modes): with
-    cs strings of one length that is the order of the ``"cs|ss"`` strings. Certificates
-    are rows of one copy of each lattice's interior points.
+    The feasible modes come sorted, so those of one cs-mode are consecutive: each
+    lattice is looked up once, and the certificates are rows of one copy of its
+    interior points.
     """
     hands = tuple(scene.hand_contacts)
     k = scene.k
+    n_c = modes.n_contacts  # a mode string is the cs string, "|", the ss string
     forces = feasibility.forces
     out = []
-    for cs in modes.cs.signs:
-        flags = feasibility.ss[cs]
-        lattice = modes.ss[cs]
-        feasible = [i for i, ss in enumerate(lattice.signs) if flags[ss]]
-        if not feasible:
-            continue
-        points = np.array(lattice.interior_points)
-        ranks = lattice.ranks.tolist()
-        sticking = None if "+" in cs else "0" * len(lattice.signs[0])  # is_subspace_mode
-        for i in feasible:
-            ss = lattice.signs[i]
-            mode = f"{cs}|{ss}"
-            subspace = parts.subspace(scene, cs, ss) if ss == sticking else None
-            out.append(
-                Primitive._checked(
-                    cs, ss, hands, points[i], ranks[i], True, k, forces.get(mode), subspace
-                )
+    cs_now = None
+    for mode in feasibility.feasible_modes():
+        cs, ss = mode[:n_c], mode[n_c + 1 :]
+        if cs != cs_now:
+            cs_now = cs
+            lattice = modes.ss[cs]
+            points = np.array(lattice.interior_points)
+            ranks = lattice.ranks.tolist()
+            sticking = None if "+" in cs else "0" * len(ss)  # is_subspace_mode
+        i = lattice.index(ss)
+        subspace = parts.subspace(scene, cs, ss) if ss == sticking else None
+        out.append(
+            Primitive._checked(
+                cs, ss, hands, points[i], ranks[i], True, k, forces.get(mode), subspace
             )
+        )
     return tuple(out)
 
 
