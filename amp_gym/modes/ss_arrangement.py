@@ -316,27 +316,51 @@ class PartialArrangement:
     def insert(self, j: int) -> None:
         """Insert row j (Edelsbrunner's update; a halfspace drops its negative side).
 
-        The rays are coloured at the row's tolerance, or, when no arrangement realizes
-        that colouring, at a finer one (``COLOURING_REFINE`` times each time, down to
-        ``COLOURING_FINEST_TOL``).
+        Four phases: colour the rays and faces by the row (:meth:`_colour_realizably`),
+        record the side of every uncut face and drop the negative ones of a halfspace
+        (:meth:`_keep_uncut`), put a new ray on the hyperplane in every cut face
+        (:meth:`_cut_rays`), and split every cut face into its ``+`` part, its ``-``
+        part (hyperplanes only) and the new face in the hyperplane (:meth:`_split`).
 
         Args:
             j: Index of the row in ``rows``.
         """
         h = self.rows[j]
         sided = bool(self.one_sided[j])
+        values = self.rays @ h
+        P, M, col, red = self._colour_realizably(h, float(self.tol[j]))
+        keep = self._keep_uncut(col, 1 << j, sided)
+        if not red:
+            self.active = keep
+            return
+        red.sort(key=self.face_dim.__getitem__)  # facets before the faces they bound
+        new_rays, bad_2face = self._cut_rays(red, col, P, M, values)
+        added, bad_facet = self._split(red, col, P, M, new_rays, 1 << j, sided)
+        self.n_inconsistent += bad_2face or bad_facet
+        self.active = keep + added
+
+    def _colour_realizably(
+        self, h: FloatArray, tol: float
+    ) -> tuple[int, int, list[int], list[int]]:
+        """Phase 1: :meth:`_colour` at ``tol``, or finer until an arrangement realizes it.
+
+        Finer by ``COLOURING_REFINE`` each time, down to ``COLOURING_FINEST_TOL``: h passes
+        within the tolerance of some rays of a face it cuts.
+        """
         X = self.rays
-        values = X @ h
-        tol = float(self.tol[j])
         while True:
             P, M, col, red = self._colour(X, h, tol)
             if not red or tol <= COLOURING_FINEST_TOL or self._realizable(red, col, P, M):
-                break
-            # h passes within the tolerance of some rays of a face it cuts: colour finer
+                return P, M, col, red
             tol = max(COLOURING_REFINE * tol, COLOURING_FINEST_TOL)
             self.n_refined += 1
-        bit = 1 << j
-        rays, dim, pos, neg, down = self._face_lists()
+
+    def _keep_uncut(self, col: list[int], bit: int, sided: bool) -> list[int]:
+        """Phase 2: the row's sign on every uncut face; the active faces that stay.
+
+        A face on the ``-`` side of a halfspace is dropped; cut faces stay (they are split).
+        """
+        pos, neg = self.face_pos, self.face_neg
         keep: list[int] = []
         for f in self.active:
             c = col[f]
@@ -347,10 +371,18 @@ class PartialArrangement:
                 if sided:
                     continue
             keep.append(f)
-        if not red:
-            self.active = keep
-            return
-        red.sort(key=dim.__getitem__)  # facets before the faces they bound
+        return keep
+
+    def _cut_rays(
+        self, red: list[int], col: list[int], P: int, M: int, values: FloatArray
+    ) -> tuple[dict[int, int], bool]:
+        """Phase 3: the bit set of the new rays on the hyperplane, per cut face.
+
+        A cut 2-face gets the new ray between its ray on each side (``values`` = the rays'
+        dot products with the row); a higher cut face has those of its cut facets. ``red``
+        is sorted by dimension. Also says whether a cut 2-face had other than two rays.
+        """
+        rays, dim, down = self.face_rays, self.face_dim, self.face_down
         inconsistent = False
         new_rays: dict[int, int] = {}
         for f in red:
@@ -368,6 +400,27 @@ class PartialArrangement:
                     if col[F] == _RED:
                         nr |= new_rays[F]
                 new_rays[f] = nr
+        return new_rays, inconsistent
+
+    def _split(
+        self,
+        red: list[int],
+        col: list[int],
+        P: int,
+        M: int,
+        new_rays: dict[int, int],
+        bit: int,
+        sided: bool,
+    ) -> tuple[list[int], bool]:
+        """Phase 4: split every cut face; the new faces, and whether a facet lay in h.
+
+        Each cut face f keeps its ``+`` part (its id), gets the face in the hyperplane
+        (``cut``) and, for a hyperplane, its ``-`` part (``minus``); their facets are those
+        of f's facets on their side, the cut parts of f's cut facets, and (for ``cut``)
+        the faces in the hyperplane that bound f's facets.
+        """
+        rays, dim, pos, neg, down = self._face_lists()
+        inconsistent = False
         minus_id: dict[int, int] = {}
         cut_id: dict[int, int] = {}
         added: list[int] = []
@@ -411,8 +464,7 @@ class PartialArrangement:
             if not sided:
                 minus_down.append(g)
                 down[minus_id[f]] = minus_down
-        self.n_inconsistent += inconsistent
-        self.active = keep + added
+        return added, inconsistent
 
     # ------------------------------------------------------------------ read-out
     def sign_matrix(self, faces: list[int]) -> np.ndarray:
