@@ -10,7 +10,7 @@ which it is ranked instead of its zero certificate (:mod:`amp_gym.amp.subspace`)
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from amp_gym.scene import HandContact
 from amp_gym.types import FloatArray, ModeString, Twist
@@ -69,17 +69,8 @@ class Primitive:
         lattices and the walk (there is no validation to skip: the class has none).
         """
         primitive = object.__new__(cls)
-        primitive.__dict__.update(
-            cs_mode=cs_mode,
-            ss_mode=ss_mode,
-            hand_contacts=hand_contacts,
-            certificate=certificate,
-            rank=rank,
-            feasible=feasible,
-            k=k,
-            forces=forces,
-            subspace=subspace,
-        )
+        values = (cs_mode, ss_mode, hand_contacts, certificate, rank, feasible, k, forces, subspace)
+        primitive.__dict__.update(zip(_FIELD_NAMES, values, strict=True))
         return primitive
 
     @property
@@ -99,6 +90,10 @@ class Primitive:
     def __repr__(self) -> str:
         state = "feasible" if self.feasible else "infeasible"
         return f"Primitive({self.mode!r}, rank={self.rank}, {state}: {self.description})"
+
+
+#: Primitive's fields in declaration order (the order of :meth:`Primitive._checked`'s arguments).
+_FIELD_NAMES = tuple(f.name for f in fields(Primitive))
 
 
 def describe_mode(cs_mode: ModeString, ss_mode: ModeString, k: int, n_hand: int = 0) -> str:
