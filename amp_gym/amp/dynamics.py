@@ -199,7 +199,7 @@ class ContactDynamics:
         """
         A, rhs = self._rows
         # the rows' residuals as plain floats: on ~10 numbers, faster than numpy reductions
-        residual = (A @ lam - rhs).tolist()
+        residual = (np.dot(A, lam) - rhs).tolist()  # np.dot: less call overhead than @
         if not math.isfinite(sum(residual)):
             return math.inf
         d = self.d

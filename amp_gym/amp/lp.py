@@ -328,13 +328,19 @@ class FeasibilitySolver:
         d = self._d
         eq = sum(map(operator.mul, ys[:d], self._rhs[:d]))
         hand = ys[d:]
+        if not hand:  # no hand rows: min_r yᵀr = ±yᵀ(-w_ext)
+            if eq > tol:
+                return np.dot(self._A_T, y), tol
+            if -eq > tol:
+                return -np.dot(self._A_T, y), tol
+            return None
         limit = self._rhs[d:]
-        if max(hand, default=-INF) <= tol:  # y itself
-            if eq + sum(min(h, 0.0) * f for h, f in zip(hand, limit, strict=True)) > tol:
-                return self._A_T @ y, tol
-        if min(hand, default=INF) >= -tol:  # -y
-            if -eq - sum(max(h, 0.0) * f for h, f in zip(hand, limit, strict=True)) > tol:
-                return -(self._A_T @ y), tol
+        if max(hand) <= tol:  # y itself
+            if eq + sum(map(operator.mul, map(_negative_part, hand), limit)) > tol:
+                return np.dot(self._A_T, y), tol
+        if min(hand) >= -tol:  # -y
+            if -eq - sum(map(operator.mul, map(_positive_part, hand), limit)) > tol:
+                return -np.dot(self._A_T, y), tol
         return None
 
     def _ray_still_certifies(self, upper: FloatArray) -> bool:
@@ -568,6 +574,14 @@ def _daqp_upper(free: int, n_gen: int, n_constraints: int) -> FloatArray:
     upper = np.zeros(n_constraints)
     upper[:n_gen] = np.where(unbits([free], n_gen)[0], 0.0, _DAQP_INF)
     return upper
+
+
+def _negative_part(x: float) -> float:
+    return min(x, 0.0)
+
+
+def _positive_part(x: float) -> float:
+    return max(x, 0.0)
 
 
 def _bits_above(values: FloatArray, threshold: float) -> int:
