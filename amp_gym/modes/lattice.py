@@ -60,23 +60,24 @@ class Lattice:
             raise ValueError("Lattice: duplicate sign vectors")
         if up is None:
             up = covers_from_signs(signs, ranks_arr)
-        order = sorted(range(n), key=lambda i: signs[i])
+        order = sorted(range(n), key=signs.__getitem__)
         new_index = {old: new for new, old in enumerate(order)}
         self._signs: tuple[str, ...] = tuple(signs[i] for i in order)
         self._ranks = ranks_arr[order]
         self._points = points[order]
         self._points.setflags(write=False)
         self._ranks.setflags(write=False)
+        rank = self._ranks.tolist()
         up_new: list[list[int]] = [[] for _ in range(n)]
         down_new: list[list[int]] = [[] for _ in range(n)]
         for old, targets in enumerate(up):
             i = new_index[old]
             for t in targets:
                 j = new_index[int(t)]
-                if self._ranks[j] != self._ranks[i] + 1:
+                if rank[j] != rank[i] + 1:
                     raise ValueError(
                         f"Lattice: cover {self._signs[i]!r} -> {self._signs[j]!r} goes from rank "
-                        f"{self._ranks[i]} to {self._ranks[j]}"
+                        f"{rank[i]} to {rank[j]}"
                     )
                 up_new[i].append(j)
                 down_new[j].append(i)

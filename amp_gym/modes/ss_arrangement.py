@@ -122,10 +122,10 @@ def _ss_candidates(
     tol: float,
 ) -> Lattice | _Candidates:
     """One cs-mode's candidate ss-modes (Alg. 3 from line 5), or its lattice if it has none."""
-    if np.any(R.row_map[:n_s] < 0):
+    if (R.row_map[:n_s] < 0).any():
         # A separating row vanishes on Null(N_c): N_s v > 0 is impossible.
         return _empty(d)
-    if np.all(R.one_sided):
+    if R.one_sided.all():
         # Every tangent row vanished or merged into a halfspace: no arrangement to build.
         cone = _cone_interior(R, proj.B, proj.A, N_c, n_s, tol)
         if cone is not None:
@@ -559,7 +559,7 @@ def _cone_interior(
     """
     x = R.rows.sum(axis=0)  # shape (r,); r = 0: the cone is {0} plus the lineality
     size = float(np.sqrt(x @ x))
-    if R.rows.shape[0] and not np.all(R.rows @ x > tol * size):
+    if R.rows.shape[0] and not (R.rows @ x > tol * size).all():
         return None
     points = (x / size if size > 0.0 else x)[None, :]
     signs = np.ones((1, R.rows.shape[0]), dtype=np.int8)
