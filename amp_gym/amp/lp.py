@@ -596,6 +596,7 @@ def _bits_above(values: FloatArray, threshold: float) -> int:
             out |= 1 << j
     return out
 
+
 #: Certificates of each kind a :class:`CachedFeasibilitySolver` banks (the latest ones).
 BANK_SIZE = 256
 

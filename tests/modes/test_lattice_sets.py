@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from amp_gym.bitsets import unbits
 from amp_gym.bench.scenes import benchmark_scene
+from amp_gym.bitsets import unbits
 from amp_gym.modes import enumerate_modes
 
 
