@@ -20,9 +20,12 @@ from amp_gym.amp.feasibility import ModeFeasibility
 from amp_gym.amp.full_mode import full_mode
 from amp_gym.amp.library import (
     ALGORITHMS,
+    FeasiblePrimitives,
+    PrimitiveArrays,
     PrimitiveLibrary,
     generate_libraries,
     generate_primitives,
+    primitive_arrays,
     rank_by_sign_distance,
     rank_by_velocity,
     sign_distance,
@@ -46,6 +49,9 @@ __all__ = [
     "generate_primitives",
     "generate_libraries",
     "PrimitiveLibrary",
+    "FeasiblePrimitives",
+    "PrimitiveArrays",
+    "primitive_arrays",
     "Primitive",
     "ALGORITHMS",
     "describe_mode",

@@ -24,7 +24,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
@@ -45,6 +45,9 @@ from amp_gym.types import FloatArray, ModeString, Twist
 __all__ = [
     "ALGORITHMS",
     "PrimitiveLibrary",
+    "FeasiblePrimitives",
+    "PrimitiveArrays",
+    "primitive_arrays",
     "generate_primitives",
     "generate_libraries",
     "rank_by_velocity",
@@ -67,7 +70,8 @@ class PrimitiveLibrary:
         scene: The scene (its ``hand_contacts`` are the sticking fingertips used).
         modes: The environment contact modes walked.
         feasibility: The flags of every mode (and ``λ`` of the feasible ones).
-        primitives: The feasible primitives, sorted by mode string.
+        primitives: The feasible primitives, sorted by mode string (a
+            :class:`FeasiblePrimitives`: each is built on first access).
         algorithm: ``"amp"`` or ``"full"``.
         cached: Whether the LPs were hot-started from one cached model.
         timing_ms: Wall time (ms) of ``"enumeration"`` (0 when the modes were given),
@@ -78,7 +82,7 @@ class PrimitiveLibrary:
     scene: Scene
     modes: ContactModes
     feasibility: ModeFeasibility
-    primitives: tuple[Primitive, ...]
+    primitives: Sequence[Primitive]
     algorithm: str
     cached: bool
     timing_ms: dict[str, float] = field(default_factory=dict)
@@ -112,7 +116,7 @@ class PrimitiveLibrary:
 
     def feasible_modes(self) -> list[ModeString]:
         """The feasible full modes ``"cs|ss"``, sorted."""
-        return [p.mode for p in self.primitives]
+        return list(primitive_arrays(self.primitives).modes)
 
     def primitive(self, mode: ModeString) -> Primitive:
         """The primitive of any contact mode of the scene (feasible or not).
@@ -139,6 +143,121 @@ class PrimitiveLibrary:
             "lp_solves": self.lp_solves,
             "timing_ms": dict(self.timing_ms),
         }
+
+
+class FeasiblePrimitives(Sequence[Primitive]):
+    """A library's feasible primitives, each built on first access from shared arrays.
+
+    A scene's libraries hold hundreds of feasible modes per step, while the env's slots
+    rank all of them by their certificates and keep only a few: the certificates, ranks,
+    subspaces and mode strings are kept as arrays, and the :class:`Primitive` of index
+    ``i`` is made (once; the same object on every access) only when asked for.
+
+    Args:
+        modes: The feasible full modes ``"cs|ss"``, sorted, shape (n,).
+        n_contacts: Environment contacts (the length of each cs string).
+        certificates: Interior points of the modes, shape (n, d), scene frame (m/s, rad/s).
+        ranks: Lattice rank of each mode, shape (n,).
+        subspaces: Per mode, its velocity subspace basis (mode without strict rows) or None.
+        hand_contacts: The sticking fingertips.
+        k: Tangent rows per contact.
+        forces: Full mode -> the ``λ`` of its feasibility answer (missing: None).
+    """
+
+    def __init__(
+        self,
+        modes: list[ModeString],
+        n_contacts: int,
+        certificates: FloatArray,
+        ranks: list[int],
+        subspaces: list[FloatArray | None],
+        hand_contacts: tuple[HandContact, ...],
+        k: int,
+        forces: Mapping[ModeString, FloatArray],
+    ) -> None:
+        self.modes = modes
+        self.certificates = certificates
+        self.subspaces = subspaces
+        self._n_contacts = n_contacts
+        self._ranks = ranks
+        self._hands = hand_contacts
+        self._k = k
+        self._forces = forces
+        self._built: list[Primitive | None] = [None] * len(modes)
+
+    def __len__(self) -> int:
+        return len(self.modes)
+
+    @overload
+    def __getitem__(self, index: int) -> Primitive: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> tuple[Primitive, ...]: ...
+
+    def __getitem__(self, index: int | slice) -> Primitive | tuple[Primitive, ...]:
+        if isinstance(index, slice):
+            return tuple(self[i] for i in range(len(self.modes))[index])
+        primitive = self._built[index]  # IndexError as a tuple's
+        if primitive is None:
+            i = index % len(self.modes)
+            mode = self.modes[i]
+            n_c = self._n_contacts  # a mode string is the cs string, "|", the ss string
+            primitive = self._built[i] = Primitive._checked(
+                mode[:n_c],
+                mode[n_c + 1 :],
+                self._hands,
+                self.certificates[i],
+                self._ranks[i],
+                True,
+                self._k,
+                self._forces.get(mode),
+                self.subspaces[i],
+            )
+        return primitive
+
+    def __iter__(self) -> Iterator[Primitive]:
+        return (self[i] for i in range(len(self.modes)))
+
+    def __repr__(self) -> str:
+        return f"FeasiblePrimitives(n={len(self.modes)})"
+
+
+@dataclass(frozen=True)
+class PrimitiveArrays:
+    """What ranking reads of a sequence of primitives, as arrays (see :func:`primitive_arrays`).
+
+    Attributes:
+        modes: Full mode strings ``"cs|ss"``, shape (n,).
+        certificates: Certificates, shape (n, d), scene frame (m/s, rad/s); read it, do not
+            write it (rows may be the primitives' own arrays).
+        subspaces: Velocity subspace bases (or None), shape (n,).
+    """
+
+    modes: list[ModeString]
+    certificates: FloatArray
+    subspaces: list[FloatArray | None]
+
+
+def primitive_arrays(primitives: Sequence[Primitive]) -> PrimitiveArrays:
+    """The mode strings, certificates and subspaces of primitives, without building them.
+
+    For a :class:`FeasiblePrimitives` these are its arrays (no :class:`Primitive` is
+    made); for any other sequence they are read from each primitive.
+
+    Args:
+        primitives: The primitives (e.g. ``library.primitives``), n of them.
+
+    Returns:
+        The :class:`PrimitiveArrays`; ``certificates`` has shape (n, d) (``(0,)`` if n = 0
+        and the sequence is not a :class:`FeasiblePrimitives`).
+    """
+    if isinstance(primitives, FeasiblePrimitives):
+        return PrimitiveArrays(primitives.modes, primitives.certificates, primitives.subspaces)
+    return PrimitiveArrays(
+        [p.mode for p in primitives],
+        np.array([p.certificate for p in primitives], dtype=np.float64),
+        [p.subspace for p in primitives],
+    )
 
 
 def generate_primitives(
@@ -446,35 +565,46 @@ def _primitive(
 
 def _feasible_primitives(
     scene: Scene, modes: ContactModes, feasibility: ModeFeasibility, parts: _SceneParts
-) -> tuple[Primitive, ...]:
+) -> FeasiblePrimitives:
     """The primitives of every feasible mode, sorted by mode string (as :func:`_primitive`).
 
     The feasible modes come sorted, so those of one cs-mode are consecutive: each
-    lattice is looked up once, and the certificates are rows of one copy of its
-    interior points.
+    lattice is looked up once, and the certificates are rows of its interior points.
     """
-    hands = tuple(scene.hand_contacts)
     k = scene.k
     n_c = modes.n_contacts  # a mode string is the cs string, "|", the ss string
-    forces = feasibility.forces
-    out = []
-    cs_now = None
-    for mode in feasibility.feasible_modes():
-        cs, ss = mode[:n_c], mode[n_c + 1 :]
-        if cs != cs_now:
-            cs_now = cs
-            lattice = modes.ss[cs]
-            points = np.array(lattice.interior_points)
-            ranks = lattice.ranks.tolist()
-            sticking = None if "+" in cs else "0" * len(ss)  # is_subspace_mode
-        i = lattice.index(ss)
-        subspace = parts.subspace(scene, cs, ss) if ss == sticking else None
-        out.append(
-            Primitive._checked(
-                cs, ss, hands, points[i], ranks[i], True, k, forces.get(mode), subspace
-            )
+    feasible = feasibility.feasible_modes()
+    blocks: list[FloatArray] = []
+    ranks: list[int] = []
+    subspaces: list[FloatArray | None] = []
+    start = 0
+    while start < len(feasible):
+        cs = feasible[start][:n_c]
+        end = start + 1
+        while end < len(feasible) and feasible[end].startswith(cs):
+            end += 1  # same cs string: every mode string has the cs string's length
+        lattice = modes.ss[cs]
+        rows = [lattice.index(mode[n_c + 1 :]) for mode in feasible[start:end]]
+        blocks.append(np.asarray(lattice.interior_points)[rows])
+        all_ranks = lattice.ranks.tolist()
+        ranks.extend(all_ranks[i] for i in rows)
+        sticking = None if "+" in cs else "0" * (k * n_c)  # is_subspace_mode
+        subspaces.extend(
+            parts.subspace(scene, cs, sticking) if mode[n_c + 1 :] == sticking else None
+            for mode in feasible[start:end]
         )
-    return tuple(out)
+        start = end
+    certificates = np.vstack(blocks) if blocks else np.zeros((0, scene.d))
+    return FeasiblePrimitives(
+        feasible,
+        n_c,
+        certificates,
+        ranks,
+        subspaces,
+        tuple(scene.hand_contacts),
+        k,
+        feasibility.forces,
+    )
 
 
 def _algorithm(name: str) -> Callable[..., ModeFeasibility]:

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from amp_gym.amp import Primitive, PrimitiveLibrary, ranking_twists
+from amp_gym.amp import Primitive, PrimitiveLibrary, primitive_arrays, ranking_twists
 from amp_gym.envs.moved import moved_names
 from amp_gym.envs.task import Motion
 from amp_gym.errors import InvalidOption
@@ -285,9 +285,12 @@ def _library_arrays(
 ) -> tuple[FloatArray, list[FloatArray | None], FloatArray]:
     cached = _LIBRARY_ARRAYS.get(lib)
     if cached is None:
-        C = np.array([p.certificate for p in lib.primitives], dtype=np.float64)
+        arrays = primitive_arrays(lib.primitives)  # builds no Primitive for a library's own
+        C = np.array(arrays.certificates, dtype=np.float64)
         C[:, 3:] *= lib.scene.length_scale  # scaled_twist of every certificate at once
-        separating = np.array(["0" not in p.cs_mode for p in lib.primitives], dtype=bool)
-        cached = (C, [p.subspace for p in lib.primitives], separating)
+        separating = np.array(
+            ["0" not in mode.partition("|")[0] for mode in arrays.modes], dtype=bool
+        )
+        cached = (C, list(arrays.subspaces), separating)
         _LIBRARY_ARRAYS[lib] = cached
     return cached

@@ -8,10 +8,12 @@ import pytest
 import amp_gym.amp.library as library_module
 from amp_gym.amp import (
     SOLVER_CACHE,
+    FeasiblePrimitives,
     Primitive,
     describe_mode,
     generate_libraries,
     generate_primitives,
+    primitive_arrays,
     rank_by_sign_distance,
     rank_by_velocity,
     sign_distance,
@@ -177,3 +179,33 @@ def test_library_primitives_equal_primitives_built_field_by_field():
             assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b, name
         with pytest.raises(dataclasses.FrozenInstanceError):
             p.rank = 0  # type: ignore[misc]
+
+
+def test_feasible_primitives_are_built_once_on_access_like_a_tuple():
+    scene = box_scene(mu=0.3)
+    libs = generate_libraries(scene, [[], [TOP], [SIDE]], modes=modes_of(scene))
+    for lib in libs:
+        prims = lib.primitives
+        assert isinstance(prims, FeasiblePrimitives) and len(prims) == lib.n_feasible > 0
+        assert all(x is None for x in prims._built)  # nothing built by generation
+        arrays = primitive_arrays(prims)  # read without building any primitive
+        assert all(x is None for x in prims._built)
+        last = prims[-1]
+        assert last is prims[len(prims) - 1] is prims[-1]  # one object per index
+        eager = tuple(prims)
+        assert eager[::2] == prims[::2] and eager[1:3] == prims[1:3]
+        with pytest.raises(IndexError):
+            prims[len(prims)]
+        # the arrays are those of the primitives, and of the same primitives as a tuple
+        from_tuple = primitive_arrays(eager)
+        assert arrays.modes == from_tuple.modes == [p.mode for p in eager]
+        assert lib.feasible_modes() == arrays.modes and lib.feasible_modes() is not arrays.modes
+        assert np.array_equal(arrays.certificates, from_tuple.certificates)
+        assert arrays.certificates.shape == (len(eager), scene.d)
+        for a, b in zip(arrays.subspaces, from_tuple.subspaces, strict=True):
+            assert a is b
+        for p in eager:
+            q = lib.primitive(p.mode)
+            assert np.array_equal(p.certificate, q.certificate) and p.rank == q.rank
+            assert p.hand_contacts == tuple(lib.scene.hand_contacts) and p.feasible
+    assert primitive_arrays(()).modes == []
