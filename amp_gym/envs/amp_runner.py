@@ -6,7 +6,9 @@ every free fingertip placement it is given (each placement's sticking fingertips
 contacts), timing each stage. Scenes are snapped to a grid before AMP (points and normals to 1e-6, gravity to 1e-4 of
 its magnitude), so AMP's answer is a function of the snapped scene. That makes the
 optional memo cache (``amp_cache=True``: identical snapped scenes reuse their modes and
-libraries) exact: a cached answer is the answer AMP would compute again.
+libraries) exact: a cached answer is the answer AMP would compute again. For the same
+reason :meth:`AmpRunner.stands_alone` always keeps its answers per snapped scene: an object
+resting on its environment gives the same object-frame scene step after step.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from amp_gym.amp import PrimitiveLibrary, generate_libraries
+from amp_gym.amp import PrimitiveLibrary, contact_dynamics, generate_libraries, solve_feasibility
 from amp_gym.errors import AmpGymError
 from amp_gym.modes import ContactModes, enumerate_modes
 from amp_gym.scene import HandContact, Scene, make_contacts, make_scene, scene_to_dict
@@ -56,6 +58,8 @@ class AmpRunner:
         n_fallbacks: Scenes on which the configured cs method raised an unexpected
             exception and the brute-force oracle enumerated them instead (cumulative;
             each one also raises a ``RuntimeWarning`` with the scene's JSON).
+        n_stands_alone_hits: :meth:`stands_alone` answers reused for an identical snapped
+            scene (cumulative).
     """
 
     def __init__(
@@ -76,6 +80,8 @@ class AmpRunner:
         self.timing_ms: dict[str, float] = {}
         self.n_cache_hits = 0
         self.n_fallbacks = 0
+        self.n_stands_alone_hits = 0
+        self._stands_alone: OrderedDict[bytes, bool] = OrderedDict()
         self._modes: OrderedDict[bytes, ContactModes] = OrderedDict()
         self._libraries: OrderedDict[bytes, PrimitiveLibrary] = OrderedDict()
 
@@ -101,6 +107,33 @@ class AmpRunner:
             com=np.round(scene.com, _POINT_DECIMALS) + 0.0,
             gravity=snap_gravity(scene.gravity),
         )
+
+    def stands_alone(self, world: World) -> bool:
+        """Whether the object can rest on its environment contacts alone, now.
+
+        Problem 7.1 (AMP's quasi-static model) for :meth:`read_scene`'s scene, without
+        hand contacts, in the mode where every environment contact sticks: some contact
+        forces in the friction cones balance gravity. False without environment contacts.
+        The answer is a function of the snapped scene, so it is kept per scene (the key
+        of the library memo without hand contacts, which holds every value Problem 7.1
+        reads; the latest 256 scenes) and reused when the same scene comes again.
+
+        Raises:
+            SceneError: The world's state makes no valid scene (e.g. NaN).
+        """
+        scene = self.read_scene(world)
+        if scene.n_contacts == 0:
+            return False
+        key = _library_key(scene, ())
+        known = self._stands_alone.get(key)
+        if known is not None:
+            self._stands_alone.move_to_end(key)
+            self.n_stands_alone_hits += 1
+            return known
+        sticking = "0" * (scene.k * scene.n_contacts)
+        answer = solve_feasibility(contact_dynamics(scene), "0" * scene.n_contacts, sticking)
+        self._remember(self._stands_alone, key, bool(answer.feasible))
+        return bool(answer.feasible)
 
     def hand_contacts(self, world: World, placement: Placement) -> tuple[HandContact, ...]:
         """A placement's hand contacts with the model's friction and the force limits."""

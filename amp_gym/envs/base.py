@@ -35,7 +35,6 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from amp_gym.amp import contact_dynamics, solve_feasibility
 from amp_gym.envs.amp_runner import AmpRunner
 from amp_gym.envs.executor import (
     ExecutionSettings,
@@ -405,14 +404,10 @@ class PrimitiveEnv(gym.Env):
         Problem 7.1 (AMP's quasi-static model) for the scene read from the world without
         hand contacts, in the mode where every environment contact sticks: some contact
         forces in the friction cones balance gravity. False without environment
-        contacts. Reads no goal.
+        contacts. Reads no goal (:meth:`AmpRunner.stands_alone
+        <amp_gym.envs.amp_runner.AmpRunner.stands_alone>`).
         """
-        scene = self.runner.read_scene(self.world)
-        if scene.n_contacts == 0:
-            return False
-        dynamics = contact_dynamics(scene)
-        cs = "0" * scene.n_contacts
-        return bool(solve_feasibility(dynamics, cs, "0" * (scene.k * scene.n_contacts)).feasible)
+        return self.runner.stands_alone(self.world)
 
     def save_state(self) -> int:
         """Snapshot the whole env (physics, step count, goal, RNG, slots); returns a token.

@@ -81,3 +81,50 @@ def test_snap_gravity_keeps_the_magnitude_and_drops_read_out_noise():
     snapped = snap_gravity(tilted)
     assert np.linalg.norm(snapped) == pytest.approx(np.linalg.norm(tilted), rel=1e-4)
     np.testing.assert_array_equal(snap_gravity(np.zeros(3)), np.zeros(3))
+
+
+def test_stands_alone_keeps_exact_answers_per_snapped_scene():
+    from amp_gym.amp import contact_dynamics, solve_feasibility
+    from amp_gym.scene import scene_from_dict
+
+    corners = [(x, y) for x in (0.05, -0.05) for y in (0.05, -0.05)]
+
+    def box(mu, gravity, points=corners):
+        return scene_from_dict(
+            {
+                "dim": 3,
+                "contacts": [
+                    {"point": [x, y, -0.03], "normal": [0, 0, 1], "mu": mu} for x, y in points
+                ],
+                "mass": 0.5,
+                "gravity": gravity,
+            }
+        )
+
+    tilted = [-9.81 / np.sqrt(2.0), 0.0, -9.81 / np.sqrt(2.0)]  # needs mu >= 1 to stick
+    scenes = {
+        "flat": (box(0.1, [0, 0, -9.81]), True),
+        "tilted, slippery": (box(0.1, tilted), False),  # same contacts, other mu: not mixed up
+        "tilted, rough": (box(1.5, tilted), True),
+        "one corner": (box(0.5, [0, 0, -9.81], corners[:1]), False),  # gravity's moment
+        "in the air": (scene_from_dict({"dim": 3, "contacts": [], "mass": 0.5}), False),
+    }
+
+    class World:  # the read-out AmpRunner.read_scene uses
+        now = "flat"
+
+        def scene(self, hand_contacts=()):
+            return scenes[self.now][0]
+
+    world, runner = World(), AmpRunner()
+    for round_ in range(2):  # the second round answers from the memo
+        for name, (_, expected) in scenes.items():
+            world.now = name
+            assert runner.stands_alone(world) is expected, name
+            snapped = runner.read_scene(world)
+            if snapped.n_contacts:
+                fresh = solve_feasibility(
+                    contact_dynamics(snapped), "0" * snapped.n_contacts, "00" * snapped.n_contacts
+                )
+                assert fresh.feasible is expected, name
+        assert runner.n_stands_alone_hits == (0 if round_ == 0 else len(scenes) - 1)
