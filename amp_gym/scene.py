@@ -129,7 +129,9 @@ class Scene:
         Computed once per scene (a scene and its contacts are not changed after creation).
         """
         points = [c.point for c in (*self.contacts, *self.hand_contacts)]
-        largest = max((float(np.linalg.norm(p)) for p in points), default=0.0)
+        # √(p·p): np.linalg.norm of a 1-D array, bit for bit, without its per-call cost
+        arrays = (np.asarray(p, dtype=np.float64) for p in points)
+        largest = max((math.sqrt(float(p @ p)) for p in arrays), default=0.0)
         return largest if largest > 0.0 else 1.0
 
     def with_hand_contacts(self, hand_contacts: Sequence[HandContact]) -> Scene:

@@ -270,7 +270,7 @@ class SceneDynamics:
             self._extra = extra
         g_norm = float(np.linalg.norm(scene.gravity))
         self.force_scale = scene.mass * g_norm if g_norm > 0.0 else 1.0
-        self._env_norm = max((float(np.linalg.norm(c.point)) for c in scene.contacts), default=0.0)
+        self._env_norm = max((_norm(c.point) for c in scene.contacts), default=0.0)
         self._by_scale: dict[float, tuple[FloatArray, FloatArray]] = {}
         # (id(hand), L) -> (hand, its 2k generator rows): rows built by prepare(); the
         # entry holds the hand so that its id stays unique
@@ -278,9 +278,7 @@ class SceneDynamics:
 
     def length_scale(self, hand_contacts: Sequence[HandContact]) -> float:
         """``L`` of the scene with these hand contacts (:attr:`~amp_gym.scene.Scene.length_scale`)."""
-        largest = max(
-            (float(np.linalg.norm(h.point)) for h in hand_contacts), default=self._env_norm
-        )
+        largest = max((_norm(h.point) for h in hand_contacts), default=self._env_norm)
         largest = max(largest, self._env_norm)
         return largest if largest > 0.0 else 1.0
 
@@ -447,3 +445,9 @@ def _check_mode(cs_mode: str, ss_mode: str, n_contacts: int, k: int) -> None:
             f"ss_mode: expected {n_ss} characters from '0+-' for cs-mode {cs_mode!r}, "
             f"got {ss_mode!r}"
         )
+
+
+def _norm(p: FloatArray) -> float:
+    """``‖p‖`` of a point, shape (dim,): ``√(p·p)``, bit for bit ``np.linalg.norm(p)``."""
+    a = np.asarray(p, dtype=np.float64)
+    return math.sqrt(float(a @ a))

@@ -169,3 +169,27 @@ def test_scene_dynamics_equals_contact_dynamics_of_each_hand_set_exactly():
     assert not shared.with_hands(()).B.flags.writeable
     with pytest.raises(DegenerateGeometryError, match="extra_wrench"):
         SceneDynamics(box_scene(), np.zeros(2))
+
+
+def test_length_scales_are_the_largest_point_norm_bit_for_bit():
+    # Scene.length_scale and SceneDynamics.length_scale take √(p·p) per point: equal, bit
+    # for bit, to the largest np.linalg.norm over every contact (1 when all are at 0)
+    rng = np.random.default_rng(3)
+    for trial in range(200):
+        dim = 2 if trial % 4 == 0 else 3
+        n, n_hand = int(rng.integers(0, 4)), int(rng.integers(0, 3))
+        scale = 10.0 ** rng.uniform(-4, 1)
+
+        def contact(scale=scale, dim=dim):
+            normal = rng.normal(size=dim)
+            return {"point": (rng.normal(size=dim) * scale).tolist(), "normal": normal.tolist()}
+
+        env = scene_from_dict({"dim": dim, "contacts": [contact() for _ in range(n)]})
+        hands = scene_from_dict(
+            {"dim": dim, "contacts": [], "hand_contacts": [contact() for _ in range(n_hand)]}
+        ).hand_contacts
+        scene = env.with_hand_contacts(hands)
+        norms = [float(np.linalg.norm(c.point)) for c in (*scene.contacts, *hands)]
+        expected = max(norms, default=0.0) or 1.0
+        assert scene.length_scale == expected
+        assert SceneDynamics(env).length_scale(hands) == expected
