@@ -586,13 +586,15 @@ def _feasible_primitives(
         lattice = modes.ss[cs]
         rows = [lattice.index(mode[n_c + 1 :]) for mode in feasible[start:end]]
         blocks.append(np.asarray(lattice.interior_points)[rows])
-        all_ranks = lattice.ranks.tolist()
-        ranks.extend(all_ranks[i] for i in rows)
-        sticking = None if "+" in cs else "0" * (k * n_c)  # is_subspace_mode
-        subspaces.extend(
-            parts.subspace(scene, cs, sticking) if mode[n_c + 1 :] == sticking else None
-            for mode in feasible[start:end]
-        )
+        ranks.extend(lattice.ranks[rows].tolist())
+        if "+" in cs:  # a separating contact: a strict row in every mode
+            subspaces.extend([None] * (end - start))
+        else:  # is_subspace_mode: the ss-mode 0…0 only
+            sticking = "0" * (k * n_c)
+            subspaces.extend(
+                parts.subspace(scene, cs, sticking) if mode[n_c + 1 :] == sticking else None
+                for mode in feasible[start:end]
+            )
         start = end
     certificates = np.vstack(blocks) if blocks else np.zeros((0, scene.d))
     return FeasiblePrimitives(
