@@ -166,6 +166,8 @@ class CommonOptions:
             ``{key: range}``); resolved: the active ranges ``{key: (low, high)}``
             (:func:`~amp_gym.envs.variation.resolve_randomize`).
         amp_cache: Reuse AMP results of identical snapped scenes (exact; amp_runner.py).
+            The stand-alone check after a primitive (one LP without hand contacts) is
+            memoized per snapped scene either way: it is not AMP.
     """
 
     object_shape: str | None = option(None)
