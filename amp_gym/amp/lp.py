@@ -73,6 +73,8 @@ LP_BACKENDS = ("highs", "daqp")
 
 _OPTIMAL = highspy.HighsModelStatus.kOptimal
 _INFEASIBLE = highspy.HighsModelStatus.kInfeasible
+#: The one ``Highs`` the uncached solves pass their fresh models to (made on first use).
+_SHARED_HIGHS: list[highspy.Highs] = []
 
 
 @dataclass(frozen=True, eq=False)
@@ -161,7 +163,7 @@ class FeasibilitySolver:
     # ------------------------------------------------------------------ internals
     def _solve(self, columns: ModeColumns, what: tuple[str, str]) -> FeasibilityResult:
         upper = columns.upper
-        h = self._fresh_model(upper)
+        h = self._fresh_model(upper, shared=True)
         h.run()
         result = self._verified(h, upper)
         if result is not None:
@@ -249,8 +251,14 @@ class FeasibilitySolver:
         return None
 
     def _fresh_model(
-        self, upper: FloatArray, options: dict[str, str] | None = None
+        self, upper: FloatArray, options: dict[str, str] | None = None, shared: bool = False
     ) -> highspy.Highs:
+        """A new model of the mode, in a new ``Highs`` or (``shared``) in the kept one.
+
+        ``passModel`` drops the kept instance's previous model and basis: its answers are
+        those of a new ``Highs`` bit for bit (``tests/amp/test_lp_shared_highs.py``).
+        Options other than the defaults always get a new ``Highs``.
+        """
         n_gen = self.dynamics.n_gen
         n_row = self._A.shape[0]
         lp = highspy.HighsLp()
@@ -267,7 +275,12 @@ class FeasibilitySolver:
         lp.a_matrix_.start_ = np.arange(0, n_gen * n_row + 1, max(n_row, 1), dtype=np.int32)
         lp.a_matrix_.index_ = np.tile(np.arange(n_row, dtype=np.int32), n_gen)
         lp.a_matrix_.value_ = self._A_values
-        h = new_highs()
+        if shared and not options:
+            if not _SHARED_HIGHS:
+                _SHARED_HIGHS.append(new_highs())
+            h = _SHARED_HIGHS[0]
+        else:
+            h = new_highs()
         for key, value in (options or {}).items():
             h.setOptionValue(key, value)
         h.passModel(lp)
