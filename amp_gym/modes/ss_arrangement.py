@@ -238,11 +238,14 @@ class PartialArrangement:
         C = np.linalg.inv(self.rows[basis]) if r else np.zeros((0, 0))
         C = cast(FloatArray, C / np.linalg.norm(C, axis=0)[None, :] if r else C)
         radix = [2 if self.one_sided[j] else 3 for j in basis]
-        ray_bit: list[tuple[int, int, int]] = []  # per coordinate: 0, bit of +ray, bit of -ray
+        # per coordinate and digit (sign 0, +, -): its ray bit, '+' row bit, '-' row bit
+        digit_bits: list[list[tuple[int, int, int]]] = []
         for i in range(r):
             plus = self._new_ray(C[:, i])
-            minus = self._new_ray(-C[:, i]) if radix[i] == 3 else -1
-            ray_bit.append((0, 1 << plus, 1 << minus if minus >= 0 else 0))
+            row_bit = 1 << basis[i]
+            digit_bits.append([(0, 0, 0), (1 << plus, row_bit, 0)])
+            if radix[i] == 3:
+                digit_bits[i].append((1 << self._new_ray(-C[:, i]), 0, row_bit))
         stride = [1] * r
         for i in range(r - 2, -1, -1):
             stride[i] = stride[i + 1] * radix[i + 1]
@@ -252,20 +255,19 @@ class PartialArrangement:
         self._new_face(0, 0, 0, 0, [])
         for index in range(1, total):
             # The innermost non-zero digit: clearing it gives a face built before.
-            i = r - 1
-            while (index // stride[i]) % radix[i] == 0:
+            i, q = r - 1, index
+            while q % radix[i] == 0:
+                q //= radix[i]
                 i -= 1
-            digit = (index // stride[i]) % radix[i]
+            digit = q % radix[i]
             shift = digit * stride[i]
             parent = index - shift
-            row_bit = 1 << basis[i]
-            self._new_face(
-                rays[parent] | ray_bit[i][digit],
-                dim[parent] + 1,
-                pos[parent] | (row_bit if digit == 1 else 0),
-                neg[parent] | (row_bit if digit == 2 else 0),
-                [parent] + [q + shift for q in down[parent]],
-            )
+            ray, plus_bit, minus_bit = digit_bits[i][digit]
+            rays.append(rays[parent] | ray)
+            dim.append(dim[parent] + 1)
+            pos.append(pos[parent] | plus_bit)
+            neg.append(neg[parent] | minus_bit)
+            down.append([parent] + [f + shift for f in down[parent]])
         self.active = list(range(total))
 
     def _colour(
@@ -669,13 +671,15 @@ def _independent_rows(rows: FloatArray, one_sided: np.ndarray, r: int) -> list[i
             cand = np.flatnonzero(pool & free)
             if cand.size == 0:
                 break
-            res = np.sqrt(np.einsum("ij,ij->i", W[cand], W[cand]))
+            W_cand = W[cand]
+            res = np.sqrt(np.einsum("ij,ij->i", W_cand, W_cand))
             best = int(np.argmax(res))
             if res[best] <= floor:
                 break
             i = int(cand[best])
-            q = W[i] / res[best]
-            W -= np.outer(W @ q, q)
             free[i] = False
             chosen.append(i)
+            if len(chosen) < r:  # the last row taken needs no deflation
+                q = W[i] / res[best]
+                W -= (W @ q)[:, None] * q[None, :]  # np.outer's product, without its wrapper
     return chosen
