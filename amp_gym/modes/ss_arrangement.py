@@ -668,12 +668,12 @@ def _independent_rows(rows: FloatArray, one_sided: np.ndarray, r: int) -> list[i
     chosen: list[int] = []
     for pool, floor in ((np.asarray(one_sided, dtype=bool), RANK_TOL), (free, 0.0)):
         while len(chosen) < r:
-            cand = np.flatnonzero(pool & free)
+            cand = (pool & free).nonzero()[0]
             if cand.size == 0:
                 break
             W_cand = W[cand]
             res = np.sqrt(np.einsum("ij,ij->i", W_cand, W_cand))
-            best = int(np.argmax(res))
+            best = int(res.argmax())
             if res[best] <= floor:
                 break
             i = int(cand[best])
@@ -681,5 +681,5 @@ def _independent_rows(rows: FloatArray, one_sided: np.ndarray, r: int) -> list[i
             chosen.append(i)
             if len(chosen) < r:  # the last row taken needs no deflation
                 q = W[i] / res[best]
-                W -= (W @ q)[:, None] * q[None, :]  # np.outer's product, without its wrapper
+                W -= (W @ q)[:, None] * q  # np.outer's product, without its wrapper
     return chosen
