@@ -21,6 +21,7 @@ import numpy as np
 from amp_gym.errors import SceneError, did_you_mean
 from amp_gym.tolerances import ZERO_VECTOR_TOL
 from amp_gym.types import FloatArray
+from amp_gym.validation import describe, finite_number
 from amp_gym.vec import cross3
 
 __all__ = [
@@ -197,7 +198,7 @@ def scene_from_dict(data: Any) -> Scene:
             NaN/inf, zero normal, tangent parallel to the normal, mu < 0, mass <= 0, ...).
     """
     if not isinstance(data, Mapping):
-        raise SceneError(f"scene: expected a JSON object, got {_describe(data)}")
+        raise SceneError(f"scene: expected a JSON object, got {describe(data)}")
     _check_keys(data, _SCENE_KEYS, "scene")
     dim = data.get("dim", None)
     if dim is None:
@@ -211,7 +212,7 @@ def scene_from_dict(data: Any) -> Scene:
         raise SceneError(f"k: a planar scene has one tangent row per contact (k = 1), got {k}")
     name = data.get("name", "scene")
     if not isinstance(name, str):
-        raise SceneError(f"name: expected a string, got {_describe(name)}")
+        raise SceneError(f"name: expected a string, got {describe(name)}")
     if "contacts" not in data:
         raise SceneError('scene: missing key "contacts" (a list of contacts, may be empty)')
     contacts = tuple(
@@ -222,7 +223,7 @@ def scene_from_dict(data: Any) -> Scene:
         _contact(c, f"hand_contacts[{i}]", dim, hand=True)
         for i, c in enumerate(_list(data.get("hand_contacts", []), "hand_contacts"))
     )
-    mass = _number(data.get("mass", _DEFAULT_MASS), "mass")
+    mass = finite_number(data.get("mass", _DEFAULT_MASS), "mass", error=SceneError)
     if mass <= 0.0:
         raise SceneError(f"mass: expected a positive number (kg), got {mass!r}")
     com = _vector(data.get("com", [0.0] * dim), "com", dim)
@@ -475,7 +476,7 @@ def dump_scene(scene: Scene, path: str | Path) -> None:
 def _contact(data: Any, where: str, dim: int, *, hand: bool) -> Contact:
     if not isinstance(data, Mapping):
         raise SceneError(
-            f"{where}: expected an object with point and normal, got {_describe(data)}"
+            f"{where}: expected an object with point and normal, got {describe(data)}"
         )
     _check_keys(data, _HAND_KEYS if hand else _CONTACT_KEYS, where)
     for key in ("point", "normal"):
@@ -501,14 +502,14 @@ def _contact(data: Any, where: str, dim: int, *, hand: bool) -> Contact:
         tangent = t / t_norm
     else:
         tangent = default_tangent(normal)
-    mu = _number(data.get("mu", DEFAULT_MU), f"{where}.mu")
+    mu = finite_number(data.get("mu", DEFAULT_MU), f"{where}.mu", error=SceneError)
     if mu < 0.0:
         raise SceneError(f"{where}.mu: expected a friction coefficient >= 0, got {mu!r}")
     if not hand:
         return Contact(point=point, normal=normal, tangent=tangent, mu=mu)
     max_force = data.get("max_normal_force", None)
     if max_force is not None:
-        max_force = _number(max_force, f"{where}.max_normal_force")
+        max_force = finite_number(max_force, f"{where}.max_normal_force", error=SceneError)
         if max_force <= 0.0:
             raise SceneError(
                 f"{where}.max_normal_force: expected a positive force (N), got {max_force!r}"
@@ -588,37 +589,17 @@ def _check_keys(data: Mapping[str, Any], allowed: Sequence[str], where: str) -> 
 
 def _list(value: Any, where: str) -> list[Any]:
     if not isinstance(value, list):
-        raise SceneError(f"{where}: expected a list, got {_describe(value)}")
+        raise SceneError(f"{where}: expected a list, got {describe(value)}")
     return value
-
-
-def _number(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise SceneError(f"{where}: expected a number, got {_describe(value)}")
-    if not math.isfinite(value):
-        raise SceneError(f"{where}: expected a finite number, got {value!r}")
-    return float(value)
 
 
 def _vector(value: Any, where: str, dim: int) -> FloatArray:
     if not isinstance(value, (list, tuple)) or len(value) != dim:
-        got = f"length {len(value)}" if isinstance(value, (list, tuple)) else _describe(value)
+        got = f"length {len(value)}" if isinstance(value, (list, tuple)) else describe(value)
         raise SceneError(f"{where}: expected a list of {dim} numbers, got {got}")
     for i, x in enumerate(value):
-        if isinstance(x, bool) or not isinstance(x, (int, float)):
-            raise SceneError(f"{where}[{i}]: expected a number, got {_describe(x)}")
-        if not math.isfinite(x):
-            raise SceneError(f"{where}[{i}]: expected a finite number, got {x!r}")
+        finite_number(x, f"{where}[{i}]", error=SceneError)
     return np.array(value, dtype=np.float64)
-
-
-def _describe(value: Any) -> str:
-    if isinstance(value, (list, tuple)):
-        return f"a list of length {len(value)}"
-    if isinstance(value, Mapping):
-        return "an object"
-    text = repr(value)
-    return f"{type(value).__name__} {text if len(text) < 40 else text[:37] + '...'}"
 
 
 def _fmt(v: FloatArray) -> str:

@@ -20,6 +20,7 @@ import numpy as np
 from amp_gym.envs.variation import resolve_randomize
 from amp_gym.errors import InvalidOption, did_you_mean
 from amp_gym.modes import CS_METHODS, SS_METHODS
+from amp_gym.validation import finite_number
 
 if TYPE_CHECKING:
     from amp_gym.envs.task import Task
@@ -29,7 +30,6 @@ __all__ = [
     "option",
     "resolve_options",
     "option_defaults",
-    "number",
     "positive",
     "positive_number",
     "nonnegative",
@@ -45,32 +45,17 @@ def option(default: Any, check: Check | None = None) -> Any:
     return field(default=default, metadata={"check": check})
 
 
-def number(value: Any, where: str, minimum: float, strict: bool = False) -> float:
-    """A finite number ``>= minimum`` (``> minimum`` if ``strict``) as a float.
-
-    Raises:
-        InvalidOption: Not a number (bools are not), NaN, inf, or below the bound.
-    """
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InvalidOption(f"{where}: expected a number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x) or x < minimum or (strict and x <= minimum):
-        bound = f"> {minimum}" if strict else f">= {minimum}"
-        raise InvalidOption(f"{where}: expected a finite number {bound}, got {value!r}")
-    return x
-
-
 # ----------------------------------------------------------------------- checks
 
 
 def nonnegative(value: Any, name: str, task_cls: type[Task]) -> float:
     """A finite number >= 0 (frictions)."""
-    return number(value, name, minimum=0.0)
+    return finite_number(value, name, minimum=0.0)
 
 
 def positive(value: Any, name: str, task_cls: type[Task]) -> float:
     """A finite number > 0 (forces, durations, masses)."""
-    return number(value, name, minimum=0.0, strict=True)
+    return finite_number(value, name, minimum=0.0, strict=True)
 
 
 def positive_number(value: Any, name: str, task_cls: type[Task]) -> Any:
@@ -99,7 +84,7 @@ def _table_friction(value: Any, name: str, task_cls: type[Task]) -> float:
 
 
 def _cosine(value: Any, name: str, task_cls: type[Task]) -> float:
-    x = number(value, name, minimum=0.0)
+    x = finite_number(value, name, minimum=0.0)
     if x >= 1.0:
         raise InvalidOption(f"{name}: expected a cosine in [0, 1), got {x!r}")
     return x

@@ -18,14 +18,9 @@ import numpy as np
 
 from amp_gym.errors import InvalidOption, did_you_mean
 from amp_gym.sim.geometry import CylinderGeometry, Geometry, box_geometry, rhomboid_geometry
-from amp_gym.sim.validation import (
-    check_finite,
-    check_friction,
-    check_positive,
-    check_vector,
-    describe,
-)
+from amp_gym.sim.validation import check_friction, check_positive, check_vector
 from amp_gym.types import FloatArray
+from amp_gym.validation import describe, finite_number
 
 __all__ = [
     "SHAPES",
@@ -92,7 +87,7 @@ class ObjectSpec:
         object.__setattr__(
             self, "lateral_friction", check_friction(self.lateral_friction, "lateral_friction")
         )
-        lean = check_finite(self.lean, "lean")
+        lean = finite_number(self.lean, "lean")
         if abs(lean) >= _MAX_LEAN:
             raise InvalidOption(f"lean: expected |lean| < {_MAX_LEAN} rad, got {lean!r}")
         object.__setattr__(self, "lean", lean)
@@ -163,7 +158,7 @@ class BoxSpec:
         object.__setattr__(
             self, "position", _floats(check_vector(self.position, f"{where}.position", 3, "m"))
         )
-        object.__setattr__(self, "yaw", check_finite(self.yaw, f"{where}.yaw"))
+        object.__setattr__(self, "yaw", finite_number(self.yaw, f"{where}.yaw"))
         object.__setattr__(
             self,
             "lateral_friction",
@@ -233,7 +228,7 @@ class Layout:
         object.__setattr__(
             self, "object_xy", _floats(check_vector(self.object_xy, "object_xy", 2, "m"))
         )
-        object.__setattr__(self, "object_yaw", check_finite(self.object_yaw, "object_yaw"))
+        object.__setattr__(self, "object_yaw", finite_number(self.object_yaw, "object_yaw"))
         boxes = tuple(self.boxes)
         seen = {"table", "object"}
         for i, box in enumerate(boxes):

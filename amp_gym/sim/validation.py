@@ -2,28 +2,15 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
 from amp_gym.errors import InvalidOption
 from amp_gym.types import FloatArray
+from amp_gym.validation import finite_number
 
-__all__ = ["check_finite", "check_positive", "check_friction", "check_vector", "describe"]
-
-
-def check_finite(value: Any, where: str) -> float:
-    """Return ``value`` as a float.
-
-    Raises:
-        InvalidOption: ``value`` is not a finite real number.
-    """
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise InvalidOption(f"{where}: expected a number, got {describe(value)}")
-    if not math.isfinite(value):
-        raise InvalidOption(f"{where}: expected a finite number, got {float(value)!r}")
-    return float(value)
+__all__ = ["check_positive", "check_friction", "check_vector"]
 
 
 def check_positive(value: Any, where: str, unit: str) -> float:
@@ -32,7 +19,7 @@ def check_positive(value: Any, where: str, unit: str) -> float:
     Raises:
         InvalidOption: ``value`` is not a finite number > 0 (``unit`` is named in the message).
     """
-    x = check_finite(value, where)
+    x = finite_number(value, where)
     if x <= 0.0:
         raise InvalidOption(f"{where}: expected a positive number ({unit}), got {x!r}")
     return x
@@ -44,7 +31,7 @@ def check_friction(value: Any, where: str) -> float:
     Raises:
         InvalidOption: ``value`` is not a finite number >= 0.
     """
-    x = check_finite(value, where)
+    x = finite_number(value, where)
     if x < 0.0:
         raise InvalidOption(f"{where}: expected a friction coefficient >= 0, got {x!r}")
     return x
@@ -67,9 +54,3 @@ def check_vector(value: Any, where: str, n: int, unit: str, positive: bool = Fal
     if positive and not np.all(arr > 0.0):
         raise InvalidOption(f"{where}: expected {n} positive numbers ({unit}), got {arr.tolist()}")
     return arr
-
-
-def describe(value: Any) -> str:
-    """Short description of a value for an error message: its type and a clipped repr."""
-    text = repr(value)
-    return f"{type(value).__name__} {text if len(text) < 40 else text[:37] + '...'}"

@@ -85,8 +85,9 @@ from amp_gym.sim.transforms import (
     yaw_quaternion,
 )
 from amp_gym.sim.urdf import box_urdf, object_urdf, sphere_urdf
-from amp_gym.sim.validation import check_finite, check_friction, check_positive, check_vector
+from amp_gym.sim.validation import check_friction, check_positive, check_vector
 from amp_gym.types import FloatArray
+from amp_gym.validation import finite_number
 from amp_gym.vec import cross3
 
 __all__ = ["World", "DEFAULT_TIMESTEP", "STANDARD_GRAVITY"]
@@ -150,7 +151,7 @@ class World:
         gravity: float = STANDARD_GRAVITY,
     ) -> None:
         self._timestep = check_positive(timestep, "timestep", "s")
-        self._gravity = check_finite(gravity, "gravity")
+        self._gravity = finite_number(gravity, "gravity")
         if self._gravity < 0.0:
             raise InvalidOption(f"gravity: expected a magnitude >= 0 (m/s^2), got {gravity!r}")
         client = p.connect(p.DIRECT)
