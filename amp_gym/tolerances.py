@@ -1,28 +1,10 @@
 """Numerical tolerances of the math packages, each named for the decision it makes.
 
 No other threshold literal appears in ``amp_gym.contact``, ``amp_gym.modes`` or
-``amp_gym.amp`` (``tests/test_tolerances.py`` greps for them). Every tolerance is
-*relative* to a named scale, stated beside it:
-
-- row scale: the Euclidean norm of a constraint row (``N_i``, ``T_ij``) after the scene's
-  positions are divided by its length scale ``L`` (largest ``‖p‖``, or 1 when smaller);
-- velocity scale: the Euclidean norm of the twist being classified;
-- force scale: ``mass * ‖g‖`` (or 1 when there is no gravity) for Problem 7.1.
-
-The snapping tolerances (``RANK_TOL``, ``PARALLEL_TOL``) decide the project's answer for
-near-degenerate input: rows that are within ``1e-6`` (relative) of a degenerate
-configuration -- coplanar contacts, parallel normals, repeated contacts -- are enumerated
-as that degenerate configuration, so noise below that level neither loses nor invents modes.
-
-Between the snapping level and about a thousand ``INTERIOR_MARGIN`` (a simulator's contact
-offsets of 1e-5 to 1e-3) the existence rule is applied to each face on its own: a face's
-zero rows are snapped (``RANK_TOL``) without regard to the other faces, so the accepted
-sign vectors need not be the faces of any one polyhedral cone (two faces of one rank, one
-below the other). The brute force is the rule by definition. Alg. 1 computes one polytope
-and then searches the sign vectors one row group away from its faces by the rule; it can
-still miss a face that exists *only* because a singular value of its unit zero rows lies in
-``(0, RANK_TOL]`` (in exact arithmetic it is no face) and that is two or more row groups from
-every face found: ``tests/modes/test_noisy_boxes.py`` pins that this is all it misses.
+``amp_gym.amp`` (``tests/test_tolerances.py`` greps for them); every tolerance is relative
+to a named scale (row, velocity or force scale) stated beside it, and the snapping
+tolerances fix the project's answer for near-degenerate input
+(docs/algorithms.md#tolerances).
 """
 
 from __future__ import annotations

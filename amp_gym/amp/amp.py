@@ -1,36 +1,13 @@
 """Autogeneration of manipulation primitives by a lattice walk (AMP Alg. 5).
 
-AMP-CS walks the contacting–separating lattice bottom-up from its minimal elements (the
-paper's *atoms*), breadth-first; for each cs-mode not already known infeasible it runs
-AMP-SS, which walks that cs-mode's sliding–sticking lattice bottom-up, depth-first
-(super-modes pushed to the front), solving Problem 7.1 only at modes whose feasibility is
-still unknown. Feasibility is propagated by Prop. 7.2:
+AMP-CS walks the contacting–separating lattice bottom-up from its minimal elements,
+breadth-first, and for each cs-mode not known infeasible AMP-SS walks its sliding–sticking
+lattice bottom-up, depth-first, solving Problem 7.1 only where feasibility is still unknown
+and propagating it by Prop. 7.2 (feasible downwards, infeasible upwards); it flags every
+mode as the full-mode baseline (Alg. 4) does (docs/algorithms.md#amp-amp).
 
-- a feasible mode makes every *lower* mode feasible (a lower mode has a superset of the
-  active generators, so the same ``λ`` solves it; AMP records that ``λ`` for it), and
-- an infeasible mode makes every *higher* mode infeasible.
-
-Two departures from the paper's listing, both forced by the paper's own argument:
-
-1. Alg. 5's SET-PARENTS-AS-INFEASIBLE walks "Sub-Modes" and SET-CHILDREN-AS-FEASIBLE
-   walks "Super-Modes". Taken literally that would mark *lower* modes infeasible and
-   *higher* modes feasible, the opposite of Prop. 7.2 and of the proof of Thm. 7.4.3
-   ("when the function encounters an infeasible u, it marks all v such that u <= v as
-   infeasible"). Here parents are the higher (super-) modes, children the lower ones.
-2. In the cs lattice, Prop. 7.2 is proved through the all-sticking ss-mode ``0…0`` of
-   the lower cs-mode ("0 is always a valid contact mode"), whose active set contains
-   that of every ss-mode of every higher cs-mode. That mode does not always exist: when
-   the contacting contacts of a cs-mode pin the object (e.g. a planar block touching
-   the ground at one corner and a wall, its other ground corner lifting: ``+00``), every
-   twist of the cs-mode slides, and the cs-mode can be infeasible while a higher one
-   (``+0+``, pivoting on the corner) is feasible. Propagating there loses feasible
-   primitives (the tests keep such a scene). So an infeasible cs-mode marks the
-   cs-modes above it infeasible only when it has the all-sticking ss-mode, which is
-   exactly the proof's premise; otherwise the walk goes on through its super-modes, as
-   it does through a feasible one. ``paper_cs_propagation=True`` restores the literal
-   rule (for comparison only: it is not exact).
-
-With these, AMP flags every mode as the full-mode baseline (Alg. 4) does.
+- Departure: parents are the higher (super-) modes, children the lower ones, the reverse of Alg. 5's listing (docs/algorithms.md#amp-amp).
+- Departure: an infeasible cs-mode marks those above it infeasible only when it has the all-sticking ss-mode; ``paper_cs_propagation=True`` restores the literal rule (docs/algorithms.md#amp-amp).
 """
 
 from __future__ import annotations

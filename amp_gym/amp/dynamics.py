@@ -1,24 +1,10 @@
 """Quasi-static contact dynamics of one mode: generator matrix ``B`` and external wrench.
 
 The columns of Problem 7.1 (AMP §6.3–6.4, eq. 43) are the friction-cone generators
-``f_m = n + μ d_m`` of every contact (DESIGN.md: ``d_m`` the 2k sector bisectors), applied
-at the contact point. Environment contacts come first, in scene order, 2k generators each
-(``m = 0 … 2k-1``, the order of :func:`~amp_gym.contact.friction_generators`), then the
-hand contacts, 2k each. A contact mode only decides which columns are *active*
-(:func:`~amp_gym.contact.active_generators`): separating contacts none, the ss-mode's set
-for contacting ones; hand contacts are sticking (AMP §7: all 2k active).
-
-Units and scaling (the one place they are fixed for ``amp_gym.amp``):
-
-- Every generator has unit normal component, so a weight ``λ_m`` is a normal force and
-  the normal force of a contact is the sum of its weights. ``max_normal_force`` of a hand
-  contact is therefore the linear bound ``Σ_m λ_m <= F_max``.
-- Wrench rows are ``[f, (p/L) × f]`` with ``L`` the scene's length scale, the scaling of
-  :func:`~amp_gym.contact.scene_rows`: every entry of a wrench is in newtons (a moment in
-  N·m divided by ``L``). The scaled wrench pairs with the scaled twist ``[v, L w]``.
-- Forces are divided by the force scale ``F = mass · ‖g‖`` (1 when there is no gravity),
-  so the LP is O(1) and :data:`~amp_gym.tolerances.LP_FEAS_TOL` (relative to ``F``) is an
-  absolute tolerance on it. Forces handed back to callers are physical (N).
+``f_m = n + μ d_m`` of every contact, environment contacts first (scene order, 2k each),
+then the hand contacts; a mode only decides which columns are active. Wrench rows are
+``[f, (p/L) × f]`` and forces are divided by ``F = mass · ‖g‖``, the one place the units
+and scaling of ``amp_gym.amp`` are fixed (docs/algorithms.md#amp-dynamics).
 """
 
 from __future__ import annotations

@@ -1,22 +1,12 @@
 """The primitive library of a scene: its feasible contact modes, and how to rank them (AMP §7).
 
-:func:`generate_primitives` enumerates the environment contact modes (or reuses given
-ones), builds Problem 7.1 for the scene's sticking hand contacts, walks the lattices with
-AMP (Alg. 5) or the full-mode baseline (Alg. 4), and returns the feasible modes as
-:class:`~amp_gym.amp.Primitive` objects. The environment modes do not depend on the hand
-contacts (AMP §7: hand contacts are sticking and do not constrain the object's twist), so
-:func:`generate_libraries` enumerates them once for several candidate hand-contact sets,
-and builds what else does not depend on the hands once too (the environment's generator
-rows and external wrench, :class:`~amp_gym.amp.SceneDynamics`; the constraint rows and the
-all-sticking mode's velocity subspace), per length scale; the libraries are exactly those
-:func:`generate_primitives` builds one set at a time.
-
-Ranking (AMP §7): by the dot product of a primitive's certificate twist (for a mode
-without strict rows, the projection of the desired twist onto its velocity subspace:
-:mod:`amp_gym.amp.subspace`) with a desired object twist, and by the Manhattan distance
-between the desired twist's sign vector and the primitive's mode. Both compare twists in
-the length-scaled coordinates ``[v, L w]`` of :func:`~amp_gym.contact.scene_rows` (m/s for
-every component), so that linear and angular parts weigh alike whatever the scene's units.
+:func:`generate_primitives` enumerates the environment contact modes, builds Problem 7.1
+for the scene's sticking hand contacts, walks the lattices with AMP (Alg. 5) or the
+full-mode baseline (Alg. 4) and returns the feasible modes as
+:class:`~amp_gym.amp.Primitive`; :func:`generate_libraries` does it for several hand-contact
+sets, sharing what does not depend on the hands. Primitives are ranked by certificate twist
+· desired twist and by sign-vector distance, in the scaled coordinates ``[v, L w]``
+(docs/algorithms.md#amp-library).
 """
 
 from __future__ import annotations

@@ -1,37 +1,12 @@
 """Quasi-static feasibility of a contact mode by linear programming (AMP Problem 7.1).
 
-Problem 7.1, with the scaling of :mod:`amp_gym.amp.dynamics`::
-
-    find λ   s.t.   B^T λ + w_ext = 0,   0 <= λ <= u(mode),   Σ_{m ∈ h} λ_m <= F_max(h)
-
-where ``u_m = INF`` for the generators the mode leaves active and ``u_m = 0`` for the
-inactive ones (eq. 55 as column *upper bounds*), so that between two modes only column
-bounds change. That is what the cached solver exploits: it keeps one HiGHS model per
-(scene, hand contacts), changes the bounds with ``changeColsBounds`` and re-solves from
-the previous basis (hot start); :class:`SolverCache` keeps such solvers across calls.
-The uncached solver builds a fresh model per mode.
-
-HiGHS issue #3294 reports hot starts after ``changeColsBounds`` that sometimes return a
-wrong answer where a cold start is right. So no answer is trusted unchecked: a claimed
-feasible ``λ`` must satisfy the equality and the bounds within
-:data:`~amp_gym.tolerances.LP_FEAS_TOL` (relative to the force scale), and a claimed
-infeasibility must come with a Farkas certificate (HiGHS' dual ray) that separates the
-constraint sets by more than that tolerance. An answer failing its check, or a status
-that is neither (HiGHS says ``Unknown`` on nearly singular bases), is re-solved: cold in
-the same model (cached), then in a fresh model with presolve on, then as the elastic
-LP ``min ‖B^T λ + w_ext‖_∞`` (always feasible; its optimum decides, and its duals are the
-Farkas certificate to check); each re-solve counts in ``n_cold_fallbacks``. Only when all
-of them fail does :class:`~amp_gym.errors.SolverError` reach the caller.
-
-The cached solver can also ask DAQP first (``lp_backend="daqp"``, the env's choice): a
-dense dual active-set QP solver in C that answers these tiny problems several times faster
-than a HiGHS hot start. It does not solve Problem 7.1 as an LP but projects the right-hand
-side onto the polar of the mode's cone (:class:`_ConeProjection`), whose solution is either
-a ``λ`` or a Farkas ray; both are held to the checks above, and an answer that fails them
-goes to HiGHS, which stays the reference (the tests compare the two mode by mode).
-
-Scenes are treated as immutable (they are frozen value objects): mutating a scene's
-arrays in place after a solver was built for it leaves that solver stale.
+Problem 7.1 (``B^T λ + w_ext = 0``, ``0 <= λ <= u(mode)``, hand force bounds) with the
+mode as column upper bounds, so that between modes only bounds change: the cached solver
+keeps one HiGHS model per (scene, hand contacts) and hot-starts it (:class:`SolverCache`
+keeps solvers across calls), optionally asking DAQP first; every answer is checked (``λ``
+against the constraints, infeasibility against a Farkas certificate) and re-solved down a
+chain of fallbacks when it fails (docs/algorithms.md#amp-lp). Scenes are immutable: mutating
+a scene's arrays after a solver was built for it leaves that solver stale.
 """
 
 from __future__ import annotations

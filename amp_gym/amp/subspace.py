@@ -1,17 +1,11 @@
 """Contact modes whose velocity set is a linear subspace, and the twist they are ranked by.
 
-A contact mode is the cone ``{N_c v = 0, N_s v > 0, T_0 v = 0, T_+ v > 0, T_- v < 0}``
-(AMP §6.4, Eqs. 46–49). When it has no strict row -- every environment contact contacting
-and sticking, e.g. ``00|0000`` for a block tilted on its bottom edge -- the cone is the
-linear subspace ``V = Null([N; T])``, and the relative-interior point of its lattice
-element (its certificate) is the zero twist, even when ``V`` holds motions (for the tilted
-block: the rotation about the edge). AMP §7 ranks primitives by ``certificate · desired``,
-so such a mode would never be picked. Departure from the paper: a subspace mode is ranked,
-for each desired twist ``d``, by the twist of ``V`` best aligned with ``d``, its orthogonal
-projection ``P_V d`` -- the twist :func:`~amp_gym.control.closest_twist_in_mode` returns
-and the executor holds -- in the scaled coordinates ``[v, L w]`` of
-:func:`~amp_gym.contact.scene_rows`, the metric of both. A mode with ``V = {0}`` (truly
-stuck) has no such twist and ranks 0 for every ``d``, as before.
+A contact mode with no strict row (every environment contact contacting and sticking) is
+the linear subspace ``V = Null([N; T])``; its certificate is the zero twist even when ``V``
+holds motions, so it is ranked, for each desired twist ``d``, by ``P_V d`` in the scaled
+coordinates ``[v, L w]`` (0 when ``V = {0}``) (docs/algorithms.md#amp-subspace).
+
+- Departure: a subspace mode is ranked by the projection ``P_V d``, not by its zero certificate (docs/algorithms.md#amp-subspace).
 """
 
 from __future__ import annotations

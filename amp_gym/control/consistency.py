@@ -6,9 +6,8 @@ fixed in the world, so in the object frame its contacts move. Each environment c
 a kind (:class:`ContactTrack`): a point of the object on an environment face, a point of
 the environment under an object face, or the crossing of an object edge and a face's
 boundary edge; the plan is cut at the first knot where a contact leaves its surface.
-
-How it follows the paper, its departures and its numerics: ``docs/algorithms.md``
-("Consistent single shooting: a contact mode along a plan").
+How it follows the paper, its departures and its numerics:
+docs/algorithms.md#consistent-single-shooting-a-contact-mode-along-a-plan.
 """
 
 from __future__ import annotations

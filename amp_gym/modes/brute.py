@@ -1,22 +1,11 @@
 """Brute-force mode enumeration by one LP per sign vector: the test oracle and baseline.
 
-This is the exponential method of the paper's related work, kept as the *oracle* every
-enumerator is tested against and as the baseline of the benchmarks -- not as an algorithm
-to use. It tries every sign vector (``{0,+}`` per normal row for cs-modes, ``{+,0,-}`` per
-tangent row for ss-modes) and accepts one by the project's existence rule,
-:func:`~amp_gym.modes.interior.realizing_point` (largest margin above ``INTERIOR_MARGIN``,
-zero rows eliminated exactly; :mod:`amp_gym.modes.interior`). Sign vectors are tried
-depth-first, row by row, and a prefix whose largest margin is already not above
-``INTERIOR_MARGIN`` prunes all its completions: same answer, far fewer LPs. The prefix LP
-is a relaxation of every completion's (its zero rows and the remaining halfspace rows
-within the sign tolerance, ``SIGN_TOL √d`` at ``‖v‖_∞ <= 1``, of 0 and of >= 0), so the
-pruning is sound even where the leaves' snapping is not monotone in the rows. A prefix
-needs no LP when the point that made its parent promising already has a margin above
-``INTERIOR_MARGIN`` in its relaxation (checked row by row: that point is feasible for it),
-and a row equal to an earlier one takes that row's sign (the sign function reads equal
-rows alike; the other signs' leaves are rejected anyway). Every leaf still gets its LP.
-Ranks are :func:`~amp_gym.modes.preprocess.face_dims` of the zero rows, as for every
-enumerator.
+The exponential method of the paper's related work, kept as the oracle every enumerator is
+tested against and as the benchmarks' baseline: it tries every sign vector depth-first, row
+by row, accepting one by :func:`~amp_gym.modes.interior.realizing_point` and pruning a
+prefix whose largest margin is already not above ``INTERIOR_MARGIN`` (sound, same answer,
+far fewer LPs); ranks are :func:`~amp_gym.modes.preprocess.face_dims` of the zero rows
+(docs/algorithms.md#modes-brute).
 """
 
 from __future__ import annotations

@@ -12,9 +12,12 @@ and merges parallel rows (Alg. 6), and takes the polar: with
 ``N_c``); the empty face is the whole cone, ``P*`` itself the lineality space.
 The face lattice of ``P*`` comes from its point–facet incidences by the closure
 algorithm of Kaibel and Pfetsch (2002), rank by rank.
+How it follows the paper, its departures and its numerics:
+docs/algorithms.md#cs-modes-polar-convex-hull-and-face-lattice-alg-1.
 
-How it follows the paper, its departures and its numerics: ``docs/algorithms.md``
-("cs-modes: polar convex hull and face lattice (Alg. 1)").
+- Departure: the offsets are ``z = U r > 0`` (the paper's ``z = -N̂ r`` reads ``N v <= 0``) (docs/algorithms.md#cs-modes-polar-convex-hull-and-face-lattice-alg-1).
+- Departure: point–facet incidences come from the signs of the input rows at each facet's extreme ray, not from Qhull (docs/algorithms.md#cs-modes-polar-convex-hull-and-face-lattice-alg-1).
+- Departure: existence and rank follow the existence rule of every enumerator, with a local completion search near degenerate input (docs/algorithms.md#cs-modes-polar-convex-hull-and-face-lattice-alg-1).
 """
 
 from __future__ import annotations

@@ -1,27 +1,11 @@
 """Interior points of polyhedral cones by linear programming (HiGHS), and the existence rule.
 
-Two LPs serve the enumerators: the relative-interior point of ``{v : A v >= 0}`` that
-Alg. 1 starts from (which rows can be strictly positive at all), and the largest-margin
-point of one candidate face (:func:`max_margin`). ``linprog``-style conventions are
-avoided: rows are passed to HiGHS as ``lower <= a · x <= upper`` directly.
-
-**The existence rule** (one rule for every enumerator, :data:`~amp_gym.tolerances.INTERIOR_MARGIN`):
-a sign vector is a face when its largest margin exceeds ``INTERIOR_MARGIN`` and the
-largest-margin twist reads exactly that sign vector under
-:func:`~amp_gym.modes.signs.sign_array`. The largest margin is the LP of
-:func:`max_margin`, whose zero rows are eliminated *exactly*: it works in the numerical
-null space of the zero rows -- first the rows every face of the lattice keeps at 0
-(``N_c`` of an ss lattice), then the face's own, scaled to unit length, singular values
-``<= RANK_TOL`` dropped: the null space whose dimension is the face's rank
-(:func:`~amp_gym.modes.preprocess.face_dims`) -- so no solver feasibility tolerance
-decides which faces exist. (Left to HiGHS as equality rows, they held only to its
-feasibility tolerance, and a near-degenerate scene then had "faces" whose twist left its
-zero rows by that much: a box flush against two walls got a ray whose margin came from
-an equality residual a thousand times below the sign tolerance.)
-:func:`certify_faces` applies the rule to the candidates an algorithm produced, cheap
-check first: a candidate whose own interior point already reads its sign vector with a
-margin above ``INTERIOR_MARGIN`` is certified without an LP; only the others get the LP.
-The brute-force oracle applies it through :func:`realizing_point` to every sign vector.
+Two LPs serve the enumerators: the relative-interior point of ``{v : A v >= 0}`` and the
+largest-margin point of one candidate face (:func:`max_margin`, zero rows eliminated exactly
+in their numerical null space). The existence rule, one for every enumerator: a sign vector
+is a face when its largest margin exceeds ``INTERIOR_MARGIN`` and its largest-margin twist
+reads exactly that sign vector; :func:`certify_faces` and :func:`realizing_point` apply it
+(docs/algorithms.md#modes-interior).
 """
 
 from __future__ import annotations

@@ -1,21 +1,10 @@
 """Hyperplane preprocessing (AMP Alg. 6) and the linear-algebra helpers around it.
 
 ``preprocess_rows`` projects rows onto their numerical column space, drops zero rows,
-normalizes, and merges parallel rows, keeping the map back to the original row indices
-and signs. Near-degenerate input is *snapped* here: singular values below
-``RANK_TOL * σ_max`` are dropped and rows within ``PARALLEL_TOL`` are merged, which is the
-project's answer for noisy degenerate scenes (see :mod:`amp_gym.tolerances`).
-
-Rows given directly (the row-level API of :mod:`amp_gym.modes.enumerate`: multi-body or
-Jacobian input) can carry rows that are numerical noise: e.g. two rows, exact negatives
-of each other, some 1e14 times shorter than the others (GJK output on box-on-box): every
-later decision is relative to a row's own norm, so such a row would read as a real
-constraint. :func:`zero_noise_rows` makes them exact zero rows first (Alg. 6's zero-row
-removal, relative to the matrix's scale), for every method alike.
-
-Also here, shared by every enumerator: :func:`split_rows` (a cs-mode's ``N_c``, ``N_s``,
-``T_c``), :func:`project_rows` (the ss enumerators' rows ``[N_s; T_c]`` on ``Null(N_c)``)
-and :func:`face_dims` (the dimension of a face from its zero rows, the lattice rank).
+normalizes and merges parallel rows (snapping near-degenerate input at ``RANK_TOL`` and
+``PARALLEL_TOL``), keeping the map back to the original rows; :func:`zero_noise_rows`,
+:func:`split_rows`, :func:`project_rows` and :func:`face_dims` are the helpers every
+enumerator shares (docs/algorithms.md#modes-preprocess).
 """
 
 from __future__ import annotations

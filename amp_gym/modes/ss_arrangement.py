@@ -11,9 +11,10 @@ and 2-faces in the role of edges: initialised from independent rows (orthant fac
 remaining row inserted by colouring the rays and splitting the faces it cuts, and the faces
 positive on every ``N_s`` row read off. :func:`enumerate_ss_arrangement_all` runs it for
 every cs-mode of a scene with the per-cs-mode set-up batched.
+How it follows the paper, its departures and its numerics:
+docs/algorithms.md#ss-modes-incremental-partial-hyperplane-arrangement-alg-3.
 
-How it follows the paper, its departures and its numerics: ``docs/algorithms.md``
-("ss-modes: incremental partial hyperplane arrangement (Alg. 3)").
+- Departure: when ``rank(N_s) = d_eff`` the remaining ``N_s`` rows are inserted as halfspaces instead of the paper's polar convex hull (docs/algorithms.md#ss-modes-incremental-partial-hyperplane-arrangement-alg-3).
 """
 
 from __future__ import annotations

@@ -6,9 +6,8 @@ builds the full arrangement ``A(H)`` and filters afterwards (Eq. 22): the iterat
 Minkowski sum gives the zonotope's vertices, the Kaibel–Pfetsch closure its face lattice,
 whose opposite is the arrangement's (Ziegler Cor. 7.17/7.18); the faces positive on every
 row of ``N_s`` are the ss-modes.
-
-How it follows the paper, its departures and its numerics: ``docs/algorithms.md``
-("ss-modes: zonotope baseline (Alg. 2)").
+How it follows the paper, its departures and its numerics:
+docs/algorithms.md#ss-modes-zonotope-baseline-alg-2.
 """
 
 from __future__ import annotations
