@@ -1,20 +1,9 @@
 """Ray for amp_gym: a local Ray bound to localhost, or a cluster, and work spread as Ray tasks.
 
-:func:`init_ray` (and :func:`ray_session`, its ``with`` form) starts or joins Ray the way the
-project wants it:
-
-- **Local** (no ``address`` and no ``RAY_ADDRESS``): ``ray.init(num_cpus=..., include_dashboard=
-  False)`` with every Ray server of the node (GCS, raylet, workers) listening on 127.0.0.1
-  only. Ray's own ``ray.init`` turns a ``_node_ip_address="127.0.0.1"`` into the machine's
-  routable address, so the project asks for the loopback the way Ray does on macOS/Windows
-  (its ``ENABLE_RAY_CLUSTER`` switch, off for the duration of the call).
-- **Cluster** (``address`` or ``RAY_ADDRESS``, e.g. ``ray://head:10001`` or ``head:6379``):
-  the address is probed with a short TCP timeout first, so a wrong one fails in seconds
-  with one line instead of Ray's minute of retries.
-
-:func:`map_tasks` runs ``fn(item)`` for each item as a Ray task (one CPU each) and returns
-the results in order. Each task builds whatever it needs (an env, a PyBullet client) in its
-own process: nothing holding a simulator crosses a process boundary.
+:func:`init_ray` (and :func:`ray_session`, its ``with`` form) starts a local Ray bound to
+127.0.0.1 or joins a cluster after a short TCP probe of its address; :func:`map_tasks` runs
+``fn(item)`` for each item as a Ray task and returns the results in order, each task
+building its own env or simulator (docs/tooling.md#parallel).
 """
 
 from __future__ import annotations

@@ -1,16 +1,10 @@
 """Builders of benchmark scenes, one per family of shapes, and the scaling-study generator.
 
-Each builder makes one single-object scene of AMP §8 from a shape (box, book, cylinder,
-sphere, bowl, peg, planar parallelogram) and the surfaces it rests against, with one or two
-fingertips (hand contacts, §8.2) where a manipulation would start; :func:`scaling_scene`
-generates scenes of any size for runtime-versus-contacts curves. Which scenes make the
-benchmark, with which parameters, is :mod:`amp_gym.bench.suite`.
-
-Conventions (DESIGN.md): every scene is expressed in the *object* frame, with the origin at
-the object's centre of mass (``com`` is zero), lengths in metres, masses in kg; normals point
-from the environment (or the fingertip) into the object; gravity is the world's
-``-9.81 m/s^2`` vertical expressed in the object frame; 3D scenes use ``k = 2``. Contacts lie
-exactly on the object's surface (:mod:`amp_gym.bench.geometry`).
+Each builder makes one single-object scene of AMP §8 from a shape and the surfaces it rests
+against, with one or two fingertips where a manipulation would start, in the object frame
+(origin at the centre of mass, m, kg, normals into the object, DESIGN.md);
+:func:`scaling_scene` generates scenes of any size; which scenes make the benchmark is
+:mod:`amp_gym.bench.suite` (docs/tooling.md#bench-builders).
 """
 
 from __future__ import annotations

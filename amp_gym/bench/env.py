@@ -1,26 +1,10 @@
 """Env throughput: steps per second and where the time of a step goes (``amp-gym bench-env``).
 
-Several configurations of one env (by default: AMP recomputed on every step, and the
-exact memo of :class:`~amp_gym.envs.amp_runner.AmpRunner`) are stepped **in lockstep** with
-the greedy policy (the filled slot with the largest ``slot_progress``), so that they are
-timed side by side under the same machine load. The env is deterministic and the memo is
-exact, so every configuration follows the same trajectory; the table says so when it
-does not. Each step is timed by stage from the env's ``timing_ms``: ``contacts`` (reading
-the scene and the free placements), ``enumeration`` (contact modes, once per step),
-``amp`` (Problem 7.1 and the lattice walks for every free placement), ``slots`` (ranking
-and filling), ``shooting`` (closest-twist QP, single shooting, knot checks) and
-``physics`` (fingertip tracking, release and settling). Medians over the steps are
-reported, with wall time and the process's CPU time: the CPU time of this
-single-threaded loop is what one core spends, whatever else the machine runs. Steps are
-timed by :mod:`amp_gym.bench.timing`'s rules: one untimed warm-up step per configuration
-first (on an env of its own), the garbage collector off while the clocks run.
-
-Every step's scene is also checked for the paths that are not exact by construction: Alg.
-1's completion search on near-degenerate rows (:data:`~amp_gym.modes.cs_hull.
-COMPLETION_STATS`: its LPs and time), the brute-force fallback of
-:class:`~amp_gym.envs.amp_runner.AmpRunner` (``n_fallbacks``) and the ss arrangement's colouring
-warning. Per configuration the result gives the share of steps that took one, what it
-cost (completion time; enumeration time of those steps) and which steps they were.
+Several configurations of one env are stepped in lockstep with the greedy policy and each
+step is timed by stage from the env's ``timing_ms`` (contacts, enumeration, amp, slots,
+shooting, physics; medians, wall and CPU time, by :mod:`amp_gym.bench.timing`'s rules);
+each step's scene is also checked for the paths that are not exact by construction
+(docs/tooling.md#bench-env).
 """
 
 from __future__ import annotations

@@ -1,19 +1,10 @@
 """The benchmark of AMP §8.1–8.2: enumeration and autogeneration times per scene.
 
-For every scene it measures, side by side in one run (methods interleaved per repeat so
-they share the machine's noise): cs-modes by hull (Alg. 1) and brute force; ss-modes by
-partial arrangement (Alg. 3), zonotope (Alg. 2) and brute force; the primitive library by
-AMP (Alg. 5) and full-mode (Alg. 4) with three LP set-ups (:func:`amp_columns`):
-*uncached* (a cold HiGHS model per LP), *cached* (one model hot-started from the previous
-basis, the paper's cache, certificate bank off) and *bank* (hot start plus the bank of
-verified certificates, :class:`~amp_gym.amp.CachedFeasibilitySolver`). Every timed call
-gets a fresh solver, so no state is shared across repeats or algorithms. Brute force and
-the zonotope are skipped past a size limit (they are exponential), with a note in the row.
-
-Each row also says whether the scene took a path that is not exact by construction
-(:attr:`BenchRow.non_exact`): Alg. 1's completion search on near-degenerate rows
-(:data:`~amp_gym.modes.cs_hull.COMPLETION_STATS`, with its LPs and time) or an ss
-arrangement's colouring warning.
+For every scene it times, side by side in one run with the methods interleaved, the
+cs-mode, ss-mode and primitive-library methods (the latter with three LP set-ups,
+:func:`amp_columns`), each call with a fresh solver, and says whether the scene took a path
+that is not exact by construction (:attr:`BenchRow.non_exact`)
+(docs/tooling.md#bench-runner).
 """
 
 from __future__ import annotations

@@ -1,16 +1,9 @@
 """The benchmark timer: warm-up, garbage collector off, interleaved repeats, medians.
 
-Every timing of ``amp_gym/bench`` and ``scripts/`` goes through this module, so that all
-benchmarks time the same way: each function is called ``warmup`` times untimed first (caches,
-lazy imports, first-call costs), the cyclic garbage collector is collected and then kept off
-while the clocks run (a collection would land on whichever call happens to trigger it), and
-the functions are called round-robin, one call each per round, so that they see the same
-machine load; a result is the median over the rounds. Each call is timed on two clocks: wall
-time (``time.perf_counter``) and CPU time of the process (``time.process_time``: on a loaded
-machine, what one core spent, whatever else the machine runs).
-
-The module only uses the standard library, so a script can load it by path to time another
-checkout's ``amp_gym`` (``scripts/bench_env_scenes.py --root``).
+Every timing of ``amp_gym/bench`` and ``scripts/`` goes through this module: warm-up calls,
+the garbage collector off while the clocks run, round-robin calls, medians over the rounds,
+wall and CPU time; it uses only the standard library, so a script can load it by path to
+time another checkout (docs/tooling.md#bench-timing).
 """
 
 from __future__ import annotations
