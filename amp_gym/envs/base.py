@@ -1,27 +1,11 @@
 """The Gymnasium env owning the loop: AMP every step, slots, execution, snapshots.
 
 :class:`PrimitiveEnv` pairs a :class:`~amp_gym.envs.task.Task` with a
-:class:`~amp_gym.sim.World` (STYLE.md §4; the world comes from a factory, so the loop
-runs on a fake world in tests): every step it runs AMP on the world's scene for every
-free placement the task uses (:mod:`amp_gym.envs.amp_runner`), fills the action slots
-(:mod:`amp_gym.envs.slots`), builds the observation (:mod:`amp_gym.envs.observation`)
-and, on an action, executes the slot's primitive (:mod:`amp_gym.envs.executor`) and
-scores it (:mod:`amp_gym.envs.reward`); frames are kept by :mod:`amp_gym.envs.frames`,
-snapshots by :mod:`amp_gym.envs.snapshots`.
-It implements docs/env_contract.md: ``Discrete(n_slots)`` actions (the primitive slots,
-then the release action, :data:`RELEASE_SLOT`), ``action_masks()``, the documented info
-keys, and ``save_state`` / ``restore_state`` / ``remove_state`` snapshots.
-
-What the fingers do after a primitive is physics and reads no goal: they keep holding
-exactly when the object could not rest on its environment contacts alone at the pose it
-reached (Problem 7.1 with no hand contacts, every contact sticking: the quasi-static
-model AMP itself uses; :meth:`PrimitiveEnv.stands_alone`), unless the task forces a
-choice for the cs-mode (:meth:`Task.release_after <amp_gym.envs.task.Task.release_after>`).
-The release action opens held fingers at any time. Nothing is tried and undone.
-
-Options come as keyword arguments of ``gym.make`` (the fields of the task's
-:attr:`~amp_gym.envs.task.Task.options_class`, :mod:`amp_gym.envs.options`); an unknown
-option raises :class:`~amp_gym.errors.InvalidOption` naming it, with a suggestion.
+:class:`~amp_gym.sim.World` (from a factory) and implements docs/env_contract.md: every step
+it runs AMP for the task's free placements, fills the slots, builds the observation, and on
+an action executes and scores the slot's primitive; after a primitive the fingers keep
+holding exactly when the object could not stand alone (:meth:`PrimitiveEnv.stands_alone`),
+and options are the task's option dataclass fields (docs/simulation.md#envs-base).
 """
 
 from __future__ import annotations

@@ -1,28 +1,10 @@
 """Executing a primitive in PyBullet: closest twist, single shooting, fingertip tracking.
 
-For a chosen primitive (a contact mode with sticking fingertips at a placement) and a
-desired object displacement:
-
-1. the held body twist is the twist of the mode closest to the desired one
-   (:func:`~amp_gym.control.closest_twist_in_mode`, a HiGHS QP);
-2. single shooting integrates the object pose over the horizon and checks the mode at
-   every knot with the environment moved consistently (:class:`~amp_gym.control.ModeAlongPlan`):
-   contacts fixed in the world move in the object frame, each contacting contact must
-   stay on its face (the faces' extents come from the world's geometry,
-   :func:`contact_tracks`), the twist must realize the mode and Problem 7.1 must be
-   feasible; the plan stops at the first failing knot (:func:`~amp_gym.control.single_shoot`);
-3. the fingertips are teleported to pre-contact (``standoff`` outside the object along
-   each contact normal), moved into contact (``press_depth`` inside the surface, so the
-   force-limited constraints press), then driven along the waypoints -- sticking contact
-   points moving with the planned object -- one target per physics step;
-4. they back off along the normals and park, or keep holding, as the caller decided
-   (``release``: a bool, or a rule asked once at the end of the hold that reads the
-   world and must not change it). Nothing is tried and undone: whatever the fingers do
-   is physics. A held object is let go later by :func:`release_fingertips` (the env's
-   release action). Then the physics settles.
-
-What the object actually does is physics, not the plan: :class:`ExecutionResult` gives
-both poses.
+For a chosen primitive and desired object displacement: hold the mode's twist closest to
+the desired one, single-shoot it with the environment moved consistently and cut the plan at
+the first failing knot, drive the fingertips from pre-contact along the waypoints, then back
+off and park or keep holding as the caller decided, and settle; :class:`ExecutionResult`
+gives both the planned and the actual pose (docs/simulation.md#envs-executor).
 """
 
 from __future__ import annotations

@@ -1,29 +1,10 @@
 """Action slots and how AMP's libraries fill them: the ranking of primitives against motions.
 
-A slot is a fixed pair *(placement group, desired object motion)* (docs/env_contract.md):
-the group is a task's choice of placements by kind and face
-(:class:`~amp_gym.sim.placements.PlacementGroup`, e.g. "off-centre on a side face, towards
-a vertical edge"), never coordinates, so a slot means the same on every object size of an
-env ("push off-centre on a side to turn yaw+"). Every env step,
-:class:`~amp_gym.envs.amp_runner.AmpRunner` reads
-the object-frame scene from the World, enumerates the environment contact modes **once**,
-runs AMP (Alg. 5) for every free placement of the task's groups (each placement's
-sticking fingertips as hand contacts), and :func:`fill_slots` puts in each slot the
-best-ranked feasible primitive over *all* the free placements of its group whose
-ranked twist has a positive dot product with the slot's motion (AMP §7 ranking: unit
-certificate · desired twist, in the length-scaled coordinates ``[v, L w]``). A mode with
-no strict row (every contact contacting and sticking, e.g. a block tilted on its edge) has
-a zero certificate but may move in its velocity subspace ``V``; it is ranked for each
-motion ``d`` by ``P_V d``, the twist the executor then holds (:mod:`amp_gym.amp.subspace`).
-The fill records which concrete placement won (``SlotFill.placement``; the step's
-``info["placement"]``) and the unit twist it was ranked by (``SlotFill.unit_twist``, the
-observation's per-slot twist rows).
-
-Why groups and not one slot per placement: AMP runs once per free placement per step, and
-the geometry generates ~80-90 placements per shape; a slot per (placement, motion) would
-make the action space several hundred wide and its meaning depend on coordinates. A group
-per *kind of contact* keeps the action space at (groups x motions) and AMP's cost at the
-number of free placements the task's groups contain (a task picks the kinds that matter).
+A slot is a fixed pair *(placement group, desired object motion)* (docs/env_contract.md);
+:func:`fill_slots` puts in each slot the best-ranked feasible primitive over all the free
+placements of its group whose ranked twist has a positive dot product with the slot's
+motion (AMP §7 ranking, subspace modes by ``P_V d``), recording the winning placement and
+unit twist (docs/simulation.md#envs-slots).
 """
 
 from __future__ import annotations

@@ -1,19 +1,10 @@
 """The task side of an env (dm_control's ``Task``): motions, goals, observation extras, reward.
 
-A :class:`Task` defines *what* an env asks for; :class:`~amp_gym.envs.base.PrimitiveEnv`
-owns the loop. A task reads only :class:`~amp_gym.sim.World` read-outs (object pose,
-contacts, fingertip contacts) and never steps the physics except in
-:meth:`Task.initialize_episode`, where it places the object.
-
-Motions are the *desired object motions* of the action slots: a small rigid displacement
-per env step, held as a constant body twist for the primitive's horizon. Each is written
-in the object frame (or the world frame, converted at the current pose), optionally as a
-rotation about a pivot point fixed in the object frame (e.g. a bottom edge).
-
-Frames and units: world frame z up, the table top is z = 0; the object frame is the
-object URDF's link frame (origin at the centroid); m, rad, s. A *displacement twist* is
-``ξ = [v, w]`` (m, rad) in the object frame: holding ``ξ / horizon`` for ``horizon``
-seconds moves the object frame by ``exp(ξ)``.
+A :class:`Task` defines what an env asks for (motions, goals, observation extras, reward)
+and reads only :class:`~amp_gym.sim.World` read-outs, stepping the physics only in
+:meth:`Task.initialize_episode`; motions are small object-frame displacement twists
+``ξ = [v, w]`` (m, rad) held for the primitive's horizon, world frame z up with the table
+top at z = 0 (docs/simulation.md#envs-task).
 """
 
 from __future__ import annotations

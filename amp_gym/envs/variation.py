@@ -1,29 +1,9 @@
 """Per-episode variation of a task's world: documented ranges, the ``randomize`` option, draws.
 
-Every task declares :attr:`Task.variation <amp_gym.envs.task.Task.variation>`: one
-:class:`Range` per quantity drawn at ``reset(seed=...)``, in a fixed order. The env
-draws them from its ``np_random`` (uniform on ``[low, high]``), in that order, before it
-builds the episode's world; the task then places the object and samples the goal.
-
-Two kinds of quantity:
-
-* **factors** (``relative=True``, unit ``"x nominal"``) multiply an option's value:
-  ``mass`` the object's mass, ``size_x``/``size_y``/``size_z`` its extents,
-  ``object_friction``, ``table_friction``, ``fingertip_friction`` the PyBullet lateral
-  frictions. Their nominal value is 1. Every task has these seven (:data:`OBJECT_KEYS`).
-* **absolute** quantities (m, rad) of the task's own: the start pose (``x``, ``y``,
-  ``yaw``) and what makes the task's problem differ (e.g. RetrieveBottle's
-  ``obstacle_gap``). Their nominal value is the task's nominal world.
-
-The ``randomize`` option (``gym.make(id, randomize=...)``):
-
-* ``True`` (default): every quantity over its documented range;
-* ``False``: none -- the nominal world every episode (what a task still samples, e.g. a
-  goal, its docstring says);
-* a dict ``{key: range}``: only those quantities vary, each over its given range, the
-  others stay nominal. A range is ``(low, high)`` in the quantity's unit, ``True`` for
-  the documented one, or, for a factor, a spread ``r`` in [0, 1) meaning
-  ``(1 - r, 1 + r)``.
+Every task declares one :class:`Range` per quantity drawn at ``reset(seed=...)`` (factors of
+an option's nominal value, or absolute start-pose and task quantities), drawn uniformly from
+the env's ``np_random`` in a fixed order before the world is built; the ``randomize`` option
+(``True``, ``False`` or a dict of ranges) says which vary (docs/simulation.md#envs-variation).
 """
 
 from __future__ import annotations

@@ -1,41 +1,10 @@
 """From PyBullet's contact manifold to AMP contacts: object-frame contact polygons and scenes.
 
-Bullet keeps at most four manifold points per body pair, and which four changes from step
-to step (for a cylinder or a mesh they wander around the patch one point per step). The
-manifold is therefore used only as evidence of *which* pair touches and *along which
-normal*; the contacts themselves come from the known convex geometry of both bodies:
-
-1. the mean manifold normal ``n`` (into the object) picks the object's support feature
-   in direction ``-n`` and the environment body's support feature in direction ``+n``
-   (a point, an edge, or a face, within :data:`SUPPORT_TOL`);
-2. if the object's feature is a face, the contact plane is that face (normal = minus its
-   outward normal, exact in the object frame); else, if the environment's feature is a
-   face, the plane is the environment's face;
-3. the contact patch is the overlap of the two features in that plane (convex polygon
-   clipping), and the contacts are its corners (so a box face resting on a table gives
-   the face's four corners, and a book overhanging the table edge gives the corners of
-   the part still over the table);
-4. edge-on-edge contacts (no face on either side), or a failed overlap, fall back to the
-   manifold points merged within :data:`MERGE_DISTANCE`;
-5. every contact point is snapped onto the exact feature of the object it comes from
-   (:func:`snap_points`): a point within :data:`~amp_gym.tolerances.CONTACT_SNAP_TOL`
-   times the object's size of a vertex becomes that vertex, else one that close to an
-   edge is projected onto it. Normals are exact already (a face's normal in the object
-   frame, or an environment face's).
-
-Before the patches are cut, the object's pose relative to the fixed bodies is snapped to
-the exact configuration it comes from (:func:`snap_pose`): the small rigid correction
-that makes every face-on-face pair exactly coplanar (Bullet lets a resting carton sink
-~2e-5 m into the table and tilt by ~1e-4 rad, and rock by ~3e-3 rad after a push), as
-small as :data:`SUPPORT_TOL`'s face-on-face decision allows. A
-carton flush in a corner then has the wall's bottom edge exactly on its own bottom edge
-and the obstacle's top edge exactly parallel to it, so the scene is exactly degenerate,
-as its exact configuration is, before Alg. 1 sees it (136 cs-modes instead of 183).
-
-Every contact is in the OBJECT frame (origin at the object's centroid) with its normal
-pointing from the environment into the object (DESIGN.md). The friction coefficient of a
-contact is Bullet's combined friction: the product of the two bodies' lateral friction
-coefficients (clamped to Bullet's ``MAX_FRICTION`` of 10).
+The manifold only says which body pairs touch and along which normal; the contacts are the
+corners of the overlap of both bodies' support features in the contact plane, snapped onto
+the object's exact features after the object's pose is snapped to its exact configuration;
+every contact is in the object frame with its normal into the object, with Bullet's combined
+friction (docs/simulation.md#sim-contacts).
 """
 
 from __future__ import annotations

@@ -1,41 +1,10 @@
 """Fingertip placements generated from the object's geometry (object frame), and the free ones.
 
-A placement is where the fingertips touch the object: one point (push, press, pivot) or
-two on opposite sides (a grasp, or a pinch near an edge), each with the normal from the
-fingertip into the object. :func:`candidate_placements` generates them from the shape's
-:mod:`~amp_gym.sim.geometry`, so every shape and size gets the same kinds of placements:
-
-=================  ======================  ============================================
-kind               name                    where
-=================  ======================  ============================================
-``face-centre``    ``face+x``              the centre of the face named ``+x``
-``face-edge``      ``face+x@+z``           the ``+x`` face, off-centre towards its edge
-                                           with the ``+z`` face (:data:`NEAR_EDGE` of the
-                                           way from the centre to the edge's midpoint)
-``face-corner``    ``face+x@+y+z``         the ``+x`` face, off-centre towards its corner
-                                           with the ``+y`` and ``+z`` faces
-``edge``           ``edge+x+z``            the midpoint of the edge between two faces;
-                                           the normal bisects theirs
-``grasp``          ``grasp+x``             two fingers: the ``+x`` face's centre and the
-                                           point opposite it along the normal
-``pinch``          ``pinch+z@+x``          two fingers: ``face+z@+x`` and the point
-                                           opposite it (a thin object's edge pinch)
-=================  ======================  ============================================
-
-Faces are named by the axis direction they face (:func:`~amp_gym.sim.geometry.axis_labels`:
-``+x`` ... ``-z``, one to one), so names do not depend on the size: an action slot built
-on ``face+x@+y`` means the same on every box of an env. A cylinder's curved side is cut
-into eight patches facing the azimuths 0°, 45°, ... (``+x``, ``+x+y``, ``+y``, ``-x+y``,
-...), each with its centre (mid-height) and points towards the top and bottom rims; its
-caps are ``+z`` and ``-z`` with points towards the rim at the same azimuths; its edges are
-the rim points there. Pairs are generated once per opposite-face pair (finger 0 on the
-face named with ``+``; for the cylinder's side, on the patches at 0°, 45°, 90°, 135°),
-for every single point whose antipode along the normal lies inside the opposite face.
-
-Which placements an env uses is the task's choice of :class:`PlacementGroup` (kinds and
-faces, never coordinates). Placements whose fingertip sphere would start inside (or within
-a clearance of) the environment are dropped by :func:`free_placements` -- e.g. every
-point of the bottom face while the object rests on the table, or a side against a wall.
+A placement is one fingertip point or two opposite ones, each with its normal into the
+object; :func:`candidate_placements` generates them by kind (face centre, face edge, face
+corner, edge, grasp, pinch) from the shape's geometry with size-independent names, and
+:func:`free_placements` drops those whose fingertip would start inside the environment
+(docs/simulation.md#sim-placements).
 """
 
 from __future__ import annotations

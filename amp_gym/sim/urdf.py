@@ -1,13 +1,9 @@
 """URDF (and OBJ mesh) text for the world's bodies, generated from their geometry and mass.
 
-Sizes and masses are options, so the world writes each body's URDF from these functions
-into a temporary directory and loads it from there. The files in ``assets/urdf/`` are the
-same functions' output at the default sizes (:func:`default_assets`), kept for viewers and
-for users' own scripts; a test keeps them in sync with this module.
-
-Inertia: every link states its inertia tensor about its centroid, computed from the
-geometry for uniform density; the world loads with ``URDF_USE_INERTIA_FROM_FILE`` so
-Bullet uses it (by default Bullet would approximate a mesh by its bounding box).
+The world writes each body's URDF (with inertia about the centroid for uniform density,
+loaded with ``URDF_USE_INERTIA_FROM_FILE``) from these functions into a temporary directory;
+``assets/urdf/`` holds their output at the default sizes (:func:`default_assets`), kept in
+sync by a test (docs/simulation.md#sim-urdf).
 """
 
 from __future__ import annotations

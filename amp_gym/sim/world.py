@@ -1,31 +1,10 @@
 """The PyBullet world (dm_control's "Physics"): layout, stepping, contacts, fingertips.
 
-One :class:`World` owns one PyBullet client in ``p.DIRECT`` mode and passes its
-``physicsClientId`` on every call, so several worlds in one process do not interfere.
-Frames and units: world frame z up, the table's top face is z = 0; SI units throughout
-(m, s, kg, N, rad); quaternions are ``[x, y, z, w]``. The object frame is the object
-URDF's link frame (origin at the centroid); every contact read-out is in that frame with
-normals pointing into the object (DESIGN.md).
-
-PyBullet conventions converted here, once:
-
-- ``getContactPoints(bodyA, bodyB)``: ``contactNormalOnB`` points from B towards A. The
-  world always queries with A = object, so the normal points from the environment (or
-  the fingertip) *into the object* as it is -- no sign flip anywhere else.
-- ``getBasePositionAndOrientation`` reports the *inertial* frame of the base; the object
-  pose read-outs convert it to the link frame with the local inertial frame.
-- ``restoreState`` restores bodies but not constraint targets: the world keeps the
-  fingertip targets with each saved state and re-issues them on restore.
-
-Rendering: :attr:`World.camera` (a :class:`~amp_gym.sim.camera.Camera`, the TinyRenderer, no
-display) draws images and the goal marker (``world.camera.set_goal_marker``), a visual-only
-body that no contact read-out sees and that leaves the physics bit-identical;
-:meth:`World.render` is its ``render``.
-
-Divergence: :meth:`World.step` raises :class:`~amp_gym.errors.SimulationError` when the
-object or a fingertip has a non-finite pose or velocity, a speed beyond a blow-up limit,
-or the object has fallen off the table or flown away; :meth:`World.divergence` gives the
-same verdict as a read-out without raising.
+One :class:`World` owns one PyBullet client (``p.DIRECT``) and converts PyBullet's
+conventions once: world frame z up, table top z = 0, SI units, quaternions ``[x, y, z, w]``,
+contact read-outs in the object frame with normals into the object; it renders through
+:attr:`World.camera` and reports divergence by :meth:`World.step` raising
+:class:`~amp_gym.errors.SimulationError` (docs/simulation.md#sim-world).
 """
 
 from __future__ import annotations
