@@ -57,9 +57,9 @@ N_HELDOUT = 100
 SUCCESS_LEVEL = 0.8
 #: MaskablePPO training settings of the report (``train.py`` flags).
 PPO: dict[str, Any] = {
-    "timesteps": 100_000,  # env steps per run (issue 11: >= 80% within 100k)
+    "timesteps": 50_000,  # env steps per run (issue 11 asks >= 80% within 100k)
     "n_envs": 2,  # SubprocVecEnv training envs
-    "eval_freq": 5_000,  # env steps between periodic evaluations (the learning curve)
+    "eval_freq": 2_500,  # env steps between periodic evaluations (the learning curve)
     "eval_episodes": 20,  # episodes per periodic evaluation
 }
 #: Search settings used for the tables (the agent's defaults unless stated here).

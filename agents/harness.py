@@ -49,9 +49,10 @@ _GUESS_EPISODE_S = {
     "PickUpBook": {"random": 1.3, "greedy": 0.53, "search": 2.3, "maskable_ppo": 0.12},
     "RetrieveBottle": {"random": 1.9, "greedy": 0.38, "search": 6.4, "maskable_ppo": 0.34},
 }
-#: Rough MaskablePPO training env steps per second (2 envs), same source.
-_GUESS_TRAIN_STEPS_PER_S = {"PushBox": 43.0, "PivotBlock": 43.0, "PickUpBook": 18.0,
-                            "RetrieveBottle": 7.3}  # fmt: skip
+#: Rough MaskablePPO training env steps per second (2 envs): the first 1,024 steps of
+#: ``train.py`` at 1352ce9 on the 2-core machine (2026-12-17).
+_GUESS_TRAIN_STEPS_PER_S = {"PushBox": 20.7, "PivotBlock": 18.4, "PickUpBook": 23.6,
+                            "RetrieveBottle": 12.3}  # fmt: skip
 _GUESS_DEFAULT_EPISODE_S = 1.0
 
 

@@ -449,7 +449,7 @@ def test_plan_lists_cells_their_records_and_the_cost(tmp_path, capsys):
     assert code == 0
     out = capsys.readouterr().out
     assert "table/FakeReach/greedy" in out and "train/FakeReach/s0" in out
-    assert "100000 steps" in out and "3 ep" in out
+    assert f"{ex.PPO['timesteps']} steps" in out and "3 ep" in out
     assert "3 cells, 3 without a valid record: about" in out
 
 
