@@ -19,6 +19,7 @@ docs/algorithms.md#ss-modes-incremental-partial-hyperplane-arrangement-alg-3.
 
 from __future__ import annotations
 
+import functools
 import warnings
 from dataclasses import dataclass
 from typing import cast
@@ -230,46 +231,26 @@ class PartialArrangement:
 
         In the coordinates ``y = A0 x`` of the basis rows the faces are the sign vectors
         ``s`` (``{0, +}`` on a halfspace, ``{0, +, -}`` on a hyperplane); the rays of ``s``
-        are the signed coordinate directions of its non-zero entries. Faces are numbered
-        in mixed radix (digit 0, 1, 2 = sign 0, +, -; the last coordinate fastest), so
-        the face with digit i cleared is ``index - digit_i * stride_i``.
+        are the signed coordinate directions of its non-zero entries, numbered per
+        coordinate (``+`` then ``-``). The face lists depend only on which rows are the
+        basis and which of them are halfspaces: :func:`_orthant_faces` builds them once
+        per such pattern.
         """
         r = self.dim_space
         # Column i of inv(A0) is the direction with A0 x = e_i: on every basis row but i.
         C = np.linalg.inv(self.rows[basis]) if r else np.zeros((0, 0))
         C = cast(FloatArray, C / np.linalg.norm(C, axis=0)[None, :] if r else C)
-        radix = [2 if self.one_sided[j] else 3 for j in basis]
-        # per coordinate and digit (sign 0, +, -): its ray bit, '+' row bit, '-' row bit
-        digit_bits: list[list[tuple[int, int, int]]] = []
+        radix = tuple(2 if self.one_sided[j] else 3 for j in basis)
         for i in range(r):
-            plus = self._new_ray(C[:, i])
-            row_bit = 1 << basis[i]
-            digit_bits.append([(0, 0, 0), (1 << plus, row_bit, 0)])
+            self._new_ray(C[:, i])
             if radix[i] == 3:
-                digit_bits[i].append((1 << self._new_ray(-C[:, i]), 0, row_bit))
-        stride = [1] * r
-        for i in range(r - 2, -1, -1):
-            stride[i] = stride[i + 1] * radix[i + 1]
-        total = stride[0] * radix[0] if r else 1
-        rays, dim, pos, neg, down = self._face_lists()
-        assert not rays, "the orthants initialise an empty arrangement"
-        self._new_face(0, 0, 0, 0, [])
-        for index in range(1, total):
-            # The innermost non-zero digit: clearing it gives a face built before.
-            i, q = r - 1, index
-            while q % radix[i] == 0:
-                q //= radix[i]
-                i -= 1
-            digit = q % radix[i]
-            shift = digit * stride[i]
-            parent = index - shift
-            ray, plus_bit, minus_bit = digit_bits[i][digit]
-            rays.append(rays[parent] | ray)
-            dim.append(dim[parent] + 1)
-            pos.append(pos[parent] | plus_bit)
-            neg.append(neg[parent] | minus_bit)
-            down.append([parent] + [f + shift for f in down[parent]])
-        self.active = list(range(total))
+                self._new_ray(-C[:, i])
+        assert not self.face_rays, "the orthants initialise an empty arrangement"
+        rays, dim, pos, neg, down = _orthant_faces(radix, tuple(basis))
+        self.face_rays, self.face_dim = list(rays), list(dim)
+        self.face_pos, self.face_neg = list(pos), list(neg)
+        self.face_down = list(down)  # facet lists are replaced, never changed in place
+        self.active = list(range(len(rays)))
 
     def _colour(
         self, X: FloatArray, h: FloatArray, tol: float
@@ -638,6 +619,58 @@ class _Candidates:
         keep = np.flatnonzero(ok)
         ranks = [self.ranks[i] for i in keep]
         return Lattice(sign_strings(signs[keep, n_s:]), ranks, twists[keep], None)
+
+
+@functools.lru_cache(maxsize=1024)
+def _orthant_faces(
+    radix: tuple[int, ...], basis: tuple[int, ...]
+) -> tuple[list[int], list[int], list[int], list[int], list[list[int]]]:
+    """The orthant faces of :meth:`PartialArrangement._init_orthants` (shared; copy them).
+
+    Faces are numbered in mixed radix (digit 0, 1, 2 = sign 0, +, -; the last coordinate
+    fastest), so the face with digit i cleared is ``index - digit_i * stride_i``.
+
+    Args:
+        radix: Per basis row, 2 for a halfspace, 3 for a hyperplane.
+        basis: The basis rows' indices in the arrangement's rows.
+
+    Returns:
+        Per face: its ray bitset (rays numbered per coordinate, ``+`` then ``-``), its
+        dimension, its ``+`` and ``-`` row bitsets, and its facets.
+    """
+    r = len(radix)
+    # per coordinate and digit (sign 0, +, -): its ray bit, '+' row bit, '-' row bit
+    digit_bits: list[list[tuple[int, int, int]]] = []
+    n_rays = 0
+    for i in range(r):
+        row_bit = 1 << basis[i]
+        digit_bits.append([(0, 0, 0), (1 << n_rays, row_bit, 0)])
+        n_rays += 1
+        if radix[i] == 3:
+            digit_bits[i].append((1 << n_rays, 0, row_bit))
+            n_rays += 1
+    stride = [1] * r
+    for i in range(r - 2, -1, -1):
+        stride[i] = stride[i + 1] * radix[i + 1]
+    total = stride[0] * radix[0] if r else 1
+    rays, dim, pos, neg = [0], [0], [0], [0]
+    down: list[list[int]] = [[]]
+    for index in range(1, total):
+        # The innermost non-zero digit: clearing it gives a face built before.
+        i, q = r - 1, index
+        while q % radix[i] == 0:
+            q //= radix[i]
+            i -= 1
+        digit = q % radix[i]
+        shift = digit * stride[i]
+        parent = index - shift
+        ray, plus_bit, minus_bit = digit_bits[i][digit]
+        rays.append(rays[parent] | ray)
+        dim.append(dim[parent] + 1)
+        pos.append(pos[parent] | plus_bit)
+        neg.append(neg[parent] | minus_bit)
+        down.append([parent] + [f + shift for f in down[parent]])
+    return rays, dim, pos, neg, down
 
 
 def _one_bit(x: int) -> bool:
