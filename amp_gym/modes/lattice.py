@@ -61,28 +61,34 @@ class Lattice:
         if up is None:
             up = covers_from_signs(signs, ranks_arr)
         order = sorted(range(n), key=signs.__getitem__)
-        new_index = {old: new for new, old in enumerate(order)}
-        self._signs: tuple[str, ...] = tuple(signs[i] for i in order)
-        self._ranks = ranks_arr[order]
-        self._points = points[order]
+        new_index = [0] * n
+        for new, old in enumerate(order):
+            new_index[old] = new
+        self._signs: tuple[str, ...] = tuple([signs[i] for i in order])
+        self._ranks = ranks_arr.take(order)  # take: a copy, without fancy indexing's set-up
+        self._points = points.take(order, axis=0)
         self._points.setflags(write=False)
         self._ranks.setflags(write=False)
         rank = self._ranks.tolist()
         up_new: list[list[int]] = [[] for _ in range(n)]
         down_new: list[list[int]] = [[] for _ in range(n)]
         for old, targets in enumerate(up):
+            if not targets:
+                continue
             i = new_index[old]
+            rank_above = rank[i] + 1
+            above = up_new[i]
             for t in targets:
-                j = new_index[int(t)]
-                if rank[j] != rank[i] + 1:
+                j = new_index[t]
+                if rank[j] != rank_above:
                     raise ValueError(
                         f"Lattice: cover {self._signs[i]!r} -> {self._signs[j]!r} goes from rank "
                         f"{rank[i]} to {rank[j]}"
                     )
-                up_new[i].append(j)
+                above.append(j)
                 down_new[j].append(i)
-        self._up = tuple(tuple(sorted(u)) for u in up_new)
-        self._down = tuple(tuple(sorted(d)) for d in down_new)
+        self._up = tuple([tuple(sorted(u)) for u in up_new])
+        self._down = tuple([tuple(sorted(d)) for d in down_new])
         self._index = {s: i for i, s in enumerate(self._signs)}
 
     # ------------------------------------------------------------------ basic access
