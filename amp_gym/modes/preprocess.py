@@ -249,8 +249,9 @@ def project_rows_all(
 ) -> list[tuple[FloatArray, int, ProjectedRows]]:
     """:func:`split_rows` and :func:`project_rows` for every cs-mode of a scene at once.
 
-    The null spaces of the ``N_c`` are taken in one batched SVD per shape
-    (:func:`null_spaces`), so every result is the one the single calls give.
+    The rows are gathered and projected for all cs-modes with the same number of
+    contacting contacts at once, and the null spaces of the ``N_c`` taken in one batched
+    SVD per shape (:func:`null_spaces`), so every result is the one the single calls give.
 
     Args:
         N: Normal rows, shape (n_contacts, d).
@@ -262,12 +263,34 @@ def project_rows_all(
         Per cs-mode ``(N_c, n_s, projected)``: its contacting normal rows, shape (n_c, d),
         its number of separating rows, and its :class:`ProjectedRows`.
     """
-    split = [split_rows(N, T, mode, k) for mode in cs_modes]
-    bases = null_spaces([N_c for N_c, _, _ in split])
-    return [
-        (N_c, N_s.shape[0], _projected(N_s, T_c, B))
-        for (N_c, N_s, T_c), B in zip(split, bases, strict=True)
-    ]
+    n, d = N.shape
+    out: list[tuple[FloatArray, int, ProjectedRows] | None] = [None] * len(cs_modes)
+    contacting = [[i for i, c in enumerate(mode) if c == "0"] for mode in cs_modes]
+    groups: dict[int, list[int]] = {}
+    for j, rows in enumerate(contacting):
+        groups.setdefault(len(rows), []).append(j)
+    for n_c, members in groups.items():
+        # One gather per number of contacting contacts: the same rows split_rows takes.
+        G = len(members)
+        C = np.array([contacting[j] for j in members], dtype=np.intp).reshape(G, n_c)
+        S = np.array(
+            [[i for i, c in enumerate(cs_modes[j]) if c == "+"] for j in members], dtype=np.intp
+        ).reshape(G, n - n_c)
+        N_c = N[C].reshape(G, n_c, d)
+        tangent = (C[:, :, None] * k + np.arange(k)).reshape(G, n_c * k)
+        A = np.concatenate([N[S].reshape(G, n - n_c, d), T[tangent].reshape(G, -1, d)], axis=1)
+        norm_A = np.sqrt(np.add.reduce(A * A, axis=2))  # np.linalg.norm(A_i, axis=1), bitwise
+        bases = null_spaces(list(N_c))
+        widths: dict[int, list[int]] = {}
+        for g, B in enumerate(bases):
+            widths.setdefault(B.shape[1], []).append(g)
+        for same in widths.values():
+            # matmul multiplies each matrix of a stack on its own: bitwise A_i @ B_i
+            H = np.matmul(A[same], np.stack([bases[g] for g in same]))
+            for h, g in enumerate(same):
+                proj = ProjectedRows(A[g], bases[g], H[h], norm_A[g])
+                out[members[g]] = (N_c[g], n - n_c, proj)
+    return out  # type: ignore[return-value]
 
 
 def lift_affine(A: FloatArray, z: FloatArray) -> FloatArray:
@@ -440,14 +463,7 @@ def preprocess_rows_all(
     mats = [np.asarray(A, dtype=np.float64) for A in mats]
     if row_scales is not None:
         # Zeroed before the column space is taken: noise rows must not span anything.
-        mats = [
-            np.where(
-                (np.linalg.norm(A, axis=1) <= rank_tol * np.asarray(scale).reshape(-1))[:, None],
-                0.0,
-                A,
-            )
-            for A, scale in zip(mats, row_scales, strict=True)
-        ]
+        mats = _zero_projected_noise(mats, row_scales, rank_tol)
     bases = row_spaces(mats, rank_tol)
     sided = [
         np.zeros(A.shape[0], dtype=bool) if o is None else np.asarray(o, dtype=bool)
@@ -462,6 +478,28 @@ def preprocess_rows_all(
         for i, R in zip(members, merged, strict=True):
             out[i] = R
     return out  # type: ignore[return-value]
+
+
+def _zero_projected_noise(
+    mats: list[FloatArray], row_scales: list[FloatArray], rank_tol: float
+) -> list[FloatArray]:
+    """Rows of norm ``<= rank_tol`` times their ``row_scale`` set to 0 (stacked by shape).
+
+    The row norms of a stack are those of each matrix alone, bitwise (the reduction runs
+    along each row), so this is :func:`preprocess_rows`'s test one row set at a time.
+    """
+    out = list(mats)
+    groups: dict[tuple[int, ...], list[int]] = {}
+    for i, A in enumerate(mats):
+        groups.setdefault(A.shape, []).append(i)
+    for members in groups.values():
+        A = np.stack([mats[i] for i in members])  # (n_sets, m, d)
+        scale = np.stack([np.asarray(row_scales[i], dtype=np.float64).reshape(-1) for i in members])
+        norms = np.sqrt(np.add.reduce(A * A, axis=2))  # np.linalg.norm(A_i, axis=1), bitwise
+        Z = np.where((norms <= rank_tol * scale)[:, :, None], 0.0, A)
+        for j, i in enumerate(members):
+            out[i] = Z[j]
+    return out
 
 
 def _merge_rows(
