@@ -64,21 +64,37 @@ def null_space(A: FloatArray, tol: float = RANK_TOL, *, absolute: bool = False) 
     return null_spaces([A], tol, absolute=absolute)[0]
 
 
-def _svd_groups(mats: list[FloatArray], full: bool) -> list[tuple[FloatArray, FloatArray]]:
-    """``(s, vt)`` of every matrix, one batched SVD call per shape.
+def _ranked_svd(
+    mats: list[FloatArray], full: bool, tol: float, absolute: bool
+) -> list[tuple[int, FloatArray] | None]:
+    """Numerical rank and ``vt`` of every matrix, one batched SVD call per shape.
 
+    The rank counts singular values ``> tol * σ_max`` (``> tol`` with ``absolute``).
     LAPACK factors each matrix of a stack on its own, so every result is bitwise the one
     a single call gives (``tests/modes/test_preprocess.py`` checks it).
+
+    Returns:
+        Per matrix ``(rank, vt)``, or None for a matrix without a non-zero entry.
     """
-    out: list[tuple[FloatArray, FloatArray] | None] = [None] * len(mats)
-    groups: dict[tuple[int, int], list[int]] = {}
+    out: list[tuple[int, FloatArray] | None] = [None] * len(mats)
+    groups: dict[tuple[int, ...], list[int]] = {}
     for i, A in enumerate(mats):
-        groups.setdefault(A.shape, []).append(i)
+        if A.shape[0]:
+            groups.setdefault(A.shape, []).append(i)
     for members in groups.values():
-        _, s, vt = np.linalg.svd(np.stack([mats[i] for i in members]), full_matrices=full)
+        stack = np.stack([mats[i] for i in members])
+        live = stack.reshape(len(members), -1).any(axis=1)
+        if not live.all():
+            keep: list[bool] = live.tolist()
+            members = [i for i, kept in zip(members, keep, strict=True) if kept]
+            stack = stack[live]
+        if not members:
+            continue
+        _, s, vt = np.linalg.svd(stack, full_matrices=full)
+        ranks = np.sum(s > (tol if absolute else tol * s[:, :1]), axis=1).tolist()
         for j, i in enumerate(members):
-            out[i] = (s[j], vt[j])
-    return out  # type: ignore[return-value]
+            out[i] = (ranks[j], vt[j])
+    return out
 
 
 def row_spaces(mats: list[FloatArray], tol: float = RANK_TOL) -> list[FloatArray]:
@@ -92,10 +108,9 @@ def row_spaces(mats: list[FloatArray], tol: float = RANK_TOL) -> list[FloatArray
         One basis per matrix, shape (d_i, r_i).
     """
     mats = [np.asarray(A, dtype=np.float64) for A in mats]
-    live = [i for i, A in enumerate(mats) if A.shape[0] and np.any(A)]
-    out = [np.zeros((A.shape[1], 0)) for A in mats]
-    for i, (s, vt) in zip(live, _svd_groups([mats[i] for i in live], False), strict=True):
-        out[i] = vt[: int(np.sum(s > tol * s[0]))].T.copy()
+    out = []
+    for A, found in zip(mats, _ranked_svd(mats, False, tol, False), strict=True):
+        out.append(np.zeros((A.shape[1], 0)) if found is None else found[1][: found[0]].T.copy())
     return out
 
 
@@ -113,10 +128,9 @@ def null_spaces(
         One orthonormal basis per matrix, shape (d_i, d_i - r_i).
     """
     mats = [np.asarray(A, dtype=np.float64) for A in mats]
-    live = [i for i, A in enumerate(mats) if A.shape[0] and np.any(A)]
-    out = [np.eye(A.shape[1]) for A in mats]
-    for i, (s, vt) in zip(live, _svd_groups([mats[i] for i in live], True), strict=True):
-        out[i] = vt[int(np.sum(s > (tol if absolute else tol * s[0]))) :].T.copy()
+    out = []
+    for A, found in zip(mats, _ranked_svd(mats, True, tol, absolute), strict=True):
+        out.append(np.eye(A.shape[1]) if found is None else found[1][found[0] :].T.copy())
     return out
 
 
