@@ -85,8 +85,7 @@ def _ranked_svd(
         stack = np.stack([mats[i] for i in members])
         live = stack.reshape(len(members), -1).any(axis=1)
         if not live.all():
-            keep: list[bool] = live.tolist()
-            members = [i for i, kept in zip(members, keep, strict=True) if kept]
+            members = [members[j] for j in np.flatnonzero(live).tolist()]
             stack = stack[live]
         if not members:
             continue
