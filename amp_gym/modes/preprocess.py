@@ -558,7 +558,7 @@ def _merge_rows(
     for j, i in enumerate(members):
         live = np.flatnonzero(nonzero[j])
         if any_pair[j]:
-            out.append(_merge_parallel(U[j], G[j], live, sided[i], bases[i], close))
+            out.append(_merge_parallel(U[j], G[j], pairs[j], live, sided[i], bases[i], close))
             continue
         # nothing merges: every non-zero row is its own reduced row
         row_map = -np.ones(m, dtype=np.int64)
@@ -573,6 +573,7 @@ def _merge_rows(
 def _merge_parallel(
     U: FloatArray,
     G: FloatArray,
+    pairs: np.ndarray,
     live: np.ndarray,
     sided: np.ndarray,
     basis: FloatArray,
@@ -580,9 +581,14 @@ def _merge_parallel(
 ) -> ReducedRows:
     """The parallel merge of one row set: unit rows U (zero rows 0), Gram matrix G.
 
+    Row i merges into the first kept row q with ``±G[i, q] >= close`` (parallel, or
+    anti-parallel when one of them is two-sided); only the rows ``pairs`` marks for i
+    can pass that test (``|G[i, q]| >= close``), so only they are tried, in kept order.
+
     Args:
         U: Unit projected rows, shape (m, r); zero rows are 0.
         G: ``U Uᵀ``, shape (m, m).
+        pairs: Shape (m, m), bool: ``|G| >= close`` between non-zero rows, diagonal False.
         live: Indices of the non-zero rows.
         sided: Shape (m,), which rows are halfspaces.
         basis: The column-space basis, shape (d, r).
@@ -591,17 +597,23 @@ def _merge_parallel(
     m = U.shape[0]
     row_map_l = [-1] * m
     row_sign_l = [0] * m
-    Gl = G.tolist()
     sided_l = sided.tolist()
+    partners: list[list[int]] = [[] for _ in range(m)]
+    for i, q in np.argwhere(pairs).tolist():  # row-major: each row's partners ascending
+        if q < i:
+            partners[i].append(q)
     kept_rows: list[int] = []
     kept_sided: list[bool] = []
     kept_flip: list[float] = []  # -1 once a kept row was flipped onto a halfspace
+    kept_of = [-1] * m  # row -> its index among the kept rows
     for i in live.tolist():
-        Gi = Gl[i]
         match = -1
         sign = 0
-        for j, q in enumerate(kept_rows):
-            dot = Gi[q] * kept_flip[j]
+        for q in partners[i]:  # kept rows are ascending, so this is the kept order
+            j = kept_of[q]
+            if j < 0:
+                continue
+            dot = float(G[i, q]) * kept_flip[j]
             if dot >= close:
                 match, sign = j, 1
                 break
@@ -610,6 +622,7 @@ def _merge_parallel(
                 break
         if match < 0:
             row_map_l[i], row_sign_l[i] = len(kept_rows), 1
+            kept_of[i] = len(kept_rows)
             kept_rows.append(i)
             kept_sided.append(sided_l[i])
             kept_flip.append(1.0)
