@@ -50,7 +50,7 @@ STANDARD_GRAVITY = 9.81
 
 _SCENE_KEYS = ("name", "dim", "k", "contacts", "hand_contacts", "mass", "com", "gravity")
 _CONTACT_KEYS = ("point", "normal", "tangent", "mu")
-_HAND_KEYS = (*_CONTACT_KEYS, "max_normal_force")
+_HAND_KEYS = (*_CONTACT_KEYS, "max_normal_force", "torsional_friction")
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,9 +84,13 @@ class HandContact(Contact):
 
     Attributes:
         max_normal_force: Upper bound on the contact's normal force (N), or None.
+        torsional_friction: Soft-finger coefficient ``γ`` (m, >= 0; 3D only): the contact
+            resists a torque about its normal up to ``γ`` times its normal force. 0 is a
+            point finger (docs/algorithms.md#amp-soft-finger).
     """
 
     max_normal_force: float | None = None
+    torsional_friction: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -248,6 +252,7 @@ def make_contacts(
     mu: FloatArray | Sequence[float],
     tangents: FloatArray | None = ...,
     max_normal_force: Sequence[float | None] | None = ...,
+    torsional_friction: Sequence[float] | None = ...,
     *,
     hand: Literal[True],
 ) -> tuple[HandContact, ...]: ...
@@ -260,6 +265,7 @@ def make_contacts(
     mu: FloatArray | Sequence[float],
     tangents: FloatArray | None = ...,
     max_normal_force: Sequence[float | None] | None = ...,
+    torsional_friction: Sequence[float] | None = ...,
     *,
     hand: bool = ...,
 ) -> tuple[Contact, ...]: ...
@@ -271,6 +277,7 @@ def make_contacts(
     mu: FloatArray | Sequence[float],
     tangents: FloatArray | None = None,
     max_normal_force: Sequence[float | None] | None = None,
+    torsional_friction: Sequence[float] | None = None,
     *,
     hand: bool = False,
 ) -> tuple[Contact, ...]:
@@ -291,6 +298,8 @@ def make_contacts(
         tangents: Shape (n, dim) first tangent axes, or None to derive them.
         max_normal_force: Per contact, the force bound (N, > 0) or None; None for none at
             all. Hand contacts only.
+        torsional_friction: Per contact, the soft-finger ``γ`` (m, >= 0; 3D only); None
+            for 0 at all (point fingers). Hand contacts only.
         hand: Make :class:`HandContact` objects (else :class:`Contact`).
 
     Returns:
@@ -306,6 +315,7 @@ def make_contacts(
     dim = P.shape[1] if P.ndim == 2 else 0
     mus = np.asarray(mu, dtype=np.float64).reshape(-1)
     forces = [None] * n if max_normal_force is None else list(max_normal_force)
+    gammas = [0.0] * n if torsional_friction is None else list(torsional_friction)
     T = None if tangents is None else np.array(tangents, dtype=np.float64)
     if n == 0:
         return ()
@@ -315,7 +325,9 @@ def make_contacts(
         and mus.shape == (n,)
         and len(forces) == n
         and (T is None or T.shape == P.shape)
+        and len(gammas) == n
         and (hand or max_normal_force is None)
+        and all(_is_torsional_friction(g, dim, hand) for g in gammas)
         and bool(np.all(np.isfinite(P)) and np.all(np.isfinite(N)) and np.all(mus >= 0.0))
         and bool(np.all(np.isfinite(mus)))
         and all(f is None or (math.isfinite(f) and f > 0.0) for f in forces)
@@ -336,7 +348,7 @@ def make_contacts(
         else:
             tangent = _default_tangents(unit)
     if not ok:
-        _reject(P, N, mus, T, forces, hand)
+        _reject(P, N, mus, T, forces, gammas, hand)
     if not hand:
         return tuple(
             Contact(point=p, normal=nn, tangent=tt, mu=float(m))
@@ -349,8 +361,9 @@ def make_contacts(
             tangent=tt,
             mu=float(m),
             max_normal_force=None if f is None else float(f),
+            torsional_friction=float(g),
         )
-        for p, nn, tt, m, f in zip(P, unit, tangent, mus, forces, strict=True)
+        for p, nn, tt, m, f, g in zip(P, unit, tangent, mus, forces, gammas, strict=True)
     )
 
 
@@ -443,6 +456,8 @@ def scene_to_dict(scene: Scene) -> dict[str, Any]:
         }
         if isinstance(c, HandContact) and c.max_normal_force is not None:
             out["max_normal_force"] = c.max_normal_force
+        if isinstance(c, HandContact) and c.torsional_friction != 0.0:
+            out["torsional_friction"] = c.torsional_friction
         return out
 
     return {
@@ -514,8 +529,25 @@ def _contact(data: Any, where: str, dim: int, *, hand: bool) -> Contact:
             raise SceneError(
                 f"{where}.max_normal_force: expected a positive force (N), got {max_force!r}"
             )
+    gamma = finite_number(
+        data.get("torsional_friction", 0.0), f"{where}.torsional_friction", error=SceneError
+    )
+    if gamma < 0.0:
+        raise SceneError(
+            f"{where}.torsional_friction: expected a length >= 0 (m), got {gamma!r}"
+        )
+    if gamma > 0.0 and dim == 2:
+        raise SceneError(
+            f"{where}.torsional_friction: a planar contact has no torsion about its normal "
+            f"(expected 0), got {gamma!r}"
+        )
     return HandContact(
-        point=point, normal=normal, tangent=tangent, mu=mu, max_normal_force=max_force
+        point=point,
+        normal=normal,
+        tangent=tangent,
+        mu=mu,
+        max_normal_force=max_force,
+        torsional_friction=gamma,
     )
 
 
@@ -553,6 +585,7 @@ def _reject(
     mus: FloatArray,
     tangents: FloatArray | None,
     forces: Sequence[float | None],
+    gammas: Sequence[float],
     hand: bool,
 ) -> None:
     """Raise the error :func:`scene_from_dict` raises for :func:`make_contacts`' input."""
@@ -562,10 +595,14 @@ def _reject(
     for name, arr in (("normals", normals), ("tangents", tangents)):
         if arr is not None and arr.shape != points.shape:
             raise SceneError(f"{where}: {name} of shape {arr.shape}, points {points.shape}")
-    if mus.shape != (len(points),) or len(forces) != len(points):
-        raise SceneError(f"{where}: expected one mu and force bound per contact")
+    if mus.shape != (len(points),) or len(forces) != len(points) or len(gammas) != len(points):
+        raise SceneError(
+            f"{where}: expected one mu, force bound and torsional friction per contact"
+        )
     if not hand and any(f is not None for f in forces):
         raise SceneError(f"{where}: max_normal_force is for hand contacts only")
+    if not hand and any(g != 0.0 for g in gammas):
+        raise SceneError(f"{where}: torsional_friction is for hand contacts only")
     for i in range(len(points)):
         entry: dict[str, Any] = {
             "point": points[i].tolist(),
@@ -576,8 +613,17 @@ def _reject(
             entry["tangent"] = tangents[i].tolist()
         if forces[i] is not None:
             entry["max_normal_force"] = forces[i]
+        if gammas[i] != 0.0:
+            entry["torsional_friction"] = gammas[i]
         _contact(entry, f"{where}[{i}]", points.shape[1], hand=hand)
     raise AssertionError("make_contacts rejected contacts that scene_from_dict accepts")
+
+
+def _is_torsional_friction(value: Any, dim: int, hand: bool) -> bool:
+    """Whether ``value`` is a valid ``torsional_friction`` (0, or > 0 on a 3D hand contact)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return False
+    return bool(value == 0.0 or (hand and dim == 3 and math.isfinite(value) and value > 0.0))
 
 
 def _check_keys(data: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:

@@ -143,6 +143,26 @@ def test_tangent_is_projected_and_normalized():
             -1,
             "hand_contacts[0].max_normal_force: expected a positive force",
         ),
+        (
+            ["hand_contacts", 0, "torsional_friction"],
+            -0.01,
+            "hand_contacts[0].torsional_friction: expected a length >= 0 (m), got -0.01",
+        ),
+        (
+            ["hand_contacts", 0, "torsional_friction"],
+            float("nan"),
+            "hand_contacts[0].torsional_friction: expected a finite number, got nan",
+        ),
+        (
+            ["hand_contacts", 0, "torsional_friction"],
+            "soft",
+            "hand_contacts[0].torsional_friction: expected a number, got str 'soft'",
+        ),
+        (
+            ["contacts", 0, "torsional_friction"],
+            0.01,
+            'contacts[0]: unknown key "torsional_friction"',
+        ),
         (["contacts"], KeyError, 'scene: missing key "contacts"'),
         (["colour"], "red", 'scene: unknown key "colour"'),
     ],
@@ -150,6 +170,24 @@ def test_tangent_is_projected_and_normalized():
 def test_invalid_scenes_name_the_field(path, value, message):
     with pytest.raises(SceneError, match=re.escape(message)):
         scene_from_dict(with_change(path, value))
+
+
+def test_torsional_friction_defaults_to_zero_and_round_trips(tmp_path):
+    assert scene_from_dict(BOX).hand_contacts[0].torsional_friction == 0.0
+    assert "torsional_friction" not in scene_to_dict(scene_from_dict(BOX))["hand_contacts"][0]
+    soft = scene_from_dict(with_change(["hand_contacts", 0, "torsional_friction"], 0.004))
+    assert soft.hand_contacts[0].torsional_friction == 0.004
+    path = tmp_path / "soft.json"
+    dump_scene(soft, path)
+    assert load_scene(path).hand_contacts[0].torsional_friction == 0.004
+
+
+def test_planar_hand_contacts_have_no_torsional_friction():
+    hand = {"point": [0, 1], "normal": [0, -1], "torsional_friction": 0.01}
+    with pytest.raises(SceneError, match=re.escape("hand_contacts[0].torsional_friction: a planar")):
+        scene_from_dict({"dim": 2, "contacts": [], "hand_contacts": [hand]})
+    planar = scene_from_dict({"dim": 2, "contacts": [], "hand_contacts": [dict(hand, torsional_friction=0)]})
+    assert planar.hand_contacts[0].torsional_friction == 0.0
 
 
 def test_planar_k_must_be_one():
@@ -231,6 +269,7 @@ _BAD_VALUES = st.sampled_from([None, "x", float("nan"), float("inf"), [], [1], {
             ["contacts", 0, "mu"],
             ["contacts", 0, "tangent"],
             ["hand_contacts", 0, "max_normal_force"],
+            ["hand_contacts", 0, "torsional_friction"],
             ["contacts"],
             ["hand_contacts"],
         ]

@@ -27,6 +27,7 @@ def _same(a, b) -> None:
     assert a.mu == b.mu
     if isinstance(a, HandContact):
         assert a.max_normal_force == b.max_normal_force
+        assert a.torsional_friction == b.torsional_friction
 
 
 @pytest.mark.parametrize("seed", range(30))
@@ -38,14 +39,17 @@ def test_make_contacts_equals_scene_from_dict(seed, dim):
     tangents = _random_rows(rng, n, dim)
     mus = rng.random(n) * 2.0
     forces = [None if rng.random() < 0.5 else float(rng.random() * 10 + 0.1) for _ in range(n)]
+    gammas = [0.0 if dim == 2 or rng.random() < 0.5 else float(rng.random() * 0.01) for _ in range(n)]
     entries = [
         {"point": p.tolist(), "normal": q.tolist(), "mu": float(m)}
         for p, q, m in zip(points, normals, mus, strict=True)
     ]
     hand_entries = [dict(e, tangent=t.tolist()) for e, t in zip(entries, tangents, strict=True)]
-    for e, f in zip(hand_entries, forces, strict=True):
+    for e, f, g in zip(hand_entries, forces, gammas, strict=True):
         if f is not None:
             e["max_normal_force"] = f
+        if g != 0.0:
+            e["torsional_friction"] = g
     k = 2 if dim == 3 else 1
     env = make_contacts(points, normals, mus)
     try:  # a random tangent may be parallel to its normal: then both must reject it
@@ -54,10 +58,10 @@ def test_make_contacts_equals_scene_from_dict(seed, dim):
         )
     except SceneError as error:
         with pytest.raises(SceneError) as caught:
-            make_contacts(points, normals, mus, tangents, forces, hand=True)
+            make_contacts(points, normals, mus, tangents, forces, gammas, hand=True)
         assert str(caught.value) == str(error)
         return
-    hands = make_contacts(points, normals, mus, tangents, forces, hand=True)
+    hands = make_contacts(points, normals, mus, tangents, forces, gammas, hand=True)
     for a, b in zip(env, ref.contacts, strict=True):
         _same(a, b)
     for a, b in zip(hands, ref.hand_contacts, strict=True):
@@ -88,6 +92,23 @@ def test_make_contacts_raises_scene_from_dicts_error(change, message):
         make_contacts(points, normals, mus, tangents)
 
 
+@pytest.mark.parametrize(
+    ("gamma", "hand", "dim", "message"),
+    [
+        (-0.01, True, 3, r"hand_contacts\[1\]\.torsional_friction: expected a length >= 0"),
+        (float("nan"), True, 3, r"hand_contacts\[1\]\.torsional_friction: expected a finite"),
+        ("x", True, 3, r"hand_contacts\[1\]\.torsional_friction: expected a number"),
+        (0.01, True, 2, r"hand_contacts\[1\]\.torsional_friction: a planar contact"),
+        (0.01, False, 3, "torsional_friction is for hand contacts only"),
+    ],
+)
+def test_make_contacts_rejects_bad_torsional_friction(gamma, hand, dim, message):
+    p = np.zeros((2, dim))
+    n = np.tile(np.eye(dim)[-1], (2, 1))
+    with pytest.raises(SceneError, match=message):
+        make_contacts(p, n, [0.5, 0.5], torsional_friction=[0.0, gamma], hand=hand)
+
+
 def test_make_contacts_rejects_bad_force_limits_and_shapes():
     p, n = np.zeros((2, 3)), np.tile([0.0, 0.0, 1.0], (2, 1))
     with pytest.raises(SceneError, match=r"hand_contacts\[1\]\.max_normal_force"):
@@ -96,6 +117,8 @@ def test_make_contacts_rejects_bad_force_limits_and_shapes():
         make_contacts(p, n, [0.5, 0.5], max_normal_force=[1.0, 2.0])
     with pytest.raises(SceneError, match="one mu"):
         make_contacts(p, n, [0.5])
+    with pytest.raises(SceneError, match="one mu"):
+        make_contacts(p, n, [0.5, 0.5], torsional_friction=[0.01], hand=True)
     with pytest.raises(SceneError, match="normals of shape"):
         make_contacts(p, n[:1], [0.5, 0.5])
     assert make_contacts(np.zeros((0, 3)), np.zeros((0, 3)), []) == ()

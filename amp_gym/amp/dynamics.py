@@ -2,9 +2,10 @@
 
 The columns of Problem 7.1 (AMP §6.3–6.4, eq. 43) are the friction-cone generators
 ``f_m = n + μ d_m`` of every contact, environment contacts first (scene order, 2k each),
-then the hand contacts; a mode only decides which columns are active. Wrench rows are
-``[f, (p/L) × f]`` and forces are divided by ``F = mass · ‖g‖``, the one place the units
-and scaling of ``amp_gym.amp`` are fixed (docs/algorithms.md#amp-dynamics).
+then the hand contacts (2k each, 4k for a soft finger: docs/algorithms.md#amp-soft-finger);
+a mode only decides which columns are active. Wrench rows are ``[f, (p/L) × f]`` and
+forces are divided by ``F = mass · ‖g‖``, the one place the units and scaling of
+``amp_gym.amp`` are fixed (docs/algorithms.md#amp-dynamics).
 """
 
 from __future__ import annotations
@@ -19,7 +20,12 @@ from typing import NamedTuple
 import numpy as np
 
 from amp_gym.bitsets import bits
-from amp_gym.contact import active_generators, stacked_friction_generators
+from amp_gym.contact import (
+    active_generators,
+    hand_generator_count,
+    stacked_friction_generators,
+    stacked_hand_generators,
+)
 from amp_gym.errors import DegenerateGeometryError
 from amp_gym.highs import INF
 from amp_gym.scene import HandContact, Scene
@@ -59,14 +65,17 @@ class ContactDynamics:
 
     Attributes:
         B: Generator wrenches, shape (n_gen, d); row m is ``[f_m, (p/L) × f_m]`` (N per
-            unit weight), environment contacts first (contact-major), then hand contacts.
+            unit weight), environment contacts first (contact-major), then hand contacts
+            (a soft finger's rows add ``± (γ/L) n`` to the moment:
+            :func:`~amp_gym.contact.stacked_hand_generators`).
         w_ext: External wrench on the object divided by ``force_scale``, shape (d,), in
             the same scaled coordinates as ``B`` (gravity at the centre of mass plus the
             optional extra wrench).
         hand_limits: ``max_normal_force / force_scale`` of each hand contact, shape
             (n_hand,), ``INF`` where there is none.
         n_contacts: Number of environment contacts.
-        n_hand: Number of hand contacts.
+        hand_sizes: Generator columns of each hand contact, shape (n_hand,): 2k for a
+            point finger, 4k for a soft finger.
         k: Tangent dividing planes per contact (2k generators each).
         dim: 2 or 3.
         length_scale: ``L`` (m).
@@ -77,7 +86,7 @@ class ContactDynamics:
     w_ext: FloatArray
     hand_limits: FloatArray
     n_contacts: int
-    n_hand: int
+    hand_sizes: tuple[int, ...]
     k: int
     dim: int
     length_scale: float
@@ -90,12 +99,22 @@ class ContactDynamics:
 
     @property
     def n_per_contact(self) -> int:
-        """Generators per contact, 2k."""
+        """Generators per environment contact (and per point finger), 2k."""
         return 2 * self.k
 
     @property
+    def n_hand(self) -> int:
+        """Number of hand contacts."""
+        return len(self.hand_sizes)
+
+    @property
+    def n_hand_columns(self) -> int:
+        """Generator columns of all hand contacts, ``Σ hand_sizes``."""
+        return sum(self.hand_sizes)
+
+    @property
     def n_gen(self) -> int:
-        """Number of generator columns, ``(n_contacts + n_hand) · 2k``."""
+        """Number of generator columns, ``n_contacts · 2k + Σ hand_sizes``."""
         return self.B.shape[0]
 
     def contact_columns(self, i: int) -> slice:
@@ -104,10 +123,9 @@ class ContactDynamics:
         return slice(i * g, (i + 1) * g)
 
     def hand_columns(self, h: int) -> slice:
-        """Columns of hand contact h."""
-        g = self.n_per_contact
-        start = (self.n_contacts + h) * g
-        return slice(start, start + g)
+        """Columns of hand contact h (``hand_sizes[h]`` of them)."""
+        start = self.n_contacts * self.n_per_contact + sum(self.hand_sizes[:h])
+        return slice(start, start + self.hand_sizes[h])
 
     def active_mask(self, cs_mode: ModeString, ss_mode: ModeString) -> np.ndarray:
         """Which generators a contact mode leaves active (AMP §6.3; hands sticking).
@@ -123,7 +141,7 @@ class ContactDynamics:
             DegenerateGeometryError: The mode strings do not fit the scene.
         """
         _check_mode(cs_mode, ss_mode, self.n_contacts, self.k)
-        return _active_mask(cs_mode, ss_mode, self.k, self.n_hand).copy()
+        return _active_mask(cs_mode, ss_mode, self.k, self.n_hand_columns).copy()
 
     def column_upper(self, cs_mode: ModeString, ss_mode: ModeString) -> FloatArray:
         """Column upper bounds of the mode: ``INF`` for active generators, 0 otherwise.
@@ -140,7 +158,7 @@ class ContactDynamics:
             DegenerateGeometryError: The mode strings do not fit the scene.
         """
         _check_mode(cs_mode, ss_mode, self.n_contacts, self.k)
-        return _column_upper(cs_mode, ss_mode, self.k, self.n_hand)
+        return _column_upper(cs_mode, ss_mode, self.k, self.n_hand_columns)
 
     def mode_columns(self, cs_mode: ModeString, ss_mode: ModeString) -> ModeColumns:
         """:meth:`column_upper`, the active mask and the active set as a bit set, at once.
@@ -155,11 +173,14 @@ class ContactDynamics:
         Raises:
             DegenerateGeometryError: The mode strings do not fit the scene.
         """
-        return _mode_columns(cs_mode, ss_mode, self.n_contacts, self.k, self.n_hand)
+        return _mode_columns(cs_mode, ss_mode, self.n_contacts, self.k, self.n_hand_columns)
 
     @cached_property
     def hand_rows(self) -> tuple[FloatArray, FloatArray]:
         """The ``max_normal_force`` rows ``Σ_{m ∈ h} λ_m <= F_max / F``.
+
+        Every generator of a hand contact, a soft finger's included, has unit normal
+        component, so the sum of its weights is its normal force.
 
         Returns:
             ``(S, upper)``: S of shape (n_limited, n_gen) with ones on the limited hand
@@ -230,7 +251,8 @@ class SceneDynamics:
 
     The environment's generator rows and the external wrench depend on the hand contacts
     only through the length scale ``L`` (the largest ``‖p‖`` over all contacts), so they are
-    built once per ``L`` and each hand-contact set appends its own 2k columns per fingertip.
+    built once per ``L`` and each hand-contact set appends its own columns per fingertip
+    (2k, or 4k for a soft finger).
     The result is exactly that of :func:`contact_dynamics` of the scene with those hands
     (the rows are computed contact by contact either way).
 
@@ -258,7 +280,7 @@ class SceneDynamics:
         self.force_scale = scene.mass * g_norm if g_norm > 0.0 else 1.0
         self._env_norm = max((_norm(c.point) for c in scene.contacts), default=0.0)
         self._by_scale: dict[float, tuple[FloatArray, FloatArray]] = {}
-        # (id(hand), L) -> (hand, its 2k generator rows): rows built by prepare(); the
+        # (id(hand), L) -> (hand, its generator rows): rows built by prepare(); the
         # entry holds the hand so that its id stays unique
         self._hand_rows: dict[tuple[int, float], tuple[HandContact, FloatArray]] = {}
 
@@ -281,14 +303,17 @@ class SceneDynamics:
         for hands in hand_sets:
             group = by_scale.setdefault(self.length_scale(hands), {})
             group.update((id(h), h) for h in hands)
-        g = 2 * self.scene.k
+        k = self.scene.k
         for L, group in by_scale.items():
             hands = list(group.values())
             if not hands:
                 continue
-            rows = stacked_friction_generators(hands, self.scene.k, L)
-            for i, h in enumerate(hands):
-                self._hand_rows[(id(h), L)] = (h, rows[g * i : g * (i + 1)])
+            rows = stacked_hand_generators(hands, k, L)
+            start = 0
+            for h in hands:
+                stop = start + hand_generator_count(h, k)
+                self._hand_rows[(id(h), L)] = (h, rows[start:stop])
+                start = stop
 
     def with_hands(self, hand_contacts: Sequence[HandContact]) -> ContactDynamics:
         """The :class:`ContactDynamics` of the scene with these sticking hand contacts."""
@@ -306,7 +331,7 @@ class SceneDynamics:
         elif all(p is not None for p in prepared):
             B = np.vstack([B_env, *(p[1] for p in prepared if p is not None)])
         else:
-            B = np.vstack([B_env, stacked_friction_generators(hand_contacts, k, L)])
+            B = np.vstack([B_env, stacked_hand_generators(hand_contacts, k, L)])
         F = self.force_scale
         limits = np.array(
             [INF if h.max_normal_force is None else h.max_normal_force / F for h in hand_contacts],
@@ -318,7 +343,7 @@ class SceneDynamics:
             w_ext=w,
             hand_limits=limits,
             n_contacts=scene.n_contacts,
-            n_hand=len(hand_contacts),
+            hand_sizes=tuple(hand_generator_count(h, k) for h in hand_contacts),
             k=k,
             dim=scene.dim,
             length_scale=L,
@@ -386,7 +411,7 @@ def _ss_mask_table(k: int) -> dict[str, np.ndarray]:
 
 
 @functools.lru_cache(maxsize=8192)
-def _active_mask(cs_mode: str, ss_mode: str, k: int, n_hand: int) -> np.ndarray:
+def _active_mask(cs_mode: str, ss_mode: str, k: int, n_hand_columns: int) -> np.ndarray:
     """:meth:`ContactDynamics.active_mask` of checked mode strings (read-only, memoized)."""
     table = _ss_mask_table(k)
     blocks = []
@@ -397,26 +422,29 @@ def _active_mask(cs_mode: str, ss_mode: str, k: int, n_hand: int) -> np.ndarray:
             pos += k
         else:
             blocks.append(np.zeros(2 * k, dtype=bool))  # separating: none active
-    blocks.append(np.ones(2 * k * n_hand, dtype=bool))  # hand contacts: sticking
+    blocks.append(np.ones(n_hand_columns, dtype=bool))  # hand contacts: sticking
     mask = np.concatenate(blocks)
     mask.setflags(write=False)
     return mask
 
 
 @functools.lru_cache(maxsize=8192)
-def _column_upper(cs_mode: str, ss_mode: str, k: int, n_hand: int) -> FloatArray:
+def _column_upper(cs_mode: str, ss_mode: str, k: int, n_hand_columns: int) -> FloatArray:
     """:meth:`ContactDynamics.column_upper` of checked mode strings (read-only, memoized)."""
-    upper = np.where(_active_mask(cs_mode, ss_mode, k, n_hand), INF, 0.0)
+    upper = np.where(_active_mask(cs_mode, ss_mode, k, n_hand_columns), INF, 0.0)
     upper.setflags(write=False)
     return upper
 
 
 @functools.lru_cache(maxsize=8192)
-def _mode_columns(cs_mode: str, ss_mode: str, n_contacts: int, k: int, n_hand: int) -> ModeColumns:
+def _mode_columns(
+    cs_mode: str, ss_mode: str, n_contacts: int, k: int, n_hand_columns: int
+) -> ModeColumns:
     """:meth:`ContactDynamics.mode_columns`, memoized (a mode that fails the check raises)."""
     _check_mode(cs_mode, ss_mode, n_contacts, k)
-    active = _active_mask(cs_mode, ss_mode, k, n_hand)
-    return ModeColumns(_column_upper(cs_mode, ss_mode, k, n_hand), active, bits(active))
+    active = _active_mask(cs_mode, ss_mode, k, n_hand_columns)
+    upper = _column_upper(cs_mode, ss_mode, k, n_hand_columns)
+    return ModeColumns(upper, active, bits(active))
 
 
 @functools.lru_cache(maxsize=8192)

@@ -11,7 +11,9 @@ from amp_gym.contact.generators import (
     active_generators,
     friction_generators,
     generator_sign_table,
+    hand_generator_count,
     stacked_friction_generators,
+    stacked_hand_generators,
 )
 from amp_gym.contact.rows import (
     ContactRows,
@@ -36,6 +38,8 @@ __all__ = [
     # generators
     "friction_generators",
     "stacked_friction_generators",
+    "hand_generator_count",
+    "stacked_hand_generators",
     "active_generators",
     "generator_sign_table",
 ]

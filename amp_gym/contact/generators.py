@@ -3,7 +3,9 @@
 A contact's polyhedral friction cone is spanned by ``f_m = n + μ d_m``, ``d_m`` the 2k
 sector bisectors (:func:`~amp_gym.contact.frames.generator_directions`), applied at the
 contact point as wrenches ``[f, p × f]``. Every generator has unit normal component, so
-the normal force of a contact is the sum of its generator weights.
+the normal force of a contact is the sum of its generator weights. A soft-finger hand
+contact (``torsional_friction`` γ > 0, a departure from the paper's point fingers,
+docs/algorithms.md#amp-soft-finger) has 4k generators ``[f_m, p × f_m ± γ n]``.
 """
 
 from __future__ import annotations
@@ -14,12 +16,14 @@ import numpy as np
 
 from amp_gym.contact.frames import dividing_directions, generator_directions
 from amp_gym.contact.rows import wrench_rows
-from amp_gym.scene import Contact
+from amp_gym.scene import Contact, HandContact
 from amp_gym.types import FloatArray
 
 __all__ = [
     "friction_generators",
     "stacked_friction_generators",
+    "hand_generator_count",
+    "stacked_hand_generators",
     "active_generators",
     "generator_sign_table",
 ]
@@ -64,6 +68,53 @@ def stacked_friction_generators(
     forces = normals[:, None, :] + mu[:, None, None] * dirs
     forces = forces.reshape(n * 2 * k, dim)
     return wrench_rows(np.repeat(points, 2 * k, axis=0), forces)
+
+
+def hand_generator_count(hand: HandContact, k: int) -> int:
+    """Generators of one hand contact: 2k for a point finger, 4k for a soft finger (γ > 0)."""
+    return 4 * k if hand.torsional_friction > 0.0 else 2 * k
+
+
+def stacked_hand_generators(
+    hands: Sequence[HandContact], k: int, length_scale: float = 1.0
+) -> FloatArray:
+    """Generator wrenches of hand contacts, stacked hand-major, soft fingers included.
+
+    A point finger (``torsional_friction`` γ = 0) has its 2k friction generators
+    (:func:`stacked_friction_generators`; with no soft finger the result is that array).
+    A soft finger has, for each of those ``f_m`` in order, the two rows
+    ``[f_m, (p/L) × f_m + (γ/L) n]`` and ``[f_m, (p/L) × f_m - (γ/L) n]``: the force of
+    ``f_m`` with a torque ``±γ`` (N·m per N of normal force) about the contact normal,
+    moment rows divided by ``L`` as the others are. Their cone is exactly the linearised
+    soft-finger cone ``{(f, τ n) : f ∈ cone(f_m), |τ| <= γ f_n}`` (``f_n = n · f``): a
+    combination ``Σ a_m (f_m, +γ) + b_m (f_m, -γ)`` has ``f_n = Σ (a_m + b_m)`` (every
+    ``f_m`` has unit normal component) and ``|τ| = γ |Σ (a_m - b_m)| <= γ f_n``;
+    conversely ``f = Σ c_m f_m`` with ``|τ| <= γ f_n`` is reached by
+    ``a_m = c_m (1 + s) / 2``, ``b_m = c_m (1 - s) / 2``, ``s = τ / (γ f_n) ∈ [-1, 1]``.
+    The normal force is still the sum of the contact's weights.
+
+    Args:
+        hands: The hand contacts, all 3D if any is a soft finger.
+        k: Number of dividing planes.
+        length_scale: As in :func:`friction_generators`.
+
+    Returns:
+        Shape (Σ_h :func:`hand_generator_count`, d), hand h's rows after hand h-1's.
+    """
+    rows = stacked_friction_generators(hands, k, length_scale)
+    if not any(h.torsional_friction > 0.0 for h in hands):
+        return rows
+    g = 2 * k
+    blocks = []
+    for i, h in enumerate(hands):
+        block = rows[g * i : g * (i + 1)]
+        if h.torsional_friction > 0.0:
+            torque = (h.torsional_friction / length_scale) * np.asarray(h.normal, np.float64)
+            block = np.repeat(block, 2, axis=0)  # rows 2m and 2m + 1 are f_m
+            block[0::2, 3:] += torque
+            block[1::2, 3:] -= torque
+        blocks.append(block)
+    return np.vstack(blocks)
 
 
 def generator_sign_table(k: int) -> FloatArray:

@@ -631,7 +631,12 @@ def _to_frame(scene: Scene, pose: FloatArray) -> Scene:
         k=scene.k,
         contacts=tuple(Contact(**moved(c), mu=c.mu) for c in scene.contacts),
         hand_contacts=tuple(
-            HandContact(**moved(h), mu=h.mu, max_normal_force=h.max_normal_force)
+            HandContact(
+                **moved(h),
+                mu=h.mu,
+                max_normal_force=h.max_normal_force,
+                torsional_friction=h.torsional_friction,
+            )
             for h in scene.hand_contacts
         ),
         mass=scene.mass,

@@ -265,5 +265,6 @@ def _library_key(scene: Scene, hands: Sequence[HandContact]) -> bytes:
     parts.append(np.array([scene.mass, *scene.com, *scene.gravity], dtype=np.float64))
     for h in hands:
         limit = -1.0 if h.max_normal_force is None else h.max_normal_force
-        parts.append(np.array([*h.point, *h.normal, *h.tangent, h.mu, limit], dtype=np.float64))
+        values = [*h.point, *h.normal, *h.tangent, h.mu, limit, h.torsional_friction]
+        parts.append(np.array(values, dtype=np.float64))
     return np.concatenate(parts).tobytes()

@@ -349,6 +349,7 @@ def build_scene(
             [h.mu for h in hand_contacts],
             tangents=np.array([h.tangent for h in hand_contacts]).reshape(-1, 3),
             max_normal_force=[h.max_normal_force for h in hand_contacts],
+            torsional_friction=[h.torsional_friction for h in hand_contacts],
             hand=True,
         )
     return make_scene(

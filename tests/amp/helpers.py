@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from amp_gym.amp import PrimitiveLibrary, contact_dynamics, split_mode
-from amp_gym.contact import friction_generators
+from amp_gym.contact import friction_generators, stacked_hand_generators
 from amp_gym.modes import ContactModes, enumerate_modes
 from amp_gym.scene import Scene, scene_from_dict
 from amp_gym.tolerances import LP_FEAS_TOL
@@ -71,17 +71,23 @@ def modes_of(scene: Scene) -> ContactModes:
 def check_certificates(library: PrimitiveLibrary) -> None:
     """Every feasible primitive's λ solves Problem 7.1, checked in physical units.
 
-    The wrench of the generators is rebuilt from :func:`friction_generators` with length
-    scale 1 (forces in N, moments in N·m about the scene origin), independently of the
-    scaled LP rows: force residual <= LP_FEAS_TOL · m‖g‖, moment residual <=
-    LP_FEAS_TOL · m‖g‖ · L; λ >= 0, λ = 0 on inactive generators, hand sums <= F_max.
+    The wrench of the generators is rebuilt from :func:`friction_generators` (hands:
+    :func:`stacked_hand_generators`, soft fingers included) with length scale 1 (forces in
+    N, moments in N·m about the scene origin), independently of the scaled LP rows: force
+    residual <= LP_FEAS_TOL · m‖g‖, moment residual <= LP_FEAS_TOL · m‖g‖ · L; λ >= 0,
+    λ = 0 on inactive generators, hand sums <= F_max.
     """
     scene = library.scene
     dyn = contact_dynamics(scene)
     F = dyn.force_scale
     L = scene.length_scale
     k = scene.k
-    B = np.vstack([friction_generators(c, k, 1.0) for c in (*scene.contacts, *scene.hand_contacts)])
+    B = np.vstack(
+        [
+            *(friction_generators(c, k, 1.0) for c in scene.contacts),
+            stacked_hand_generators(scene.hand_contacts, k, 1.0).reshape(-1, scene.d),
+        ]
+    )
     f = scene.mass * scene.gravity
     r = scene.com
     w = np.array([*f, r[0] * f[1] - r[1] * f[0]]) if scene.dim == 2 else np.r_[f, np.cross(r, f)]
