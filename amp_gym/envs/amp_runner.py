@@ -143,7 +143,8 @@ class AmpRunner:
         mu = combined_friction(world.lateral_friction("object"), self.model_fingertip_friction)
         # the world's hand contacts carry the fingertips' force limits (never None)
         forces = [cast(float, h.max_normal_force) for h in hands]
-        return placement.hand_contacts([mu] * placement.n_fingers, forces)
+        gammas = [h.torsional_friction for h in hands]
+        return placement.hand_contacts([mu] * placement.n_fingers, forces, gammas)
 
     # ------------------------------------------------------------------ AMP
 

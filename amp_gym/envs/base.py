@@ -590,6 +590,7 @@ class PrimitiveEnv(gym.Env):
             FingertipSpec(
                 lateral_friction=s.fingertip_friction * p["fingertip_friction"],
                 max_force=s.fingertip_max_force,
+                spinning_friction=s.fingertip_torsional_friction,
             )
             for _ in range(2)
         )

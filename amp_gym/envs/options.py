@@ -135,6 +135,9 @@ class CommonOptions:
         object_size: ``(x, y, z)`` full extents (m); None: the task's default.
         table_friction: Lateral friction of the table; None (input): the task's default.
         fingertip_friction: Lateral friction of both fingertips.
+        fingertip_torsional_friction: m: PyBullet spinning friction of both fingertips
+            (0: point fingers). AMP's hand contacts get Bullet's combined value, times the
+            object's friction, as their soft-finger ``torsional_friction``.
         object_friction: PyBullet lateral friction of the object.
         min_alignment: A slot's primitive needs cos(ranked twist, motion) > this.
         fingertip_max_force: N: force limit of each fingertip's constraint.
@@ -159,6 +162,7 @@ class CommonOptions:
     object_size: tuple[float, float, float] | None = option(None)
     table_friction: float | None = option(None, _table_friction)
     fingertip_friction: float = option(0.8, nonnegative)
+    fingertip_torsional_friction: float = option(0.0, nonnegative)
     object_friction: float = option(1.0, nonnegative)
     min_alignment: float = option(0.3, _cosine)
     fingertip_max_force: float = option(20.0, positive)

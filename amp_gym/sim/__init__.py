@@ -15,6 +15,7 @@ from amp_gym.sim.contacts import (
     EnvironmentContact,
     build_scene,
     combined_friction,
+    combined_spinning_friction,
     contact_patch,
 )
 from amp_gym.sim.geometry import (
@@ -61,6 +62,7 @@ __all__ = [
     "EnvironmentContact",
     "contact_patch",
     "combined_friction",
+    "combined_spinning_friction",
     "build_scene",
     "TOUCH_DISTANCE",
     "SUPPORT_TOL",

@@ -74,6 +74,16 @@ def combined_friction(mu_a: float, mu_b: float) -> float:
     return float(min(max(mu_a * mu_b, 0.0), _BULLET_MAX_FRICTION))
 
 
+def combined_spinning_friction(mu_a: float, spin_a: float, mu_b: float, spin_b: float) -> float:
+    """Bullet's combined spinning friction (m): ``clip(s_a μ_b + s_b μ_a, 0, 10)``.
+
+    ``btManifoldResult::calculateCombinedSpinningFriction``: each body's spinning friction
+    times the other's lateral friction. A contact resists a torque about its normal up to
+    this times its normal force: the soft-finger ``γ`` of the contact.
+    """
+    return float(min(max(spin_a * mu_b + spin_b * mu_a, 0.0), _BULLET_MAX_FRICTION))
+
+
 def contact_patch(
     object_geometry: Geometry,
     env_geometry: Geometry,
@@ -282,7 +292,11 @@ def merge_points(points: FloatArray, distance: float = MERGE_DISTANCE) -> FloatA
 
 
 def hand_contact(
-    points: FloatArray, normals: FloatArray, mu: float, max_normal_force: float | None
+    points: FloatArray,
+    normals: FloatArray,
+    mu: float,
+    max_normal_force: float | None,
+    torsional_friction: float = 0.0,
 ) -> HandContact:
     """One fingertip contact from its manifold points (a sphere touches at one point).
 
@@ -292,6 +306,7 @@ def hand_contact(
             the object.
         mu: Combined friction coefficient of fingertip and object.
         max_normal_force: Bound on the normal force (N), or None.
+        torsional_friction: Soft-finger ``γ`` (m, :func:`combined_spinning_friction`).
 
     Returns:
         The hand contact at the mean point with the mean normal.
@@ -301,6 +316,7 @@ def hand_contact(
         np.sum(np.reshape(normals, (-1, 3)), axis=0)[None, :],
         [float(mu)],
         max_normal_force=[None if max_normal_force is None else float(max_normal_force)],
+        torsional_friction=[float(torsional_friction)],
         hand=True,
     )[0]
 

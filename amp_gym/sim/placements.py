@@ -119,7 +119,10 @@ class Placement:
         return self.points - (r + standoff)[:, None] * self.normals
 
     def hand_contacts(
-        self, mu: float | Sequence[float], max_normal_force: float | Sequence[float] | None = None
+        self,
+        mu: float | Sequence[float],
+        max_normal_force: float | Sequence[float] | None = None,
+        torsional_friction: float | Sequence[float] = 0.0,
     ) -> tuple[HandContact, ...]:
         """The placement as AMP hand contacts (as ``scene_from_dict`` would make them).
 
@@ -129,6 +132,7 @@ class Placement:
         Args:
             mu: Friction coefficient of each fingertip-object contact (one or per finger).
             max_normal_force: Bound on each normal force (N), one or per finger, or None.
+            torsional_friction: Soft-finger ``γ`` of each contact (m), one or per finger.
 
         Returns:
             One :class:`~amp_gym.scene.HandContact` per finger, object frame.
@@ -140,11 +144,17 @@ class Placement:
             if max_normal_force is None
             else _finger_values(max_normal_force, n, "max_normal_force")
         )
-        key = (mus, forces)
+        gammas = _finger_values(torsional_friction, n, "torsional_friction")
+        key = (mus, forces, gammas)
         hands = self._hands.get(key)
         if hands is None:
             hands = make_contacts(
-                self.points, self.normals, mus, max_normal_force=forces, hand=True
+                self.points,
+                self.normals,
+                mus,
+                max_normal_force=forces,
+                torsional_friction=gammas,
+                hand=True,
             )
             for h in hands:
                 for array in (h.point, h.normal, h.tangent):

@@ -176,12 +176,17 @@ class FingertipSpec:
         lateral_friction: PyBullet lateral friction (>= 0).
         max_force: Largest force (N) the driving constraint applies; it is also the
             ``max_normal_force`` of the fingertip's hand contacts.
+        spinning_friction: PyBullet spinning friction (m, >= 0): Bullet limits the torque
+            about a contact normal to ``(s_tip · μ_obj + s_obj · μ_tip) · f_n``, the
+            ``torsional_friction`` of the fingertip's hand contacts
+            (:func:`~amp_gym.sim.combined_spinning_friction`).
     """
 
     radius: float = 0.01
     mass: float = 0.05
     lateral_friction: float = 0.8
     max_force: float = 20.0
+    spinning_friction: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "radius", check_positive(self.radius, "fingertip.radius", "m"))
@@ -193,6 +198,11 @@ class FingertipSpec:
         )
         object.__setattr__(
             self, "max_force", check_positive(self.max_force, "fingertip.max_force", "N")
+        )
+        object.__setattr__(
+            self,
+            "spinning_friction",
+            check_friction(self.spinning_friction, "fingertip.spinning_friction"),
         )
 
 

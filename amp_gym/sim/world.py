@@ -44,6 +44,7 @@ from amp_gym.sim.contacts import (
     EnvironmentContact,
     build_scene,
     combined_friction,
+    combined_spinning_friction,
     contact_patch,
     hand_contact,
     snap_pose,
@@ -182,6 +183,7 @@ class World:
         self._tips = []
         self._names: dict[str, int] = {}
         self._frictions: dict[int, float] = {}  # body -> lateral friction, as PyBullet holds it
+        self._spinning: dict[int, float] = {}  # body -> spinning friction (m), likewise
         with tempfile.TemporaryDirectory(prefix="amp_gym_urdf_") as tmp:
             directory = Path(tmp)
             table = layout.table
@@ -214,7 +216,7 @@ class World:
                     fixed=False,
                 )
                 self._names[f"fingertip{i}"] = body
-                self._set_friction(f"fingertip{i}", tip.lateral_friction)
+                self._set_friction(f"fingertip{i}", tip.lateral_friction, tip.spinning_friction)
                 park = self._park_position(i)
                 constraint = p.createConstraint(
                     parentBodyUniqueId=body,
@@ -552,10 +554,31 @@ class World:
     def set_lateral_friction(self, body: str, mu: float) -> None:
         """Change a body's lateral friction (>= 0); contacts use the product of two bodies'.
 
+        The body's spinning friction stays as it is.
+
         Raises:
             InvalidOption: Unknown body name or a negative / non-finite ``mu``.
         """
-        self._set_friction(body, check_friction(mu, "mu"))
+        self._set_friction(body, check_friction(mu, "mu"), self.spinning_friction(body))
+
+    def spinning_friction(self, body: str) -> float:
+        """PyBullet spinning friction of a body (m; the fingertips' from their specs, else 0)."""
+        self._cid  # noqa: B018  (raises once the client is closed)
+        return self._spinning[self._body(body)]
+
+    def torsional_friction(self, i: int) -> float:
+        """Soft-finger ``γ`` (m) of fingertip ``i`` on the object, as Bullet combines it.
+
+        :func:`~amp_gym.sim.combined_spinning_friction` of the two bodies: the object has
+        no spinning friction of its own, so ``γ = s_tip · μ_obj``.
+        """
+        tip = f"fingertip{i}"
+        return combined_spinning_friction(
+            self.lateral_friction("object"),
+            self.spinning_friction("object"),
+            self.lateral_friction(tip),
+            self.spinning_friction(tip),
+        )
 
     # ----------------------------------------------------------------------- fingertips
 
@@ -720,7 +743,7 @@ class World:
         Returns:
             A hand contact in the object frame: normal from the fingertip into the object,
             ``mu`` = product of the two lateral frictions, ``max_normal_force`` = the
-            fingertip's force limit.
+            fingertip's force limit, ``torsional_friction`` = :meth:`torsional_friction`.
         """
         tip = self._tip(i)
         manifold = [
@@ -739,7 +762,7 @@ class World:
         mu = combined_friction(
             self.lateral_friction("object"), self.lateral_friction(f"fingertip{i}")
         )
-        return hand_contact(points, normals, mu, tip.max_force)
+        return hand_contact(points, normals, mu, tip.max_force, self.torsional_friction(i))
 
     def hand_contacts(self) -> tuple[HandContact, ...]:
         """The contacts of the fingertips now touching the object, in fingertip order."""
@@ -820,13 +843,15 @@ class World:
     def placement_hand_contacts(self, placement: Placement) -> tuple[HandContact, ...]:
         """A placement as hand contacts with the fingertips' friction and force limits.
 
-        Finger j of the placement is fingertip j.
+        Finger j of the placement is fingertip j; its ``torsional_friction`` is
+        :meth:`torsional_friction` (0 unless the fingertip has spinning friction).
         """
         mu_obj = self.lateral_friction("object")
         n = placement.n_fingers
         mus = [combined_friction(mu_obj, self.lateral_friction(f"fingertip{j}")) for j in range(n)]
         forces = [self._tip(j).max_force for j in range(n)]
-        return placement.hand_contacts(mus, forces)
+        gammas = [self.torsional_friction(j) for j in range(n)]
+        return placement.hand_contacts(mus, forces, gammas)
 
     def placement_targets(self, placement: Placement, standoff: float = 0.0) -> FloatArray:
         """World positions of the fingertip centres for a placement at the current pose.
@@ -898,19 +923,21 @@ class World:
         self._names[box.name] = body
         self._env.append((body, box, box_geometry(2.0 * box.half_extents)))
 
-    def _set_friction(self, name: str, mu: float) -> None:
+    def _set_friction(self, name: str, mu: float, spinning: float = 0.0) -> None:
         body = self._body(name)
         p.changeDynamics(
             body,
             -1,
             lateralFriction=mu,
-            spinningFriction=0.0,
+            spinningFriction=spinning,
             rollingFriction=0.0,
             restitution=0.0,
             physicsClientId=self._cid,
         )
-        # read back once: the value PyBullet holds (restoreState leaves dynamics alone)
-        self._frictions[body] = float(dynamics_info(body, self._cid).lateral_friction)
+        # read back once: the values PyBullet holds (restoreState leaves dynamics alone)
+        info = dynamics_info(body, self._cid)
+        self._frictions[body] = float(info.lateral_friction)
+        self._spinning[body] = float(info.spinning_friction)
 
     def _body(self, name: str) -> int:
         if name not in self._names:
