@@ -10,7 +10,7 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__", "ENV_IDS", "register_envs"]
+__all__ = ["__version__", "ENV_IDS", "BASELINE_IDS", "LOW_LEVEL_EPISODE_STEPS", "register_envs"]
 
 #: (class name prefix, module of amp_gym.envs, max_episode_steps) of every task.
 _TASKS = (
@@ -21,6 +21,18 @@ _TASKS = (
 )
 #: The registered env ids, in the order of the docs.
 ENV_IDS = tuple(f"amp_gym/{name}-v1" for name, _, _ in _TASKS)
+#: Time limit (env steps, 10 Hz: 15 s) of every low-level env.
+LOW_LEVEL_EPISODE_STEPS = 150
+#: The baselines of every task (docs/simulation.md#baselines): (env class taking the task,
+#: id suffix, max_episode_steps or None for the task's).
+_BASELINES = (
+    ("amp_gym.envs.handwritten:HandWrittenEnv", "HandWritten", None),
+    ("amp_gym.envs.low_level:LowLevelEnv", "LowLevel", LOW_LEVEL_EPISODE_STEPS),
+)
+#: The baseline env ids, per task in ``ENV_IDS`` order: hand-written, then low-level.
+BASELINE_IDS = tuple(
+    f"amp_gym/{name}{suffix}-v1" for name, _, _ in _TASKS for _, suffix, _ in _BASELINES
+)
 
 
 def register_envs() -> None:
@@ -37,6 +49,15 @@ def register_envs() -> None:
                 entry_point=f"amp_gym.envs.{module}:{name}Env",
                 max_episode_steps=steps,
             )
+        for entry_point, suffix, limit in _BASELINES:
+            baseline_id = f"amp_gym/{name}{suffix}-v1"
+            if baseline_id not in registry:
+                register(
+                    id=baseline_id,
+                    entry_point=entry_point,
+                    max_episode_steps=steps if limit is None else limit,
+                    kwargs={"task": f"amp_gym.envs.{module}:{name}Task"},
+                )
 
 
 register_envs()

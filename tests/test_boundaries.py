@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+import amp_gym
+
 PACKAGE = Path(__file__).resolve().parents[1] / "amp_gym"
 
 
@@ -49,7 +51,9 @@ def test_env_ids_are_registered_on_import_without_loading_pybullet():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     ids, loaded = out.stdout.split()
-    assert ids.split(",") == [
+    baselines = set(amp_gym.BASELINE_IDS)  # two per task: tests/envs/test_baselines.py
+    assert baselines <= set(ids.split(","))
+    assert [i for i in ids.split(",") if i not in baselines] == [
         "amp_gym/PickUpBook-v1",
         "amp_gym/PivotBlock-v1",
         "amp_gym/PushBox-v1",

@@ -122,7 +122,7 @@ def test_check_env_id_accepts_every_registered_amp_gym_env():
     from amp_gym.cli import check_env_id
 
     ids = [i for i in gym.registry if i.startswith("amp_gym/") and gym.spec(i).version == 1]
-    assert len(ids) == 4
+    assert len(ids) == 4 * 3  # each task's AMP env and its two baselines
     for env_id in ids:
         assert check_env_id(env_id) == env_id
 

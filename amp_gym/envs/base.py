@@ -21,6 +21,7 @@ from gymnasium import spaces
 
 from amp_gym.envs.amp_runner import AmpRunner
 from amp_gym.envs.executor import (
+    ExecutionResult,
     ExecutionSettings,
     execute_primitive,
     release_fingertips,
@@ -37,7 +38,7 @@ from amp_gym.envs.task import Task
 from amp_gym.envs.variation import draw_parameters
 from amp_gym.errors import AmpGymError, InvalidOption, SceneError, SimulationError
 from amp_gym.scene import Scene
-from amp_gym.sim import FingertipSpec, Layout, World
+from amp_gym.sim import FingertipSpec, Layout, Placement, World
 from amp_gym.types import FloatArray
 
 __all__ = ["PrimitiveEnv", "RELEASE_SLOT"]
@@ -129,6 +130,7 @@ class PrimitiveEnv(gym.Env):
         self._holding: tuple[str, tuple[int, ...]] | None = None
         self._snapshots = SnapshotStore()
         self.timing_ms: dict[str, float] = {}
+        self._refresh_ms: dict[str, float] = {}  # stages of the last _refresh (ms)
         #: Steps whose planning raised an AmpGymError (a no-op) since the env was made;
         #: neither reset nor restore_state rewinds it. ``info["n_planning_errors"]``.
         self.n_planning_errors = 0
@@ -224,29 +226,14 @@ class PrimitiveEnv(gym.Env):
             self.timing_ms = {"total": 1e3 * (time.perf_counter() - t0)}
             self._record_final_frame()
             return self._obs.copy(), float(reward), False, False, self._public_info()
-        assert fill is not None and fill.primitive is not None and fill.placement is not None
-        assert fill.library is not None
+        assert fill is not None and fill.placement is not None
+        primitive, certificate = self._step_primitive(fill)
         step_info.update(
-            primitive=fill.primitive.mode,
-            placement=fill.placement.name,
-            certificate=np.array(fill.primitive.certificate, dtype=np.float64),
+            primitive=primitive, placement=fill.placement.name, certificate=certificate
         )
         try:
-            displacement = fill.slot.motion.displacement(self.world.object_pose()[1])
             fingers, in_contact, handover = self._finger_plan(fill.placement)
-            result = execute_primitive(
-                self.world,
-                fill.primitive,
-                fill.library.scene,
-                fill.placement,
-                displacement,
-                self.execution,
-                fingers=fingers,
-                in_contact=in_contact,
-                handover=handover,
-                release=self._release_rule(fill.primitive.cs_mode),
-                on_substep=self._frame_hook(),
-            )
+            result = self._execute(fill, fingers, in_contact, handover)
             if result.executed or not in_contact:
                 self._holding = None if result.released else (fill.placement.name, result.fingers)
             step_info["plan_knots"] = int(result.n_knots_feasible)
@@ -288,7 +275,7 @@ class PrimitiveEnv(gym.Env):
             self._distance = distance
             terminated = success or bool(self._info["failure"])
             self._info = {**self._info, **step_info}
-        timing.update(self.runner.timing_ms)
+        timing.update(self._refresh_ms)
         timing["total"] = 1e3 * (time.perf_counter() - t0)
         self.timing_ms = timing
         if not step_info["diverged"]:
@@ -492,6 +479,62 @@ class PrimitiveEnv(gym.Env):
 
     # ------------------------------------------------------------------ internals
 
+    def _fill_slots(
+        self, free: list[Placement], goal_twist: FloatArray
+    ) -> tuple[Scene, list[SlotFill], int, dict[str, float]]:
+        """AMP for the free placements, then the slots.
+
+        Args:
+            free: The free placements the slots' groups may use (object frame).
+            goal_twist: Displacement twist towards the goal, shape (6,), object frame (m, rad).
+
+        Returns:
+            ``(scene, fills, library_size, timing_ms)``: the environment scene read (object
+            frame), one fill per slot, the number of primitives over all libraries and the
+            time (ms) of each stage (:attr:`AmpRunner.timing_ms
+            <amp_gym.envs.amp_runner.AmpRunner.timing_ms>`, then ``"slots"``).
+        """
+        world = self.world
+        scene, _, libraries = self.runner.run(world, free)
+        t1 = time.perf_counter()
+        quaternion = world.object_pose()[1]
+        motion_twists = {m.name: m.displacement(quaternion) for m in self.task.motions}
+        fills = fill_slots(
+            self.slots,
+            libraries,
+            {p.name: p for p in free},
+            motion_twists,
+            goal_twist,
+            min_alignment=float(self.options.min_alignment),
+        )
+        timing = {**self.runner.timing_ms, "slots": 1e3 * (time.perf_counter() - t1)}
+        return scene, fills, int(sum(len(lib) for lib in libraries.values())), timing
+
+    def _step_primitive(self, fill: SlotFill) -> tuple[str, FloatArray]:
+        """``info["primitive"]`` and ``info["certificate"]`` of executing a filled slot."""
+        assert fill.primitive is not None
+        return fill.primitive.mode, np.array(fill.primitive.certificate, dtype=np.float64)
+
+    def _execute(
+        self, fill: SlotFill, fingers: list[int], in_contact: bool, handover: tuple[int, ...]
+    ) -> ExecutionResult:
+        """Execute a filled slot's primitive with the fingertips of :meth:`_finger_plan`."""
+        assert fill.primitive is not None and fill.library is not None
+        assert fill.placement is not None
+        return execute_primitive(
+            self.world,
+            fill.primitive,
+            fill.library.scene,
+            fill.placement,
+            fill.slot.motion.displacement(self.world.object_pose()[1]),
+            self.execution,
+            fingers=fingers,
+            in_contact=in_contact,
+            handover=handover,
+            release=self._release_rule(fill.primitive.cs_mode),
+            on_substep=self._frame_hook(),
+        )
+
     def _release_rule(self, cs_mode: str) -> bool | Callable[[], bool]:
         """Whether the fingers let go after a primitive of this cs-mode.
 
@@ -527,23 +570,10 @@ class PrimitiveEnv(gym.Env):
         ]
         free = [p for p in world.free_placements(wanted) if task.placement_allowed(world, p)]
         t_free = time.perf_counter()
-        scene, _, libraries = self.runner.run(world, free)
-        t1 = time.perf_counter()
-        quaternion = world.object_pose()[1]
-        motion_twists = {m.name: m.displacement(quaternion) for m in task.motions}
         goal_twist = task.desired_twist(world)
-        by_name = {p.name: p for p in free}
-        self._fills = fill_slots(
-            self.slots,
-            libraries,
-            by_name,
-            motion_twists,
-            goal_twist,
-            min_alignment=float(self.options.min_alignment),
-        )
-        t2 = time.perf_counter()
-        self.runner.timing_ms["contacts"] += 1e3 * (t_free - t0)
-        self.runner.timing_ms["slots"] = 1e3 * (t2 - t1)
+        scene, self._fills, library_size, timing = self._fill_slots(free, goal_twist)
+        timing["contacts"] = timing.get("contacts", 0.0) + 1e3 * (t_free - t0)
+        self._refresh_ms = timing
         self._obs = self._observation(scene, goal_twist)
         release = 0.0 if self._holding is not None else -np.inf
         progress = np.array([*(f.progress for f in self._fills), release], dtype=np.float32)
@@ -554,7 +584,7 @@ class PrimitiveEnv(gym.Env):
             "goal_distance": float(task.goal_distance(world)),
             "is_success": bool(task.is_success(world)),
             "failure": bool(task.is_failure(world)),
-            "library_size": int(sum(len(lib) for lib in libraries.values())),
+            "library_size": library_size,
             "n_env_contacts": int(scene.n_contacts),
         }
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 import weakref
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -38,8 +38,10 @@ __all__ = [
     "SettleRule",
     "ExecutionResult",
     "execute_primitive",
+    "nominal_plan",
     "pose_matrix",
     "release_fingertips",
+    "track_plan",
 ]
 
 _SAME_DIRECTION = 0.999  # cosine: a face whose normal is this close to a contact's holds it
@@ -276,7 +278,91 @@ def execute_primitive(
     """
     settings = settings or ExecutionSettings()
     t0 = time.perf_counter()
-    twist, plan = plan_primitive(world, primitive, scene, placement, displacement, settings)
+    _, plan = plan_primitive(world, primitive, scene, placement, displacement, settings)
+    t1 = time.perf_counter()
+    result = track_plan(
+        world,
+        plan,
+        placement,
+        settings,
+        fingers=fingers,
+        in_contact=in_contact,
+        handover=handover,
+        release=release,
+        on_substep=on_substep,
+    )
+    return replace(result, timing_ms={"shooting": 1e3 * (t1 - t0), **result.timing_ms})
+
+
+def nominal_plan(
+    world: World, placement: Placement, displacement: Twist, settings: ExecutionSettings
+) -> ShootingPlan:
+    """The plan of a fixed motion: the object moving rigidly by ``displacement``, unchecked.
+
+    The twist ``displacement / horizon`` held for ``settings.horizon``, integrated at
+    ``settings.n_knots`` knots with no mode check (every knot counts as feasible): where
+    the placement's contact points would go if the object followed the motion exactly.
+
+    Args:
+        world: The world (object pose read-out).
+        placement: The placement (object frame).
+        displacement: Desired displacement twist, shape (6,), object frame (m, rad).
+        settings: Execution settings (``horizon``, ``n_knots``).
+
+    Returns:
+        The full plan (``n_feasible == n_knots + 1``).
+    """
+    twist = np.asarray(displacement, dtype=np.float64) / settings.horizon
+    return single_shoot(
+        pose_matrix(*world.object_pose()),
+        twist,
+        settings.horizon,
+        settings.n_knots,
+        placement.points,
+    )
+
+
+def track_plan(
+    world: World,
+    plan: ShootingPlan,
+    placement: Placement,
+    settings: ExecutionSettings | None = None,
+    *,
+    fingers: Sequence[int] | None = None,
+    in_contact: bool = False,
+    handover: Sequence[int] = (),
+    release: bool | Callable[[], bool] = True,
+    on_substep: Callable[[], None] | None = None,
+) -> ExecutionResult:
+    """Drive the fingertips along a plan's waypoints while stepping physics, then settle.
+
+    From pre-contact (``standoff`` out along each normal) into contact (``press_depth``
+    in) over ``approach_substeps``, along :func:`tracking_targets`, a hold, then the
+    release (or not) and the settling. A plan with no feasible interval (its last knot
+    at t = 0) moves no fingertip.
+
+    Args:
+        world: The world.
+        plan: The plan (:func:`plan_primitive`'s or :func:`nominal_plan`'s).
+        placement: The placement (object frame) whose points the plan carries.
+        settings: Execution settings (defaults when None).
+        fingers: Fingertip index for each finger of the placement (default 0, 1, ...).
+        in_contact: The fingers already press at this placement (a held object): no
+            teleport and approach.
+        handover: Fingertips that hold the object now and are parked only once the new
+            fingers touch it (a regrasp); every other unused fingertip is parked first.
+        release: True: back off and park at the end; False: keep holding; a callable:
+            asked once after the hold (True: let go); it may read the world and must not
+            change it.
+        on_substep: Called after each physics advance (must not change the simulation).
+
+    Returns:
+        The :class:`ExecutionResult` (``timing_ms`` has ``"physics"``).
+
+    Raises:
+        SimulationError: The physics diverged (from :meth:`World.step`).
+    """
+    settings = settings or ExecutionSettings()
     t1 = time.perf_counter()
     n_fingers = placement.n_fingers
     tips = list(range(n_fingers)) if fingers is None else [int(j) for j in fingers]
@@ -331,7 +417,7 @@ def execute_primitive(
     n_steps += _settle(world, settings, on_substep)
     t2 = time.perf_counter()
     return ExecutionResult(
-        twist=twist,
+        twist=plan.twist,
         plan=plan,
         n_knots_feasible=plan.n_feasible,
         planned_pose=plan.poses[-1].copy(),
@@ -340,7 +426,7 @@ def execute_primitive(
         released=released,
         executed=executed,
         fingers=tuple(tips),
-        timing_ms={"shooting": 1e3 * (t1 - t0), "physics": 1e3 * (t2 - t1)},
+        timing_ms={"physics": 1e3 * (t2 - t1)},
     )
 
 
