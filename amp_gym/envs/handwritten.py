@@ -281,8 +281,7 @@ class HandWrittenEnv(PrimitiveEnv):
     def _fill_slots(
         self, free: list[Placement], goal_twist: FloatArray
     ) -> tuple[Scene, list[SlotFill], int, dict[str, float]]:
-        scene, fills = read_nominal_fills(self, free, goal_twist)
-        return scene, fills, 0, {}
+        return read_nominal_fills(self, free, goal_twist)
 
     def _step_primitive(self, fill: SlotFill) -> tuple[str, FloatArray]:
         return HAND_WRITTEN, np.zeros(6)
@@ -308,8 +307,8 @@ class HandWrittenEnv(PrimitiveEnv):
 
 def read_nominal_fills(
     env: PrimitiveEnv, free: Sequence[Placement], goal_twist: Twist
-) -> tuple[Scene, list[HandWrittenFill]]:
-    """An env's environment scene and :func:`nominal_fills` now (no AMP).
+) -> tuple[Scene, list[SlotFill], int, dict[str, float]]:
+    """An env's environment scene and :func:`nominal_fills` now, as the slot-filling step.
 
     Args:
         env: The env (its world, task motions and slots).
@@ -317,8 +316,10 @@ def read_nominal_fills(
         goal_twist: Displacement twist towards the goal, shape (6,), object frame (m, rad).
 
     Returns:
-        ``(scene, fills)``: the scene read from the world without hand contacts (object
-        frame) and one fill per slot.
+        ``(scene, fills, library_size, timing_ms)`` as :class:`PrimitiveEnv
+        <amp_gym.envs.base.PrimitiveEnv>`'s slot filling returns them: the scene read
+        from the world without hand contacts (object frame), one fill per slot, 0 (no
+        library) and no stage times.
 
     Raises:
         SceneError: The world's state makes no valid scene (e.g. NaN).
@@ -326,4 +327,7 @@ def read_nominal_fills(
     scene = env.world.scene(hand_contacts=())
     quaternion = env.world.object_pose()[1]
     motions = {m.name: m.displacement(quaternion) for m in env.task.motions}
-    return scene, nominal_fills(env.slots, free, motions, goal_twist, scene.length_scale)
+    fills: list[SlotFill] = list(
+        nominal_fills(env.slots, free, motions, goal_twist, scene.length_scale)
+    )
+    return scene, fills, 0, {}
