@@ -4,7 +4,9 @@ For a chosen primitive and desired object displacement: hold the mode's twist cl
 the desired one, single-shoot it with the environment moved consistently and cut the plan at
 the first failing knot, drive the fingertips from pre-contact along the waypoints, then back
 off and park or keep holding as the caller decided, and settle; :class:`ExecutionResult`
-gives both the planned and the actual pose (docs/simulation.md#envs-executor).
+gives both the planned and the actual pose. The tracking is :func:`track_plan`, which the
+hand-written baseline also runs on its unchecked :func:`nominal_plan`
+(docs/simulation.md#envs-executor).
 """
 
 from __future__ import annotations

@@ -446,3 +446,42 @@ def test_ppo_and_maskable_ppo_accept_the_hand_written_env(algo):
         model.learn(total_timesteps=16)
     finally:
         env.close()
+
+
+def test_the_nominal_plan_carries_the_placement_rigidly_with_the_motion():
+    from amp_gym.envs.executor import ExecutionSettings, nominal_plan, pose_matrix
+
+    env = gym.make("amp_gym/PushBoxHandWritten-v1")
+    try:
+        env.reset(seed=5)
+        world = env.unwrapped.world
+        placement = {p.name: p for p in world.candidate_placements()}["face-x"]
+        settings = ExecutionSettings(horizon=0.5, n_knots=4)
+        turn = [0.02, 0.0, 0.0, 0.0, 0.0, 0.3]  # 2 cm along x while turning 0.3 rad
+        plan = nominal_plan(world, placement, turn, settings)
+        assert plan.n_feasible == 5 and not plan.cut
+        np.testing.assert_allclose(plan.twist, np.array(turn) / 0.5)
+        np.testing.assert_allclose(plan.poses[0], pose_matrix(*world.object_pose()))
+        for pose, points in zip(plan.poses, plan.finger_points, strict=True):
+            np.testing.assert_allclose(points[0], pose[:3, :3] @ placement.points[0] + pose[:3, 3])
+        dyaw = math.atan2(plan.poses[-1][1, 0], plan.poses[-1][0, 0]) - math.atan2(
+            plan.poses[0][1, 0], plan.poses[0][0, 0]
+        )
+        assert math.remainder(dyaw, 2 * math.pi) == pytest.approx(0.3)
+    finally:
+        env.close()
+
+
+def test_low_level_fingertips_start_out_of_a_two_finger_placement():
+    env = gym.make("amp_gym/PushBoxLowLevel-v1")
+    try:
+        env.reset(seed=0)
+        world = env.unwrapped.world
+        grasp = {p.name: p for p in world.candidate_placements()}["grasp+x"]
+        np.testing.assert_allclose(
+            [world.fingertip_position(j) for j in range(2)],
+            world.placement_targets(grasp, 0.02),
+            atol=1e-4,
+        )
+    finally:
+        env.close()
