@@ -12,7 +12,9 @@ mode as the full-mode baseline (Alg. 4) does (docs/algorithms.md#amp-amp).
 
 from __future__ import annotations
 
+import weakref
 from collections import deque
+from dataclasses import dataclass
 
 from amp_gym.amp.feasibility import ModeFeasibility
 from amp_gym.amp.lp import FeasibilitySolver
@@ -40,44 +42,44 @@ def amp(
     """
     solves0, fallbacks0, time0 = solver.n_solves, solver.n_cold_fallbacks, solver.time_s
     L_cs = modes.cs
+    cs_plan = _walk_plan(L_cs, None)
     state: list[bool | None] = [None] * len(L_cs)
     ss_flags: dict[ModeString, dict[ModeString, bool]] = {}
     forces: dict[ModeString, FloatArray] = {}
     solved: list[ModeString] = []
 
-    atoms = L_cs.minimal()
-    visited = [False] * len(L_cs)
-    queue = deque(atoms)
-    for u in atoms:
-        visited[u] = True
+    up = cs_plan.up
+    visited = cs_plan.visited.copy()
+    queue = deque(cs_plan.atoms)
     while queue:
         u = queue.popleft()
         if state[u] is False:  # Not-Feasible(u): marked by an infeasible sub-mode
             continue
-        cs = L_cs.signs[u]
-        flags, cs_forces, cs_solved = amp_ss(cs, modes.ss[cs], solver)
+        cs = cs_plan.signs[u]
+        L_ss = modes.ss[cs]
+        flags, cs_forces, cs_solved = amp_ss(cs, L_ss, solver)
         ss_flags[cs] = flags
         forces.update(cs_forces)
         solved.extend(cs_solved)
-        state[u] = any(flags.values())
-        conclusive = paper_cs_propagation or _all_sticking(modes.ss[cs]) is not None
-        if state[u] or not conclusive:
-            for v in L_cs.up[u]:
+        state[u] = feasible = cs_forces != {}  # a feasible ss-mode has its λ
+        conclusive = paper_cs_propagation or _walk_plan(L_ss, cs).sticking is not None
+        if feasible or not conclusive:
+            for v in up[u]:
                 if not visited[v]:
                     queue.append(v)
                     visited[v] = True
-        if not state[u] and conclusive:
+        if not feasible and conclusive:
             _set_parents_infeasible(L_cs, u, state)
 
     cs_flags: dict[ModeString, bool] = {}
-    for i, cs in enumerate(L_cs.signs):
+    for i, cs in enumerate(cs_plan.signs):
         cs_flags[cs] = bool(state[i])
         if cs not in ss_flags:  # never walked: infeasible by propagation
-            ss_flags[cs] = {ss: False for ss in modes.ss[cs].signs}
+            ss_flags[cs] = dict.fromkeys(modes.ss[cs].signs, False)
     return ModeFeasibility(
         algorithm="amp",
         cs=cs_flags,
-        ss={cs: ss_flags[cs] for cs in L_cs.signs},
+        ss={cs: ss_flags[cs] for cs in cs_plan.signs},
         forces=forces,
         solved=tuple(solved),
         lp_solves=solver.n_solves - solves0,
@@ -100,39 +102,37 @@ def amp_ss(
         ``(flags, forces, solved)``: ss-mode -> feasible for every element of ``L_ss``;
         full mode -> ``λ`` (N) for the feasible ones; the full modes solved by LP, in order.
     """
-    n = len(L_ss)
-    signs, up = L_ss.signs, L_ss.up
-    above, below = L_ss.above_sets, L_ss.below_sets
+    plan = _walk_plan(L_ss, cs_mode)
+    signs, full, up = plan.signs, plan.full, plan.up
+    above, below = plan.above, plan.below
+    decide = solver.solve
     # Modes as bits of two sets: not yet decided, and feasible. Every decision closes an
     # up-set (infeasible) or a down-set (feasible) at once, so a mode the walk meets
     # already decided has its whole up- or down-set decided too: no second propagation.
-    unknown = (1 << n) - 1
+    unknown = (1 << len(signs)) - 1
     feasible = 0
-    lam: list[FloatArray | None] = [None] * n
+    lam: list[FloatArray | None] = [None] * len(signs)
     solved: list[ModeString] = []
-    atoms = L_ss.minimal()
-    visited = [False] * n
-    queue = deque(atoms)
-    for u in atoms:
-        visited[u] = True
+    visited = plan.visited.copy()
+    queue = deque(plan.atoms)
     while queue:
         u = queue.popleft()
         bit = 1 << u
         if unknown & bit:  # Unknown-Feasibility(u)
-            result = solver.solve(cs_mode, signs[u])
-            solved.append(f"{cs_mode}|{signs[u]}")
+            result = decide(cs_mode, signs[u])
+            solved.append(full[u])
             unknown ^= bit
             if not result.feasible:
                 unknown &= ~above[u]  # Set-Parents-As-Infeasible
                 continue
             feasible |= bit
-            lam[u] = result.forces
+            x = lam[u] = result.forces
             lower = below[u] & unknown  # Set-Children-As-Feasible, with u's λ
             unknown ^= lower
             feasible |= lower
             while lower:
                 low = lower & -lower
-                lam[low.bit_length() - 1] = result.forces
+                lam[low.bit_length() - 1] = x
                 lower ^= low
         elif not feasible & bit:
             continue
@@ -140,9 +140,77 @@ def amp_ss(
             if not visited[v]:
                 queue.appendleft(v)  # Push-Front: depth-first upward
                 visited[v] = True
-    flags = {s: bool(feasible >> i & 1) for i, s in enumerate(signs)}
-    forces = {f"{cs_mode}|{signs[i]}": x for i, x in enumerate(lam) if x is not None}
+    flags = dict.fromkeys(signs, False)
+    forces: dict[ModeString, FloatArray] = {}
+    while feasible:  # in index order, as the lattice lists its modes
+        low = feasible & -feasible
+        i = low.bit_length() - 1
+        flags[signs[i]] = True
+        forces[full[i]] = lam[i]  # type: ignore[assignment]  # set with its bit
+        feasible ^= low
     return flags, forces, solved
+
+
+@dataclass(frozen=True, eq=False)
+class _WalkPlan:
+    """What every walk over one lattice reads, built once per lattice (and cs-mode).
+
+    The libraries of one scene (one per fingertip placement) walk the same lattices with
+    different solvers: their covers, up- and down-sets, starting modes and full mode
+    strings are the same for all of them.
+
+    Attributes:
+        signs: The lattice's sign vectors (index i is element i).
+        full: ``"cs|ss"`` of each element (its sign vector alone for the cs lattice).
+        up: Covers of each element (indices of its super-modes one rank higher).
+        above: Up-set of each element as a bit set (:attr:`Lattice.above_sets`).
+        below: Down-set of each element as a bit set (:attr:`Lattice.below_sets`).
+        atoms: The minimal elements, where a walk starts.
+        visited: Per element, whether it starts the walk (True on ``atoms``); copied.
+        sticking: Index of the all-sticking mode ``0…0``, or None (always None on the cs
+            lattice, whose ``above`` and ``below`` are empty: its walk does not read them).
+    """
+
+    signs: tuple[ModeString, ...]
+    full: tuple[ModeString, ...]
+    up: tuple[tuple[int, ...], ...]
+    above: tuple[int, ...]
+    below: tuple[int, ...]
+    atoms: tuple[int, ...]
+    visited: list[bool]
+    sticking: int | None
+
+
+#: Walk plans per lattice, then per cs-mode (None for the cs lattice); dropped with it.
+_PLANS: weakref.WeakKeyDictionary[Lattice, dict[ModeString | None, _WalkPlan]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def _walk_plan(lattice: Lattice, cs_mode: ModeString | None) -> _WalkPlan:
+    """The :class:`_WalkPlan` of the ss lattice of ``cs_mode``, or of the cs lattice (None)."""
+    plans = _PLANS.get(lattice)
+    if plans is None:
+        plans = _PLANS[lattice] = {}
+    plan = plans.get(cs_mode)
+    if plan is None:
+        signs = lattice.signs
+        atoms = tuple(lattice.minimal())
+        visited = [False] * len(signs)
+        for u in atoms:
+            visited[u] = True
+        ss = cs_mode is not None
+        plan = plans[cs_mode] = _WalkPlan(
+            signs=signs,
+            full=tuple(f"{cs_mode}|{s}" for s in signs) if ss else signs,
+            up=lattice.up,
+            above=lattice.above_sets if ss else (),
+            below=lattice.below_sets if ss else (),
+            atoms=atoms,
+            visited=visited,
+            sticking=_all_sticking(lattice) if ss else None,
+        )
+    return plan
 
 
 def _all_sticking(L_ss: Lattice) -> int | None:

@@ -278,7 +278,12 @@ class FeasibilitySolver:
         return None
 
     def _certifies_infeasible(
-        self, y: FloatArray, upper: FloatArray, free: int | None = None
+        self,
+        y: FloatArray,
+        upper: FloatArray,
+        free: int | None = None,
+        ys: list[float] | None = None,
+        y_norm: float | None = None,
     ) -> bool:
         """Whether ``y`` (or ``-y``) is a Farkas certificate with margin ``LP_FEAS_TOL``.
 
@@ -292,9 +297,10 @@ class FeasibilitySolver:
         side by no more than the ray's round-off (``LP_FEAS_TOL · ‖y‖₁``) count as zero.
         On success the certificate is kept (see :meth:`_ray_still_certifies`), with the bit
         set of its columns where ``z > tol`` (:attr:`_ray_bad`, what the bank stores).
-        ``free`` is the bit set of ``upper == INF`` when the caller has it.
+        ``free`` is the bit set of ``upper == INF`` when the caller has it, ``ys`` and
+        ``y_norm`` ``y.tolist()`` and ``Σ|y_i|`` (summed in that order).
         """
-        certificate = self._ray_certificate(y)
+        certificate = self._ray_certificate(y, ys, y_norm)
         if certificate is None:
             return False
         bad = _bits_above(*certificate)
@@ -304,12 +310,16 @@ class FeasibilitySolver:
         self._ray_bad = bad
         return True
 
-    def _ray_certificate(self, y: FloatArray) -> tuple[FloatArray, float] | None:
+    def _ray_certificate(
+        self, y: FloatArray, ys: list[float] | None = None, y_norm: float | None = None
+    ) -> tuple[FloatArray, float] | None:
         """The mode-independent part of the check: ``(z, tol)`` of the valid orientation."""
         if y.shape[0] != self._n_rows:
             return None
-        ys = y.tolist()  # m = d + n_limited <= ~10 numbers: plain floats beat numpy calls
-        y_norm = sum(map(abs, ys))
+        if ys is None:  # m = d + n_limited <= ~10 numbers: plain floats beat numpy calls
+            ys = y.tolist()
+        if y_norm is None:
+            y_norm = sum(map(abs, ys))
         if not math.isfinite(y_norm) or y_norm == 0.0:
             return None
         tol = LP_FEAS_TOL * y_norm
@@ -391,6 +401,7 @@ class CachedFeasibilitySolver(FeasibilitySolver):
         self._lower = np.zeros(dynamics.n_gen)
         self._bank = _CertificateBank()
         self._all_columns = (1 << dynamics.n_gen) - 1  # bit set of every generator
+        self._force_scale = dynamics.force_scale
         self._projection = (
             _ConeProjection(self._A_T, self._row_upper, dynamics.d)
             if lp_backend == "daqp"
@@ -398,12 +409,17 @@ class CachedFeasibilitySolver(FeasibilitySolver):
         )
 
     def _solve(self, columns: ModeColumns, what: tuple[str, str]) -> FeasibilityResult:
-        upper = columns.upper
-        if self.reuse_certificates:
-            reused = self._reuse(columns.active_bits)
-            if reused is not None:
+        free = columns.active_bits
+        bank = self._bank if self.reuse_certificates else None
+        if bank is not None:
+            banked = bank.forces_for(self._all_columns & ~free)
+            if banked is not None:
                 self.n_reused += 1
-                return reused
+                lam, violation = banked  # read-only: scaled into a new array
+                return FeasibilityResult(True, lam * self._force_scale, violation)
+            if bank.certifies(free):
+                self.n_reused += 1
+                return _INFEASIBLE_RESULT
         result = None
         if self._projection is not None:
             result = self._projected(columns)
@@ -412,13 +428,13 @@ class CachedFeasibilitySolver(FeasibilitySolver):
             else:
                 self.n_daqp += 1
         if result is None:
-            result = self._hot_start(upper, what)
-        if self.reuse_certificates:
+            result = self._hot_start(columns.upper, what)
+        if bank is not None:
             if result.feasible and result.forces is not None:
                 # the violation of the verified λ: that of λ·F/F differs by round-off only
-                self._bank.add_forces(result.forces / self.dynamics.force_scale, result.violation)
+                bank.add_forces(result.forces / self._force_scale, result.violation)
             elif not result.feasible and self._ray is not None:
-                self._bank.add_bad_columns(self._ray_bad)
+                bank.add_bad_columns(self._ray_bad)
         return result
 
     def _hot_start(self, upper: FloatArray, what: tuple[str, str]) -> FeasibilityResult:
@@ -459,25 +475,16 @@ class CachedFeasibilitySolver(FeasibilitySolver):
         if y is None:
             return None
         ys = y.tolist()  # m <= ~10 numbers: plain floats beat numpy reductions
-        if not math.isfinite(sum(map(abs, ys))):
+        y_norm = sum(map(abs, ys))
+        if not math.isfinite(y_norm):
             return None
         if max(map(abs, ys)) <= LP_FEAS_TOL:
             lam = self._projection.forces(columns.active)
             violation = self.dynamics.violation(lam)
             if violation <= LP_FEAS_TOL:
-                return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
-        elif self._certifies_infeasible(y, columns.upper, columns.active_bits):
-            return FeasibilityResult(False, None)
-        return None
-
-    def _reuse(self, free: int) -> FeasibilityResult | None:
-        """A banked certificate's answer for the mode whose active columns are ``free``."""
-        banked = self._bank.forces_for(self._all_columns & ~free)
-        if banked is not None:
-            lam, violation = banked  # read-only: scaled into a new array
-            return FeasibilityResult(True, lam * self.dynamics.force_scale, violation)
-        if self._bank.certifies(free):
-            return FeasibilityResult(False, None)
+                return FeasibilityResult(True, lam * self._force_scale, violation)
+        elif self._certifies_infeasible(y, columns.upper, columns.active_bits, ys, y_norm):
+            return _INFEASIBLE_RESULT
         return None
 
 
@@ -585,6 +592,9 @@ def _bits_above(values: FloatArray, threshold: float) -> int:
     return out
 
 
+#: The answer "infeasible" (no ``λ``): immutable, so every infeasible answer may share it.
+_INFEASIBLE_RESULT = FeasibilityResult(False, None)
+
 #: Certificates of each kind a :class:`CachedFeasibilitySolver` banks (the latest ones).
 BANK_SIZE = 256
 
@@ -635,7 +645,10 @@ class _CertificateBank:
 
     def certifies(self, free: int) -> bool:
         """Whether a banked certificate has ``z <= tol`` on every column in ``free``."""
-        return any(not bad & free for bad in reversed(self._rays))
+        for bad in reversed(self._rays):
+            if not bad & free:
+                return True
+        return False
 
 
 def make_solver(
