@@ -94,9 +94,10 @@ class Placement:
     kind: str
     face: str
     toward: str = ""
-    _hands: dict[tuple[tuple[float, ...], tuple[float | None, ...]], tuple[HandContact, ...]] = (
-        field(init=False, repr=False, default_factory=dict)
-    )
+    _hands: dict[
+        tuple[tuple[float, ...], tuple[float | None, ...], tuple[float, ...]],
+        tuple[HandContact, ...],
+    ] = field(init=False, repr=False, default_factory=dict)
 
     @property
     def n_fingers(self) -> int:
