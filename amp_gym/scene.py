@@ -333,16 +333,16 @@ def make_contacts(
         and all(f is None or (math.isfinite(f) and f > 0.0) for f in forces)
     )
     if ok:
-        norms = np.linalg.norm(N, axis=1)  # row by row equal to np.linalg.norm of each
+        norms = _row_norms(N)
         ok = bool(np.all(norms > ZERO_VECTOR_TOL))
     if ok:
         unit = N / norms[:, None]
         if T is not None:
             ok = bool(np.all(np.isfinite(T)))
             if ok:
-                t = T - unit * (unit * T).sum(axis=1)[:, None]
-                t_norms = np.linalg.norm(t, axis=1)
-                limit = ZERO_VECTOR_TOL * np.maximum(1.0, np.linalg.norm(T, axis=1))
+                t = T - unit * _row_dots(unit, T)[:, None]
+                t_norms = _row_norms(t)
+                limit = ZERO_VECTOR_TOL * np.maximum(1.0, _row_norms(T))
                 ok = bool(np.all((t_norms > limit) & (t_norms != 0.0)))
                 tangent = t / t_norms[:, None] if ok else t
         else:
@@ -499,7 +499,7 @@ def _contact(data: Any, where: str, dim: int, *, hand: bool) -> Contact:
             raise SceneError(f'{where}: missing key "{key}"')
     point = _vector(data["point"], f"{where}.point", dim)
     raw_normal = _vector(data["normal"], f"{where}.normal", dim)
-    norm = float(np.linalg.norm(raw_normal))
+    norm = float(_row_norms(raw_normal))
     if norm <= ZERO_VECTOR_TOL:
         raise SceneError(
             f"{where}.normal: expected a non-zero {dim}-vector, got {_fmt(raw_normal)}"
@@ -507,9 +507,9 @@ def _contact(data: Any, where: str, dim: int, *, hand: bool) -> Contact:
     normal = raw_normal / norm
     if "tangent" in data:
         raw_t = _vector(data["tangent"], f"{where}.tangent", dim)
-        t = raw_t - normal * float(normal @ raw_t)
-        t_norm = float(np.linalg.norm(t))
-        if t_norm <= ZERO_VECTOR_TOL * max(1.0, float(np.linalg.norm(raw_t))) or t_norm == 0.0:
+        t = raw_t - normal * float(_row_dots(normal, raw_t))
+        t_norm = float(_row_norms(t))
+        if t_norm <= ZERO_VECTOR_TOL * max(1.0, float(_row_norms(raw_t))) or t_norm == 0.0:
             raise SceneError(
                 f"{where}.tangent: expected a vector not parallel to the normal, "
                 f"got {_fmt(raw_t)} with normal {_fmt(raw_normal)}"
@@ -567,7 +567,7 @@ def default_tangent(normal: FloatArray) -> FloatArray:
     e = np.zeros(3)
     e[size.index(min(size))] = 1.0  # the lowest index on ties
     t = cross3(normal, e)  # equal to np.cross
-    return t / math.sqrt(float(t @ t))  # equal to np.linalg.norm
+    return t / float(_row_norms(t))
 
 
 def _default_tangents(normals: FloatArray) -> FloatArray:
@@ -576,7 +576,7 @@ def _default_tangents(normals: FloatArray) -> FloatArray:
         return np.column_stack([-normals[:, 1], normals[:, 0]])
     axes = np.eye(3)[np.argmin(np.abs(normals), axis=1)]
     t = np.cross(normals, axes)  # row by row equal to np.cross of each
-    return t / np.linalg.norm(t, axis=1)[:, None]
+    return t / _row_norms(t)[:, None]
 
 
 def _reject(
@@ -650,3 +650,18 @@ def _vector(value: Any, where: str, dim: int) -> FloatArray:
 
 def _fmt(v: FloatArray) -> str:
     return "[" + ", ".join(f"{x:g}" for x in v) + "]"
+
+
+def _row_norms(rows: FloatArray) -> FloatArray:
+    """Euclidean norm of each row, shape (..., dim) -> (...).
+
+    Both scene builders (:func:`scene_from_dict` one contact at a time, :func:`make_contacts`
+    stacked) normalize through this one arithmetic, so they agree bit for bit on every CPU
+    (``np.linalg.norm`` of a 1-D array takes BLAS's dot, whose rounding differs by machine).
+    """
+    return np.sqrt(np.add.reduce(rows * rows, axis=-1))
+
+
+def _row_dots(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Dot product of matching rows, shape (..., dim) -> (...), as :func:`_row_norms` sums."""
+    return np.add.reduce(a * b, axis=-1)

@@ -12,6 +12,7 @@ docs/algorithms.md#consistent-single-shooting-a-contact-mode-along-a-plan.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -548,8 +549,8 @@ def _parallel(u: FloatArray, w: FloatArray, tol: float) -> bool:
 
 def _project_tangent(tangent: FloatArray, normal: FloatArray) -> FloatArray:
     """The object-fixed tangent projected onto the plane of a moved normal, unit length."""
-    t = tangent - (tangent @ normal) * normal
-    size = norm3(t)
+    t = tangent - float((tangent * normal).sum()) * normal  # the sums _Knot batches
+    size = math.sqrt(float((t * t).sum()))
     return t / size if size > ZERO_VECTOR_TOL else default_tangent(normal)
 
 

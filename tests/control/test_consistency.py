@@ -546,13 +546,16 @@ def test_a_knot_moves_every_contact_exactly_as_the_per_contact_formulas():
         t0 = np.cross(n0, rng.normal(size=(5, 3)))
         t0 /= np.linalg.norm(t0, axis=1, keepdims=True)
         knot = _Knot(R, t, p0, n0, t0)
-        for i in range(5):  # bit for bit: batching must change no answer
+        # bit for bit: batching must change no answer. The gaps are sums of products, as
+        # the batch computes them; `@` of two 3-vectors is BLAS's dot, whose rounding
+        # (fused multiply-adds or not) differs from machine to machine.
+        for i in range(5):
             x = R @ p0[i] + t
             assert np.array_equal(knot.x[i], x)
             assert np.array_equal(knot.normal[i], R.T @ n0[i])
-            assert knot.gap[i] == float((x - p0[i]) @ n0[i])
+            assert knot.gap[i] == float(((x - p0[i]) * n0[i]).sum())
             assert np.array_equal(knot.world_point[i], R.T @ (p0[i] - t))
-            assert knot.world_gap[i] == float(-(R.T @ (p0[i] - t) - p0[i]) @ n0[i])
+            assert knot.world_gap[i] == float((-(R.T @ (p0[i] - t) - p0[i]) * n0[i]).sum())
             assert np.array_equal(knot.tangent(i), _project_tangent(t0[i], R.T @ n0[i]))
 
 
