@@ -107,6 +107,16 @@ def test_gymnasium_check_env(env_id):
         env.close()
 
 
+@pytest.mark.parametrize("env_id", ["amp_gym/PushBoxHandWritten-v1", "amp_gym/PushBoxLowLevel-v1"])
+def test_sb3_check_env(env_id):
+    sb3 = pytest.importorskip("stable_baselines3.common.env_checker")
+    env = gym.make(env_id)
+    try:
+        sb3.check_env(env.unwrapped, warn=True, skip_render_check=True)
+    finally:
+        env.close()
+
+
 @pytest.mark.parametrize("env_id", BASELINE_IDS)
 def test_spaces_and_info_keys_are_the_amp_envs(env_id):
     amp_id = re.sub(r"(HandWritten|LowLevel)-v1$", "-v1", env_id)
