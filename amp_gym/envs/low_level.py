@@ -183,6 +183,8 @@ class LowLevelEnv(PrimitiveEnv):
             np.array([x + _WORKSPACE, y + _WORKSPACE, z + _WORKSPACE]),
         )
         self._refresh()
+        self._recorder.clear()  # the reset's frame showed the fingertips parked
+        self._record_final_frame()
         return self._obs.copy(), self._public_info()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:

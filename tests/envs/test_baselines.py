@@ -495,3 +495,17 @@ def test_low_level_fingertips_start_out_of_a_two_finger_placement():
         )
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("env_id", ["amp_gym/PushBoxHandWritten-v1", "amp_gym/PushBoxLowLevel-v1"])
+def test_baselines_record_frames_like_the_amp_env(env_id):
+    env = gym.make(env_id, render_mode="rgb_array", render_width=32, render_height=24)
+    try:
+        env.reset(seed=0)
+        assert len(env.unwrapped.take_frames()) == 1
+        env.step(0 if "HandWritten" in env_id else np.ones(6, dtype=np.float32))
+        frames = env.unwrapped.take_frames()
+        assert len(frames) >= 2 and frames[-1].shape == (24, 32, 3)
+        np.testing.assert_array_equal(frames[-1], env.render())
+    finally:
+        env.close()
