@@ -66,6 +66,11 @@ def test_full_and_no_cache_give_the_same_primitives(press_pull_file, capsys):
             '{"dim": 3, "contacts": [{"point": [0,0,0], "nromal": [0,0,1]}]}',
             'did you mean "normal"',
         ),
+        (
+            '{"dim": 3, "contacts": [], "hand_contacts": [{"point": [0,0,0], "normal": [0,0,1], '
+            '"torsional_friction": -0.01}]}',
+            "hand_contacts[0].torsional_friction: expected a length >= 0 (m)",
+        ),
     ],
 )
 def test_bad_scene_exits_2_with_one_stderr_line(tmp_path, capsys, content, message):
@@ -84,3 +89,24 @@ def test_usage_errors_exit_2(press_pull_file):
     assert out.stderr.strip().count("\n") == 0
     out = run_cli("primitives", str(press_pull_file.parent / "missing.json"), *BRUTE)
     assert out.returncode == 2 and out.stderr.startswith("amp-gym: error: ") and out.stdout == ""
+
+
+def test_a_soft_finger_pinch_lifts_what_a_point_finger_pinch_cannot(tmp_path, capsys):
+    """The scene file's ``torsional_friction`` reaches Problem 7.1 through the CLI."""
+
+    def lifting_feasible(gamma: float) -> bool:
+        hands = [
+            {"point": [0, s * 0.5, 0], "normal": [0, -s, 0], "mu": 0.8, "max_normal_force": 20.0}
+            for s in (1, -1)
+        ]
+        for h in hands:
+            h["torsional_friction"] = gamma
+        data = box_dict(hands=hands)
+        data["com"] = [0.02, 0.0, 0.0]  # off the pinch axis: x m g = 0.196 N·m
+        path = tmp_path / f"pinch-{gamma}.json"
+        path.write_text(json.dumps(data))
+        assert main(["primitives", str(path), *BRUTE, "--algorithm", "full"]) == 0
+        return "++++|" in json.loads(capsys.readouterr().out)["feasible"]
+
+    assert not lifting_feasible(0.0)
+    assert lifting_feasible(0.006)  # γ* = 0.196 / (2 · 20) = 0.0049 m
