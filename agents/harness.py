@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import shutil
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -30,6 +31,7 @@ __all__ = [
     "RECORD_VERSION",
     "check_record",
     "estimate_s",
+    "model_dir",
     "read_record",
     "record_path",
     "run_cell",
@@ -288,7 +290,7 @@ def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],
 
 
 def _train(cell: Cell, runs: Path) -> dict[str, Any]:
-    rel = Path("models") / f"{task_name(cell.env_id)}_s{cell.train_seed}"
+    rel = model_dir(cell)
     out = runs / rel
     t = cell.train
     config = TrainConfig(
@@ -310,7 +312,8 @@ def _train(cell: Cell, runs: Path) -> dict[str, Any]:
     ev, tr = curve["eval"], curve["train"]
     wall = _wall_at(ev["timesteps"], tr["timesteps"], tr.get("time_s", []))
     best = out / "best_model.zip"
-    model = (rel / "best_model.zip") if best.is_file() else (rel / "model.zip")
+    model = rel.with_suffix(".zip")  # the evaluated model, beside the git-ignored run folder
+    shutil.copyfile(best if best.is_file() else out / "model.zip", runs / model)
     eval_curve = {"timesteps": ev["timesteps"], "success": ev["success"], "wall_s": wall}
     return {
         "summary": result.summary,
@@ -320,6 +323,18 @@ def _train(cell: Cell, runs: Path) -> dict[str, Any]:
         "train_curve": _thin(tr),
         "to_level": steps_to_level(eval_curve, ex.SUCCESS_LEVEL),
     }
+
+
+def model_dir(cell: Cell) -> Path:
+    """A training cell's run folder below the records folder, ``models/<Task>_s<seed>``.
+
+    The folder (monitor files, both checkpoints, plots) is git-ignored
+    (``results/.gitignore``); the model the cell's rollouts evaluate is copied beside it as
+    ``models/<Task>_s<seed>.zip`` (about 0.2 MB for the 64×64 policies), which is committed
+    with the record. ``<Task>`` is :func:`agents.experiments.task_name` of the env id, so
+    each action space of a task (``PushBoxLowLevel``) has its own.
+    """
+    return Path("models") / f"{task_name(cell.env_id)}_s{cell.train_seed}"
 
 
 def _wall_at(steps: Sequence[int], train_steps: Sequence[int], train_t: Sequence[float],

@@ -39,6 +39,7 @@ def render_report(
     out: Path,
     notes: Sequence[str] = (),
     variants: Sequence[ex.Variant] = ex.VARIANTS,
+    runs: str = "results/",
 ) -> str:
     """The markdown of docs/results.md.
 
@@ -51,6 +52,7 @@ def render_report(
         out: The markdown file (links are relative to its folder).
         notes: Lines about skipped variants (:func:`agents.experiments.plan_cells`).
         variants: The robustness variants the cells come from (their stories and notes).
+        runs: The records folder, as the report names it.
 
     Returns:
         The markdown text.
@@ -73,8 +75,10 @@ def render_report(
     if robust or notes:
         summary = robustness_summary(robust, records, variants)
         lines += render_robustness(summary, figs / "robustness.png", out.parent, notes)
-    lines += ["Records (JSON) of every cell: the `--runs` folder of the command (default "
-              "`runs/results/`, not committed).", ""]  # fmt: skip
+    lines += [f"Records (JSON) of every cell: `{runs}` (committed with this report; its README "
+              "says what they hold). `python scripts/make_results.py --reuse` runs only the "
+              "cells without a valid record there: a record made from committed code identical "
+              "to the checkout's is reused.", ""]  # fmt: skip
     return "\n".join(lines)
 
 

@@ -13,10 +13,13 @@ trained per task and training seed (:func:`agents.training.train`, what ``train.
 runs), evaluated from its best periodic-evaluation model; the robustness experiments of Figs. 18–20 (a plan found by search in the nominal
 world, replayed open loop in changed worlds, against agents that re-generate AMP's library
 there). Each cell's record (JSON with the commit, package versions, env and agent kwargs,
-seeds, wall time and per-episode results) is written to ``--runs`` as soon as the cell
-finishes (:mod:`agents.harness`); the report is rendered from the records
-(:mod:`agents.report`). ``--reuse`` takes a record only when it was made from committed
-code identical to this commit's (``amp_gym agents train.py assets``).
+seeds, wall time and per-episode results) is written to ``--runs`` (default ``results/``,
+tracked: commit it with the report) as soon as the cell finishes (:mod:`agents.harness`);
+each training cell keeps its evaluated model beside its record (``results/models/``,
+about 0.2 MB) and its run folder, git-ignored, below it. The report is rendered from the
+records (:mod:`agents.report`). ``--reuse`` takes a record only when it was made from
+committed code identical to this commit's (``amp_gym agents train.py assets``), so a later
+session continues from the committed records with ``--reuse``.
 
 The script imports the installed ``agents`` and ``amp_gym`` (``pip install -e .`` of this
 repository); from another checkout, run it as ``PYTHONPATH=. python scripts/make_results.py``.
@@ -32,6 +35,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+#: The records folder, committed with the report (results/README.md says what it holds).
+RECORDS = "results"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -67,7 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no tqdm bars")
     p.add_argument("--workers", type=int, default=0, help="each cell's episodes as N Ray tasks")
     p.add_argument("--address", default=None, help="Ray cluster for --workers (or RAY_ADDRESS)")
-    p.add_argument("--runs", default=str(REPO / "runs" / "results"), help="records folder")
+    p.add_argument("--runs", default=str(REPO / RECORDS), help="records folder (tracked)")
     p.add_argument("--out", default=str(REPO / "docs" / "results.md"), help="the report")
     return p
 
@@ -132,7 +137,8 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
                                     workers=args.workers)  # fmt: skip
     command = shlex.join(["python", "scripts/make_results.py", *argv])
     figs = out.parent / "results"
-    text = report.render_report(cells, records, command, now, figs, out, notes, variants)
+    text = report.render_report(cells, records, command, now, figs, out, notes, variants,
+                                _shown(runs))  # fmt: skip
     if any(a for a in argv if fnmatch.fnmatchcase(a, "--only-*")):
         out = runs / "report.md"  # a partial run does not overwrite the full report
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -159,6 +165,14 @@ def _print_plan(cells, runs: Path, now, notes: Sequence[str]) -> None:
         print(n)
     print(f"{len(cells)} cells, {n_todo} without a valid record: about {todo_s / 3600:.1f} h "
           "serial (estimates from each cell's last record, else older measurements)")  # fmt: skip
+
+
+def _shown(path: Path) -> str:
+    """A folder as the report names it: relative to the repository when inside it."""
+    try:
+        return path.resolve().relative_to(REPO).as_posix() + "/"
+    except ValueError:
+        return str(path)
 
 
 def _log(msg: str) -> None:

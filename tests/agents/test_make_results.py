@@ -6,6 +6,7 @@ import importlib.util
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from agents import SearchAgent, harness, report
 from agents import experiments as ex
 from agents.replay import ReplayAgent
 from agents.rollout import make_env, run_rollouts, wilson_interval
+from agents.training import TrainResult
 from amp_gym.provenance import CODE_PATHS, git_state, provenance, reuse_verdict, same_code
 from tests.agents.conftest import FAKE_ID, REPO_ROOT
 
@@ -229,6 +231,71 @@ def test_the_fixed_plan_replays_the_nominal_cells_actions(tmp_path, repo):
         assert b["actions"][: len(a["actions"])] == a["actions"]
         assert (a["success"], a["episode_return"]) == (b["success"], b["episode_return"])
     assert records[same.name]["result"]["agent"] == "fixed plan"
+
+
+def test_records_go_to_a_tracked_folder_and_only_run_folders_are_ignored():
+    mr = load_script()
+    assert mr.build_parser().parse_args([]).runs == str(REPO_ROOT / "results")
+    assert (REPO_ROOT / "results" / "README.md").is_file()
+
+    def ignored(path):
+        done = subprocess.run(["git", "-C", str(REPO_ROOT), "check-ignore", "-q", path],
+                              capture_output=True)  # fmt: skip
+        return done.returncode == 0
+
+    assert not ignored("results/table/PushBox/greedy.json")
+    assert not ignored("results/models/PushBox_s0.zip")  # the evaluated model is committed
+    assert ignored("results/models/PushBox_s0/monitor/0.monitor.csv")
+    assert ignored("results/models/PushBox_s0/model.zip")
+
+
+def test_records_committed_by_an_earlier_session_are_reused_at_identical_code(repo, monkeypatch):
+    runs = repo / "results"  # a tracked records folder, as make_results.py's default
+    cell = _cell(agent="random", seeds=SEEDS[:2])
+    harness.run_cells([cell], runs, progress=False, repo=repo)
+    assert git_state(repo)["dirty"] is False  # records are not code
+    _git(repo, "add", "-A")
+    _git(repo, "commit", "-qm", "records")
+    made = _head(repo)
+    (repo / "docs" / "results.md").write_text("rendered\n")
+    _git(repo, "commit", "-qam", "report")
+    _git(repo, "clean", "-qfdx")  # a wiped machine: only what is committed is there
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("a committed record was run again")
+
+    monkeypatch.setattr(harness, "run_cell", no_run)
+    log = []
+    [rec] = harness.run_cells([cell], runs, reuse=True, progress=False, repo=repo,
+                              log=log.append).values()  # fmt: skip
+    assert "code identical" in rec["reuse"] and rec["provenance"]["commit"] != made
+    assert log == [f"reused {cell.name}: {rec['reuse']}"]
+
+
+def test_a_training_cell_keeps_its_evaluated_model_beside_its_record(tmp_path, repo,
+                                                                     monkeypatch):  # fmt: skip
+    def fake_train(config):
+        out = Path(config.out)
+        out.mkdir(parents=True)
+        (out / "model.zip").write_bytes(b"final")
+        (out / "best_model.zip").write_bytes(b"best")
+        return TrainResult(summary={"timesteps": 10}, config={"hyperparams": {}})
+
+    curve = {"eval": {"timesteps": [5, 10], "success": [0.5, 1.0]},
+             "train": {"timesteps": [4, 8], "success": [0, 1], "time_s": [1.0, 2.0]}}  # fmt: skip
+    monkeypatch.setattr(harness, "train", fake_train)
+    monkeypatch.setattr(harness, "learning_curve_data", lambda out: curve)
+    cell = ex.Cell("train/FakeReach/s0", "train", FAKE_ID, train_seed=0,
+                   train={"timesteps": 10, "n_envs": 1, "eval_freq": 5, "eval_episodes": 1})  # fmt: skip
+    rec = harness.run_cells([cell], tmp_path, progress=False, repo=repo)[cell.name]
+    assert rec["result"]["model"] == "models/FakeReach_s0.zip"
+    assert harness.model_dir(cell) == Path("models/FakeReach_s0")
+    assert (tmp_path / "models" / "FakeReach_s0.zip").read_bytes() == b"best"
+    assert rec["result"]["to_level"]["env_steps"] == 10
+    now = provenance(repo)
+    assert harness.check_record(cell, tmp_path, now, repo)[0] is not None
+    (tmp_path / "models" / "FakeReach_s0.zip").unlink()
+    assert "model file is missing" in harness.check_record(cell, tmp_path, now, repo)[1]
 
 
 # ----------------------------------------------------------------------------- seeds, cells
@@ -506,6 +573,7 @@ def test_make_results_end_to_end_with_training_then_render_only(tmp_path, monkey
     first = out.read_text()
     assert "| `FakeReach` | 0 | 256 |" in first
     assert (tmp_path / "runs" / "models" / "FakeReach_s0" / "model.zip").is_file()
+    assert (tmp_path / "runs" / "models" / "FakeReach_s0.zip").is_file()  # the evaluated one
     assert (tmp_path / "docs" / "results" / "learning_curves.png").is_file()
 
     def no_run(*args, **kwargs):
