@@ -242,7 +242,9 @@ def run_cell(
         runs: The runs folder (training writes its model folder below it).
         inputs: The records of ``cell.needs``, by name.
         progress: A tqdm bar over the episodes.
-        workers: Ray tasks for a rollout cell's episodes (0: in this process).
+        workers: Ray tasks for a rollout cell's episodes (0: in this process). A *fixed
+            plan* cell always runs in this process: its agent is the replayed plan, an
+            object, not a name a worker could make the agent from.
 
     Returns:
         ``{"version", "cell", "wall_s", "result"}``; ``result`` is the rollout's
@@ -282,7 +284,7 @@ def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],
         env_kwargs=cell.env_kwargs,
         agent_kwargs=kwargs if isinstance(agent, str) else None,
         progress=progress,
-        workers=workers,
+        workers=workers if isinstance(agent, str) else 0,  # an agent object runs here
     )
     from dataclasses import replace
 

@@ -298,6 +298,22 @@ def test_a_training_cell_keeps_its_evaluated_model_beside_its_record(tmp_path, r
     assert "model file is missing" in harness.check_record(cell, tmp_path, now, repo)[1]
 
 
+def test_with_workers_the_fixed_plan_runs_in_process_and_replays_the_plan(tmp_path, repo):
+    plan = _cell("robust/v/nominal", "search", agent_kwargs={"max_nodes": 8})
+    fixed = _cell("robust/v/w0_fixed_plan", "fixed plan", needs=(plan.name,))
+    [nominal] = harness.run_cells([plan], tmp_path, progress=False, repo=repo).values()
+    serial = harness.run_cell(fixed, tmp_path, {plan.name: nominal})
+    spread = harness.run_cell(fixed, tmp_path, {plan.name: nominal}, workers=2)  # no Ray needed
+
+    def untimed(rec):
+        return [{k: v for k, v in e.items() if k not in ("agent_s", "env_s")}
+                for e in rec["result"]["episodes"]]  # fmt: skip
+
+    assert untimed(spread) == untimed(serial)
+    for a, b in zip(untimed(nominal), untimed(spread), strict=True):
+        assert b["actions"][: len(a["actions"])] == a["actions"] and a["success"] == b["success"]
+
+
 # ----------------------------------------------------------------------------- seeds, cells
 
 
