@@ -3,11 +3,13 @@
 Nothing here runs anything (:mod:`agents.harness` runs the cells and keeps their records,
 :mod:`agents.report` renders them). An experiment is a list of :class:`Cell`
 (:func:`plan_cells` of a :class:`Config`): a MaskablePPO training run, or a rollout of one
-agent on one env over explicit seeds. The seed ranges are explicit: MaskablePPO trains with
-seeds :data:`TRAIN_SEEDS` (its envs reset with a few seeds next to them,
-:func:`training_reset_seeds`), and every (task, agent) cell is evaluated on
-:data:`N_HELDOUT` seeds from :data:`HELDOUT_SEED0` on, far from every seed a training run
-uses; :func:`check_seeds` asserts it.
+agent on one env over explicit seeds. The action-space comparison (issue 12) trains one learner per
+:data:`COMPARISON_TASKS` × :data:`SPACES` × training seed with the same budget; its AMP
+cells are the table's MaskablePPO cells. The seed ranges are explicit: every training run
+uses seeds :data:`TRAIN_SEEDS` (its envs reset with a few seeds next to them,
+:func:`training_reset_seeds`), and every rollout cell is evaluated on :data:`N_HELDOUT`
+seeds from :data:`HELDOUT_SEED0` on, far from every seed a training run uses;
+:func:`check_seeds` asserts it.
 """
 
 from __future__ import annotations
@@ -24,12 +26,15 @@ from amp_gym import ENV_IDS
 __all__ = [
     "AGENTS",
     "AGENT_USES",
+    "COMPARISON_TASKS",
     "Cell",
     "Config",
     "HELDOUT_SEED0",
     "N_HELDOUT",
     "PPO",
     "SEARCH_KWARGS",
+    "SPACES",
+    "SPACE_USES",
     "SUCCESS_LEVEL",
     "TARGETS",
     "TASKS",
@@ -38,6 +43,7 @@ __all__ = [
     "Variant",
     "cells_matching",
     "check_seeds",
+    "comparison_env_id",
     "heldout_seeds",
     "plan_cells",
     "task_name",
@@ -64,6 +70,26 @@ PPO: dict[str, Any] = {
 }
 #: Search settings used for the tables (the agent's defaults unless stated here).
 SEARCH_KWARGS: dict[str, Any] = {}
+
+#: Tasks of the action-space comparison (issue 12), by task name (``"PushBox"``).
+COMPARISON_TASKS = ("PushBox", "PivotBlock", "FlipBlock")
+#: The comparison's action spaces: name → (env id with ``{task}`` for the task name, the
+#: algorithm that learns it). Every learner gets the :data:`PPO` budget and seeds; the AMP
+#: learner is the table's MaskablePPO (the same cells, trained once).
+SPACES: dict[str, tuple[str, str]] = {
+    "amp": ("amp_gym/{task}-v1", "maskable_ppo"),
+    "handwritten": ("amp_gym/{task}HandWritten-v1", "ppo"),
+    "lowlevel": ("amp_gym/{task}LowLevel-v1", "ppo"),
+}
+#: What each action space gives its learner (one sentence each, in the report).
+SPACE_USES = {
+    "amp": "AMP's slots (placement × motion) filled by the primitives AMP finds feasible in "
+    "the current contacts, with the action mask; MaskablePPO.",
+    "handwritten": "the same slots, each a fixed fingertip motion executed without AMP's "
+    "feasibility check or mode, every slot always available (no mask); PPO.",
+    "lowlevel": "fingertip velocities at a fixed control rate (a `Box` action), dense reward "
+    "from the same goal distance; PPO.",
+}
 
 #: Targets (issue 11): (task, agent) → minimum success rate on the held-out seeds.
 TARGETS = {
@@ -257,9 +283,9 @@ class Cell:
         kind: ``"train"`` (MaskablePPO) or ``"rollout"``.
         env_id: The env id.
         env_kwargs: Keyword arguments of ``gym.make``.
-        agent: ``"random"``, ``"greedy"``, ``"search"``, ``"maskable_ppo"`` (the model of
-            the ``needs`` training cell) or ``"fixed plan"`` (the actions of the ``needs``
-            rollout cell, replayed).
+        agent: ``"random"``, ``"greedy"``, ``"search"``, ``"maskable_ppo"`` or ``"ppo"``
+            (the model of the ``needs`` training cell) or ``"fixed plan"`` (the actions of
+            the ``needs`` rollout cell, replayed); of a training cell, its algorithm.
         agent_kwargs: Keyword arguments of the agent.
         seeds: Reset seeds of the episodes (consecutive), or ``()`` for training.
         train_seed: Seed of a training run (``kind="train"``), or of the model evaluated.
@@ -267,7 +293,8 @@ class Cell:
             ``eval_episodes``) of a training cell, else empty.
         needs: Names of the cells whose records this one is made from.
         label: The agent's name in the report (``"search (top* only)"``).
-        group: ``"table"`` or ``"robustness"``.
+        group: ``"table"``, ``"robustness"`` or ``"comparison"`` (the comparison's AMP
+            cells are the table's).
         variant: The robustness variant's name, or ``""``.
         world: The variant's world label (``"nominal"`` for the plan), or ``""``.
     """
@@ -307,6 +334,8 @@ class Config:
         ppo: MaskablePPO settings (:data:`agents.experiments.PPO` keys).
         variants: Robustness variants to run (their env must be in ``tasks``).
         table: Whether to run the task × agent table (and the training it needs).
+        comparison: Task names of the action-space comparison (none: no comparison).
+        spaces: The comparison's action spaces (:data:`SPACES`' form).
     """
 
     tasks: tuple[str, ...] = TASKS
@@ -316,6 +345,20 @@ class Config:
     ppo: Mapping[str, Any] = field(default_factory=lambda: dict(PPO))
     variants: tuple[Variant, ...] = VARIANTS
     table: bool = True
+    comparison: tuple[str, ...] = ()
+    spaces: Mapping[str, tuple[str, str]] = field(default_factory=lambda: dict(SPACES))
+
+
+def comparison_env_id(task: str, space: str,
+                      spaces: Mapping[str, tuple[str, str]] = SPACES) -> str:  # fmt: skip
+    """The env id of a task in an action space (``PushBox``, ``lowlevel``: ``…PushBoxLowLevel-v1``).
+
+    Raises:
+        ValueError: Unknown space.
+    """
+    if space not in spaces:
+        raise ValueError(f"action space {space!r}: expected one of {', '.join(spaces)}")
+    return spaces[space][0].format(task=task)
 
 
 def task_name(env_id: str) -> str:
@@ -362,23 +405,20 @@ def plan_cells(config: Config, slot_names: Callable[[str], Sequence[str]] | None
     seeds = heldout_seeds(config.n_episodes)
     cells: list[Cell] = []
     notes: list[str] = []
-    if config.table:
+    if config.table or config.comparison:
         check_seeds(config)
+    if config.table:
         for env_id in config.tasks:
-            task = task_name(env_id)
             for agent in config.agents:
-                if agent != "maskable_ppo":
-                    kwargs = SEARCH_KWARGS if agent == "search" else {}
-                    cells.append(Cell(f"table/{task}/{agent}", "rollout", env_id, {}, agent,
-                                      dict(kwargs), seeds, label=agent))  # fmt: skip
-                    continue
-                for s in config.train_seeds:
-                    train = Cell(f"train/{task}/s{s}", "train", env_id, train_seed=s,
-                                 train=dict(config.ppo), label=agent)  # fmt: skip
-                    cells.append(train)
-                    cells.append(Cell(f"table/{task}/{agent}_s{s}", "rollout", env_id, {}, agent,
-                                      {}, seeds, train_seed=s, needs=(train.name,),
-                                      label=agent))  # fmt: skip
+                if agent == "maskable_ppo":
+                    for s in config.train_seeds:
+                        cells += _learner_cells(env_id, agent, s, config.ppo, seeds)
+                else:
+                    cells.append(_table_cell(env_id, agent, seeds))
+    if config.comparison:
+        cells = _add_new(cells, _comparison_cells(config, seeds))
+        notes += _unregistered({comparison_env_id(t, sp, config.spaces)
+                                for t in config.comparison for sp in config.spaces})  # fmt: skip
     names = slot_names or _env_slot_names
     for v in config.variants:
         missing = _missing_slots(v, names)
@@ -387,6 +427,78 @@ def plan_cells(config: Config, slot_names: Callable[[str], Sequence[str]] | None
             continue
         cells.extend(_variant_cells(v, seeds))
     return cells, notes
+
+
+def _table_cell(env_id: str, agent: str, seeds: tuple[int, ...]) -> Cell:
+    """The (task, agent) cell of the table for an agent that needs no training."""
+    kwargs = SEARCH_KWARGS if agent == "search" else {}
+    return Cell(f"table/{task_name(env_id)}/{agent}", "rollout", env_id, {}, agent,
+                dict(kwargs), seeds, label=agent)  # fmt: skip
+
+
+def _learner_cells(env_id: str, algo: str, seed: int, ppo: Mapping[str, Any],
+                   seeds: tuple[int, ...], compare: tuple[str, str] | None = None,
+                   ) -> list[Cell]:  # fmt: skip
+    """A training run and the held-out rollout of its model.
+
+    The table's (``compare`` None) are ``train/<Task>/s<seed>`` and
+    ``table/<Task>/<algo>_s<seed>``; a comparison learner's (``compare`` = (task name,
+    space)) are ``compare/<task>/<space>/s<seed>`` and ``…/s<seed>_heldout``.
+    """
+    if compare is None:
+        task = task_name(env_id)
+        train_name, held_name = f"train/{task}/s{seed}", f"table/{task}/{algo}_s{seed}"
+        group = "table"
+    else:
+        train_name = f"compare/{compare[0]}/{compare[1]}/s{seed}"
+        held_name, group = f"{train_name}_heldout", "comparison"
+    train = Cell(train_name, "train", env_id, agent=algo, train_seed=seed, train=dict(ppo),
+                 label=algo, group=group)  # fmt: skip
+    held = Cell(held_name, "rollout", env_id, {}, algo, {}, seeds, train_seed=seed,
+                needs=(train.name,), label=algo, group=group)  # fmt: skip
+    return [train, held]
+
+
+def _comparison_cells(config: Config, seeds: tuple[int, ...]) -> list[Cell]:
+    """Per task: each space's learners (training seeds), then search on AMP and hand-written."""
+    cells: list[Cell] = []
+    for task in config.comparison:
+        for space, (_, algo) in config.spaces.items():
+            env_id = comparison_env_id(task, space, config.spaces)
+            compare = None if space == "amp" else (task, space)  # AMP: the table's cells
+            for s in config.train_seeds:
+                cells += _learner_cells(env_id, algo, s, config.ppo, seeds, compare)
+        cells.append(_table_cell(comparison_env_id(task, "amp", config.spaces), "search", seeds))
+        if "handwritten" in config.spaces:
+            env_id = comparison_env_id(task, "handwritten", config.spaces)
+            cells.append(Cell(f"compare/{task}/handwritten/search", "rollout", env_id, {},
+                              "search", dict(SEARCH_KWARGS), seeds, label="search",
+                              group="comparison"))  # fmt: skip
+    return cells
+
+
+def _add_new(cells: list[Cell], more: Iterable[Cell]) -> list[Cell]:
+    """``cells`` and those of ``more`` not in it yet (a cell named twice must be the same)."""
+    by_name = {c.name: c for c in cells}
+    out = list(cells)
+    for c in more:
+        if c.name not in by_name:
+            by_name[c.name] = c
+            out.append(c)
+        elif by_name[c.name] != c:
+            raise ValueError(f"cell {c.name}: planned twice with different settings")
+    return out
+
+
+def _unregistered(env_ids: Iterable[str]) -> list[str]:
+    """A note per registered-style env id (``ns/Name-vN``) that is not registered now."""
+    from gymnasium.envs.registration import registry
+
+    import amp_gym
+
+    amp_gym.register_envs()
+    return [f"comparison: `{i}` is not registered at this commit (its cells cannot run)"
+            for i in sorted(env_ids) if ":" not in i and i not in registry]  # fmt: skip
 
 
 def _missing_slots(v: Variant, names: Callable[[str], Sequence[str]]) -> str:

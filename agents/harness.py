@@ -24,6 +24,7 @@ from agents import experiments as ex
 from agents.experiments import Cell, task_name
 from agents.replay import ReplayAgent
 from agents.rollout import RolloutReport, run_rollouts
+from agents.sb3 import ALGOS
 from agents.training import TrainConfig, learning_curve_data, train
 from amp_gym.provenance import git_state, provenance, reuse_verdict, same_code
 
@@ -56,6 +57,10 @@ _GUESS_EPISODE_S = {
 _GUESS_TRAIN_STEPS_PER_S = {"PushBox": 20.7, "PivotBlock": 18.4, "PickUpBook": 23.6,
                             "RetrieveBottle": 12.3}  # fmt: skip
 _GUESS_DEFAULT_EPISODE_S = 1.0
+#: Guessed (not measured) training env steps per second of the baseline action spaces, as a
+#: multiple of the AMP env's: a hand-written primitive runs the same physics without AMP; a
+#: low-level step is one control interval.
+_GUESS_SPACE_SPEEDUP = {"HandWritten": 2.0, "LowLevel": 10.0}
 
 
 # ----------------------------------------------------------------------------- records
@@ -270,7 +275,7 @@ def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],
         raise ValueError(f"cell {cell.name}: seeds must be consecutive")
     agent: Any = cell.agent
     kwargs = dict(cell.agent_kwargs)
-    if cell.agent == "maskable_ppo":
+    if cell.agent in ALGOS:  # the model of the training cell it needs
         result = inputs[cell.needs[0]]["result"]
         agent = str(runs / result["model"])
     elif cell.agent == "fixed plan":
@@ -296,7 +301,7 @@ def _train(cell: Cell, runs: Path) -> dict[str, Any]:
     out = runs / rel
     t = cell.train
     config = TrainConfig(
-        algo="maskable_ppo",
+        algo=cell.agent,
         env=cell.env_id,
         timesteps=int(t["timesteps"]),
         seed=int(cast(int, cell.train_seed)),
@@ -402,11 +407,22 @@ def estimate_s(cell: Cell, runs: Path) -> float:
     if cell.kind == "train":
         t = cell.train
         n_eval = int(t["timesteps"]) // max(int(t["eval_freq"]), 1) * int(t["eval_episodes"])
-        ppo_ep = _GUESS_EPISODE_S.get(task, {}).get("maskable_ppo", _GUESS_DEFAULT_EPISODE_S)
-        return int(t["timesteps"]) / _GUESS_TRAIN_STEPS_PER_S.get(task, 10.0) + n_eval * ppo_ep
-    agent = "greedy" if cell.agent == "fixed plan" else cell.agent
-    per = _GUESS_EPISODE_S.get(task, {}).get(agent, _GUESS_DEFAULT_EPISODE_S)
+        base, speedup = _guess_space(task)
+        ppo_ep = _GUESS_EPISODE_S.get(base, {}).get("maskable_ppo", _GUESS_DEFAULT_EPISODE_S)
+        rate = _GUESS_TRAIN_STEPS_PER_S.get(base, 10.0) * speedup
+        return int(t["timesteps"]) / rate + n_eval * ppo_ep
+    agent = {"fixed plan": "greedy", "ppo": "maskable_ppo"}.get(cell.agent, cell.agent)
+    base, _ = _guess_space(task)
+    per = _GUESS_EPISODE_S.get(base, {}).get(agent, _GUESS_DEFAULT_EPISODE_S)
     return per * len(cell.seeds)
+
+
+def _guess_space(task: str) -> tuple[str, float]:
+    """``"PushBoxLowLevel"`` → ``("PushBox", 10.0)``: the AMP task and the guessed speed-up."""
+    for suffix, speedup in _GUESS_SPACE_SPEEDUP.items():
+        if task.endswith(suffix):
+            return task.removesuffix(suffix), speedup
+    return task, 1.0
 
 
 def _bar(total: int, desc: str) -> Any:

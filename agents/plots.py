@@ -12,7 +12,7 @@ from typing import Any
 from agents import experiments as ex
 from agents.experiments import Cell, task_name
 
-__all__ = ["plot_learning_curves", "plot_robustness"]
+__all__ = ["plot_comparison", "plot_learning_curves", "plot_robustness"]
 
 
 def plot_learning_curves(train: Sequence[Cell], records: Mapping[str, Mapping[str, Any]],
@@ -28,20 +28,34 @@ def plot_learning_curves(train: Sequence[Cell], records: Mapping[str, Mapping[st
     for row, t in zip(axes, tasks, strict=True):
         for i, c in enumerate(x for x in train if x.env_id == t):
             ev = records[c.name]["result"]["eval_curve"]
-            color = f"C{i}"
-            row[0].plot(ev["timesteps"], ev["success"], "o-", ms=3, color=color,
-                        label=f"seed {c.train_seed}")  # fmt: skip
-            walls = [w / 60 if w is not None else float("nan") for w in ev["wall_s"]]
-            row[1].plot(walls, ev["success"], "o-", ms=3, color=color)
-        for ax, xlabel in zip(row, ("env steps", "wall-clock (min)"), strict=True):
-            ax.axhline(ex.SUCCESS_LEVEL, color="gray", lw=0.8, ls="--")
-            ax.set_ylim(-0.05, 1.05)
-            ax.set_xlabel(xlabel)
-            ax.set_ylabel("eval success")
-            ax.grid(alpha=0.3)
-        row[0].set_title(f"{task_name(t)}: success vs env steps", fontsize=9)
-        row[1].set_title(f"{task_name(t)}: success vs wall-clock", fontsize=9)
-        row[0].legend(fontsize=7, loc="lower right")
+            _plot_curve(row, ev, f"C{i}", f"seed {c.train_seed}", marker="o", ms=3)
+        _curve_axes(row, task_name(t))
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_comparison(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
+    """Success vs env steps and vs wall-clock, one row per task, one colour per action space.
+
+    Args:
+        summary: :func:`agents.report.comparison_summary` (each run's periodic-evaluation
+            curve: ``timesteps``, ``success``, ``wall_s``); one thin line per training seed.
+        path: The PNG.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(summary), 2, figsize=(9, 2.8 * len(summary)), squeeze=False)
+    for row, t in zip(axes, summary, strict=True):
+        for i, (space, sp) in enumerate(t["spaces"].items()):
+            for j, run in enumerate(sp["runs"]):
+                label = f"{space} ({sp['algo']})" if j == 0 else None
+                _plot_curve(row, run["curve"], f"C{i}", label, lw=1)
+        _curve_axes(row, t["task"])
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -99,6 +113,26 @@ def plot_robustness(summary: Sequence[Mapping[str, Any]], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def _plot_curve(row: Any, ev: Mapping[str, Sequence[Any]], color: str, label: str | None,
+                **style: Any) -> None:  # fmt: skip
+    """One periodic-evaluation curve on a (vs env steps, vs wall-clock minutes) pair of axes."""
+    row[0].plot(ev["timesteps"], ev["success"], color=color, label=label, **style)
+    walls = [w / 60 if w is not None else float("nan") for w in ev["wall_s"]]
+    row[1].plot(walls, ev["success"], color=color, **style)
+
+
+def _curve_axes(row: Any, task: str) -> None:
+    """Labels, limits and the success level of a (vs env steps, vs wall-clock) pair of axes."""
+    for ax, xlabel in zip(row, ("env steps", "wall-clock (min)"), strict=True):
+        ax.axhline(ex.SUCCESS_LEVEL, color="gray", lw=0.8, ls="--")
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("eval success")
+        ax.grid(alpha=0.3)
+        ax.set_title(f"{task}: success vs {xlabel.split(' (')[0]}", fontsize=9)
+    row[0].legend(fontsize=7, loc="lower right")
 
 
 def _wrap(text: str, width: int = 18) -> str:

@@ -14,15 +14,18 @@ from typing import Any, cast
 
 from agents import experiments as ex
 from agents.experiments import Cell, task_name
-from agents.plots import plot_learning_curves, plot_robustness
+from agents.plots import plot_comparison, plot_learning_curves, plot_robustness
 from agents.rollout import RolloutReport, wilson_interval
 from amp_gym.provenance import CODE_PATHS
 
 __all__ = [
+    "comparison_summary",
     "duration",
+    "render_comparison",
     "render_report",
     "render_robustness",
     "robustness_summary",
+    "steps_ratio",
     "verdicts",
 ]
 
@@ -40,6 +43,7 @@ def render_report(
     notes: Sequence[str] = (),
     variants: Sequence[ex.Variant] = ex.VARIANTS,
     runs: str = "results/",
+    spaces: Mapping[str, tuple[str, str]] = ex.SPACES,
 ) -> str:
     """The markdown of docs/results.md.
 
@@ -53,6 +57,7 @@ def render_report(
         notes: Lines about skipped variants (:func:`agents.experiments.plan_cells`).
         variants: The robustness variants the cells come from (their stories and notes).
         runs: The records folder, as the report names it.
+        spaces: The comparison's action spaces (:data:`agents.experiments.SPACES`).
 
     Returns:
         The markdown text.
@@ -68,9 +73,14 @@ def render_report(
         lines += [f"- **{a}**: {text}" for a, text in ex.AGENT_USES.items()]
         lines += ["", "## Targets (issue 11)", ""]
         lines += _targets(table, reports)
-    train = [c for c in cells if c.kind == "train" and c.name in records]
+    train = [c for c in cells if c.kind == "train" and c.group == "table" and c.name in records]
     if train:
         lines += _learning_sections(train, records, table, reports, figs, out)
+    ours = [n for n in notes if n.startswith("comparison:")]
+    notes = [n for n in notes if n not in ours]
+    if any(c.group == "comparison" for c in cells):
+        compared = comparison_summary(cells, records, spaces)
+        lines += render_comparison(compared, figs / "comparison.png", out.parent, ours)
     robust = [c for c in cells if c.group == "robustness"]
     if robust or notes:
         summary = robustness_summary(robust, records, variants)
@@ -247,6 +257,194 @@ def _learning_sections(train: Sequence[Cell], records: Mapping[str, Mapping[str,
     plot_learning_curves(train, records, png)
     lines += ["", f"![learning curves]({_relative(png, out.parent)})", ""]
     return lines
+
+
+# ----------------------------------------------------------------------------- comparison
+
+
+def comparison_summary(cells: Sequence[Cell], records: Mapping[str, Mapping[str, Any]],
+                       spaces: Mapping[str, tuple[str, str]] = ex.SPACES,
+                       ) -> list[dict[str, Any]]:  # fmt: skip
+    """Per comparison task, per action space: its learners' curves and held-out results.
+
+    The tasks are those of the ``compare/<task>/…`` cells, in order; a space's learners are
+    the training cells of its env id (:func:`agents.experiments.comparison_env_id`), the
+    AMP ones being the table's. Cells without a record are left out.
+
+    Returns:
+        ``[{"task", "spaces": {space: {"env_id", "algo", "runs": [{"seed", "budget",
+        "to_level", "curve", "heldout"}]}}, "search": {space: RolloutReport}}]``; ``heldout``
+        is the run's held-out success rate (None before its rollout cell has a record).
+    """
+    tasks = list(dict.fromkeys(c.name.split("/")[1] for c in cells if c.group == "comparison"))
+    out = []
+    for task in tasks:
+        by_space: dict[str, Any] = {}
+        search: dict[str, RolloutReport] = {}
+        for space, (_, algo) in spaces.items():
+            env_id = ex.comparison_env_id(task, space, spaces)
+            runs = []
+            for t in (c for c in cells if c.kind == "train" and c.env_id == env_id):
+                if t.name not in records:
+                    continue
+                res = records[t.name]["result"]
+                held = [records[h.name]["result"]["success_rate"] for h in cells
+                        if h.needs == (t.name,) and h.name in records]  # fmt: skip
+                runs.append({"seed": t.train_seed, "budget": int(res["summary"]["timesteps"]),
+                             "to_level": res["to_level"], "curve": res["eval_curve"],
+                             "heldout": held[0] if held else None})  # fmt: skip
+            by_space[space] = {"env_id": env_id, "algo": algo, "runs": runs}
+            for c in cells:
+                if (c.kind, c.agent, c.env_id) == ("rollout", "search", env_id) and (
+                    c.group != "robustness" and c.name in records
+                ):
+                    search[space] = RolloutReport.from_dict(records[c.name]["result"])
+        out.append({"task": task, "spaces": by_space, "search": search})
+    return out
+
+
+def steps_ratio(low: Sequence[int | None], amp: Sequence[int | None], budget: int,
+                ) -> tuple[float | None, str]:  # fmt: skip
+    """Low-level over AMP env steps to the success level, mean over training seeds.
+
+    Args:
+        low: Low-level control's env steps to the level per seed (None: not reached).
+        amp: AMP's, per seed.
+        budget: Low-level control's env steps per run (an unreached seed counts as this).
+
+    Returns:
+        ``(ratio, qualifier)``: ``"="`` exact, ``"≥"`` a lower bound (a low-level seed did
+        not reach the level), or ``(None, why)`` when AMP did not reach it on every seed
+        (or there are no runs).
+    """
+    if not low or not amp:
+        return None, "no runs"
+    if any(a is None for a in amp):
+        return None, "AMP did not reach the level on every seed"
+    mean_amp = sum(cast(int, a) for a in amp) / len(amp)
+    mean_low = sum(budget if x is None else x for x in low) / len(low)
+    return mean_low / mean_amp, "≥" if any(x is None for x in low) else "="
+
+
+def render_comparison(summary: Sequence[Mapping[str, Any]], png: Path, base: Path,
+                      notes: Sequence[str] = ()) -> list[str]:  # fmt: skip
+    """The markdown section of the action-space comparison (lines); draws its curves to ``png``.
+
+    Args:
+        summary: :func:`comparison_summary`.
+        png: The curves (success vs env steps and vs wall-clock), linked relative to ``base``.
+        base: The folder of the markdown file.
+        notes: Lines on what could not run (env ids not registered).
+    """
+    level = f"{ex.SUCCESS_LEVEL:.0%}"
+    lines = ["## What the action space buys a learner (issue 12)", ""]
+    lines += [f"- **{space}**: {text}" for space, text in ex.SPACE_USES.items()]
+    lines += [f"- **Not run**: {n.removeprefix('comparison: ')}." for n in notes]
+    lines += [
+        "",
+        "Every learner: the same budget and training seeds (the MaskablePPO settings above; "
+        "the AMP rows are the table's MaskablePPO runs), periodic evaluations for the "
+        f"curves, and the held-out seeds of the table for the final numbers. *To {level}*: the "
+        "first periodic evaluation at that success rate, per training seed (mean when every "
+        "seed reached it); wall-clock from the start of the training envs.",
+        "",
+        f"| task | action space | algorithm | seeds | env steps to {level} | wall-clock to "
+        f"{level} | held-out success (mean ± sd, min–max) |",
+        "|---|---|---|---:|---|---|---|",
+    ]
+    for t in summary:
+        for space, sp in t["spaces"].items():
+            runs = sp["runs"]
+            if not runs:
+                lines.append(f"| `{t['task']}` | {space} | {sp['algo']} | 0 | not run | | |")
+                continue
+            steps = [r["to_level"]["env_steps"] for r in runs]
+            walls = [r["to_level"]["wall_s"] for r in runs]
+            budget = max(r["budget"] for r in runs)
+            lines.append(
+                f"| `{t['task']}` | {space} | {sp['algo']} | {len(runs)} "
+                f"| {_reached(steps, budget, lambda x: f'{x:,.0f}')} "
+                f"| {_reached(walls, budget, duration)} | {_spread([r['heldout'] for r in runs])} |"
+            )
+    lines += ["", "**Finding.**", ""]
+    lines += _findings(summary)
+    searched = [t for t in summary if t["search"]]
+    if searched:
+        lines += ["", "Search (the table's agent) on AMP slots and on hand-written primitives, "
+                  "same held-out seeds:", "",
+                  "| task | action space | success | 95% CI | mean steps | ms/step |",
+                  "|---|---|---:|---:|---:|---:|"]  # fmt: skip
+        for t in searched:
+            for space, r in t["search"].items():
+                lo, hi = r.success_ci95
+                lines.append(f"| `{t['task']}` | {space} | {r.n_successes}/{r.n_episodes} "
+                             f"| {lo:.0%}–{hi:.0%} | {r.mean_steps:.1f} "
+                             f"| {r.time_per_step_ms:.0f} |")  # fmt: skip
+    if any(sp["runs"] for t in summary for sp in t["spaces"].values()):
+        plot_comparison(summary, png)
+        lines += ["", f"![comparison]({_relative(png, base)})"]
+    return [*lines, ""]
+
+
+def _reached(values: Sequence[Any], budget: int, fmt: Any) -> str:
+    """Per-seed values to the level: their mean when all reached it, else which did."""
+    got = [v for v in values if v is not None]
+    if not got:
+        return f"not reached in {budget:,} steps"
+    each = ", ".join("–" if v is None else fmt(v) for v in values)
+    if len(got) == len(values):
+        return f"{fmt(sum(got) / len(got))} ({each})"
+    return f"{len(got)} of {len(values)} seeds ({each}; – not reached in {budget:,} steps)"
+
+
+def _spread(rates: Sequence[float | None]) -> str:
+    got = [r for r in rates if r is not None]
+    if not got:
+        return "not evaluated"
+    mean = sum(got) / len(got)
+    sd = (sum((r - mean) ** 2 for r in got) / (len(got) - 1)) ** 0.5 if len(got) > 1 else 0.0
+    text = f"{mean:.0%} ± {sd:.0%} ({min(got):.0%}–{max(got):.0%})"
+    return text + (f", {len(got)} of {len(rates)} seeds" if len(got) < len(rates) else "")
+
+
+def _findings(summary: Sequence[Mapping[str, Any]]) -> list[str]:
+    """The goal's two claims (≥ 10× fewer steps than low-level; beats hand-written), measured."""
+    lines = []
+    wins, compared = 0, 0
+    for t in summary:
+        sp = t["spaces"]
+        amp, low, hand = (sp.get(k, {}).get("runs", []) for k in ("amp", "lowlevel", "handwritten"))
+        if amp and low:
+            budget = max(r["budget"] for r in low)
+            ratio, how = steps_ratio([r["to_level"]["env_steps"] for r in low],
+                                     [r["to_level"]["env_steps"] for r in amp], budget)  # fmt: skip
+            if ratio is None:
+                verdict = f"ratio undetermined: {how}"
+            else:
+                bound = "at least " if how == "≥" else ""
+                known = ratio >= 10 or how == "="  # a lower bound below 10 decides nothing
+                status = (
+                    ("**met**" if ratio >= 10 else "**missed**") if known else "**undetermined**"
+                )
+                verdict = (f"low-level / AMP env steps to {ex.SUCCESS_LEVEL:.0%}: {bound}"
+                           f"{ratio:.1f}× (goal ≥ 10×: {status}"
+                           + ("; low-level did not reach it on every seed, counted as its "
+                              f"{budget:,}-step budget)" if how == "≥" else ")"))  # fmt: skip
+            lines.append(f"- `{t['task']}`: {verdict}.")
+        a = [r["heldout"] for r in amp if r["heldout"] is not None]
+        h = [r["heldout"] for r in hand if r["heldout"] is not None]
+        if a and h:
+            compared += 1
+            ma, mh = sum(a) / len(a), sum(h) / len(h)
+            wins += ma > mh
+            word = "beats" if ma > mh else "does not beat"
+            lines.append(f"- `{t['task']}`: AMP {word} hand-written primitives in held-out "
+                         f"success ({ma:.0%} vs {mh:.0%}, means over seeds).")  # fmt: skip
+    if compared:
+        status = "**met**" if wins >= 2 else "**missed**"
+        lines.append(f"- AMP beats hand-written primitives on {wins} of {compared} tasks "
+                     f"(goal: at least 2: {status}).")  # fmt: skip
+    return lines or ["- nothing measured yet."]
 
 
 # ----------------------------------------------------------------------------- robustness

@@ -68,8 +68,8 @@ class EpisodeResult:
         final_goal_distance: ``info["goal_distance"]`` at the end (m), NaN if absent.
         primitives: Executed contact modes ``"cs|ss"`` → count (``"(no-op)"`` for none).
         slots: Slot names → count.
-        actions: The actions taken, in order (replaying them from the same seed repeats
-            the episode: the env is deterministic).
+        actions: The slots taken, in order (replaying them from the same seed repeats
+            the episode: the env is deterministic); empty for ``Box`` actions.
         initial_condition: :func:`fingerprint` of :func:`initial_condition` after the
             reset: equal for two episodes exactly when they start from the same problem.
     """
@@ -385,6 +385,8 @@ def run_episode(env: gym.Env, agent: Agent, seed: int, frames: list | None = Non
     Returns:
         The episode's :class:`EpisodeResult`.
     """
+    import numpy as np
+
     obs, info = env.reset(seed=seed)
     ic = fingerprint(initial_condition(env, obs))
     agent.reset(seed)
@@ -399,7 +401,9 @@ def run_episode(env: gym.Env, agent: Agent, seed: int, frames: list | None = Non
     while not done:
         t0 = time.perf_counter()
         action = agent.act(obs, info)
-        actions.append(int(action))
+        slot = np.ndim(action) == 0  # a slot index; else a Box action (low-level control)
+        if slot:
+            actions.append(int(action))
         t1 = time.perf_counter()
         obs, reward, terminated, truncated, info = env.step(action)
         t2 = time.perf_counter()
@@ -411,7 +415,7 @@ def run_episode(env: gym.Env, agent: Agent, seed: int, frames: list | None = Non
         invalid = bool(info.get("invalid_action", False))
         n_invalid += invalid
         primitives[str(info.get("primitive", "")) or _NOOP] += 1
-        if names is not None and not invalid and 0 <= int(action) < len(names):
+        if slot and names is not None and not invalid and 0 <= int(action) < len(names):
             slots[str(names[int(action)])] += 1
         if frames is not None:
             frames.extend(take_frames(env))

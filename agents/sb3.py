@@ -100,10 +100,13 @@ def detect_algo(path: str | Path) -> str:
 class SB3Agent(Agent):
     """Acts with a trained SB3 model; MaskablePPO is given ``info["action_mask"]``.
 
+    A PPO model of a ``Box`` action space (the low-level control baseline) acts with its
+    action array, shape the space's; every other model with a slot index.
+
     Args:
         model: A ``MaskablePPO``, ``PPO`` or ``DQN`` instance.
         deterministic: Greedy actions (``True``) or samples from the policy.
-        n_actions: Number of slots (default: the model's action space).
+        n_actions: Number of slots (default: the model's action space; 0 for a ``Box``).
     """
 
     name: ClassVar[str] = "sb3"
@@ -113,7 +116,10 @@ class SB3Agent(Agent):
     ) -> None:
         self.model = model
         self.deterministic = bool(deterministic)
-        self.n_actions = int(model.action_space.n if n_actions is None else n_actions)
+        self.shape: tuple[int, ...] | None = None  # a Box action's shape, None for slots
+        if n_actions is None and not hasattr(model.action_space, "n"):
+            self.shape = tuple(model.action_space.shape)
+        self.n_actions = int(getattr(model.action_space, "n", 0) if n_actions is None else n_actions)
         self.uses_masks = type(model).__name__ == "MaskablePPO"
 
     @classmethod
@@ -156,8 +162,11 @@ class SB3Agent(Agent):
         if seed is not None and not self.deterministic:
             self.model.set_random_seed(seed)
 
-    def act(self, obs: Any, info: Mapping[str, Any]) -> int:
-        """The model's action; MaskablePPO chooses among the valid slots only."""
+    def act(self, obs: Any, info: Mapping[str, Any]) -> Any:
+        """The model's slot (MaskablePPO chooses among the valid ones), or its Box action."""
+        if self.shape is not None:
+            action, _ = self.model.predict(obs, deterministic=self.deterministic)
+            return np.asarray(action, dtype=np.float32).reshape(self.shape)
         if self.uses_masks:
             mask = action_mask(info, self.n_actions)
             if not mask.any():  # an all-False mask has no distribution; the env no-ops

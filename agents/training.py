@@ -260,7 +260,7 @@ def _train_sb3(config: TrainConfig, command: str) -> TrainResult:
 
     torch.set_num_threads(max(config.torch_threads, 1))
     # Everything is checked before the disk is touched: env id, env keywords, parameters.
-    check_env_id(config.env)
+    check_env_id(config.env, masks=config.algo == "maskable_ppo")
     hyper = {**HYPERPARAMS[config.algo], **config.hyperparams}
     probe = make_env(config.env, config.env_kwargs)  # in-process: a bad keyword fails here
     try:

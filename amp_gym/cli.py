@@ -26,23 +26,25 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def check_env_id(env_id: str) -> str:
+def check_env_id(env_id: str, masks: bool = False) -> str:
     """Check, without making it, that ``env_id`` names an amp_gym env.
 
-    An amp_gym env is one whose class offers ``action_masks()`` over primitive slots
-    (docs/env_contract.md); an env id whose entry point is a factory function is accepted
-    unchecked.
+    An amp_gym env is an id in the ``amp_gym`` namespace (the tasks and their baseline action
+    spaces, ``…HandWritten-v1``, ``…LowLevel-v1``) or one whose class offers
+    ``action_masks()`` over primitive slots (docs/env_contract.md); an env id whose entry
+    point is a factory function is accepted unchecked.
 
     Args:
         env_id: A registered id (``amp_gym/PushBox-v1``) or ``module:Id``.
+        masks: The env must offer ``action_masks()`` (MaskablePPO).
 
     Returns:
         ``env_id``, unchanged.
 
     Raises:
         InvalidOption: Unknown or deprecated id (Gymnasium's message, with its suggestion),
-            a module that cannot be imported, or an env that is not an amp_gym env (e.g.
-            ``CartPole-v1``).
+            a module that cannot be imported, an env that is not an amp_gym env (e.g.
+            ``CartPole-v1``), or, with ``masks``, an env class without ``action_masks()``.
     """
     import importlib
 
@@ -65,11 +67,18 @@ def check_env_id(env_id: str) -> str:
         raise InvalidOption(f"--env: {exc}") from exc
     entry = spec.entry_point
     creator = load_env_creator(entry) if isinstance(entry, str) else entry
-    if isinstance(creator, type) and not callable(getattr(creator, "action_masks", None)):
+    if not isinstance(creator, type) or callable(getattr(creator, "action_masks", None)):
+        return env_id
+    if spec.namespace != "amp_gym":
         raise InvalidOption(
             f"--env {env_id!r}: not an amp_gym env (no action_masks() over primitive slots); "
             "try amp_gym/PushBox-v1, amp_gym/PivotBlock-v1, amp_gym/PickUpBook-v1 or "
             "amp_gym/RetrieveBottle-v1"
+        )
+    if masks:
+        raise InvalidOption(
+            f"--env {env_id!r}: has no action masks (action_masks()), which MaskablePPO "
+            "needs; train it with --algo ppo"
         )
     return env_id
 

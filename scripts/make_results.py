@@ -7,6 +7,11 @@ Reproduce (the full run, hours on the 2-core machine; ``--plan`` estimates it)::
     python scripts/make_results.py --reuse             # resume: skip cells with a valid record
     python scripts/make_results.py --render-only       # the report from the records alone
 
+With ``--comparison`` (or ``--only-comparison``) it also runs issue 12's comparison: for
+each task of ``--comparison-tasks``, MaskablePPO on AMP slots (the table's cells), PPO on
+hand-written primitives and PPO on low-level control, with the same budget and training
+seeds, evaluated on the held-out seeds, and search on AMP against search on hand-written.
+
 What it runs (AMP §8.3–8.4; the data and the cells are :mod:`agents.experiments`): every
 task × agent (random, greedy, search, MaskablePPO) on 100 held-out seeds; MaskablePPO
 trained per task and training seed (:func:`agents.training.train`, what ``train.py``
@@ -48,9 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--agents", nargs="+", default=list(ex.AGENTS), choices=ex.AGENTS)
     p.add_argument("--episodes", type=int, default=ex.N_HELDOUT, help="held-out seeds per cell")
     p.add_argument("--train-seeds", type=int, nargs="+", default=list(ex.TRAIN_SEEDS),
-                   help="MaskablePPO training seeds")  # fmt: skip
+                   help="training seeds (every learner)")  # fmt: skip
     p.add_argument("--timesteps", type=int, default=ex.PPO["timesteps"],
-                   help="MaskablePPO env steps per training run")  # fmt: skip
+                   help="env steps per training run (every learner)")  # fmt: skip
     p.add_argument("--n-envs", type=int, default=ex.PPO["n_envs"], help="training envs")
     p.add_argument("--eval-freq", type=int, default=ex.PPO["eval_freq"],
                    help="env steps between periodic evaluations (the learning curve)")  # fmt: skip
@@ -61,6 +66,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-variants", action="store_true", help="no robustness experiments")
     p.add_argument("--only-variants", action="store_true",
                    help="only the robustness experiments (no table, no training)")  # fmt: skip
+    p.add_argument("--comparison", action="store_true",
+                   help="also the action-space comparison (AMP, hand-written, low-level)")  # fmt: skip
+    p.add_argument("--only-comparison", action="store_true",
+                   help="only the comparison (no table beyond its AMP cells, no variants)")  # fmt: skip
+    p.add_argument("--comparison-tasks", nargs="+", default=list(ex.COMPARISON_TASKS),
+                   metavar="TASK", help="task names of the comparison")  # fmt: skip
     p.add_argument("--only-cells", nargs="+", default=None, metavar="PATTERN",
                    help="only cells whose name matches (shell wildcards; their inputs too)")  # fmt: skip
     p.add_argument("--reuse", action="store_true",
@@ -110,15 +121,18 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
     unknown = sorted(set(args.variants or ()) - set(known))
     if unknown:
         raise ValueError(f"--variants: unknown {unknown}; variants are {known}")
-    variants = () if args.no_variants else tuple(
+    only = args.only_variants or args.only_comparison
+    variants = () if args.no_variants or args.only_comparison else tuple(
         v for v in ex.VARIANTS
         if v.env_id in args.tasks and (args.variants is None or v.name in args.variants)
     )  # fmt: skip
     ppo = {"timesteps": args.timesteps, "n_envs": args.n_envs, "eval_freq": args.eval_freq,
            "eval_episodes": args.eval_episodes}  # fmt: skip
     config = ex.Config(tasks=tuple(args.tasks), agents=tuple(args.agents),
-                            n_episodes=args.episodes, train_seeds=tuple(args.train_seeds),
-                            ppo=ppo, variants=variants, table=not args.only_variants)  # fmt: skip
+                       n_episodes=args.episodes, train_seeds=tuple(args.train_seeds),
+                       ppo=ppo, variants=variants, table=not only,
+                       comparison=tuple(args.comparison_tasks)
+                       if args.comparison or args.only_comparison else ())  # fmt: skip
     cells, notes = ex.plan_cells(config)
     cells = ex.cells_matching(cells, args.only_cells)
     runs, out = Path(args.runs), Path(args.out)
@@ -138,7 +152,7 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
     command = shlex.join(["python", "scripts/make_results.py", *argv])
     figs = out.parent / "results"
     text = report.render_report(cells, records, command, now, figs, out, notes, variants,
-                                _shown(runs))  # fmt: skip
+                                _shown(runs), config.spaces)  # fmt: skip
     if any(a for a in argv if fnmatch.fnmatchcase(a, "--only-*")):
         out = runs / "report.md"  # a partial run does not overwrite the full report
     out.parent.mkdir(parents=True, exist_ok=True)

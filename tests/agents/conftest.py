@@ -31,3 +31,12 @@ def fake():
     env = gym.make(FAKE_ID)
     yield env
     env.close()
+
+
+@pytest.fixture
+def baseline_ids():
+    """FakeReach's hand-written and low-level ids, registered for one test."""
+    from tests.agents.fake_baselines import registered
+
+    with registered() as ids:
+        yield ids
