@@ -143,7 +143,8 @@ class AmpRunner:
         mu = combined_friction(world.lateral_friction("object"), self.model_fingertip_friction)
         # the world's hand contacts carry the fingertips' force limits (never None)
         forces = [cast(float, h.max_normal_force) for h in hands]
-        return placement.hand_contacts([mu] * placement.n_fingers, forces)
+        gammas = [h.torsional_friction for h in hands]
+        return placement.hand_contacts([mu] * placement.n_fingers, forces, gammas)
 
     # ------------------------------------------------------------------ AMP
 
@@ -265,5 +266,6 @@ def _library_key(scene: Scene, hands: Sequence[HandContact]) -> bytes:
     parts.append(np.array([scene.mass, *scene.com, *scene.gravity], dtype=np.float64))
     for h in hands:
         limit = -1.0 if h.max_normal_force is None else h.max_normal_force
-        parts.append(np.array([*h.point, *h.normal, *h.tangent, h.mu, limit], dtype=np.float64))
+        values = [*h.point, *h.normal, *h.tangent, h.mu, limit, h.torsional_friction]
+        parts.append(np.array(values, dtype=np.float64))
     return np.concatenate(parts).tobytes()
