@@ -264,6 +264,11 @@ def _train_sb3(config: TrainConfig, command: str) -> TrainResult:
     hyper = {**HYPERPARAMS[config.algo], **config.hyperparams}
     probe = make_env(config.env, config.env_kwargs)  # in-process: a bad keyword fails here
     try:
+        if config.algo == "maskable_ppo" and not hasattr(probe.action_space, "n"):
+            raise InvalidOption(
+                f"--env {config.env!r}: a {probe.action_space} action space, not slots with "
+                "masks, which MaskablePPO needs; train it with --algo ppo"
+            )
         policy = "MultiInputPolicy" if _is_dict_space(probe.observation_space) else "MlpPolicy"
         _make_model(cls, policy, DummyVecEnv([lambda: probe]), config, hyper)
     finally:

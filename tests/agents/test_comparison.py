@@ -117,6 +117,16 @@ def test_maskable_ppo_is_refused_on_an_env_without_masks_in_one_line(baseline_id
 
 
 @pytest.mark.rl
+@pytest.mark.sim
+def test_maskable_ppo_is_refused_on_the_low_level_box_action_space_in_one_line(capsys):
+    import train
+
+    assert train.main(["--env", "amp_gym/PushBoxLowLevel-v1", "--no-progress", "-f", "x"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Box(" in err and "train it with --algo ppo" in err
+
+
+@pytest.mark.rl
 def test_the_baselines_train_with_ppo_and_their_models_are_evaluated(tmp_path, repo,  # noqa: F811
                                                                      baseline_ids):  # fmt: skip
     cells, _ = ex.plan_cells(_config(comparison=("FakeReach",), table=False, train_seeds=(0,)))
