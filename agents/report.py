@@ -16,6 +16,7 @@ from agents import experiments as ex
 from agents.experiments import Cell, task_name
 from agents.plots import plot_comparison, plot_learning_curves, plot_robustness
 from agents.rollout import RolloutReport, wilson_interval
+from amp_gym import LOW_LEVEL_EPISODE_STEPS
 from amp_gym.provenance import CODE_PATHS
 
 __all__ = [
@@ -346,7 +347,9 @@ def render_comparison(summary: Sequence[Mapping[str, Any]], png: Path, base: Pat
         "the AMP rows are the table's MaskablePPO runs), periodic evaluations for the "
         f"curves, and the held-out seeds of the table for the final numbers. *To {level}*: the "
         "first periodic evaluation at that success rate, per training seed (mean when every "
-        "seed reached it); wall-clock from the start of the training envs.",
+        "seed reached it); wall-clock from the start of the training envs, periodic "
+        f"evaluations included (a low-level episode is up to {LOW_LEVEL_EPISODE_STEPS} "
+        "control steps).",
         "",
         f"| task | action space | algorithm | seeds | env steps to {level} | wall-clock to "
         f"{level} | held-out success (mean ± sd, min–max) |",
