@@ -57,10 +57,11 @@ _GUESS_EPISODE_S = {
 _GUESS_TRAIN_STEPS_PER_S = {"PushBox": 20.7, "PivotBlock": 18.4, "PickUpBook": 23.6,
                             "RetrieveBottle": 12.3}  # fmt: skip
 _GUESS_DEFAULT_EPISODE_S = 1.0
-#: Guessed (not measured) training env steps per second of the baseline action spaces, as a
-#: multiple of the AMP env's: a hand-written primitive runs the same physics without AMP; a
-#: low-level step is one control interval.
-_GUESS_SPACE_SPEEDUP = {"HandWritten": 2.0, "LowLevel": 10.0}
+#: Rough env steps per second of the baseline action spaces as a multiple of the AMP env's:
+#: ms per step of 2 held-out PushBox episodes each (AMP 215, hand-written 97, low-level 34;
+#: ``make_results.py --only-comparison --comparison-tasks PushBox --timesteps 256`` at
+#: b0c355b, loaded 2-core machine); only for ``--plan`` estimates.
+_GUESS_SPACE_SPEEDUP = {"HandWritten": 2.2, "LowLevel": 6.3}
 
 
 # ----------------------------------------------------------------------------- records
