@@ -206,9 +206,111 @@ class FlipBlockTask(Task):
 
 
 class FlipBlockEnv(PrimitiveEnv):
-    """Turn a block upside down on a table: two pivots about successive edges (HiDex, CMGMP).
+    """Turn a block upside down on a table: two pivots about successive edges.
 
-    To be documented.
+    ## Description
+    A block (nominal 6 x 8 x 6 cm, 0.3 kg: square in its x-z plane, the rolling plane;
+    drawn per episode, see Starting State) stands on a table with friction 1.0 nominal
+    (a rubber mat: the pivot edge must stick while a fingertip pushes). It must end
+    upside down -- turned by π about its y axis, resting on its top face -- where two
+    rolls towards its +x lay it, ``size_x + size_z`` (about 12 cm) from its start: the
+    block-flipping task of the contact-mode planners after AMP (CMGMP, HiDex). One
+    pivot about a bottom edge gives only 90° (the block lies on its +x side); the
+    second must turn it about another edge, the one between the +x and the top face,
+    which is a bottom edge only once the block lies. Each roll is pushed from behind
+    with a fingertip near the upper edge of the back face until the block passes its
+    balance point, then lowered (or let fall) onto the next face; AMP finds both
+    phases: the push while the block can rest on its edge contacts, the lowering with
+    a fingertip on the front face after it could not. The fingertips' friction is
+    0.5 by default (at 0.8 AMP also tips the block by dragging its top face forwards,
+    which slips in PyBullet).
+
+    ## Action Space
+    ``Discrete(7)``: slot ``i = 2 g + m`` pairs placement group ``g`` of (``high``: the
+    ±x faces off-centre towards the top face, ``face±x@+z``, the back and front faces
+    of the first roll; ``high_end``: the ±z faces off-centre towards -x,
+    ``face±z@-x``, the back and front faces of the second roll, the block lying on
+    +x; ``centre``: the centres of the ±x and ±z faces) with motion ``m`` of
+    (``roll@-z``: rotate by ``rotation_step`` = 15° about the block's y axis, top
+    towards +x, about the edge between its +x and -z faces, the standing block's
+    bottom front edge; ``roll@+z``: the same rotation about the edge between +x and
+    +z, the lying block's bottom front edge). The two motions differ only in their
+    pivot (cosine about 0.6 between their twists), so this task's ``min_alignment``
+    is 0.7 and each roll's primitives fill their own slots. The groups are kinds of
+    placement generated from the block's geometry (:mod:`amp_gym.sim.placements`), the
+    same for every size; a slot holds the best-ranked feasible primitive over its
+    group's free placements, and ``info["placement"]`` names the one a step used.
+    Masked / out-of-range actions are no-ops with ``info["invalid_action"] = True``.
+
+    The last slot, ``6`` (``held/release``), opens the fingers: the holding
+    fingertips back off and park and the physics goes on (the block may fall onto
+    its next face). It is valid exactly while fingertips hold the object. After a
+    primitive the fingers keep holding exactly when the object could not rest on
+    its environment contacts alone (AMP's quasi-static model; no goal is read).
+
+    ## Observation Space
+    ``Box(float32, (74,))``: rows 0-16 as in :class:`~amp_gym.envs.push_box.PushBoxEnv`
+    (goal position error in world and object frames (m), rotation vector to the goal
+    (world, rad), goal_distance (m), number of environment contacts, six face-contact
+    flags), then:
+
+    | Num | Observation | Min | Max | Unit |
+    |-----|-------------|-----|-----|------|
+    | 17 | roll of the block's z axis towards its heading (0 standing, π/2 on +x, π upside down) | -π/2 | 3π/2 | rad |
+    | 18 + 8i | slot i: mask bit | 0 | 1 | flag |
+    | 19-24 + 8i | slot i: unit ranked twist ``[v, L w] / ‖·‖`` | -1 | 1 | object |
+    | 25 + 8i | slot i: cos(ranked twist, twist to the goal) | -1 | 1 | 1 |
+
+    Slot 6 (release): mask bit = fingertips hold the object; twist and cosine 0.
+
+    ## Rewards
+    ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step
+    (``- 0.1`` more if invalid, ``- 1`` on a blow-up); ``goal_distance`` is measured
+    along the rolls: the horizontal distance of the block's centre to the goal's (m)
+    + ``(size_x + size_z) / π`` (m) × the angle between the block's z axis and world
+    -z, so ``2 (size_x + size_z)`` standing, half of that on the +x side, 0 flipped.
+
+    ## Starting State
+    Drawn per ``reset(seed=...)`` from ``np_random``, uniform, in this order (option
+    ``randomize``; docs/env_contract.md "Variation"):
+
+    | Key | Range | Unit | What |
+    |-----|-------|------|------|
+    | ``mass`` | [0.7, 1.3] | x nominal (0.3 kg) | block mass |
+    | ``size_x``, ``size_z`` | [0.93, 1.07] each | x nominal (6, 6 cm) | extents in the rolling plane (aspect 0.87-1.15) |
+    | ``size_y`` | [0.9, 1.1] | x nominal (8 cm) | extent along the roll axis |
+    | ``object_friction`` | [0.95, 1.05] | x nominal (1.0) | block lateral friction |
+    | ``table_friction`` | [0.9, 1.2] | x nominal (1.0) | table lateral friction (the pivot edge sticks) |
+    | ``fingertip_friction`` | [0.85, 1.15] | x nominal (0.5) | fingertip lateral friction |
+    | ``x``, ``y`` | [-0.05, 0.05] each | m | start position of the block centre |
+    | ``yaw`` | [-π, π] | rad | start yaw |
+
+    The block stands upright at that pose. The goal: the start turned by π about the
+    block's y axis, its centre ``size_x + size_z`` further along the block's +x,
+    resting on its top face. The ranges keep both rolls possible with AMP's friction
+    pyramid (a block much wider than tall slides on the table before it tips).
+    ``randomize=False``: the nominal block at the table centre, yaw 0.
+
+    ## Episode End
+    Terminated: success -- checked on the settled physics after the step: the top
+    face is the one on the table (the block's z axis within 10° of world -z), the
+    centre within 4 cm of the goal's (horizontally; near the start), at rest (below
+    2 cm/s); the block fell off the table; the physics diverged. Truncated: after 30
+    steps. The obvious one-primitive strategy fails: one pivot about a bottom edge
+    turns the block by only 90°, onto its side.
+
+    ## Arguments
+    :class:`FlipBlockOptions`: those of :class:`~amp_gym.envs.options.CommonOptions`
+    (``object_shape`` ``"block"`` only; ``fingertip_friction`` 0.5 and
+    ``min_alignment`` 0.7 by default here) plus ``rotation_step`` (rad).
+
+    ## Info
+    docs/env_contract.md's keys, plus ``failure``, ``diverged``, ``execution_error``,
+    ``plan_knots``, ``n_env_contacts``.
+
+    ## Version History
+    * v1: first version (issue 12), with issue 11's v1 contract: variation by default,
+      generated placements, physical release.
     """
 
     def __init__(self, render_mode: str | None = None, **options: Any) -> None:
