@@ -30,28 +30,26 @@ __all__ = ["FlipBlockTask", "FlipBlockEnv", "FlipBlockOptions"]
 _SUCCESS_ANGLE = math.radians(10.0)  # rad between the block's top-face normal and world -z
 _SUCCESS_POSITION = 0.04  # m: horizontal distance of the flipped block's centre to the goal's
 _REST_SPEED = 0.02  # m/s: the block must be (nearly) at rest to count as flipped
-_FINGERTIP_FRICTION = 0.5  # the fingertips' default friction for this task (see the env)
 _MIN_ALIGNMENT = 0.7  # the slots' default min_alignment for this task (see the options)
 _DOWN = np.array([0.0, 0.0, -1.0])
-# the common options' checks of the fields whose defaults this task changes
-_CHECKS = {f.name: f.metadata["check"] for f in fields(CommonOptions)}
+# the common option's check of the field whose default this task changes
+_CHECK_ALIGNMENT = next(
+    f.metadata["check"] for f in fields(CommonOptions) if f.name == "min_alignment"
+)
 
 
 @dataclass(frozen=True, kw_only=True)
 class FlipBlockOptions(CommonOptions):
-    """FlipBlock's options: the common ones (two defaults changed) and its own.
+    """FlipBlock's options: the common ones (one default changed) and its own.
 
     Attributes:
-        fingertip_friction: Lateral friction of both fingertips: 0.5 here (at 0.8 AMP
-            also tips the block by dragging its top face, which slips in PyBullet).
-        min_alignment: 0.7 here: the two rolls' motions (same rotation, pivots on
+        min_alignment: 0.7 here: the two rolls' motions (the same rotation, pivots on
             different edges) have a cosine of about 0.6, so at the common 0.3 each
-            roll's primitives would fill both slots.
+            roll's primitives would fill both rolls' slots.
         rotation_step: rad per pivot.
     """
 
-    fingertip_friction: float = option(_FINGERTIP_FRICTION, _CHECKS["fingertip_friction"])
-    min_alignment: float = option(_MIN_ALIGNMENT, _CHECKS["min_alignment"])
+    min_alignment: float = option(_MIN_ALIGNMENT, _CHECK_ALIGNMENT)
     rotation_step: float = option(math.radians(15.0), positive_number)
 
 
@@ -75,7 +73,7 @@ class FlipBlockTask(Task):
         # mass 0.21-0.39 kg; 5.6-6.4 x 7.2-8.8 x 5.6-6.4 cm (the x-z aspect within 0.87-1.15:
         # a block much wider than tall does not tip before the pivot edge slides); table
         # 0.9-1.2, block 0.95-1.05 (combined 0.86-1.26: AMP's friction pyramid holds the
-        # push that tips the worst aspect); fingertips 0.425-0.575
+        # push that tips the worst aspect); fingertips 0.68-0.92
         **object_variation(
             mass=(0.7, 1.3),
             size_x=(0.93, 1.07),
@@ -221,9 +219,7 @@ class FlipBlockEnv(PrimitiveEnv):
     with a fingertip near the upper edge of the back face until the block passes its
     balance point, then lowered (or let fall) onto the next face; AMP finds both
     phases: the push while the block can rest on its edge contacts, the lowering with
-    a fingertip on the front face after it could not. The fingertips' friction is
-    0.5 by default (at 0.8 AMP also tips the block by dragging its top face forwards,
-    which slips in PyBullet).
+    a fingertip on the front face after it could not.
 
     ## Action Space
     ``Discrete(7)``: slot ``i = 2 g + m`` pairs placement group ``g`` of (``high``: the
@@ -281,7 +277,7 @@ class FlipBlockEnv(PrimitiveEnv):
     | ``size_y`` | [0.9, 1.1] | x nominal (8 cm) | extent along the roll axis |
     | ``object_friction`` | [0.95, 1.05] | x nominal (1.0) | block lateral friction |
     | ``table_friction`` | [0.9, 1.2] | x nominal (1.0) | table lateral friction (the pivot edge sticks) |
-    | ``fingertip_friction`` | [0.85, 1.15] | x nominal (0.5) | fingertip lateral friction |
+    | ``fingertip_friction`` | [0.85, 1.15] | x nominal (0.8) | fingertip lateral friction |
     | ``x``, ``y`` | [-0.05, 0.05] each | m | start position of the block centre |
     | ``yaw`` | [-π, π] | rad | start yaw |
 
@@ -301,8 +297,8 @@ class FlipBlockEnv(PrimitiveEnv):
 
     ## Arguments
     :class:`FlipBlockOptions`: those of :class:`~amp_gym.envs.options.CommonOptions`
-    (``object_shape`` ``"block"`` only; ``fingertip_friction`` 0.5 and
-    ``min_alignment`` 0.7 by default here) plus ``rotation_step`` (rad).
+    (``object_shape`` ``"block"`` only; ``min_alignment`` 0.7 by default here) plus
+    ``rotation_step`` (rad).
 
     ## Info
     docs/env_contract.md's keys, plus ``failure``, ``diverged``, ``execution_error``,

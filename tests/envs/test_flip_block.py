@@ -168,7 +168,7 @@ def test_the_motions_pivot_about_the_episodes_bottom_front_edges():
 
 def test_the_task_defaults_differ_where_documented():
     s = resolve_options(FlipBlockTask, {})
-    assert (s.fingertip_friction, s.min_alignment, s.table_friction) == (0.5, 0.7, 1.0)
+    assert (s.fingertip_friction, s.min_alignment, s.table_friction) == (0.8, 0.7, 1.0)
     assert s.rotation_step == pytest.approx(math.radians(15.0))
 
 
