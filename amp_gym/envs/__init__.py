@@ -10,6 +10,7 @@ from amp_gym import ENV_IDS
 from amp_gym.envs.amp_runner import AmpRunner
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.executor import ExecutionResult, ExecutionSettings, execute_primitive
+from amp_gym.envs.flip_block import FlipBlockEnv, FlipBlockOptions, FlipBlockTask
 from amp_gym.envs.moved import moved_names
 from amp_gym.envs.observation import ObservationLayout
 from amp_gym.envs.options import CommonOptions, option_defaults, resolve_options
@@ -32,6 +33,7 @@ __all__ = [
     "PivotBlockEnv",
     "PickUpBookEnv",
     "RetrieveBottleEnv",
+    "FlipBlockEnv",
     # tasks
     "Task",
     "Motion",
@@ -39,12 +41,14 @@ __all__ = [
     "PivotBlockTask",
     "PickUpBookTask",
     "RetrieveBottleTask",
+    "FlipBlockTask",
     # options
     "CommonOptions",
     "PushBoxOptions",
     "PivotBlockOptions",
     "PickUpBookOptions",
     "RetrieveBottleOptions",
+    "FlipBlockOptions",
     "resolve_options",
     "option_defaults",
     # machinery

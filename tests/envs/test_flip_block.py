@@ -296,3 +296,22 @@ def test_a_seed_gives_the_same_rollout():
 
     for a, b in zip(rollout(), rollout(), strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.sim
+def test_the_spaces_and_the_docstring_tables_follow_the_layout():
+    env = gym.make(ENV_ID)
+    try:
+        u = env.unwrapped
+        layout = u.observation_layout
+        assert env.observation_space.shape == (layout.size,) and layout.n_slots == u.n_slots
+        doc = FlipBlockEnv.__doc__ or ""
+        assert f"``Box(float32, ({layout.size},))``" in doc
+        assert f"``Discrete({u.n_slots})``" in doc
+        (first,) = re.findall(r"\| (\d+) \+ 8i \| slot i: mask bit", doc)
+        assert int(first) == layout.slot_offset(0)
+        for name in u.slot_names[:-1]:  # every slot's group and motion is documented
+            group, motion = name.split("/")
+            assert f"``{group}``" in doc and f"``{motion}``" in doc
+    finally:
+        env.close()
