@@ -30,7 +30,7 @@ __all__ = ["FlipBlockTask", "FlipBlockEnv", "FlipBlockOptions"]
 _SUCCESS_ANGLE = math.radians(10.0)  # rad between the block's top-face normal and world -z
 _SUCCESS_POSITION = 0.04  # m: horizontal distance of the flipped block's centre to the goal's
 _REST_SPEED = 0.02  # m/s: the block must be (nearly) at rest to count as flipped
-_MIN_ALIGNMENT = 0.7  # the slots' default min_alignment for this task (see the options)
+_MIN_ALIGNMENT = 0.8  # the slots' default min_alignment for this task (see the options)
 _DOWN = np.array([0.0, 0.0, -1.0])
 # the common option's check of the field whose default this task changes
 _CHECK_ALIGNMENT = next(
@@ -43,9 +43,10 @@ class FlipBlockOptions(CommonOptions):
     """FlipBlock's options: the common ones (one default changed) and its own.
 
     Attributes:
-        min_alignment: 0.7 here: the two rolls' motions (the same rotation, pivots on
-            different edges) have a cosine of about 0.6, so at the common 0.3 each
-            roll's primitives would fill both rolls' slots.
+        min_alignment: 0.8 here: the two rolls' motions (the same rotation, pivots on
+            different edges) have a cosine of 0.58-0.72 over the drawn sizes (in the
+            ranking's ``[v, L w]``), so at the common 0.3 each roll's primitives would
+            fill both rolls' slots.
         rotation_step: rad per pivot.
     """
 
@@ -231,8 +232,8 @@ class FlipBlockEnv(PrimitiveEnv):
     towards +x, about the edge between its +x and -z faces, the standing block's
     bottom front edge; ``roll@+z``: the same rotation about the edge between +x and
     +z, the lying block's bottom front edge). The two motions differ only in their
-    pivot (cosine about 0.6 between their twists), so this task's ``min_alignment``
-    is 0.7 and each roll's primitives fill their own slots. The groups are kinds of
+    pivot (cosine 0.58-0.72 between their twists), so this task's ``min_alignment``
+    is 0.8 and each roll's primitives fill their own slots. The groups are kinds of
     placement generated from the block's geometry (:mod:`amp_gym.sim.placements`), the
     same for every size; a slot holds the best-ranked feasible primitive over its
     group's free placements, and ``info["placement"]`` names the one a step used.
@@ -297,7 +298,7 @@ class FlipBlockEnv(PrimitiveEnv):
 
     ## Arguments
     :class:`FlipBlockOptions`: those of :class:`~amp_gym.envs.options.CommonOptions`
-    (``object_shape`` ``"block"`` only; ``min_alignment`` 0.7 by default here) plus
+    (``object_shape`` ``"block"`` only; ``min_alignment`` 0.8 by default here) plus
     ``rotation_step`` (rad).
 
     ## Info

@@ -12,6 +12,7 @@ import pytest
 import amp_gym  # noqa: F401 -- registers the ids
 from amp_gym.envs.flip_block import FlipBlockEnv, FlipBlockTask
 from amp_gym.envs.options import resolve_options
+from amp_gym.envs.slots import scaled_twist
 from amp_gym.envs.variation import draw_parameters, resolve_randomize
 from amp_gym.errors import InvalidOption
 from amp_gym.sim.transforms import quaternion_multiply, rotation_matrix, yaw_quaternion
@@ -153,6 +154,28 @@ def test_the_roll_angle_and_the_desired_twist_follow_the_forward_roll(angle):
     assert twist[3:] == pytest.approx([0.0, math.pi - angle, 0.0], abs=1e-9)
 
 
+@pytest.mark.parametrize(("fx", "fz"), [(0.93, 0.93), (0.93, 1.07), (1.07, 0.93), (1.07, 1.07)])
+@pytest.mark.parametrize("fy", [0.9, 1.1])
+def test_the_two_rolls_are_apart_for_the_slots_at_every_drawn_size(fx, fy, fz):
+    """The two motions' cosine in the ranking's ``[v, L w]`` (L: the lying block's
+    contact distance, half its diagonal) is above the common 0.3 and below this task's
+    ``min_alignment``: at 0.3 one roll's primitives would fill the other's slots."""
+    task = FlipBlockTask(
+        resolve_options(
+            FlipBlockTask,
+            {"randomize": {"size_x": (fx, fx), "size_y": (fy, fy), "size_z": (fz, fz)}},
+        )
+    )
+    v = task.variation
+    rng = np.random.default_rng(0)
+    obj = task.begin_episode(draw_parameters(v, task.options.randomize, rng))
+    L = float(np.linalg.norm(obj.size)) / 2
+    q = _y_rotation(math.pi / 2)  # lying on +x
+    a, b = (scaled_twist(m.displacement(q), L) for m in task.motions)
+    cosine = float(a @ b / np.linalg.norm(a) / np.linalg.norm(b))
+    assert 0.3 < cosine < task.options.min_alignment
+
+
 def test_the_motions_pivot_about_the_episodes_bottom_front_edges():
     task, world = _episode(4)
     sx, _, sz = world.object_geometry.extents
@@ -168,7 +191,7 @@ def test_the_motions_pivot_about_the_episodes_bottom_front_edges():
 
 def test_the_task_defaults_differ_where_documented():
     s = resolve_options(FlipBlockTask, {})
-    assert (s.fingertip_friction, s.min_alignment, s.table_friction) == (0.8, 0.7, 1.0)
+    assert (s.fingertip_friction, s.min_alignment, s.table_friction) == (0.8, 0.8, 1.0)
     assert s.rotation_step == pytest.approx(math.radians(15.0))
 
 
