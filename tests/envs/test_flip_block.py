@@ -338,3 +338,25 @@ def test_the_spaces_and_the_docstring_tables_follow_the_layout():
             assert f"``{group}``" in doc and f"``{motion}``" in doc
     finally:
         env.close()
+
+
+@pytest.mark.sim
+def test_a_snapshot_restores_the_half_flipped_block_and_replays_the_same_step():
+    env = gym.make(ENV_ID)
+    try:
+        _, info = env.reset(seed=11)
+        u = env.unwrapped
+        for _ in range(3):  # the first roll: the block lies on its +x face
+            _, _, _, _, info = env.step(_greedy(info))
+        assert u.task.roll_angle(u.world) == pytest.approx(math.pi / 2, abs=math.radians(5))
+        token = u.save_state()
+        action = _greedy(info)
+        first = env.step(action)
+        u.restore_state(token)
+        assert u.task.roll_angle(u.world) == pytest.approx(math.pi / 2, abs=math.radians(5))
+        second = env.step(action)
+        np.testing.assert_array_equal(first[0], second[0])
+        assert first[1] == second[1] and first[4]["primitive"] == second[4]["primitive"]
+        u.remove_state(token)
+    finally:
+        env.close()
