@@ -4,7 +4,7 @@ A block stands on a table and must end on its top face: 180° about its y axis, 
 where it started. One pivot about a bottom edge only lays it on a side face (90°); the
 second pivot is about a different edge (the one between that side face and the top face,
 the bottom front edge only once the block lies), so the task is a sequence of two rolls,
-each pushed up to its balance point from behind and lowered past it from the front
+each a pivot about the bottom front edge driven by a fingertip near an upper edge
 (docs/simulation.md#envs-task).
 """
 
@@ -216,11 +216,13 @@ class FlipBlockEnv(PrimitiveEnv):
     block-flipping task of the contact-mode planners after AMP (CMGMP, HiDex). One
     pivot about a bottom edge gives only 90° (the block lies on its +x side); the
     second must turn it about another edge, the one between the +x and the top face,
-    which is a bottom edge only once the block lies. Each roll is pushed from behind
-    with a fingertip near the upper edge of the back face until the block passes its
-    balance point, then lowered (or let fall) onto the next face; AMP finds both
-    phases: the push while the block can rest on its edge contacts, the lowering with
-    a fingertip on the front face after it could not.
+    which is a bottom edge only once the block lies. What greedy does (AMP's modes,
+    seen in PyBullet): the first roll is pushed from behind by a fingertip near the
+    top of the back face (``face-x@+z``) until the block passes its balance point
+    and falls onto its +x face; the second is driven by the same placement, now on
+    the upward face near its front edge, pressing and dragging it forwards about the
+    new bottom front edge until the block rests on its top face. Search also uses
+    the back-face push of the second roll (``high_end``) and the face centres.
 
     ## Action Space
     ``Discrete(7)``: slot ``i = 2 g + m`` pairs placement group ``g`` of (``high``: the
