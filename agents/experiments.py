@@ -37,6 +37,7 @@ __all__ = [
     "SPACE_USES",
     "SUCCESS_LEVEL",
     "TARGETS",
+    "LEARNER_TASKS",
     "TASKS",
     "TRAIN_SEEDS",
     "VARIANTS",
@@ -52,6 +53,15 @@ __all__ = [
 
 #: The tasks of the report: every registered task.
 TASKS = ENV_IDS
+#: The tasks of :data:`TASKS` whose table trains MaskablePPO (:data:`TRAIN_SEEDS` × the
+#: :data:`PPO` budget each): issue 11's four. The other tasks get random, greedy and search
+#: in the table; a task of :data:`COMPARISON_TASKS` gets its AMP learner from the comparison.
+LEARNER_TASKS = (
+    "amp_gym/PushBox-v1",
+    "amp_gym/PivotBlock-v1",
+    "amp_gym/PickUpBook-v1",
+    "amp_gym/RetrieveBottle-v1",
+)
 AGENTS = ("random", "greedy", "search", "maskable_ppo")
 #: Seeds of the MaskablePPO training runs (one model per task and seed).
 TRAIN_SEEDS = (0, 1, 2)
@@ -331,6 +341,7 @@ class Config:
         agents: Agents of the table.
         n_episodes: Held-out episodes per cell.
         train_seeds: MaskablePPO training seeds.
+        learner_tasks: The env ids of ``tasks`` whose table row trains MaskablePPO.
         ppo: MaskablePPO settings (:data:`agents.experiments.PPO` keys).
         variants: Robustness variants to run (their env must be in ``tasks``).
         table: Whether to run the task × agent table (and the training it needs).
@@ -342,6 +353,7 @@ class Config:
     agents: tuple[str, ...] = AGENTS
     n_episodes: int = N_HELDOUT
     train_seeds: tuple[int, ...] = TRAIN_SEEDS
+    learner_tasks: tuple[str, ...] = LEARNER_TASKS
     ppo: Mapping[str, Any] = field(default_factory=lambda: dict(PPO))
     variants: tuple[Variant, ...] = VARIANTS
     table: bool = True
@@ -411,6 +423,8 @@ def plan_cells(config: Config, slot_names: Callable[[str], Sequence[str]] | None
         for env_id in config.tasks:
             for agent in config.agents:
                 if agent == "maskable_ppo":
+                    if env_id not in config.learner_tasks:
+                        continue
                     for s in config.train_seeds:
                         cells += _learner_cells(env_id, agent, s, config.ppo, seeds)
                 else:

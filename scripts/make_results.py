@@ -51,6 +51,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--tasks", nargs="+", default=list(ex.TASKS), metavar="ENV_ID")
     p.add_argument("--agents", nargs="+", default=list(ex.AGENTS), choices=ex.AGENTS)
+    p.add_argument("--learner-tasks", nargs="+", default=list(ex.LEARNER_TASKS),
+                   metavar="ENV_ID", help="the tasks whose table trains MaskablePPO")  # fmt: skip
     p.add_argument("--episodes", type=int, default=ex.N_HELDOUT, help="held-out seeds per cell")
     p.add_argument("--train-seeds", type=int, nargs="+", default=list(ex.TRAIN_SEEDS),
                    help="training seeds (every learner)")  # fmt: skip
@@ -129,6 +131,7 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
     ppo = {"timesteps": args.timesteps, "n_envs": args.n_envs, "eval_freq": args.eval_freq,
            "eval_episodes": args.eval_episodes}  # fmt: skip
     config = ex.Config(tasks=tuple(args.tasks), agents=tuple(args.agents),
+                       learner_tasks=tuple(args.learner_tasks),
                        n_episodes=args.episodes, train_seeds=tuple(args.train_seeds),
                        ppo=ppo, variants=variants, table=not only,
                        comparison=tuple(args.comparison_tasks)

@@ -24,8 +24,9 @@ TINY = {"timesteps": 64, "n_envs": 1, "eval_freq": 32, "eval_episodes": 2}
 
 
 def _config(**kw):
-    base = dict(tasks=(FAKE_ID,), agents=("search", "maskable_ppo"), n_episodes=2,
-                train_seeds=(0, 1), ppo=dict(TINY), variants=(), spaces=FAKE_SPACES)  # fmt: skip
+    base = dict(tasks=(FAKE_ID,), learner_tasks=(FAKE_ID,), agents=("search", "maskable_ppo"),
+                n_episodes=2, train_seeds=(0, 1), ppo=dict(TINY), variants=(),
+                spaces=FAKE_SPACES)  # fmt: skip
     return ex.Config(**{**base, **kw})
 
 

@@ -344,7 +344,7 @@ def _fake_variants():
 
 def test_plan_cells_orders_needs_first_and_skips_variants_without_their_slots():
     config = ex.Config(tasks=(FAKE_ID,), n_episodes=3, train_seeds=(0, 1),
-                       variants=_fake_variants())  # fmt: skip
+                       learner_tasks=(FAKE_ID,), variants=_fake_variants())  # fmt: skip
     cells, notes = ex.plan_cells(config)
     names = [c.name for c in cells]
     assert names[:3] == ["table/FakeReach/random", "table/FakeReach/greedy",
@@ -362,6 +362,17 @@ def test_plan_cells_orders_needs_first_and_skips_variants_without_their_slots():
     assert [c.name for c in chosen] == ["train/FakeReach/s1", "table/FakeReach/maskable_ppo_s1"]
     with pytest.raises(ValueError, match="matches no cell"):
         ex.cells_matching(cells, ["nope*"])
+
+
+def test_the_table_trains_maskable_ppo_only_on_the_learner_tasks():
+    cells, _ = ex.plan_cells(ex.Config(variants=()))
+    trained = {c.env_id for c in cells if c.kind == "train"}
+    assert trained == set(ex.LEARNER_TASKS) and set(ex.LEARNER_TASKS) <= set(ex.TASKS)
+    for env_id in ex.TASKS:  # every task still gets the agents that need no training
+        for agent in ("random", "greedy", "search"):
+            assert f"table/{ex.task_name(env_id)}/{agent}" in {c.name for c in cells}
+    with_flip = ex.plan_cells(ex.Config(variants=(), comparison=("FlipBlock",)))[0]
+    assert "train/FlipBlock/s0" in {c.name for c in with_flip}  # the comparison's AMP learner
 
 
 def test_the_variants_are_well_formed():
@@ -413,6 +424,7 @@ def _train_record(cell, reached):
 
 def test_the_report_renders_from_records_alone(tmp_path, repo):
     config = ex.Config(tasks=(FAKE_ID,), agents=("random", "greedy", "maskable_ppo"),
+                       learner_tasks=(FAKE_ID,),
                        n_episodes=3, train_seeds=(0, 1), variants=_fake_variants()[:1])  # fmt: skip
     cells, notes = ex.plan_cells(config, slot_names=lambda env_id: ())
     rollouts = [c for c in cells if c.kind == "rollout" and c.agent != "maskable_ppo"]
@@ -527,8 +539,8 @@ def test_search_then_replay_in_the_same_world_repeats_every_episode():
 
 def test_plan_lists_cells_their_records_and_the_cost(tmp_path, capsys):
     mr = load_script()
-    code = mr.main(["--plan", "--tasks", FAKE_ID, "--agents", "greedy", "maskable_ppo",
-                    "--episodes", "3", "--train-seeds", "0", "--runs", str(tmp_path)])  # fmt: skip
+    code = mr.main(["--plan", "--tasks", FAKE_ID, "--learner-tasks", FAKE_ID,
+                    "--agents", "greedy", "maskable_ppo", "--episodes", "3", "--train-seeds", "0", "--runs", str(tmp_path)])  # fmt: skip
     assert code == 0
     out = capsys.readouterr().out
     assert "table/FakeReach/greedy" in out and "train/FakeReach/s0" in out
@@ -581,7 +593,8 @@ def test_make_results_end_to_end_with_training_then_render_only(tmp_path, monkey
     mr = load_script()
     monkeypatch.setattr(mr, "_log", lambda msg: None)
     out = tmp_path / "docs" / "results.md"
-    argv = ["--tasks", FAKE_ID, "--agents", "greedy", "maskable_ppo", "--episodes", "2",
+    argv = ["--tasks", FAKE_ID, "--learner-tasks", FAKE_ID, "--agents", "greedy", "maskable_ppo",
+            "--episodes", "2",
             "--train-seeds", "0", "--timesteps", "256", "--n-envs", "1", "--eval-freq", "128",
             "--eval-episodes", "2", "--no-variants", "--runs", str(tmp_path / "runs"),
             "--out", str(out), "--no-progress"]  # fmt: skip
