@@ -190,6 +190,10 @@ class PrimitiveEnv(gym.Env):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Execute the primitive in slot ``action`` (a no-op if masked or out of range).
 
+        A step that leaves every slot masked (``info["no_valid_action"]``: no primitive
+        is feasible and no fingertip holds the object, so no action can change the
+        state) terminates the episode; the rule reads no goal.
+
         Returns:
             ``(observation, reward, terminated, truncated, info)``; ``truncated`` is
             always False (the time limit is the ``TimeLimit`` wrapper of ``gym.make``).
@@ -223,7 +227,8 @@ class PrimitiveEnv(gym.Env):
             self._info = {**self._info, **step_info}
             self.timing_ms = {"total": 1e3 * (time.perf_counter() - t0)}
             self._record_final_frame()
-            return self._obs.copy(), float(reward), False, False, self._public_info()
+            stuck = bool(self._info["no_valid_action"])
+            return self._obs.copy(), float(reward), stuck, False, self._public_info()
         assert fill is not None and fill.primitive is not None and fill.placement is not None
         assert fill.library is not None
         step_info.update(
@@ -286,7 +291,7 @@ class PrimitiveEnv(gym.Env):
                 distance_before=self._distance, distance_after=distance, success=success
             )
             self._distance = distance
-            terminated = success or bool(self._info["failure"])
+            terminated = success or bool(self._info["failure"] or self._info["no_valid_action"])
             self._info = {**self._info, **step_info}
         timing.update(self.runner.timing_ms)
         timing["total"] = 1e3 * (time.perf_counter() - t0)
@@ -554,6 +559,7 @@ class PrimitiveEnv(gym.Env):
             "goal_distance": float(task.goal_distance(world)),
             "is_success": bool(task.is_success(world)),
             "failure": bool(task.is_failure(world)),
+            "no_valid_action": not bool(self.action_masks().any()),
             "library_size": int(sum(len(lib) for lib in libraries.values())),
             "n_env_contacts": int(scene.n_contacts),
         }
