@@ -78,7 +78,7 @@ class PegOutOfHoleTask(Task):
     # stay liftable from below: 3.4 N plus the lower fingertip's own 0.05 kg, under 4 N.
     variation = {
         # mass 0.3-0.345 kg; peg 2.7-3.3 cm wide and deep, 11-13 cm tall; table, hole block
-        # and ledge 0.51-0.69; fingertips 0.27-0.3
+        # and ledge 0.51-0.69; fingertips 0.264-0.3
         **object_variation(
             mass=(1.0, 1.15),
             size_x=(0.9, 1.1),
@@ -86,7 +86,7 @@ class PegOutOfHoleTask(Task):
             size_z=(0.92, 1.08),
             object_friction=(0.95, 1.0),
             table_friction=(0.85, 1.15),
-            fingertip_friction=(0.9, 1.0),
+            fingertip_friction=(0.88, 1.0),
         ),
         "x": Range(-0.1, 0.1, "m", "hole centre x", 0.0, (-0.2, 0.2)),
         "y": Range(-0.1, 0.1, "m", "hole centre y", 0.0, (-0.2, 0.2)),
@@ -278,7 +278,7 @@ class PegOutOfHoleEnv(PrimitiveEnv):
     | ``size_z`` | [0.92, 1.08] | x nominal (12 cm) | peg height |
     | ``object_friction`` | [0.95, 1.0] | x nominal (1.0) | peg lateral friction |
     | ``table_friction`` | [0.85, 1.15] | x nominal (0.6) | table, hole block and ledge friction |
-    | ``fingertip_friction`` | [0.9, 1.0] | x nominal (0.3) | fingertips' friction |
+    | ``fingertip_friction`` | [0.88, 1.0] | x nominal (0.3) | fingertips' friction |
     | ``x``, ``y`` | [-0.1, 0.1] each | m | hole centre |
     | ``yaw`` | [-π, π] | rad | yaw of the hole, the ledge and the peg |
     | ``clearance`` | [0.0015, 0.003] | m | gap between each side of the peg and the hole |

@@ -11,7 +11,7 @@ import pytest
 
 import amp_gym  # noqa: F401 -- registers the ids
 from amp_gym.amp import contact_dynamics, solve_feasibility
-from amp_gym.envs.peg_out_of_hole import PegOutOfHoleOptions
+from amp_gym.envs.peg_out_of_hole import PegOutOfHoleEnv, PegOutOfHoleOptions, PegOutOfHoleTask
 from amp_gym.errors import InvalidOption
 from amp_gym.sim.transforms import rotation_matrix
 
@@ -98,6 +98,18 @@ def test_snapshot_restores_and_replays(env):
     second = env.step(lever)
     np.testing.assert_array_equal(first[0], second[0])
     assert first[1] == second[1]
+
+
+def test_the_checks_every_task_passes():
+    """The declaration, docstring and layout checks the other tasks' tests run."""
+    from tests.envs import test_observation, test_variation
+
+    test_variation.test_every_task_draws_the_object_factors_first_then_its_pose(PegOutOfHoleTask)
+    test_variation.test_the_docstring_documents_every_drawn_quantity_with_its_range(
+        PegOutOfHoleTask, PegOutOfHoleEnv
+    )
+    test_variation.test_the_ranges_really_vary_each_task(PegOutOfHoleTask)
+    test_observation.test_the_env_spaces_and_docstring_tables_follow_the_layout(PegOutOfHoleEnv)
 
 
 def test_variation_draws_within_the_documented_ranges():
