@@ -221,7 +221,9 @@ class PegOutOfHoleEnv(PrimitiveEnv):
     is a lever: a fingertip on the peg's top (``top_edge`` or ``side_high``) pushes it
     towards the ledge; the peg pivots on the hole's -x rim, its bottom comes up over the
     rim and it tips across the gap, coming to rest on the block and the ledge with its
-    middle over the gap. There a grasp across its (now vertical) x axis has one fingertip
+    middle over the gap. (The hole is shallow on purpose: the tilting peg's far bottom
+    corner comes up out of the hole about when it reaches the opposite wall; in a deeper
+    hole the peg wedges between the rim and that wall.) There a grasp across its (now vertical) x axis has one fingertip
     under the peg, and that fingertip's normal force carries the weight (~2.9-3.4 N,
     within 4 N): ``grasp/lift`` lifts it off everything. Where the peg comes to rest is
     physics; it can end where nothing is feasible and no fingertip holds it (lying on
