@@ -11,7 +11,12 @@ import pytest
 
 import amp_gym  # noqa: F401 -- registers the ids
 from amp_gym.amp import contact_dynamics, solve_feasibility
-from amp_gym.envs.peg_out_of_hole import PegOutOfHoleEnv, PegOutOfHoleOptions, PegOutOfHoleTask
+from amp_gym.envs.peg_out_of_hole import (
+    LEDGE_SIDES,
+    PegOutOfHoleEnv,
+    PegOutOfHoleOptions,
+    PegOutOfHoleTask,
+)
 from amp_gym.errors import InvalidOption
 from amp_gym.sim.transforms import rotation_matrix
 
@@ -62,8 +67,8 @@ def test_check_env_and_spaces(env):
         warnings.simplefilter("error")
         check_env(env.unwrapped, skip_render_check=True)
     u = env.unwrapped
-    assert u.n_slots == 9 and u.slot_names[-1] == "held/release"
-    assert env.observation_space.shape == (17 + 2 + 8 * 9,)
+    assert u.n_slots == 21 and u.slot_names[-1] == "held/release"
+    assert env.observation_space.shape == (17 + 5 + 8 * 21,)
 
 
 def test_same_seed_same_world_different_seeds_differ():
@@ -91,7 +96,7 @@ def test_snapshot_restores_and_replays(env):
     _, info = env.reset(seed=0)
     u = env.unwrapped
     token = u.save_state()
-    lever = _slot(env, "top_edge/lever")
+    lever = _slot(env, "top_edge/lever-x")
     assert info["action_mask"][lever]
     first = env.step(lever)
     u.restore_state(token)
@@ -252,10 +257,14 @@ def test_no_single_primitive_solves_the_start(env):
         assert not step_info["is_success"], u.slot_names[action]
 
 
+def _ledge_side(env) -> str:
+    return LEDGE_SIDES[env.unwrapped.task.ledge_index()]
+
+
 def _lever_then_lift(env, seed: int, max_steps: int = 6) -> bool:
-    """A lever (``top_edge``), release if held, then ``grasp/lift`` until success."""
+    """A lever towards the ledge (``side_high``), release if held, then ``grasp/lift``."""
     _, info = env.reset(seed=seed)
-    plan = [_slot(env, "top_edge/lever")]
+    plan = [_slot(env, f"side_high/lever{_ledge_side(env)}")]
     for _ in range(max_steps):
         if not plan:
             mask = info["action_mask"]
@@ -283,7 +292,7 @@ def test_lever_tips_the_peg_over_the_rim_onto_the_ledge_and_frees_a_grasp_from_b
     _, info = env.reset(seed=0)
     world = env.unwrapped.world
     assert not info["action_mask"][_slot(env, "grasp/lift")]
-    _, _, _, _, info = env.step(_slot(env, "top_edge/lever"))
+    _, _, _, _, info = env.step(_slot(env, "top_edge/lever-x"))
     # tilted on the hole's -x rim, the finger still holding it (it cannot stand alone)
     tilt = math.acos(rotation_matrix(world.object_pose()[1])[2, 2])
     assert math.radians(10.0) < tilt < math.radians(60.0)
@@ -296,6 +305,51 @@ def test_lever_tips_the_peg_over_the_rim_onto_the_ledge_and_frees_a_grasp_from_b
     assert abs(rotation_matrix(world.object_pose()[1])[2, 2]) < 0.1
     assert info["action_mask"][_slot(env, "grasp/lift")]
     assert info["placement"] == "face+z@-x"
+
+
+def test_the_ledge_stands_on_the_drawn_side_and_is_observed():
+    env = gym.make(ENV_ID)
+    try:
+        sides = set()
+        for seed in range(8):
+            obs, _ = env.reset(seed=seed)
+            u = env.unwrapped
+            side = _ledge_side(env)
+            sides.add(side)
+            boxes = {b.name: b for b in u.world.environment_boxes()}
+            away = boxes["ledge"].position - boxes["hole_base"].position
+            away[2] = 0.0
+            direction = u.task.ledge_direction()
+            np.testing.assert_allclose(away / np.linalg.norm(away), direction, atol=1e-9)
+            # the hole's wall on that side is between the hole and the ledge
+            wall = boxes[f"hole_{side}"].position - boxes["hole_base"].position
+            assert float(wall[:2] @ direction[:2]) > 0.0
+            # rows 19-21: the direction in the peg's frame (upright: the hole's axis)
+            axis = np.zeros(3)
+            axis["xy".index(side[1])] = 1.0 if side[0] == "+" else -1.0
+            np.testing.assert_allclose(obs[19:22], axis, atol=1e-3)  # settled: ~1e-4 rad tilt
+        assert len(sides) >= 3
+    finally:
+        env.close()
+
+
+def test_the_desired_twist_leads_up_and_over_the_ledge_side_rim(env):
+    env.reset(seed=0)
+    twist = env.unwrapped.task.desired_twist(env.unwrapped.world)
+    # upright, ledge at -x: shortfall 3.2 cm up and 3.2 cm towards -x, no rotation
+    np.testing.assert_allclose(twist, [-0.032, 0.0, 0.032, 0.0, 0.0, 0.0], atol=1e-4)
+
+
+def test_a_lever_away_from_the_ledge_does_not_reach_it(env):
+    _, info = env.reset(seed=0)
+    away = _slot(env, "side_high/lever+x")
+    assert info["action_mask"][away]
+    _, _, terminated, _, info = env.step(away)
+    if not terminated and info["action_mask"][_slot(env, "held/release")]:
+        _, _, terminated, _, info = env.step(_slot(env, "held/release"))
+    world = env.unwrapped.world
+    assert "ledge" not in {c.body for c in world.environment_contacts()}
+    assert not info["is_success"]
 
 
 # ------------------------------------------------------------------ success
@@ -337,7 +391,7 @@ def test_success_on_constructed_states(env):
 
 def test_after_a_successful_step_the_peg_is_out_and_held(env):
     env.reset(seed=0)
-    env.step(_slot(env, "top_edge/lever"))
+    env.step(_slot(env, "top_edge/lever-x"))
     env.step(_slot(env, "held/release"))
     _, _, terminated, _, info = env.step(_slot(env, "grasp/lift"))
     world = env.unwrapped.world
@@ -349,17 +403,23 @@ def test_after_a_successful_step_the_peg_is_out_and_held(env):
 # ------------------------------------------------------------------ masks
 
 
-@pytest.mark.parametrize("where", ["table", "ledge"])
-def test_no_valid_action_ends_the_episode(env, where):
-    """A peg lying where no slot is filled and nothing holds it: the episode terminates."""
-    env.reset(seed=0)
-    half_w = float(env.unwrapped.world.object_geometry.extents[0]) / 2.0
-    position = [0.25, 0.0, half_w] if where == "table" else [-0.15, 0.0, _HOLE_TOP + half_w]
-    info = _put(env, position, _LYING)
-    assert not info["action_mask"].any() and info["no_valid_action"]
-    _, reward, terminated, truncated, info = env.step(0)
-    assert info["invalid_action"] and terminated and not truncated
-    assert info["no_valid_action"] and not info["is_success"]
+def test_no_valid_action_ends_the_episode():
+    """Seed 100001 (ledge on the hole's -y side): a lever towards +x tips the peg off the
+    block onto the table, where nothing is feasible and nothing holds it."""
+    env = gym.make(ENV_ID)
+    try:
+        env.reset(seed=100001)
+        assert _ledge_side(env) == "-y"
+        _, _, terminated, truncated, info = env.step(_slot(env, "side_high/lever+x"))
+        assert {c.body for c in env.unwrapped.world.environment_contacts()} == {"table"}
+        assert not env.unwrapped.action_masks().any() and info["no_valid_action"]
+        assert terminated and not truncated and not info["is_success"] and not info["failure"]
+        # a step taken there anyway: a penalised no-op that terminates again
+        _, reward, terminated, _, info = env.step(0)
+        assert info["invalid_action"] and terminated and info["no_valid_action"]
+        assert reward < 0.0
+    finally:
+        env.close()
 
 
 def test_a_state_with_a_valid_slot_does_not_end(env):
