@@ -41,16 +41,17 @@ VIEWS: dict[str, dict[str, float]] = {
     "PivotBlock": {"yaw": 20.0, "pitch": -25.0, "zoom": 0.8},
     "PickUpBook": {"yaw": 60.0, "pitch": -20.0, "zoom": 0.8},
     "RetrieveBottle": {"yaw": -45.0, "pitch": -25.0, "zoom": 1.25, "raise": 0.05},
-    "PegOutOfHole": {"yaw": 0.0, "pitch": -20.0, "zoom": 1.1, "raise": 0.02},
+    "PegOutOfHole": {"yaw": 90.0, "pitch": -20.0, "zoom": 1.1, "raise": 0.02},
 }
 #: Reset seed per task when none is given: a seed whose greedy episode succeeds on the v1
-#: task (PickUpBook: seeds 0 and 3 fail, 1 and 2 succeed; 2 takes 18 steps, 1 takes 23).
+#: task (PickUpBook: seeds 0 and 3 fail, 1 and 2 succeed; 2 takes 18 steps, 1 takes 23;
+#: PegOutOfHole: greedy solves seeds 2 and 4 of 0-5, 4 in 2 steps).
 SEEDS: dict[str, int] = {
     "PushBox": 0,
     "PivotBlock": 2,
     "PickUpBook": 2,
     "RetrieveBottle": 0,
-    "PegOutOfHole": 0,
+    "PegOutOfHole": 4,
 }
 _FONT_SIZE = 12  # pixels
 _SUCCESS_RGB = (25, 150, 60)  # badge of the final frame: the goal was reached ...
