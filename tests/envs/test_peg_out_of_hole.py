@@ -376,6 +376,11 @@ def test_success_on_constructed_states(env):
 
     assert held_at(_HOLE_TOP + half_w + 0.03)  # 3 cm above: out, held, touching nothing
     assert len(world.hand_contacts()) == 2 and not world.environment_contacts()
+    # the fingertip below carries the weight by normal force, within its 4 N, no friction
+    top, below = (world.fingertip_contact_force(j) for j in range(2))
+    assert below[2] - (-top[2]) == pytest.approx(world.object_mass() * _G, rel=0.05)
+    assert below[2] < u.options.fingertip_max_force
+    assert np.linalg.norm(below[:2]) < 0.05 and np.linalg.norm(top[:2]) < 0.05
     assert not held_at(_HOLE_TOP + half_w + 0.01)  # 1 cm above: not high enough
     assert 0.005 < task.goal_distance(world) < 0.015
     assert not held_at(_HOLE_TOP + half_w + 0.03, fingers=False)  # dropped: not held
