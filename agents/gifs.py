@@ -42,16 +42,19 @@ VIEWS: dict[str, dict[str, float]] = {
     "PickUpBook": {"yaw": 60.0, "pitch": -20.0, "zoom": 0.8},
     "RetrieveBottle": {"yaw": -45.0, "pitch": -25.0, "zoom": 1.25, "raise": 0.05},
     "FlipBlock": {"chase": 90.0, "pitch": -20.0, "zoom": 0.7},
+    "PegOutOfHole": {"yaw": 90.0, "pitch": -20.0, "zoom": 1.1, "raise": 0.02},
 }
 #: Reset seed per task when none is given: a seed whose greedy episode succeeds on the v1
 #: task (PickUpBook: seeds 0 and 3 fail, 1 and 2 succeed; 2 takes 18 steps, 1 takes 23;
-#: FlipBlock: greedy flips seeds 0-2 in 7 steps each).
+#: FlipBlock: greedy flips seeds 0-2 in 7 steps each; PegOutOfHole: greedy solves seeds 2
+#: and 4 of 0-5, 4 in 2 steps).
 SEEDS: dict[str, int] = {
     "PushBox": 0,
     "PivotBlock": 2,
     "PickUpBook": 2,
     "RetrieveBottle": 0,
     "FlipBlock": 0,
+    "PegOutOfHole": 4,
 }
 _FONT_SIZE = 12  # pixels
 _SUCCESS_RGB = (25, 150, 60)  # badge of the final frame: the goal was reached ...

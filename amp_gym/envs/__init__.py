@@ -11,9 +11,12 @@ from amp_gym.envs.amp_runner import AmpRunner
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.executor import ExecutionResult, ExecutionSettings, execute_primitive
 from amp_gym.envs.flip_block import FlipBlockEnv, FlipBlockOptions, FlipBlockTask
+from amp_gym.envs.handwritten import HandWrittenEnv
+from amp_gym.envs.low_level import LowLevelEnv
 from amp_gym.envs.moved import moved_names
 from amp_gym.envs.observation import ObservationLayout
 from amp_gym.envs.options import CommonOptions, option_defaults, resolve_options
+from amp_gym.envs.peg_out_of_hole import PegOutOfHoleEnv, PegOutOfHoleOptions, PegOutOfHoleTask
 from amp_gym.envs.pick_up_book import PickUpBookEnv, PickUpBookOptions, PickUpBookTask
 from amp_gym.envs.pivot_block import PivotBlockEnv, PivotBlockOptions, PivotBlockTask
 from amp_gym.envs.push_box import PushBoxEnv, PushBoxOptions, PushBoxTask
@@ -34,6 +37,10 @@ __all__ = [
     "PickUpBookEnv",
     "RetrieveBottleEnv",
     "FlipBlockEnv",
+    "PegOutOfHoleEnv",
+    # baselines (issue 12)
+    "HandWrittenEnv",
+    "LowLevelEnv",
     # tasks
     "Task",
     "Motion",
@@ -42,6 +49,7 @@ __all__ = [
     "PickUpBookTask",
     "RetrieveBottleTask",
     "FlipBlockTask",
+    "PegOutOfHoleTask",
     # options
     "CommonOptions",
     "PushBoxOptions",
@@ -49,6 +57,7 @@ __all__ = [
     "PickUpBookOptions",
     "RetrieveBottleOptions",
     "FlipBlockOptions",
+    "PegOutOfHoleOptions",
     "resolve_options",
     "option_defaults",
     # machinery
