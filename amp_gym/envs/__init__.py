@@ -10,9 +10,13 @@ from amp_gym import ENV_IDS
 from amp_gym.envs.amp_runner import AmpRunner
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.executor import ExecutionResult, ExecutionSettings, execute_primitive
+from amp_gym.envs.flip_block import FlipBlockEnv, FlipBlockOptions, FlipBlockTask
+from amp_gym.envs.handwritten import HandWrittenEnv
+from amp_gym.envs.low_level import LowLevelEnv
 from amp_gym.envs.moved import moved_names
 from amp_gym.envs.observation import ObservationLayout
 from amp_gym.envs.options import CommonOptions, option_defaults, resolve_options
+from amp_gym.envs.peg_out_of_hole import PegOutOfHoleEnv, PegOutOfHoleOptions, PegOutOfHoleTask
 from amp_gym.envs.pick_up_book import PickUpBookEnv, PickUpBookOptions, PickUpBookTask
 from amp_gym.envs.pivot_block import PivotBlockEnv, PivotBlockOptions, PivotBlockTask
 from amp_gym.envs.push_box import PushBoxEnv, PushBoxOptions, PushBoxTask
@@ -32,6 +36,11 @@ __all__ = [
     "PivotBlockEnv",
     "PickUpBookEnv",
     "RetrieveBottleEnv",
+    "FlipBlockEnv",
+    "PegOutOfHoleEnv",
+    # baselines (issue 12)
+    "HandWrittenEnv",
+    "LowLevelEnv",
     # tasks
     "Task",
     "Motion",
@@ -39,12 +48,16 @@ __all__ = [
     "PivotBlockTask",
     "PickUpBookTask",
     "RetrieveBottleTask",
+    "FlipBlockTask",
+    "PegOutOfHoleTask",
     # options
     "CommonOptions",
     "PushBoxOptions",
     "PivotBlockOptions",
     "PickUpBookOptions",
     "RetrieveBottleOptions",
+    "FlipBlockOptions",
+    "PegOutOfHoleOptions",
     "resolve_options",
     "option_defaults",
     # machinery

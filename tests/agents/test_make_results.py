@@ -6,6 +6,7 @@ import importlib.util
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from agents import SearchAgent, harness, report
 from agents import experiments as ex
 from agents.replay import ReplayAgent
 from agents.rollout import make_env, run_rollouts, wilson_interval
+from agents.training import TrainResult
 from amp_gym.provenance import CODE_PATHS, git_state, provenance, reuse_verdict, same_code
 from tests.agents.conftest import FAKE_ID, REPO_ROOT
 
@@ -231,6 +233,87 @@ def test_the_fixed_plan_replays_the_nominal_cells_actions(tmp_path, repo):
     assert records[same.name]["result"]["agent"] == "fixed plan"
 
 
+def test_records_go_to_a_tracked_folder_and_only_run_folders_are_ignored():
+    mr = load_script()
+    assert mr.build_parser().parse_args([]).runs == str(REPO_ROOT / "results")
+    assert (REPO_ROOT / "results" / "README.md").is_file()
+
+    def ignored(path):
+        done = subprocess.run(["git", "-C", str(REPO_ROOT), "check-ignore", "-q", path],
+                              capture_output=True)  # fmt: skip
+        return done.returncode == 0
+
+    assert not ignored("results/table/PushBox/greedy.json")
+    assert not ignored("results/models/PushBox_s0.zip")  # the evaluated model is committed
+    assert ignored("results/models/PushBox_s0/monitor/0.monitor.csv")
+    assert ignored("results/models/PushBox_s0/model.zip")
+
+
+def test_records_committed_by_an_earlier_session_are_reused_at_identical_code(repo, monkeypatch):
+    runs = repo / "results"  # a tracked records folder, as make_results.py's default
+    cell = _cell(agent="random", seeds=SEEDS[:2])
+    harness.run_cells([cell], runs, progress=False, repo=repo)
+    assert git_state(repo)["dirty"] is False  # records are not code
+    _git(repo, "add", "-A")
+    _git(repo, "commit", "-qm", "records")
+    made = _head(repo)
+    (repo / "docs" / "results.md").write_text("rendered\n")
+    _git(repo, "commit", "-qam", "report")
+    _git(repo, "clean", "-qfdx")  # a wiped machine: only what is committed is there
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("a committed record was run again")
+
+    monkeypatch.setattr(harness, "run_cell", no_run)
+    log = []
+    [rec] = harness.run_cells([cell], runs, reuse=True, progress=False, repo=repo,
+                              log=log.append).values()  # fmt: skip
+    assert "code identical" in rec["reuse"] and rec["provenance"]["commit"] != made
+    assert log == [f"reused {cell.name}: {rec['reuse']}"]
+
+
+def test_a_training_cell_keeps_its_evaluated_model_beside_its_record(tmp_path, repo,
+                                                                     monkeypatch):  # fmt: skip
+    def fake_train(config):
+        out = Path(config.out)
+        out.mkdir(parents=True)
+        (out / "model.zip").write_bytes(b"final")
+        (out / "best_model.zip").write_bytes(b"best")
+        return TrainResult(summary={"timesteps": 10}, config={"hyperparams": {}})
+
+    curve = {"eval": {"timesteps": [5, 10], "success": [0.5, 1.0]},
+             "train": {"timesteps": [4, 8], "success": [0, 1], "time_s": [1.0, 2.0]}}  # fmt: skip
+    monkeypatch.setattr(harness, "train", fake_train)
+    monkeypatch.setattr(harness, "learning_curve_data", lambda out: curve)
+    cell = ex.Cell("train/FakeReach/s0", "train", FAKE_ID, train_seed=0,
+                   train={"timesteps": 10, "n_envs": 1, "eval_freq": 5, "eval_episodes": 1})  # fmt: skip
+    rec = harness.run_cells([cell], tmp_path, progress=False, repo=repo)[cell.name]
+    assert rec["result"]["model"] == "models/FakeReach_s0.zip"
+    assert harness.model_dir(cell) == Path("models/FakeReach_s0")
+    assert (tmp_path / "models" / "FakeReach_s0.zip").read_bytes() == b"best"
+    assert rec["result"]["to_level"]["env_steps"] == 10
+    now = provenance(repo)
+    assert harness.check_record(cell, tmp_path, now, repo)[0] is not None
+    (tmp_path / "models" / "FakeReach_s0.zip").unlink()
+    assert "model file is missing" in harness.check_record(cell, tmp_path, now, repo)[1]
+
+
+def test_with_workers_the_fixed_plan_runs_in_process_and_replays_the_plan(tmp_path, repo):
+    plan = _cell("robust/v/nominal", "search", agent_kwargs={"max_nodes": 8})
+    fixed = _cell("robust/v/w0_fixed_plan", "fixed plan", needs=(plan.name,))
+    [nominal] = harness.run_cells([plan], tmp_path, progress=False, repo=repo).values()
+    serial = harness.run_cell(fixed, tmp_path, {plan.name: nominal})
+    spread = harness.run_cell(fixed, tmp_path, {plan.name: nominal}, workers=2)  # no Ray needed
+
+    def untimed(rec):
+        return [{k: v for k, v in e.items() if k not in ("agent_s", "env_s")}
+                for e in rec["result"]["episodes"]]  # fmt: skip
+
+    assert untimed(spread) == untimed(serial)
+    for a, b in zip(untimed(nominal), untimed(spread), strict=True):
+        assert b["actions"][: len(a["actions"])] == a["actions"] and a["success"] == b["success"]
+
+
 # ----------------------------------------------------------------------------- seeds, cells
 
 
@@ -261,7 +344,7 @@ def _fake_variants():
 
 def test_plan_cells_orders_needs_first_and_skips_variants_without_their_slots():
     config = ex.Config(tasks=(FAKE_ID,), n_episodes=3, train_seeds=(0, 1),
-                       variants=_fake_variants())  # fmt: skip
+                       learner_tasks=(FAKE_ID,), variants=_fake_variants())  # fmt: skip
     cells, notes = ex.plan_cells(config)
     names = [c.name for c in cells]
     assert names[:3] == ["table/FakeReach/random", "table/FakeReach/greedy",
@@ -279,6 +362,17 @@ def test_plan_cells_orders_needs_first_and_skips_variants_without_their_slots():
     assert [c.name for c in chosen] == ["train/FakeReach/s1", "table/FakeReach/maskable_ppo_s1"]
     with pytest.raises(ValueError, match="matches no cell"):
         ex.cells_matching(cells, ["nope*"])
+
+
+def test_the_table_trains_maskable_ppo_only_on_the_learner_tasks():
+    cells, _ = ex.plan_cells(ex.Config(variants=()))
+    trained = {c.env_id for c in cells if c.kind == "train"}
+    assert trained == set(ex.LEARNER_TASKS) and set(ex.LEARNER_TASKS) <= set(ex.TASKS)
+    for env_id in ex.TASKS:  # every task still gets the agents that need no training
+        for agent in ("random", "greedy", "search"):
+            assert f"table/{ex.task_name(env_id)}/{agent}" in {c.name for c in cells}
+    with_flip = ex.plan_cells(ex.Config(variants=(), comparison=("FlipBlock",)))[0]
+    assert "train/FlipBlock/s0" in {c.name for c in with_flip}  # the comparison's AMP learner
 
 
 def test_the_variants_are_well_formed():
@@ -330,6 +424,7 @@ def _train_record(cell, reached):
 
 def test_the_report_renders_from_records_alone(tmp_path, repo):
     config = ex.Config(tasks=(FAKE_ID,), agents=("random", "greedy", "maskable_ppo"),
+                       learner_tasks=(FAKE_ID,),
                        n_episodes=3, train_seeds=(0, 1), variants=_fake_variants()[:1])  # fmt: skip
     cells, notes = ex.plan_cells(config, slot_names=lambda env_id: ())
     rollouts = [c for c in cells if c.kind == "rollout" and c.agent != "maskable_ppo"]
@@ -444,8 +539,8 @@ def test_search_then_replay_in_the_same_world_repeats_every_episode():
 
 def test_plan_lists_cells_their_records_and_the_cost(tmp_path, capsys):
     mr = load_script()
-    code = mr.main(["--plan", "--tasks", FAKE_ID, "--agents", "greedy", "maskable_ppo",
-                    "--episodes", "3", "--train-seeds", "0", "--runs", str(tmp_path)])  # fmt: skip
+    code = mr.main(["--plan", "--tasks", FAKE_ID, "--learner-tasks", FAKE_ID,
+                    "--agents", "greedy", "maskable_ppo", "--episodes", "3", "--train-seeds", "0", "--runs", str(tmp_path)])  # fmt: skip
     assert code == 0
     out = capsys.readouterr().out
     assert "table/FakeReach/greedy" in out and "train/FakeReach/s0" in out
@@ -498,7 +593,8 @@ def test_make_results_end_to_end_with_training_then_render_only(tmp_path, monkey
     mr = load_script()
     monkeypatch.setattr(mr, "_log", lambda msg: None)
     out = tmp_path / "docs" / "results.md"
-    argv = ["--tasks", FAKE_ID, "--agents", "greedy", "maskable_ppo", "--episodes", "2",
+    argv = ["--tasks", FAKE_ID, "--learner-tasks", FAKE_ID, "--agents", "greedy", "maskable_ppo",
+            "--episodes", "2",
             "--train-seeds", "0", "--timesteps", "256", "--n-envs", "1", "--eval-freq", "128",
             "--eval-episodes", "2", "--no-variants", "--runs", str(tmp_path / "runs"),
             "--out", str(out), "--no-progress"]  # fmt: skip
@@ -506,6 +602,7 @@ def test_make_results_end_to_end_with_training_then_render_only(tmp_path, monkey
     first = out.read_text()
     assert "| `FakeReach` | 0 | 256 |" in first
     assert (tmp_path / "runs" / "models" / "FakeReach_s0" / "model.zip").is_file()
+    assert (tmp_path / "runs" / "models" / "FakeReach_s0.zip").is_file()  # the evaluated one
     assert (tmp_path / "docs" / "results" / "learning_curves.png").is_file()
 
     def no_run(*args, **kwargs):
