@@ -30,7 +30,14 @@ _CODE_OF_BYTE = np.zeros(256, dtype=np.int8)
 _CODE_OF_BYTE[_SIGN_BYTES] = [-1, 0, 1]
 
 
-def sign_array(A: FloatArray, v: FloatArray, tol: float = SIGN_TOL) -> np.ndarray:
+def sign_array(
+    A: FloatArray,
+    v: FloatArray,
+    tol: float = SIGN_TOL,
+    *,
+    values: FloatArray | None = None,
+    norms: FloatArray | None = None,
+) -> np.ndarray:
     """Signs of ``A v`` as integers -1, 0, +1 (relative tolerance).
 
     ``|A_i · v| <= tol * ‖A_i‖ * ‖v‖`` counts as 0.
@@ -39,6 +46,8 @@ def sign_array(A: FloatArray, v: FloatArray, tol: float = SIGN_TOL) -> np.ndarra
         A: Rows, shape (m, d).
         v: Vector, shape (d,).
         tol: Relative tolerance (default :data:`~amp_gym.tolerances.SIGN_TOL`).
+        values: ``A @ v``, shape (m,), when the caller has it.
+        norms: ``np.linalg.norm(A, axis=1)``, shape (m,), when the caller has it.
 
     Returns:
         Integer array, shape (m,).
@@ -46,8 +55,11 @@ def sign_array(A: FloatArray, v: FloatArray, tol: float = SIGN_TOL) -> np.ndarra
     A = np.asarray(A, dtype=np.float64)
     if A.shape[0] == 0:
         return np.zeros(0, dtype=np.int8)
-    values = A @ v
-    scale = np.linalg.norm(A, axis=1) * float(np.linalg.norm(v))
+    if values is None:
+        values = A @ v
+    if norms is None:
+        norms = np.linalg.norm(A, axis=1)
+    scale = norms * float(np.linalg.norm(v))
     out = np.sign(values).astype(np.int8)
     out[np.abs(values) <= tol * scale] = 0
     return out

@@ -171,6 +171,9 @@ class PartialArrangement:
         self.dim_space = r
         #: Ray coordinates, shape (capacity, r); the first ``n_rays`` are used.
         self._X = np.zeros((max(4 * r, 8), r))
+        #: Norm of each ray as computed (``np.linalg.norm(rays, axis=1)``, bitwise), shape
+        #: (capacity,): the colouring's scale, kept instead of recomputed per insertion.
+        self._X_norms = np.zeros(self._X.shape[0])
         self.n_rays = 0
         # Per face: ray bitset, dimension, '+' rows bitset, '-' rows bitset, facets.
         self.face_rays: list[int] = []
@@ -208,7 +211,11 @@ class PartialArrangement:
     def _new_ray(self, x: FloatArray) -> int:
         if self.n_rays == self._X.shape[0]:
             self._X = np.vstack([self._X, np.zeros_like(self._X)])
-        self._X[self.n_rays] = x / np.sqrt(x @ x)
+            self._X_norms = np.concatenate([self._X_norms, np.zeros_like(self._X_norms)])
+        ray = x / np.sqrt(x @ x)
+        self._X[self.n_rays] = ray
+        # norm(rays, axis=1) reduces each row on its own: the same sum as this row's
+        self._X_norms[self.n_rays] = np.sqrt(np.add.reduce(ray * ray))
         self.n_rays += 1
         return self.n_rays - 1
 
@@ -253,16 +260,22 @@ class PartialArrangement:
         self.active = list(range(len(rays)))
 
     def _colour(
-        self, X: FloatArray, h: FloatArray, tol: float
+        self, values: FloatArray, h: FloatArray, tol: float
     ) -> tuple[int, int, list[int], list[int]]:
         """Colour the rays and the active faces by the sign of ``h`` (tolerance ``tol``).
+
+        Args:
+            values: The rays' dot products with h, shape (n_rays,).
+            h: The row.
+            tol: Relative sign tolerance.
 
         Returns:
             ``(P, M, col, red)``: bitsets of the rays strictly on the ``+`` and ``-``
             side, the colour of every face (-1, 0, +1 or ``_RED``; 0 for inactive ones),
             and the red (cut) faces.
         """
-        s = sign_array(X, h, tol)
+        X = self.rays
+        s = sign_array(X, h, tol, values=values, norms=self._X_norms[: self.n_rays])
         P = bits(s > 0)
         M = bits(s < 0)
         rays = self.face_rays
@@ -312,7 +325,7 @@ class PartialArrangement:
         h = self.rows[j]
         sided = bool(self.one_sided[j])
         values = self.rays @ h
-        P, M, col, red = self._colour_realizably(h, float(self.tol[j]))
+        P, M, col, red = self._colour_realizably(values, h, float(self.tol[j]))
         keep = self._keep_uncut(col, 1 << j, sided)
         if not red:
             self.active = keep
@@ -324,16 +337,15 @@ class PartialArrangement:
         self.active = keep + added
 
     def _colour_realizably(
-        self, h: FloatArray, tol: float
+        self, values: FloatArray, h: FloatArray, tol: float
     ) -> tuple[int, int, list[int], list[int]]:
         """Phase 1: :meth:`_colour` at ``tol``, or finer until an arrangement realizes it.
 
         Finer by ``COLOURING_REFINE`` each time, down to ``COLOURING_FINEST_TOL``: h passes
         within the tolerance of some rays of a face it cuts.
         """
-        X = self.rays
         while True:
-            P, M, col, red = self._colour(X, h, tol)
+            P, M, col, red = self._colour(values, h, tol)
             if not red or tol <= COLOURING_FINEST_TOL or self._realizable(red, col, P, M):
                 return P, M, col, red
             tol = max(COLOURING_REFINE * tol, COLOURING_FINEST_TOL)

@@ -82,6 +82,25 @@ def test_sign_helpers():
         sign_leq("0", "00")
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_sign_array_with_the_callers_products_and_norms_is_the_plain_test(seed):
+    from amp_gym.modes.signs import sign_array
+
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(9, 4))
+    A[3] = 0.0
+    v = rng.normal(size=4)
+    A[5] = rng.normal(size=4)
+    A[5] -= (A[5] @ v) / (v @ v) * v  # on the hyperplane: reads 0 within the tolerance
+    expected = np.sign(A @ v)
+    expected[[3, 5]] = 0
+    plain = sign_array(A, v)
+    given = sign_array(A, v, values=A @ v, norms=np.linalg.norm(A, axis=1))
+    assert np.array_equal(plain, expected) and np.array_equal(given, plain)
+    # the given products are the ones tested (not recomputed from A)
+    assert np.array_equal(sign_array(A, v, values=-(A @ v)), -plain)
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_order_and_ranks_agree_with_the_closures_on_random_scenes(seed):
     from amp_gym.modes import enumerate_cs_modes
