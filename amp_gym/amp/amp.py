@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import weakref
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from amp_gym.amp.dynamics import ModeColumns
 from amp_gym.amp.feasibility import ModeFeasibility
 from amp_gym.amp.lp import FeasibilitySolver
 from amp_gym.modes import ContactModes, Lattice
@@ -105,6 +106,11 @@ def amp_ss(
     plan = _walk_plan(L_ss, cs_mode)
     signs, full, up = plan.signs, plan.full, plan.up
     above, below = plan.above, plan.below
+    dynamics = solver.dynamics
+    shape = (dynamics.n_contacts, dynamics.k, dynamics.n_hand)
+    columns = plan.columns.get(shape)
+    if columns is None:
+        columns = plan.columns[shape] = [None] * len(signs)
     decide = solver.solve
     # Modes as bits of two sets: not yet decided, and feasible. Every decision closes an
     # up-set (infeasible) or a down-set (feasible) at once, so a mode the walk meets
@@ -119,7 +125,11 @@ def amp_ss(
         u = queue.popleft()
         bit = 1 << u
         if unknown & bit:  # Unknown-Feasibility(u)
-            result = decide(cs_mode, signs[u])
+            ss = signs[u]
+            mode_columns = columns[u]
+            if mode_columns is None:  # raises on mode strings that do not fit the scene
+                mode_columns = columns[u] = dynamics.mode_columns(cs_mode, ss)
+            result = decide(cs_mode, ss, mode_columns)
             solved.append(full[u])
             unknown ^= bit
             if not result.feasible:
@@ -169,6 +179,9 @@ class _WalkPlan:
         visited: Per element, whether it starts the walk (True on ``atoms``); copied.
         sticking: Index of the all-sticking mode ``0…0``, or None (always None on the cs
             lattice, whose ``above`` and ``below`` are empty: its walk does not read them).
+        columns: ``(n_contacts, k, n_hand)`` of a solver's dynamics -> the
+            :class:`~amp_gym.amp.dynamics.ModeColumns` of each element (None until a walk
+            needs it); filled by the walks.
     """
 
     signs: tuple[ModeString, ...]
@@ -179,6 +192,7 @@ class _WalkPlan:
     atoms: tuple[int, ...]
     visited: list[bool]
     sticking: int | None
+    columns: dict[tuple[int, int, int], list[ModeColumns | None]] = field(default_factory=dict)
 
 
 #: Walk plans per lattice, then per cs-mode (None for the cs lattice); dropped with it.

@@ -108,12 +108,16 @@ class FeasibilitySolver:
         self._ray: tuple[FloatArray, float] | None = None
         self._ray_bad = 0  # bit set of the columns where that ray's z > tol
 
-    def solve(self, cs_mode: ModeString, ss_mode: ModeString) -> FeasibilityResult:
+    def solve(
+        self, cs_mode: ModeString, ss_mode: ModeString, columns: ModeColumns | None = None
+    ) -> FeasibilityResult:
         """Decide the quasi-static feasibility of one contact mode.
 
         Args:
             cs_mode: One ``'0'``/``'+'`` per environment contact.
             ss_mode: k characters per contacting contact.
+            columns: ``self.dynamics.mode_columns(cs_mode, ss_mode)`` when the caller
+                already has it (a walk over many solvers of one scene); None to look it up.
 
         Returns:
             The verified :class:`FeasibilityResult`.
@@ -122,7 +126,8 @@ class FeasibilitySolver:
             SolverError: No HiGHS set-up gave an answer that passes verification.
             DegenerateGeometryError: The mode strings do not fit the scene.
         """
-        columns = self.dynamics.mode_columns(cs_mode, ss_mode)
+        if columns is None:
+            columns = self.dynamics.mode_columns(cs_mode, ss_mode)
         t0 = time.perf_counter()
         try:
             if self._n_gen == 0:  # no contact at all: feasible iff w_ext = 0
