@@ -320,3 +320,47 @@ def test_random_scenes_are_not_trivial():
         counts.append((lib.n_feasible, lib.n_modes))
         assert scene_to_dict(scene)["hand_contacts"]
     assert any(0 < f < n for f, n in counts)
+
+
+@pytest.mark.parametrize("lp_backend", ["highs", "daqp"])
+def test_walks_sharing_one_scenes_lattices_answer_as_walks_on_their_own(lp_backend):
+    """Walk plans are built once per lattice and shared by every solver that walks it.
+
+    Solvers with one and with two hand contacts walk the same enumerated lattices,
+    interleaved; each must give the flags, the ``λ`` (bit for bit) and the solve order
+    of the same solver walking lattices enumerated for it alone.
+    """
+    scenes = [scene_from_dict(box_dict(hands=hands)) for hands in DEFAULT_HANDS]
+    shared = enumerate_modes(scenes[0])
+    runs = []
+    for _ in range(2):  # the second pass walks plans the first one built
+        for scene in scenes:
+            solver = make_solver(contact_dynamics(scene), lp_backend=lp_backend)
+            runs.append(amp(shared, solver))
+    for i, scene in enumerate(scenes * 2):
+        alone = amp(
+            enumerate_modes(scene), make_solver(contact_dynamics(scene), lp_backend=lp_backend)
+        )
+        walked = runs[i]
+        assert walked.ss == alone.ss and walked.cs == alone.cs
+        assert walked.solved == alone.solved and walked.lp_solves == alone.lp_solves
+        assert walked.forces.keys() == alone.forces.keys()
+        for mode, lam in alone.forces.items():
+            assert walked.forces[mode].tobytes() == lam.tobytes(), mode
+    assert any(runs[0].ss[cs] != runs[1].ss[cs] for cs in runs[0].ss)  # the hands matter
+
+
+def test_solve_with_given_columns_answers_as_solve_without():
+    scene = scene_from_dict(box_dict(hands=DEFAULT_HANDS[1]))
+    modes = enumerate_modes(scene)
+    dynamics = contact_dynamics(scene)
+    given_columns, looked_up = make_solver(dynamics), make_solver(dynamics)
+    for cs in modes.cs.signs:
+        for ss in modes.ss[cs].signs:
+            a = given_columns.solve(cs, ss, dynamics.mode_columns(cs, ss))
+            b = looked_up.solve(cs, ss)
+            assert a.feasible == b.feasible
+            assert (a.forces is None) == (b.forces is None)
+            if a.forces is not None:
+                assert a.forces.tobytes() == b.forces.tobytes()
+    assert given_columns.n_solves == looked_up.n_solves == modes.n_ss_total
