@@ -465,7 +465,7 @@ class _SceneParts:
 
     def rows(self, scene: Scene) -> ContactRows:
         """:func:`~amp_gym.contact.scene_rows` of ``scene`` (this environment, any hands)."""
-        L = self.dynamics.length_scale(scene.hand_contacts)  # = scene.length_scale
+        L = scene.length_scale
         rows = self._rows.get(L)
         if rows is None:
             rows = self._rows[L] = scene_rows(scene)
