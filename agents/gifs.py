@@ -44,7 +44,13 @@ VIEWS: dict[str, dict[str, float]] = {
 }
 #: Reset seed per task when none is given: a seed whose greedy episode succeeds on the v1
 #: task (PickUpBook: seeds 0 and 3 fail, 1 and 2 succeed; 2 takes 18 steps, 1 takes 23).
-SEEDS: dict[str, int] = {"PushBox": 0, "PivotBlock": 2, "PickUpBook": 2, "RetrieveBottle": 0}
+SEEDS: dict[str, int] = {
+    "PushBox": 0,
+    "PivotBlock": 2,
+    "PickUpBook": 2,
+    "RetrieveBottle": 0,
+    "BookFromShelf": 0,
+}
 _FONT_SIZE = 12  # pixels
 _SUCCESS_RGB = (25, 150, 60)  # badge of the final frame: the goal was reached ...
 _FAILURE_RGB = (110, 110, 118)  # ... or not

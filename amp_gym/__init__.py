@@ -18,6 +18,7 @@ _TASKS = (
     ("PivotBlock", "pivot_block", 20),
     ("PickUpBook", "pick_up_book", 30),
     ("RetrieveBottle", "retrieve_bottle", 20),
+    ("BookFromShelf", "book_from_shelf", 30),
 )
 #: The registered env ids, in the order of the docs.
 ENV_IDS = tuple(f"amp_gym/{name}-v1" for name, _, _ in _TASKS)
