@@ -6,7 +6,7 @@ other cover: AMP's corner case (table, back and side, four contact corners each:
 136 cs-modes of DESIGN.md). No pinch reaches its covers, and a finger pressing on its
 top and pulling tips it about its bottom front edge rather than drawing it out; so the
 task asks for that tilt first (the top front comes out of the shelf), then a pinch of
-the protruding top front corner, a lift and a pull out (docs/simulation.md#envs-tasks).
+the protruding top front corner, a lift and a pull out.
 """
 
 from __future__ import annotations
