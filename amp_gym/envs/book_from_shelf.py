@@ -45,7 +45,12 @@ _BOARD_FRICTION = 0.5  # lateral friction of the boards and the neighbours (the 
 _NEIGHBOUR = "neighbours"  # the fixed box standing for the row of neighbouring books
 #: m: the book counts as out once every point of it is this far clear of the shelf volume
 _CLEARANCE = 0.01
-_TILT_SLIDE = 0.01  # m: the bottom front edge moves this far forward per tilt (see make_motions)
+#: m: the bottom front edge moves this far forward per tilt: the primitives ranked first
+#: then let the back board go (with a pure pivot, greedy solved 5 of 10 seeds, not 9)
+_TILT_SLIDE = 0.01
+#: m: each lift and pull also moves the book this far along world +x, off the side board
+#: (see make_motions)
+_ASIDE = 0.0005
 _MIN_GOAL_STEP = 0.01  # m: the desired twist is at least this long (straight out when 0)
 
 
@@ -134,7 +139,7 @@ class BookFromShelfTask(Task):
         ),
         "x": Range(-0.1, 0.1, "m", "shelf position along world x", 0.0, (-0.2, 0.2)),
         "gap": Range(
-            0.002,
+            0.004,
             0.012,
             "m",
             "gap between the book's +x cover and its neighbours",
@@ -174,8 +179,12 @@ class BookFromShelfTask(Task):
         """A tilt about the bottom front edge, a lift and a pull out of the shelf.
 
         ``tilt``: ``rotation_step`` about the book's bottom front edge (object ``-y-z``),
-        its top towards -y, out of the shelf; ``lift``: ``lift_step`` along world +z;
-        ``pull``: ``pull_step`` along world -y.
+        its top towards -y, out of the shelf, that edge moved :data:`_TILT_SLIDE` forward;
+        ``lift``: ``lift_step`` along world +z; ``pull``: ``pull_step`` along world -y.
+        Both lift and pull move :data:`_ASIDE` along world +x too, off the side board, and
+        are ``separating``: only a primitive that breaks every environment contact fills
+        them (a cover sliding along the side board's face is cut at once where its contact
+        patch meets the board's front edge, and a pull would repeat that no-op).
         """
         a = float(self.options.rotation_step)
         _, hy, hz = self._half_extents()
@@ -186,8 +195,18 @@ class BookFromShelfTask(Task):
                 angular=(a, 0.0, 0.0),
                 pivot=(0.0, -hy, -hz),
             ),
-            Motion("lift", linear=(0.0, 0.0, float(self.options.lift_step)), frame="world"),
-            Motion("pull", linear=(0.0, -float(self.options.pull_step), 0.0), frame="world"),
+            Motion(
+                "lift",
+                linear=(_ASIDE, 0.0, float(self.options.lift_step)),
+                frame="world",
+                separating=True,
+            ),
+            Motion(
+                "pull",
+                linear=(_ASIDE, -float(self.options.pull_step), 0.0),
+                frame="world",
+                separating=True,
+            ),
         )
 
     def _book_centre(self, obj: ObjectSpec) -> FloatArray:
@@ -330,7 +349,7 @@ class BookFromShelfEnv(PrimitiveEnv):
     front towards world -y; drawn per episode, see Starting State) stands on a shelf,
     flush against the shelf's back board and its left side board, its front 4-10 mm
     behind the shelf's front edge; the row of neighbouring books (one fixed box) stands
-    2-12 mm beyond its other cover. The shelf's floor is the table (friction 0.9
+    4-12 mm beyond its other cover. The shelf's floor is the table (friction 0.9
     nominal, above the fingertips' 0.8); the boards and the neighbours have 0.5. Its
     start scene is AMP's corner case: four contact corners on each of the floor, the
     back and the side (DESIGN.md: 136 cs-modes).
@@ -357,7 +376,8 @@ class BookFromShelfEnv(PrimitiveEnv):
     or the top edge, ``pinch+x@-y+z``, ``pinch+x@-y``, ``pinch+x@+z``) with motion ``m``
     of (``tilt``: 15° about the book's bottom front edge, top out of the shelf, that
     edge moved 1 cm forward; ``lift``: 2 cm along world +z; ``pull``: 5 cm along world
-    -y, out of the shelf). The groups are kinds of placement generated from the book's
+    -y, out of the shelf; both lift and pull also 0.5 mm along +x, off the side board,
+    and filled only by primitives that break every environment contact). The groups are kinds of placement generated from the book's
     geometry (:mod:`amp_gym.sim.placements`), the same for every size; the boards and
     the neighbours block the pinches until a tilt frees them. A slot holds the
     best-ranked feasible primitive over its group's free placements, and
@@ -408,7 +428,7 @@ class BookFromShelfEnv(PrimitiveEnv):
     | ``table_friction`` | [0.95, 1.15] | x nominal (0.9) | the shelf floor's (the table's) lateral friction |
     | ``fingertip_friction`` | [0.9, 1.05] | x nominal (0.8) | fingertip lateral friction |
     | ``x`` | [-0.1, 0.1] | m | the shelf's position along world x |
-    | ``gap`` | [0.002, 0.012] | m | gap between the book's +x cover and its neighbours |
+    | ``gap`` | [0.004, 0.012] | m | gap between the book's +x cover and its neighbours |
     | ``recess`` | [0.004, 0.01] | m | how far the book's front lies behind the shelf's front |
     | ``headroom`` | [0.05, 0.08] | m | inside height of the shelf above the book's top |
 
