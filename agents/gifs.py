@@ -41,6 +41,7 @@ VIEWS: dict[str, dict[str, float]] = {
     "PivotBlock": {"yaw": 20.0, "pitch": -25.0, "zoom": 0.8},
     "PickUpBook": {"yaw": 60.0, "pitch": -20.0, "zoom": 0.8},
     "RetrieveBottle": {"yaw": -45.0, "pitch": -25.0, "zoom": 1.25, "raise": 0.05},
+    "BookFromShelf": {"yaw": 30.0, "pitch": -20.0, "zoom": 0.9},
 }
 #: Reset seed per task when none is given: a seed whose greedy episode succeeds on the v1
 #: task (PickUpBook: seeds 0 and 3 fail, 1 and 2 succeed; 2 takes 18 steps, 1 takes 23).

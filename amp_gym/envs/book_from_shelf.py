@@ -337,8 +337,8 @@ class BookFromShelfTask(Task):
         return np.array([tilt, clearance, lowest_height(world)])
 
     def camera(self) -> dict[str, Any]:
-        """From the front left, above the shelf's opening."""
-        return {"distance": 0.7, "yaw": -40.0, "pitch": -25.0, "target": (0.0, 0.0, 0.1)}
+        """From the front right, slightly above the shelf's opening."""
+        return {"distance": 0.7, "yaw": 30.0, "pitch": -20.0, "target": (0.0, 0.0, 0.1)}
 
 
 class BookFromShelfEnv(PrimitiveEnv):
