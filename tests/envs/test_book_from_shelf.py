@@ -232,3 +232,38 @@ def test_same_seed_same_episode_and_a_snapshot_replays():
     finally:
         a.close()
         b.close()
+
+
+# ----------------------------------------------------------------------- the strategy
+
+
+def _greedy(info) -> int:
+    return int(np.argmax(np.where(info["action_mask"], info["slot_progress"], -np.inf)))
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_greedy_tilts_before_any_pinch_and_takes_the_book_out():
+    """The pinches open only after tilts, and the greedy policy then takes the book out:
+    held by the fingertips, clear of the shelf, touching nothing (checked on the settled
+    state by the env)."""
+    env = gym.make(ENV_ID)
+    try:
+        _, info = env.reset(seed=100000)
+        names = env.unwrapped.slot_names
+        pinches = [i for i, name in enumerate(names) if name.startswith("pinch/")]
+        tilts_before_pinch = 0
+        for _ in range(30):
+            if not info["action_mask"][pinches].any():
+                tilts_before_pinch += 1
+            action = _greedy(info)
+            _, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                break
+        assert tilts_before_pinch >= 3 and info["is_success"]
+        world = env.unwrapped.world
+        assert not world.environment_contacts() and world.hand_contacts()
+        _, clearance, height = env.unwrapped.task.extra_observation(world)
+        assert clearance >= 0.01 and height > 0.0
+    finally:
+        env.close()
