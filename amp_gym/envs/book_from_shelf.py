@@ -127,7 +127,7 @@ class BookFromShelfTask(Task):
     options: BookFromShelfOptions
     variation = {
         # mass 0.24-0.36 kg; thickness 2.55-3.6 cm, depth 13.5-16.5 cm, height 18-22 cm;
-        # shelf (table and boards) 0.855-1.035, fingertips 0.72-0.84: always below the shelf's
+        # the floor (the table) 0.855-1.035, fingertips 0.72-0.84: always below the floor's
         **object_variation(
             mass=(0.8, 1.2),
             size_x=(0.85, 1.2),
