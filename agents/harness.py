@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import shutil
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -23,6 +24,7 @@ from agents import experiments as ex
 from agents.experiments import Cell, task_name
 from agents.replay import ReplayAgent
 from agents.rollout import RolloutReport, run_rollouts
+from agents.sb3 import ALGOS
 from agents.training import TrainConfig, learning_curve_data, train
 from amp_gym.provenance import git_state, provenance, reuse_verdict, same_code
 
@@ -30,6 +32,7 @@ __all__ = [
     "RECORD_VERSION",
     "check_record",
     "estimate_s",
+    "model_dir",
     "read_record",
     "record_path",
     "run_cell",
@@ -54,6 +57,11 @@ _GUESS_EPISODE_S = {
 _GUESS_TRAIN_STEPS_PER_S = {"PushBox": 20.7, "PivotBlock": 18.4, "PickUpBook": 23.6,
                             "RetrieveBottle": 12.3}  # fmt: skip
 _GUESS_DEFAULT_EPISODE_S = 1.0
+#: Rough env steps per second of the baseline action spaces as a multiple of the AMP env's:
+#: ms per step of 2 held-out PushBox episodes each (AMP 215, hand-written 97, low-level 34;
+#: ``make_results.py --only-comparison --comparison-tasks PushBox --timesteps 256`` at
+#: b0c355b, loaded 2-core machine); only for ``--plan`` estimates.
+_GUESS_SPACE_SPEEDUP = {"HandWritten": 2.2, "LowLevel": 6.3}
 
 
 # ----------------------------------------------------------------------------- records
@@ -240,7 +248,9 @@ def run_cell(
         runs: The runs folder (training writes its model folder below it).
         inputs: The records of ``cell.needs``, by name.
         progress: A tqdm bar over the episodes.
-        workers: Ray tasks for a rollout cell's episodes (0: in this process).
+        workers: Ray tasks for a rollout cell's episodes (0: in this process). A *fixed
+            plan* cell always runs in this process: its agent is the replayed plan, an
+            object, not a name a worker could make the agent from.
 
     Returns:
         ``{"version", "cell", "wall_s", "result"}``; ``result`` is the rollout's
@@ -266,7 +276,7 @@ def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],
         raise ValueError(f"cell {cell.name}: seeds must be consecutive")
     agent: Any = cell.agent
     kwargs = dict(cell.agent_kwargs)
-    if cell.agent == "maskable_ppo":
+    if cell.agent in ALGOS:  # the model of the training cell it needs
         result = inputs[cell.needs[0]]["result"]
         agent = str(runs / result["model"])
     elif cell.agent == "fixed plan":
@@ -280,7 +290,7 @@ def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],
         env_kwargs=cell.env_kwargs,
         agent_kwargs=kwargs if isinstance(agent, str) else None,
         progress=progress,
-        workers=workers,
+        workers=workers if isinstance(agent, str) else 0,  # an agent object runs here
     )
     from dataclasses import replace
 
@@ -288,11 +298,11 @@ def _rollout(cell: Cell, runs: Path, inputs: Mapping[str, Mapping[str, Any]],
 
 
 def _train(cell: Cell, runs: Path) -> dict[str, Any]:
-    rel = Path("models") / f"{task_name(cell.env_id)}_s{cell.train_seed}"
+    rel = model_dir(cell)
     out = runs / rel
     t = cell.train
     config = TrainConfig(
-        algo="maskable_ppo",
+        algo=cell.agent,
         env=cell.env_id,
         timesteps=int(t["timesteps"]),
         seed=int(cast(int, cell.train_seed)),
@@ -310,7 +320,8 @@ def _train(cell: Cell, runs: Path) -> dict[str, Any]:
     ev, tr = curve["eval"], curve["train"]
     wall = _wall_at(ev["timesteps"], tr["timesteps"], tr.get("time_s", []))
     best = out / "best_model.zip"
-    model = (rel / "best_model.zip") if best.is_file() else (rel / "model.zip")
+    model = rel.with_suffix(".zip")  # the evaluated model, beside the git-ignored run folder
+    shutil.copyfile(best if best.is_file() else out / "model.zip", runs / model)
     eval_curve = {"timesteps": ev["timesteps"], "success": ev["success"], "wall_s": wall}
     return {
         "summary": result.summary,
@@ -320,6 +331,18 @@ def _train(cell: Cell, runs: Path) -> dict[str, Any]:
         "train_curve": _thin(tr),
         "to_level": steps_to_level(eval_curve, ex.SUCCESS_LEVEL),
     }
+
+
+def model_dir(cell: Cell) -> Path:
+    """A training cell's run folder below the records folder, ``models/<Task>_s<seed>``.
+
+    The folder (monitor files, both checkpoints, plots) is git-ignored
+    (``results/.gitignore``); the model the cell's rollouts evaluate is copied beside it as
+    ``models/<Task>_s<seed>.zip`` (about 0.2 MB for the 64×64 policies), which is committed
+    with the record. ``<Task>`` is :func:`agents.experiments.task_name` of the env id, so
+    each action space of a task (``PushBoxLowLevel``) has its own.
+    """
+    return Path("models") / f"{task_name(cell.env_id)}_s{cell.train_seed}"
 
 
 def _wall_at(steps: Sequence[int], train_steps: Sequence[int], train_t: Sequence[float],
@@ -385,11 +408,22 @@ def estimate_s(cell: Cell, runs: Path) -> float:
     if cell.kind == "train":
         t = cell.train
         n_eval = int(t["timesteps"]) // max(int(t["eval_freq"]), 1) * int(t["eval_episodes"])
-        ppo_ep = _GUESS_EPISODE_S.get(task, {}).get("maskable_ppo", _GUESS_DEFAULT_EPISODE_S)
-        return int(t["timesteps"]) / _GUESS_TRAIN_STEPS_PER_S.get(task, 10.0) + n_eval * ppo_ep
-    agent = "greedy" if cell.agent == "fixed plan" else cell.agent
-    per = _GUESS_EPISODE_S.get(task, {}).get(agent, _GUESS_DEFAULT_EPISODE_S)
+        base, speedup = _guess_space(task)
+        ppo_ep = _GUESS_EPISODE_S.get(base, {}).get("maskable_ppo", _GUESS_DEFAULT_EPISODE_S)
+        rate = _GUESS_TRAIN_STEPS_PER_S.get(base, 10.0) * speedup
+        return int(t["timesteps"]) / rate + n_eval * ppo_ep
+    agent = {"fixed plan": "greedy", "ppo": "maskable_ppo"}.get(cell.agent, cell.agent)
+    base, _ = _guess_space(task)
+    per = _GUESS_EPISODE_S.get(base, {}).get(agent, _GUESS_DEFAULT_EPISODE_S)
     return per * len(cell.seeds)
+
+
+def _guess_space(task: str) -> tuple[str, float]:
+    """``"PushBoxLowLevel"`` → ``("PushBox", 10.0)``: the AMP task and the guessed speed-up."""
+    for suffix, speedup in _GUESS_SPACE_SPEEDUP.items():
+        if task.endswith(suffix):
+            return task.removesuffix(suffix), speedup
+    return task, 1.0
 
 
 def _bar(total: int, desc: str) -> Any:

@@ -7,16 +7,24 @@ Reproduce (the full run, hours on the 2-core machine; ``--plan`` estimates it)::
     python scripts/make_results.py --reuse             # resume: skip cells with a valid record
     python scripts/make_results.py --render-only       # the report from the records alone
 
+With ``--comparison`` (or ``--only-comparison``) it also runs issue 12's comparison: for
+each task of ``--comparison-tasks``, MaskablePPO on AMP slots (the table's cells), PPO on
+hand-written primitives and PPO on low-level control, with the same budget and training
+seeds, evaluated on the held-out seeds, and search on AMP against search on hand-written.
+
 What it runs (AMP §8.3–8.4; the data and the cells are :mod:`agents.experiments`): every
 task × agent (random, greedy, search, MaskablePPO) on 100 held-out seeds; MaskablePPO
 trained per task and training seed (:func:`agents.training.train`, what ``train.py``
 runs), evaluated from its best periodic-evaluation model; the robustness experiments of Figs. 18–20 (a plan found by search in the nominal
 world, replayed open loop in changed worlds, against agents that re-generate AMP's library
 there). Each cell's record (JSON with the commit, package versions, env and agent kwargs,
-seeds, wall time and per-episode results) is written to ``--runs`` as soon as the cell
-finishes (:mod:`agents.harness`); the report is rendered from the records
-(:mod:`agents.report`). ``--reuse`` takes a record only when it was made from committed
-code identical to this commit's (``amp_gym agents train.py assets``).
+seeds, wall time and per-episode results) is written to ``--runs`` (default ``results/``,
+tracked: commit it with the report) as soon as the cell finishes (:mod:`agents.harness`);
+each training cell keeps its evaluated model beside its record (``results/models/``,
+about 0.2 MB) and its run folder, git-ignored, below it. The report is rendered from the
+records (:mod:`agents.report`). ``--reuse`` takes a record only when it was made from
+committed code identical to this commit's (``amp_gym agents train.py assets``), so a later
+session continues from the committed records with ``--reuse``.
 
 The script imports the installed ``agents`` and ``amp_gym`` (``pip install -e .`` of this
 repository); from another checkout, run it as ``PYTHONPATH=. python scripts/make_results.py``.
@@ -32,6 +40,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+#: The records folder, committed with the report (results/README.md says what it holds).
+RECORDS = "results"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -43,9 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--agents", nargs="+", default=list(ex.AGENTS), choices=ex.AGENTS)
     p.add_argument("--episodes", type=int, default=ex.N_HELDOUT, help="held-out seeds per cell")
     p.add_argument("--train-seeds", type=int, nargs="+", default=list(ex.TRAIN_SEEDS),
-                   help="MaskablePPO training seeds")  # fmt: skip
+                   help="training seeds (every learner)")  # fmt: skip
     p.add_argument("--timesteps", type=int, default=ex.PPO["timesteps"],
-                   help="MaskablePPO env steps per training run")  # fmt: skip
+                   help="env steps per training run (every learner)")  # fmt: skip
     p.add_argument("--n-envs", type=int, default=ex.PPO["n_envs"], help="training envs")
     p.add_argument("--eval-freq", type=int, default=ex.PPO["eval_freq"],
                    help="env steps between periodic evaluations (the learning curve)")  # fmt: skip
@@ -56,6 +66,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-variants", action="store_true", help="no robustness experiments")
     p.add_argument("--only-variants", action="store_true",
                    help="only the robustness experiments (no table, no training)")  # fmt: skip
+    p.add_argument("--comparison", action="store_true",
+                   help="also the action-space comparison (AMP, hand-written, low-level)")  # fmt: skip
+    p.add_argument("--only-comparison", action="store_true",
+                   help="only the comparison (no table beyond its AMP cells, no variants)")  # fmt: skip
+    p.add_argument("--comparison-tasks", nargs="+", default=list(ex.COMPARISON_TASKS),
+                   metavar="TASK", help="task names of the comparison")  # fmt: skip
     p.add_argument("--only-cells", nargs="+", default=None, metavar="PATTERN",
                    help="only cells whose name matches (shell wildcards; their inputs too)")  # fmt: skip
     p.add_argument("--reuse", action="store_true",
@@ -67,7 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no tqdm bars")
     p.add_argument("--workers", type=int, default=0, help="each cell's episodes as N Ray tasks")
     p.add_argument("--address", default=None, help="Ray cluster for --workers (or RAY_ADDRESS)")
-    p.add_argument("--runs", default=str(REPO / "runs" / "results"), help="records folder")
+    p.add_argument("--runs", default=str(REPO / RECORDS), help="records folder (tracked)")
     p.add_argument("--out", default=str(REPO / "docs" / "results.md"), help="the report")
     return p
 
@@ -105,15 +121,18 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
     unknown = sorted(set(args.variants or ()) - set(known))
     if unknown:
         raise ValueError(f"--variants: unknown {unknown}; variants are {known}")
-    variants = () if args.no_variants else tuple(
+    only = args.only_variants or args.only_comparison
+    variants = () if args.no_variants or args.only_comparison else tuple(
         v for v in ex.VARIANTS
         if v.env_id in args.tasks and (args.variants is None or v.name in args.variants)
     )  # fmt: skip
     ppo = {"timesteps": args.timesteps, "n_envs": args.n_envs, "eval_freq": args.eval_freq,
            "eval_episodes": args.eval_episodes}  # fmt: skip
     config = ex.Config(tasks=tuple(args.tasks), agents=tuple(args.agents),
-                            n_episodes=args.episodes, train_seeds=tuple(args.train_seeds),
-                            ppo=ppo, variants=variants, table=not args.only_variants)  # fmt: skip
+                       n_episodes=args.episodes, train_seeds=tuple(args.train_seeds),
+                       ppo=ppo, variants=variants, table=not only,
+                       comparison=tuple(args.comparison_tasks)
+                       if args.comparison or args.only_comparison else ())  # fmt: skip
     cells, notes = ex.plan_cells(config)
     cells = ex.cells_matching(cells, args.only_cells)
     runs, out = Path(args.runs), Path(args.out)
@@ -132,7 +151,8 @@ def _main(args: argparse.Namespace, argv: Sequence[str]) -> int:
                                     workers=args.workers)  # fmt: skip
     command = shlex.join(["python", "scripts/make_results.py", *argv])
     figs = out.parent / "results"
-    text = report.render_report(cells, records, command, now, figs, out, notes, variants)
+    text = report.render_report(cells, records, command, now, figs, out, notes, variants,
+                                _shown(runs), config.spaces)  # fmt: skip
     if any(a for a in argv if fnmatch.fnmatchcase(a, "--only-*")):
         out = runs / "report.md"  # a partial run does not overwrite the full report
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -159,6 +179,14 @@ def _print_plan(cells, runs: Path, now, notes: Sequence[str]) -> None:
         print(n)
     print(f"{len(cells)} cells, {n_todo} without a valid record: about {todo_s / 3600:.1f} h "
           "serial (estimates from each cell's last record, else older measurements)")  # fmt: skip
+
+
+def _shown(path: Path) -> str:
+    """A folder as the report names it: relative to the repository when inside it."""
+    try:
+        return path.resolve().relative_to(REPO).as_posix() + "/"
+    except ValueError:
+        return str(path)
 
 
 def _log(msg: str) -> None:

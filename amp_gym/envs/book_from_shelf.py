@@ -20,7 +20,7 @@ import numpy as np
 
 from amp_gym.envs.base import PrimitiveEnv
 from amp_gym.envs.observation import ObservationRow
-from amp_gym.envs.options import CommonOptions, option, positive_number
+from amp_gym.envs.options import CommonOptions, nonnegative, option, positive_number
 from amp_gym.envs.pick_up_book import lowest_height
 from amp_gym.envs.task import Motion, Task
 from amp_gym.envs.variation import Range, object_variation
@@ -51,19 +51,28 @@ _TILT_SLIDE = 0.01
 #: m: each lift and pull also moves the book this far along world +x, off the side board
 #: (see make_motions)
 _ASIDE = 0.0005
+#: m: soft-finger coefficient γ of the fingertips (PyBullet spinning friction, AMP's
+#: torsional friction): a pinch of the tilted book's covers near its top front corner
+#: holds the twist of its weight about the line between the fingers (a few cm of lever)
+#: only with it; with point fingers (0) the book must first be tilted all the way out,
+#: lying in front of the shelf, where a pinch across its middle lifts it
+_TORSIONAL_FRICTION = 0.015
 _MIN_GOAL_STEP = 0.01  # m: the desired twist is at least this long (straight out when 0)
 
 
 @dataclass(frozen=True, kw_only=True)
 class BookFromShelfOptions(CommonOptions):
-    """BookFromShelf's options: the common ones and its own.
+    """BookFromShelf's options: the common ones (soft fingertips) and its own.
 
     Attributes:
+        fingertip_torsional_friction: m: 0.015 here, over the common 0 (point fingers):
+            see ``_TORSIONAL_FRICTION``.
         rotation_step: rad per tilt about the book's bottom front edge.
         lift_step: m per lift (world +z).
         pull_step: m per pull out of the shelf (world -y).
     """
 
+    fingertip_torsional_friction: float = option(_TORSIONAL_FRICTION, nonnegative)
     rotation_step: float = option(math.radians(15.0), positive_number)
     lift_step: float = option(0.02, positive_number)
     pull_step: float = option(0.05, positive_number)
