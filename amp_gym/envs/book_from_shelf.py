@@ -372,10 +372,18 @@ class BookFromShelfEnv(PrimitiveEnv):
     edge -- issue 12 says the back edge, but pulling the top forward lifts the back
     edge off the floor and keeps the front one down), until the top front corner
     stands out of the shelf (about 20°, three tilts: the first two are cut where the
-    cover's corners cross the side board's front edge and where the back edge leaves
-    the back board); then a pinch of the covers' protruding top front corner, a lift
-    and pulls out. The tilted book falls back when the finger lets go (its centre of
-    mass is behind the pivot), so the finger keeps holding until the pinch takes over.
+    cover's corner crosses the side board's front edge and where the back edge leaves
+    the back board); then a pinch of the covers' protruding front, a lift and pulls
+    out. The tilted book falls back when the finger lets go (its centre of mass is
+    behind the pivot), so the finger keeps holding until the pinch takes over.
+
+    The fingertips are soft (``fingertip_torsional_friction`` 0.015 m: AMP's
+    soft-finger contacts and PyBullet's spinning friction): a pinch of two point
+    fingers cannot resist the twist of the tilted book's weight about the line between
+    them, so with point fingers (``fingertip_torsional_friction=0``) AMP finds no lift
+    there and the book has to be tilted all the way out first, lying in front of the
+    shelf, where a pinch across its middle (the centre of mass under the pinch line)
+    lifts it: longer episodes (see the measurements in the Version History).
 
     ## Action Space
     ``Discrete(10)``: slot ``i = 3 g + m`` pairs placement group ``g`` of
@@ -457,7 +465,8 @@ class BookFromShelfEnv(PrimitiveEnv):
 
     ## Arguments
     :class:`BookFromShelfOptions`: those of :class:`~amp_gym.envs.options.CommonOptions`
-    plus ``rotation_step`` (rad), ``lift_step`` (m) and ``pull_step`` (m).
+    (``fingertip_torsional_friction`` 0.015 m here, soft fingers) plus ``rotation_step``
+    (rad), ``lift_step`` (m) and ``pull_step`` (m).
 
     ## Info
     docs/env_contract.md's keys, plus ``failure``, ``diverged``, ``execution_error``,
