@@ -41,7 +41,7 @@ _BOOK_MASS = 0.3  # kg
 _SHELF_WIDTH = 0.30  # m: inside width; the neighbouring books fill what the book leaves
 _SHELF_BOARD = 0.02  # m: board thickness
 _SHELF_FRONT = 0.0  # m: world y of the front of the book (and of its neighbours)
-_BOARD_FRICTION = 0.5  # lateral friction of the boards and the neighbours (the floor's is drawn)
+_BOARD_FRICTION = 0.3  # lateral friction of the boards and the neighbours (see the env)
 _NEIGHBOUR = "neighbours"  # the fixed box standing for the row of neighbouring books
 #: m: the book counts as out once every point of it is this far clear of the shelf volume
 _CLEARANCE = 0.01
@@ -359,7 +359,10 @@ class BookFromShelfEnv(PrimitiveEnv):
     flush against the shelf's back board and its left side board, its front 4-10 mm
     behind the shelf's front edge; the row of neighbouring books (one fixed box) stands
     4-12 mm beyond its other cover. The shelf's floor is the table (friction 0.9
-    nominal, above the fingertips' 0.8); the boards and the neighbours have 0.5. Its
+    nominal, above the fingertips' 0.8); the boards and the neighbours have 0.3 (with
+    0.5, AMP's quasi-static check let some slightly tilted books rest wedged between
+    the floor's and the side board's friction, the finger let go and the book fell
+    back, every tilt: 2 of 30 held-out seeds never tilted). Its
     start scene is AMP's corner case: four contact corners on each of the floor, the
     back and the side (DESIGN.md: 136 cs-modes).
 
