@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import gymnasium as gym
@@ -235,6 +236,45 @@ def test_same_seed_same_episode_and_a_snapshot_replays():
 
 
 # ----------------------------------------------------------------------- the strategy
+
+
+@pytest.mark.sim
+def test_only_soft_fingers_lift_the_tilted_book_in_a_pinch(monkeypatch):
+    """Tilted about 20°, the pinches of the protruding front are free; AMP lifts the book
+    clear of every contact in them with the task's soft fingers, never with point ones
+    (the same scene, the hand contacts' γ set to 0)."""
+    env = gym.make(ENV_ID, randomize=False)
+    try:
+        env.reset(seed=0)
+        u = env.unwrapped
+        for _ in range(3):
+            env.step(u.slot_names.index("top_edge/tilt"))
+        assert 0.2 < u.task.extra_observation(u.world)[0] < 0.5  # rad
+        free = [p for p in u.world.free_placements() if p.kind == "pinch" and p.face == "+x"]
+        assert free
+        monkeypatch.setattr(u.runner, "cache", False)
+
+        def separating_lifts() -> int:
+            libraries = u.runner.run(u.world, free)[2]
+            return sum(
+                "0" not in primitive.cs_mode
+                for lib in libraries.values()
+                for primitive in lib.primitives
+            )
+
+        assert u.options.fingertip_torsional_friction == pytest.approx(0.015)
+        assert separating_lifts() > 0
+        point = u.runner.hand_contacts
+        monkeypatch.setattr(
+            u.runner,
+            "hand_contacts",
+            lambda world, p: tuple(
+                dataclasses.replace(h, torsional_friction=0.0) for h in point(world, p)
+            ),
+        )
+        assert separating_lifts() == 0
+    finally:
+        env.close()
 
 
 def _greedy(info) -> int:
