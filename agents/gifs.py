@@ -43,6 +43,7 @@ VIEWS: dict[str, dict[str, float]] = {
     "RetrieveBottle": {"yaw": -45.0, "pitch": -25.0, "zoom": 1.25, "raise": 0.05},
     "FlipBlock": {"chase": 90.0, "pitch": -20.0, "zoom": 0.7},
     "PegOutOfHole": {"yaw": 90.0, "pitch": -20.0, "zoom": 1.1, "raise": 0.02},
+    "BookFromShelf": {"yaw": 30.0, "pitch": -20.0, "zoom": 0.9},
 }
 #: Reset seed per task when none is given: a seed whose greedy episode succeeds on the v1
 #: task (PickUpBook: seeds 0 and 3 fail, 1 and 2 succeed; 2 takes 18 steps, 1 takes 23;
@@ -55,6 +56,7 @@ SEEDS: dict[str, int] = {
     "RetrieveBottle": 0,
     "FlipBlock": 0,
     "PegOutOfHole": 4,
+    "BookFromShelf": 0,
 }
 _FONT_SIZE = 12  # pixels
 _SUCCESS_RGB = (25, 150, 60)  # badge of the final frame: the goal was reached ...

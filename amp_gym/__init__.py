@@ -20,6 +20,7 @@ _TASKS = (
     ("RetrieveBottle", "retrieve_bottle", 20),
     ("FlipBlock", "flip_block", 30),
     ("PegOutOfHole", "peg_out_of_hole", 20),
+    ("BookFromShelf", "book_from_shelf", 30),
 )
 #: The registered env ids, in the order of the docs.
 ENV_IDS = tuple(f"amp_gym/{name}-v1" for name, _, _ in _TASKS)

@@ -54,6 +54,9 @@ def test_env_ids_are_registered_on_import_without_loading_pybullet():
     baselines = set(amp_gym.BASELINE_IDS)  # two per task: tests/envs/test_baselines.py
     assert baselines <= set(ids.split(","))
     assert [i for i in ids.split(",") if i not in baselines] == [
+        "amp_gym/BookFromShelf-v1",
+        "amp_gym/FlipBlock-v1",
+        "amp_gym/PegOutOfHole-v1",
         "amp_gym/PickUpBook-v1",
         "amp_gym/PivotBlock-v1",
         "amp_gym/PushBox-v1",

@@ -119,10 +119,11 @@ def test_bad_env_ids_exit_2_with_one_line(command, env_id, fragment, capsys):
 def test_check_env_id_accepts_every_registered_amp_gym_env():
     import gymnasium as gym
 
+    import amp_gym
     from amp_gym.cli import check_env_id
 
     ids = [i for i in gym.registry if i.startswith("amp_gym/") and gym.spec(i).version == 1]
-    assert len(ids) == 4 * 3  # each task's AMP env and its two baselines
+    assert len(ids) == 3 * len(amp_gym.ENV_IDS)  # each task's AMP env and its two baselines
     for env_id in ids:
         assert check_env_id(env_id) == env_id
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 from amp_gym import ENV_IDS
 from amp_gym.envs.amp_runner import AmpRunner
 from amp_gym.envs.base import PrimitiveEnv
+from amp_gym.envs.book_from_shelf import BookFromShelfEnv, BookFromShelfOptions, BookFromShelfTask
 from amp_gym.envs.executor import ExecutionResult, ExecutionSettings, execute_primitive
 from amp_gym.envs.flip_block import FlipBlockEnv, FlipBlockOptions, FlipBlockTask
 from amp_gym.envs.handwritten import HandWrittenEnv
@@ -38,6 +39,7 @@ __all__ = [
     "RetrieveBottleEnv",
     "FlipBlockEnv",
     "PegOutOfHoleEnv",
+    "BookFromShelfEnv",
     # baselines (issue 12)
     "HandWrittenEnv",
     "LowLevelEnv",
@@ -50,6 +52,7 @@ __all__ = [
     "RetrieveBottleTask",
     "FlipBlockTask",
     "PegOutOfHoleTask",
+    "BookFromShelfTask",
     # options
     "CommonOptions",
     "PushBoxOptions",
@@ -58,6 +61,7 @@ __all__ = [
     "RetrieveBottleOptions",
     "FlipBlockOptions",
     "PegOutOfHoleOptions",
+    "BookFromShelfOptions",
     "resolve_options",
     "option_defaults",
     # machinery
