@@ -27,6 +27,10 @@ __all__ = ["Slot", "SlotFill", "fill_slots", "make_slots", "scaled_twist"]
 __getattr__ = moved_names(__name__)
 
 _SCORE_TOL = 1e-6  # aligned: cos(unit ranked twist, motion) > this (absorbs round-off)
+#: Cosines within this of the best are a tie, broken by order (placement, then primitive).
+#: Exact ties are common (symmetric placements and modes); without a tolerance the last
+#: bits of the products, which differ between CPUs' BLAS kernels, would pick the winner.
+_TIE_TOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -139,8 +143,9 @@ def fill_slots(
     motion), the one with the largest score (unit twist · motion, AMP §7) wins. The
     ranked twist is the certificate, or ``P_V d`` for a mode without strict rows
     (:func:`~amp_gym.amp.ranking_twists`).
-    Ties go to the earlier placement (``placements`` order), then the earlier primitive
-    (libraries are sorted by mode string).
+    Ties (cosines within ``1e-9`` of the best) go to the earlier placement (``placements``
+    order), then the earlier primitive (libraries are sorted by mode string), so that
+    round-off, which differs from CPU to CPU, never picks the winner.
 
     Args:
         slots: The env's slots.
@@ -189,11 +194,11 @@ def fill_slots(
         for name, (C, _, _) in zip(names, arrays, strict=True):
             rows = slice(end, end + len(C))
             end += len(C)
-            # per motion, the first primitive with the largest aligned cosine (-inf: none),
-            # among all and among those separating every contact
+            # per motion, the first primitive whose aligned cosine ties the largest (-inf:
+            # none), among all and among those separating every contact
             best = []
             for m in (masked[rows], masked_separating[rows]):
-                i = np.argmax(m, axis=0)
+                i = np.argmax(m >= m.max(axis=0) - _TIE_TOL, axis=0)
                 best.append((i.tolist(), m[i, columns].tolist()))
             ranked[name] = _Ranked(
                 unit=unit[rows],
@@ -217,7 +222,7 @@ def fill_slots(
             index, value = r.best_separating if slot.motion.separating else r.best
             if value[j] == -np.inf:  # no primitive aligned with the motion
                 continue
-            if choice is None or value[j] > choice[0]:
+            if choice is None or value[j] > choice[0] + _TIE_TOL:
                 choice = (value[j], name, index[j])
         if choice is None:
             fills.append(SlotFill(slot))

@@ -8,8 +8,9 @@ fast paths of the scene and slot stages); run this module to record it again. Ch
 since, by issue 11's task changes: PivotBlock's entry was re-recorded when PivotBlock-v1 got
 its goal position (start poses and slots changed), PickUpBook's when its start drew `end`
 and the yaw (the world's scene and gravity in the object frame changed), and RetrieveBottle's ``fills``
-``progress`` when its goal became a region clear of the corner; every other value is still
-9f5e831's.
+``progress`` when its goal became a region clear of the corner, and PushBox's ``fills``
+when ties between equally aligned primitives went to the first by order instead of to
+round-off (``envs/slots.py``, ``_TIE_TOL``); every other value is still 9f5e831's.
 """
 
 from __future__ import annotations

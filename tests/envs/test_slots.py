@@ -94,6 +94,29 @@ def test_a_group_slot_takes_the_best_primitive_over_all_its_free_placements():
     assert again.primitive is fill.primitive
 
 
+def test_ties_within_round_off_go_to_the_first_by_order_never_to_the_last_bits():
+    # cosines equal but for ~1e-16 (as two CPUs' BLAS round them): the earlier primitive
+    # of a library, and the earlier placement, win whichever of the two rounds higher
+    twists = {"+x": PLUS_X.displacement(np.array([0, 0, 0, 1.0]))}
+    slot = [Slot(0, SIDE, PLUS_X)]
+    for eps in (3e-16, -3e-16, 0.0):
+        lib = FakeLibrary([FakePrimitive("0000|a", [1, 0.5, 0, 0, 0, 0]),
+                           FakePrimitive("0000|b", [1, 0.5 - eps, 0, 0, 0, 0])])  # fmt: skip
+        (fill,) = fill_slots(slot, {"face-x": lib}, {"face-x": _placement()}, twists, np.zeros(6))
+        assert fill.primitive.mode == "0000|a"
+        libs = {"face-x": FakeLibrary([FakePrimitive("0000|a", [1, 0.5, 0, 0, 0, 0])]),
+                "face+x": FakeLibrary([FakePrimitive("0000|b", [1, 0.5 - eps, 0, 0, 0, 0])])}  # fmt: skip
+        free = {"face-x": _placement("face-x", "-x"), "face+x": _placement("face+x", "+x")}
+        for order in (free, dict(reversed(list(free.items())))):
+            (fill,) = fill_slots(slot, libs, order, twists, np.zeros(6))
+            assert fill.placement is next(iter(order.values()))
+    # a real difference (1e-6) is no tie: the better primitive wins from either position
+    lib = FakeLibrary([FakePrimitive("0000|a", [1, 0.5, 0, 0, 0, 0]),
+                       FakePrimitive("0000|b", [1, 0.499, 0, 0, 0, 0])])  # fmt: skip
+    (fill,) = fill_slots(slot, {"face-x": lib}, {"face-x": _placement()}, twists, np.zeros(6))
+    assert fill.primitive.mode == "0000|b"
+
+
 def test_a_subspace_mode_is_ranked_per_motion_by_its_projection_not_its_zero_certificate():
     # V = span{+x, +w_z} (scaled): aligned with both motions, each through its own projection
     basis = np.array([[1.0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 1.0]]).T
