@@ -208,16 +208,36 @@ class PartialArrangement:
         """Unit ray coordinates, shape (n_rays, r) (rays of dropped faces included)."""
         return self._X[: self.n_rays]
 
-    def _new_ray(self, x: FloatArray) -> int:
-        if self.n_rays == self._X.shape[0]:
+    def _reserve(self, c: int) -> None:
+        """Room for c more rays (capacity doubled as needed)."""
+        while self.n_rays + c > self._X.shape[0]:
             self._X = np.vstack([self._X, np.zeros_like(self._X)])
             self._X_norms = np.concatenate([self._X_norms, np.zeros_like(self._X_norms)])
+
+    def _new_ray(self, x: FloatArray) -> int:
+        """Append the ray ``x / ‖x‖``, shape (r,); its id."""
+        self._reserve(1)
         ray = x / np.sqrt(x @ x)
         self._X[self.n_rays] = ray
         # norm(rays, axis=1) reduces each row on its own: the same sum as this row's
         self._X_norms[self.n_rays] = np.sqrt(np.add.reduce(ray * ray))
         self.n_rays += 1
         return self.n_rays - 1
+
+    def _new_rays(self, x: FloatArray) -> int:
+        """Append the rays ``x / ‖x‖``, shape (c, r), as :meth:`_new_ray` each; the first id.
+
+        Each row is divided by the square root of its own ``x @ x``, as one at a time.
+        """
+        c = x.shape[0]
+        self._reserve(c)
+        scale = np.array([np.sqrt(row @ row) for row in x])
+        new = x / scale[:, None]
+        first = self.n_rays
+        self._X[first : first + c] = new
+        self._X_norms[first : first + c] = np.sqrt(np.add.reduce(new * new, axis=1))
+        self.n_rays += c
+        return first
 
     def _face_lists(
         self,
@@ -376,26 +396,36 @@ class PartialArrangement:
 
         A cut 2-face gets the new ray between its ray on each side (``values`` = the rays'
         dot products with the row); a higher cut face has those of its cut facets. ``red``
-        is sorted by dimension. Also says whether a cut 2-face had other than two rays.
+        is sorted by dimension. The new rays are made in one batch (:meth:`_new_rays`), in
+        the order of ``red``. Also says whether a cut 2-face had other than two rays.
         """
         rays, dim, down = self.face_rays, self.face_dim, self.face_down
         inconsistent = False
         new_rays: dict[int, int] = {}
+        plus: list[int] = []
+        minus: list[int] = []
         for f in red:
-            if dim[f] == 2:
-                a = rays[f]
-                i1 = (a & P).bit_length() - 1
-                i2 = (a & M).bit_length() - 1
-                if a != (1 << i1) | (1 << i2):
-                    inconsistent = True  # a 2-face is spanned by exactly two rays
-                x = values[i1] * self._X[i2] - values[i2] * self._X[i1]
-                new_rays[f] = 1 << self._new_ray(x)
-            else:
-                nr = 0
-                for F in down[f]:
-                    if col[F] == _RED:
-                        nr |= new_rays[F]
-                new_rays[f] = nr
+            if dim[f] != 2:
+                break  # sorted by dimension: the cut 2-faces come first (a ray is never cut)
+            a = rays[f]
+            i1 = (a & P).bit_length() - 1
+            i2 = (a & M).bit_length() - 1
+            if a != (1 << i1) | (1 << i2):
+                inconsistent = True  # a 2-face is spanned by exactly two rays
+            plus.append(i1)
+            minus.append(i2)
+        if plus:
+            X = self._X
+            x = values[plus][:, None] * X[minus] - values[minus][:, None] * X[plus]
+            first = self._new_rays(x)
+            for t, f in enumerate(red[: len(plus)]):
+                new_rays[f] = 1 << (first + t)
+        for f in red[len(plus) :]:  # the higher cut faces, their facets' rays known
+            nr = 0
+            for F in down[f]:
+                if col[F] == _RED:
+                    nr |= new_rays[F]
+            new_rays[f] = nr
         return new_rays, inconsistent
 
     def _split(
