@@ -40,7 +40,7 @@ _BOOK_SIZE = (0.03, 0.15, 0.20)  # m: thickness (x, across the covers), depth (y
 _BOOK_MASS = 0.3  # kg
 _SHELF_WIDTH = 0.30  # m: inside width; the neighbouring books fill what the book leaves
 _SHELF_BOARD = 0.02  # m: board thickness
-_SHELF_FRONT = 0.0  # m: world y of the front of the book (and of its neighbours)
+_TABLE_FRONT = -0.4  # m: world y of the table's front edge, where the shelf's front stands
 _BOARD_FRICTION = 0.3  # lateral friction of the boards and the neighbours (see the env)
 _NEIGHBOUR = "neighbours"  # the fixed box standing for the row of neighbouring books
 #: m: the book counts as out once every point of it is this far clear of the shelf volume
@@ -52,10 +52,8 @@ _TILT_SLIDE = 0.01
 #: (see make_motions)
 _ASIDE = 0.0005
 #: m: soft-finger coefficient γ of the fingertips (PyBullet spinning friction, AMP's
-#: torsional friction): a pinch of the tilted book's covers near its top front corner
-#: holds the twist of its weight about the line between the fingers (a few cm of lever)
-#: only with it; with point fingers (0) the book must first be tilted all the way out,
-#: lying in front of the shelf, where a pinch across its middle lifts it
+#: torsional friction): a pinch of the tilted book's protruding front holds the twist of
+#: its weight about the line between the fingers (a few cm of lever) only with it
 _TORSIONAL_FRICTION = 0.015
 _MIN_GOAL_STEP = 0.01  # m: the desired twist is at least this long (straight out when 0)
 
@@ -223,7 +221,7 @@ class BookFromShelfTask(Task):
         p = self.parameters
         hx, hy, hz = np.asarray(obj.geometry().extents) / 2.0
         left = p["x"] - _SHELF_WIDTH / 2.0
-        return np.array([left + hx, _SHELF_FRONT + hy, hz])
+        return np.array([left + hx, _TABLE_FRONT + p["recess"] + hy, hz])
 
     def layout(self, obj: ObjectSpec, table_friction: float, fingertips: Sequence[Any]) -> Layout:
         """The shelf's boards, the book in its back left corner, the neighbours beside it.
@@ -239,7 +237,7 @@ class BookFromShelfTask(Task):
         centre = self._book_centre(obj)
         depth = 2.0 * hy + p["recess"]
         boards = shelf_boxes(
-            position=(p["x"], _SHELF_FRONT - p["recess"] + depth / 2.0),
+            position=(p["x"], _TABLE_FRONT + depth / 2.0),
             inner_size=(_SHELF_WIDTH, depth, 2.0 * hz + p["headroom"]),
             thickness=_SHELF_BOARD,
             lateral_friction=_BOARD_FRICTION,
@@ -357,7 +355,9 @@ class BookFromShelfEnv(PrimitiveEnv):
     A book (nominal 3 x 15 x 20 cm, 0.3 kg, standing: covers normal to its x axis, its
     front towards world -y; drawn per episode, see Starting State) stands on a shelf,
     flush against the shelf's back board and its left side board, its front 4-10 mm
-    behind the shelf's front edge; the row of neighbouring books (one fixed box) stands
+    behind the shelf's front edge, which stands at the table's front edge (a shelf
+    on the wall: a book tipped out past its balance point falls to the floor, a
+    failure); the row of neighbouring books (one fixed box) stands
     4-12 mm beyond its other cover. The shelf's floor is the table (friction 0.9
     nominal, above the fingertips' 0.8); the boards and the neighbours have 0.3 (with
     0.5, AMP's quasi-static check let some slightly tilted books rest wedged between
@@ -383,10 +383,11 @@ class BookFromShelfEnv(PrimitiveEnv):
     The fingertips are soft (``fingertip_torsional_friction`` 0.015 m: AMP's
     soft-finger contacts and PyBullet's spinning friction): a pinch of two point
     fingers cannot resist the twist of the tilted book's weight about the line between
-    them, so with point fingers (``fingertip_torsional_friction=0``) AMP finds no lift
-    there and the book has to be tilted all the way out first, lying in front of the
-    shelf, where a pinch across its middle (the centre of mass under the pinch line)
-    lifts it: longer episodes (see the measurements in the Version History).
+    them, so with point fingers (``fingertip_torsional_friction=0``) AMP finds no
+    primitive of those pinches that lifts the tilted book clear. (With the shelf
+    further back on the table, a book tipped past its balance point lay on the table in
+    front of the shelf, where a pinch across its middle lifted it with point fingers:
+    both agents mostly did that.)
 
     ## Action Space
     ``Discrete(10)``: slot ``i = 3 g + m`` pairs placement group ``g`` of

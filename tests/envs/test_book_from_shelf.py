@@ -149,8 +149,12 @@ def test_success_is_held_out_of_the_shelf_touching_nothing():
         assert not _pinched_at(env, held, fingers=False)  # not held
         half_in = held + np.array([0.0, 0.05, 0.0])  # its back 2 cm inside the shelf
         assert not _pinched_at(env, half_in)
-        # out and held but resting on the table: touching the environment
-        assert not _pinched_at(env, np.array([held[0], held[1], start[2]]))
+        # out (2 cm left of the shelf) and held, but resting on the table: touching it
+        half = float(u.world.object_geometry.extents[0]) / 2.0
+        beside = np.array([shelf.low[0] - 0.02 - half, start[1], start[2]])
+        assert shelf.clearance(beside[None, :] + [[half, 0.0, 0.0]]) > 0.01
+        assert not _pinched_at(env, beside)
+        assert _pinched_at(env, beside + [0.0, 0.0, 0.05])  # lifted off the table
         # above the shelf's top board, clear of it, held: out of the volume
         above = np.array([start[0], start[1], shelf.high[2] + 0.02 + start[2]])
         assert _pinched_at(env, above)
