@@ -46,14 +46,15 @@ VIEWS: dict[str, dict[str, float]] = {
 }
 #: Reset seed per task when none is given: a seed whose greedy episode succeeds on the v1
 #: task (PickUpBook: seeds 0 and 3 fail, 1 and 2 succeed; 2 takes 18 steps, 1 takes 23;
-#: FlipBlock: greedy flips seeds 0-2 in 7 steps each).
+#: FlipBlock: greedy flips seeds 0-2 in 7 steps each; BookFromShelf: greedy takes seeds 0
+#: and 3 out, in 11 and 5 steps, and tips seed 2 off the table).
 SEEDS: dict[str, int] = {
     "PushBox": 0,
     "PivotBlock": 2,
     "PickUpBook": 2,
     "RetrieveBottle": 0,
     "FlipBlock": 0,
-    "BookFromShelf": 0,
+    "BookFromShelf": 3,
 }
 _FONT_SIZE = 12  # pixels
 _SUCCESS_RGB = (25, 150, 60)  # badge of the final frame: the goal was reached ...
