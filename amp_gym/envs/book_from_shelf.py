@@ -376,16 +376,17 @@ class BookFromShelfEnv(PrimitiveEnv):
     edge off the floor and keeps the front one down), until the top front corner
     stands out of the shelf (about 20°, three tilts: the first two are cut where the
     cover's corner crosses the side board's front edge and where the back edge leaves
-    the back board); then a pinch of the covers' protruding front, a lift and pulls
-    out. The tilted book falls back when the finger lets go (its centre of mass is
+    the back board); then a pinch of the covers' protruding front that tilts it on
+    (out past the table's edge), lifts it or pulls it out, until it hangs in the pinch
+    clear of the shelf (often below the table's top, in front of its edge). The tilted book falls back when the finger lets go (its centre of mass is
     behind the pivot), so the finger keeps holding until the pinch takes over.
 
     The fingertips are soft (``fingertip_torsional_friction`` 0.015 m: AMP's
     soft-finger contacts and PyBullet's spinning friction): a pinch of two point
     fingers cannot resist the twist of the tilted book's weight about the line between
     them, so with point fingers (``fingertip_torsional_friction=0``) AMP finds no
-    primitive of those pinches that lifts the tilted book clear. (With the shelf
-    further back on the table, a book tipped past its balance point lay on the table in
+    primitive of those pinches that lifts the tilted book clear. (With the shelf's
+    front 40 cm from the table's edge, a book tipped past its balance point lay on the table in
     front of the shelf, where a pinch across its middle lifted it with point fingers:
     both agents mostly did that.)
 
