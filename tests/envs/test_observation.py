@@ -8,7 +8,13 @@ import re
 import numpy as np
 import pytest
 
-from amp_gym.envs import PickUpBookEnv, PivotBlockEnv, PushBoxEnv, RetrieveBottleEnv
+from amp_gym.envs import (
+    FlipBlockEnv,
+    PickUpBookEnv,
+    PivotBlockEnv,
+    PushBoxEnv,
+    RetrieveBottleEnv,
+)
 from amp_gym.envs.observation import (
     COMMON_ROWS,
     SLOT_ROWS,
@@ -23,7 +29,7 @@ from amp_gym.sim import PlacementGroup
 from amp_gym.sim.transforms import yaw_quaternion
 from tests.envs.fakes import FakePrimitive, FakeWorld
 
-ENVS = (PushBoxEnv, PivotBlockEnv, PickUpBookEnv, RetrieveBottleEnv)
+ENVS = (PushBoxEnv, PivotBlockEnv, PickUpBookEnv, RetrieveBottleEnv, FlipBlockEnv)
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
 EXTRA = (ObservationRow("extra", -1.0, 1.0, "m"),)
 SLOT = Slot(0, PlacementGroup("side", ("face-centre",), faces=("+x",)), Motion("+x"))

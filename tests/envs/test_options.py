@@ -10,6 +10,7 @@ import pytest
 
 from amp_gym.envs import (
     CommonOptions,
+    FlipBlockTask,
     PickUpBookOptions,
     PickUpBookTask,
     PivotBlockTask,
@@ -21,7 +22,7 @@ from amp_gym.envs import (
 from amp_gym.envs.options import resolve_options
 from amp_gym.errors import InvalidOption
 
-TASKS = (PushBoxTask, PivotBlockTask, PickUpBookTask, RetrieveBottleTask)
+TASKS = (PushBoxTask, PivotBlockTask, PickUpBookTask, RetrieveBottleTask, FlipBlockTask)
 NAN = float("nan")
 
 
@@ -112,6 +113,11 @@ def test_bad_values_give_the_documented_one_line_message(options, message):
     ("task_cls", "options", "message"),
     [
         (PivotBlockTask, {"goal_side": 0}, "goal_side: expected 1, -1 or None, got 0"),
+        (
+            FlipBlockTask,
+            {"flip_direction": "x"},
+            "flip_direction: expected one of +x, -x, +y, -y or None, got 'x'",
+        ),
         (PickUpBookTask, {"lift_step": 0}, "lift_step: expected a positive number, got 0"),
         (
             PickUpBookTask,

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from amp_gym.envs import ENV_IDS
+from amp_gym.envs.flip_block import FlipBlockEnv, FlipBlockTask
 from amp_gym.envs.options import resolve_options
 from amp_gym.envs.pick_up_book import PickUpBookEnv, PickUpBookTask
 from amp_gym.envs.pivot_block import PivotBlockEnv, PivotBlockTask
@@ -25,8 +26,8 @@ from amp_gym.envs.variation import (
 from amp_gym.errors import InvalidOption
 from amp_gym.sim import ObjectSpec
 
-TASKS = (PushBoxTask, PivotBlockTask, PickUpBookTask, RetrieveBottleTask)
-ENVS = (PushBoxEnv, PivotBlockEnv, PickUpBookEnv, RetrieveBottleEnv)
+TASKS = (PushBoxTask, PivotBlockTask, PickUpBookTask, RetrieveBottleTask, FlipBlockTask)
+ENVS = (PushBoxEnv, PivotBlockEnv, PickUpBookEnv, RetrieveBottleEnv, FlipBlockEnv)
 
 
 # ----------------------------------------------------------------- declarations
