@@ -45,7 +45,7 @@ VIEWS: dict[str, dict[str, float]] = {
 }
 #: Reset seed per task when none is given: a seed whose greedy episode succeeds on the v1
 #: task (PickUpBook: seeds 0 and 3 fail, 1 and 2 succeed; 2 takes 18 steps, 1 takes 23;
-#: FlipBlock: greedy flips seeds 0-2 in 7 steps each).
+#: FlipBlock: greedy flips seeds 0-2 in 10, 8 and 8 steps).
 SEEDS: dict[str, int] = {
     "PushBox": 0,
     "PivotBlock": 2,

@@ -56,7 +56,7 @@ class FlipBlockOptions(CommonOptions):
 
     Attributes:
         min_alignment: 0.8 here: the two rolls towards one side face (the same rotation,
-            pivots on different edges) have a cosine of 0.58-0.72 over the drawn sizes
+            pivots on different edges) have a cosine of 0.53-0.67 over the drawn sizes
             (in the ranking's ``[v, L w]``), so at the common 0.3 each roll's primitives
             would fill both rolls' slots.
         rotation_step: rad per pivot.
@@ -349,7 +349,7 @@ class FlipBlockEnv(PrimitiveEnv):
     about the edge between ``d`` and +z, the lying block's bottom front edge;
     ``+x``, ``-x``, ``+y``, ``-y``: slide ``translation_step`` = 2.5 cm along the
     block's x or y axis (pushed low on a side face once the block is upside down).
-    The two rolls towards one face differ only in their pivot (cosine 0.58-0.72
+    The two rolls towards one face differ only in their pivot (cosine 0.53-0.67
     between their twists), so this task's ``min_alignment`` is 0.8 and each roll's
     primitives fill their own slots. The slots mean the same in every episode; the
     direction only decides which of them lead to the goal. The groups are kinds of
