@@ -299,7 +299,11 @@ def test_baselines_never_run_amp(env_id, monkeypatch):
         for _ in range(4):
             action = _greedy(info) if "HandWritten" in env_id else env.action_space.sample()
             obs, _, terminated, _, info = env.step(action)
-            assert not info["diverged"] and info["execution_error"] == ""
+            if info["diverged"]:  # the object may fall off the table (BookFromShelf's
+                # shelf stands at its edge); the world reports that as a divergence
+                assert "fell off the table" in info["execution_error"] and terminated
+            else:
+                assert info["execution_error"] == ""
             if terminated:
                 break
     finally:
