@@ -107,7 +107,7 @@ def amp_ss(
     signs, full, up = plan.signs, plan.full, plan.up
     above, below = plan.above, plan.below
     dynamics = solver.dynamics
-    shape = (dynamics.n_contacts, dynamics.k, dynamics.n_hand)
+    shape = (dynamics.n_contacts, dynamics.k, dynamics.hand_sizes)  # soft fingers: 4k columns
     columns = plan.columns.get(shape)
     if columns is None:
         columns = plan.columns[shape] = [None] * len(signs)
@@ -179,7 +179,7 @@ class _WalkPlan:
         visited: Per element, whether it starts the walk (True on ``atoms``); copied.
         sticking: Index of the all-sticking mode ``0…0``, or None (always None on the cs
             lattice, whose ``above`` and ``below`` are empty: its walk does not read them).
-        columns: ``(n_contacts, k, n_hand)`` of a solver's dynamics -> the
+        columns: ``(n_contacts, k, hand_sizes)`` of a solver's dynamics -> the
             :class:`~amp_gym.amp.dynamics.ModeColumns` of each element (None until a walk
             needs it); filled by the walks.
     """
@@ -192,7 +192,9 @@ class _WalkPlan:
     atoms: tuple[int, ...]
     visited: list[bool]
     sticking: int | None
-    columns: dict[tuple[int, int, int], list[ModeColumns | None]] = field(default_factory=dict)
+    columns: dict[tuple[int, int, tuple[int, ...]], list[ModeColumns | None]] = field(
+        default_factory=dict
+    )
 
 
 #: Walk plans per lattice, then per cs-mode (None for the cs lattice); dropped with it.

@@ -177,6 +177,23 @@ def test_torsion_only_adds_feasible_modes_and_amp_equals_full_mode(name):
         assert "++++|" not in with_points.feasible_modes() and "++++|" in reference
 
 
+@pytest.mark.parametrize("name", ["press", "mixed"])
+def test_point_and_soft_walks_on_one_lattice_keep_their_own_columns(name):
+    # the walk plans of a lattice keep each solver shape's mode columns: a point-finger
+    # walk first must not hand its 2k-column layout to the soft fingers' 4k columns
+    data = soft_scenes()[name]
+    soft = scene_from_dict(data)
+    for h in data["hand_contacts"]:
+        h["torsional_friction"] = 0.0
+    point = scene_from_dict(data)
+    modes = modes_of(soft)
+    reference = generate_primitives(soft, algorithm="full", cache=False, modes=modes)
+    generate_primitives(point, algorithm="amp", cache=True, modes=modes)
+    after = generate_primitives(soft, algorithm="amp", cache=True, modes=modes)
+    assert after.feasible_modes() == reference.feasible_modes()
+    check_certificates(after)
+
+
 def lift(data, backend, reuse, cached):
     dyn = contact_dynamics(scene_from_dict(data))
     solver = (
