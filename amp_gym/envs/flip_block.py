@@ -235,6 +235,22 @@ class FlipBlockTask(Task):
         R = rotation_matrix(world.object_pose()[1])
         return float(math.acos(float(np.clip(R[:, 2] @ _DOWN, -1.0, 1.0))))
 
+    def _off_course(self, world: World) -> float:
+        """Angle of world up, in the block frame, from the drawn roll's path (rad, [0, π/2]).
+
+        As the block rolls towards the direction ``d`` (block frame), world up seen from
+        the block runs over half a great circle, from +z over -d (lying on ``d``) to -z
+        (upside down). The angle to that path: ``asin |u·a|`` (``u``: world up, block
+        frame; ``a``: :func:`roll_axis`) where ``u·d <= 0``, a tilt across the roll;
+        ``acos |u_z|``, the angle to the nearer end, where ``u·d > 0``, tipped back. 0
+        along the roll at any yaw, the tilt angle for a tilt towards a wrong face.
+        """
+        up = rotation_matrix(world.object_pose()[1])[2]  # R^T e_z
+        axis = roll_axis(self.direction)
+        if float(up @ np.cross(axis, _UP)) <= 0.0:
+            return math.asin(min(1.0, abs(float(up @ axis))))
+        return math.acos(min(1.0, abs(float(up[2]))))
+
     def _position_error(self, world: World) -> FloatArray:
         """Goal centre - block centre, horizontal, world (m), shape (3,) (z = 0)."""
         delta = self.goal["position"] - world.object_pose()[0]
@@ -252,15 +268,20 @@ class FlipBlockTask(Task):
         return ((sy if along_y else sx) + sz) / math.pi
 
     def goal_distance(self, world: World) -> float:
-        """``‖Δxy‖ + ℓ × angle`` (m), measured along the rolls.
+        """``‖Δxy‖ + ℓ (angle + 2 off)`` (m), measured along the drawn rolls.
 
         ``Δxy``: the goal centre minus the block's, horizontal; ℓ: :attr:`length_scale`;
         angle: between the block's z axis and world -z (π standing, π/2 on a side face,
-        0 upside down). With zero goal offsets it is ``2 (e + size_z)`` standing and
-        half of that after one roll.
+        0 upside down); off: the angle of world up, in the block frame, from the drawn
+        roll's path (:meth:`_off_course`). Along the drawn rolls the angle term is the
+        roll still to go: with zero goal offsets it is ``2 (e + size_z)`` standing and
+        half of that after one roll. A tilt by θ <= π/2 towards a wrong face (across or
+        back) adds ``ℓ θ``: ``angle`` falls by θ, ``2 off`` rises by 2θ, so only a roll
+        towards the drawn face brings the block closer.
         """
         error = self._position_error(world)
-        return float(np.linalg.norm(error)) + self.length_scale * self._flip_error(world)
+        angle = self._flip_error(world) + 2.0 * self._off_course(world)
+        return float(np.linalg.norm(error)) + self.length_scale * angle
 
     def desired_twist(self, world: World) -> FloatArray:
         """The displacement twist to the goal, object frame, shape (6,) (m, rad).
@@ -385,8 +406,10 @@ class FlipBlockEnv(PrimitiveEnv):
     ``10 × (goal_distance before - after) + 10`` on success ``- 0.01`` per step
     (``- 0.1`` more if invalid, ``- 1`` on a blow-up); ``goal_distance`` is measured
     along the rolls: the horizontal distance of the block's centre to the goal's (m)
-    + ``(e + size_z) / π`` (m) × the angle between the block's z axis and world -z
-    (π standing, π/2 on a side face, 0 flipped).
+    + ``(e + size_z) / π`` (m) × (the angle between the block's z axis and world -z,
+    π standing, π/2 on a side face, 0 flipped, + twice the angle of world up, seen
+    from the block, off the drawn rolls' path): a roll towards the flip direction
+    reduces it, a tilt towards any other face raises it.
 
     ## Starting State
     Drawn per ``reset(seed=...)`` from ``np_random``, uniform, in this order (option

@@ -156,6 +156,55 @@ def test_the_two_rolls_lay_the_block_exactly_on_the_goal(seed, direction):
             assert not task2.is_success(world2)
 
 
+@pytest.mark.parametrize("direction", DIRECTIONS)
+@pytest.mark.parametrize("seed", range(4))
+def test_only_a_roll_towards_the_drawn_face_reduces_the_goal_distance(seed, direction):
+    """Rolling the standing block 15°, 30°, ... 90° about a bottom edge: towards the drawn
+    face the goal distance falls every step (to half at 90°, zero offsets); towards any
+    other face (across the roll or back) it rises every step, the angle term by ``ℓ θ``
+    (the drawn goal offsets included: the position term cannot make up for it)."""
+    task, world = _episode(seed, randomize=_all_but_offsets(), flip_direction=direction)
+    d0 = task.goal_distance(world)
+    angles = np.radians(np.arange(15.0, 91.0, 15.0))
+    for other in DIRECTIONS:
+        for randomize in (_all_but_offsets(), True):
+            task2, world2 = _episode(seed, randomize=randomize, flip_direction=direction)
+            start = task2.goal_distance(world2)
+            distances = []
+            for step in np.diff(angles, prepend=0.0):
+                _roll(world2, _motion(task2, f"roll{other}@-z"), step)
+                distances.append(task2.goal_distance(world2))
+            gains = np.diff([start, *distances])
+            if other == direction:
+                if randomize is not True:
+                    assert np.all(gains < 0), gains
+                    assert distances[-1] == pytest.approx(d0 / 2)
+            else:
+                assert np.all(gains > 0), (other, randomize, gains)
+                position = np.linalg.norm(task2._position_error(world2))
+                angle_term = distances[-1] - position
+                assert angle_term == pytest.approx(task2.length_scale * 1.5 * math.pi)
+
+
+@pytest.mark.parametrize("direction", DIRECTIONS)
+def test_the_angle_term_ignores_yaw_and_is_zero_upside_down_at_any_yaw(direction):
+    task, world = _episode(5, flip_direction=direction)
+    position, q0 = world.object_pose()
+    axis = roll_axis(direction)
+    for angle in (0.0, 0.4, math.pi / 2, 2.8, math.pi):
+        for tilt in (axis, np.cross(axis, [0.0, 0.0, 1.0])):  # along or across the roll
+            q = quaternion_multiply(q0, _axis_rotation(tilt, angle))
+            world.set_object_pose(position, q)
+            expected = task.goal_distance(world)
+            for yaw in (0.5, -2.0, math.pi):
+                world.set_object_pose(position, quaternion_multiply(yaw_quaternion(yaw), q))
+                assert task.goal_distance(world) == pytest.approx(expected, abs=1e-9)
+    for yaw in (0.0, 1.3, -2.9):
+        q = quaternion_multiply(yaw_quaternion(yaw), task.goal["quaternion"])
+        world.set_object_pose(task.goal["position"], q)
+        assert task.goal_distance(world) == pytest.approx(0.0, abs=1e-9)
+
+
 @pytest.mark.parametrize("seed", range(8))
 def test_the_goal_is_the_rolls_landing_moved_by_the_drawn_offsets(seed):
     task, world = _episode(seed)
