@@ -462,7 +462,9 @@ class FlipBlockEnv(PrimitiveEnv):
       laid it (success within 4 cm; ``Discrete(7)``: groups ``high``, ``high_end``,
       ``centre`` x ``roll@-z``, ``roll@+z``): greedy answered seeds 0-99 with 2
       action sequences. Now the direction and the goal offsets are drawn, with slides
-      to reach the goal.
+      to reach the goal. The goal distance's angle term was the tilt from upright,
+      reduced by a roll towards any face; it now counts only the rolls towards the
+      drawn one.
     """
 
     def __init__(self, render_mode: str | None = None, **options: Any) -> None:
